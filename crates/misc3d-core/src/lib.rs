@@ -1,0 +1,18 @@
+//! misc3d's core: marching cubes 33, mesh builders, colours, lighting and the software
+//! renderer. Pure and deterministic; no GPU or Python dependencies.
+#![warn(missing_docs)]
+
+pub mod color;
+pub mod error;
+pub mod export;
+pub mod isosurface;
+pub mod kde;
+pub mod lighting;
+pub mod mesh;
+pub mod raster;
+pub mod surface;
+pub mod tetra;
+pub mod view;
+
+pub use error::{Error, Result};
+pub use mesh::{EdgeCensus, Vec3};

@@ -1,0 +1,1 @@
+//! misc3d viewer (in progress).

@@ -30,11 +30,17 @@ pub enum Error {
 impl Error {
     /// A shape error for `arg`.
     pub fn shape(arg: &'static str, msg: impl Into<String>) -> Self {
-        Error::Shape { arg, msg: msg.into() }
+        Error::Shape {
+            arg,
+            msg: msg.into(),
+        }
     }
     /// A value error for `arg`.
     pub fn value(arg: &'static str, msg: impl Into<String>) -> Self {
-        Error::Value { arg, msg: msg.into() }
+        Error::Value {
+            arg,
+            msg: msg.into(),
+        }
     }
 }
 

@@ -53,7 +53,10 @@ pub fn validate(vertices: &[Vec3], faces: &[[u32; 3]]) -> Result<()> {
     {
         return Err(Error::value(
             "vertices",
-            format!("vertex {i} is not finite ({:?}); vertices must be finite", vertices[i]),
+            format!(
+                "vertex {i} is not finite ({:?}); vertices must be finite",
+                vertices[i]
+            ),
         ));
     }
     let n = vertices.len();
@@ -83,12 +86,19 @@ pub fn face_cross(vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Vec3> {
 
 #[inline]
 fn corners(vertices: &[Vec3], f: &[u32; 3]) -> (Vec3, Vec3, Vec3) {
-    (vertices[f[0] as usize], vertices[f[1] as usize], vertices[f[2] as usize])
+    (
+        vertices[f[0] as usize],
+        vertices[f[1] as usize],
+        vertices[f[2] as usize],
+    )
 }
 
 /// Unit face normals (zero for degenerate triangles).
 pub fn face_normals(vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Vec3> {
-    face_cross(vertices, faces).into_iter().map(normalize).collect()
+    face_cross(vertices, faces)
+        .into_iter()
+        .map(normalize)
+        .collect()
 }
 
 /// Per-vertex normals: the normalised sum of the area-weighted normals of the faces around each
@@ -108,7 +118,10 @@ pub fn vertex_normals(vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Vec3> {
 
 /// Total surface area.
 pub fn area(vertices: &[Vec3], faces: &[[u32; 3]]) -> f64 {
-    face_cross(vertices, faces).iter().map(|n| 0.5 * norm(*n)).sum()
+    face_cross(vertices, faces)
+        .iter()
+        .map(|n| 0.5 * norm(*n))
+        .sum()
 }
 
 /// Signed enclosed volume `Σ a · (b × c) / 6`: positive when normals point outwards.
@@ -371,7 +384,12 @@ mod tests {
 
     #[test]
     fn transform_divides_by_w() {
-        let m = [[2., 0., 0., 1.], [0., 2., 0., 0.], [0., 0., 2., 0.], [0., 0., 0., 2.]];
+        let m = [
+            [2., 0., 0., 1.],
+            [0., 2., 0., 0.],
+            [0., 0., 2., 0.],
+            [0., 0., 0., 2.],
+        ];
         assert_eq!(transform(&[[1., 1., 1.]], &m), vec![[1.5, 1., 1.]]);
     }
 

@@ -2,9 +2,29 @@
 
 use pyo3::prelude::*;
 
+mod builders;
+mod color;
+mod convert;
+mod errors;
+mod export;
+mod isosurface;
+mod mesh;
+mod render;
+#[cfg(feature = "view")]
+mod view;
+
 /// The native module `misc3d._misc3d`.
 #[pymodule]
 fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("HAS_VIEWER", cfg!(feature = "view"))?;
+    mesh::register(m)?;
+    color::register(m)?;
+    builders::register(m)?;
+    isosurface::register(m)?;
+    render::register(m)?;
+    export::register(m)?;
+    #[cfg(feature = "view")]
+    view::register(m)?;
     Ok(())
 }

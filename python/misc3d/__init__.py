@@ -1,0 +1,113 @@
+"""misc3d: isosurfaces, 3D scenes and slices of volumes (R's misc3d for Python, on Rust).
+
+The canonical names are snake_case; misc3d's camelCase names and the lowercase spellings of
+its 2007 manual are aliases (the table ``ALIASES`` below is the one place they are defined).
+"""
+
+from __future__ import annotations
+
+from . import datasets
+from ._builders import (
+    kde3d,
+    lines_tetrahedra,
+    parametric3d,
+    points_tetrahedra,
+    surface_triangles,
+)
+from ._colors import (
+    cm_colors,
+    color_names,
+    gray_colors,
+    heat_colors,
+    rainbow,
+    terrain_colors,
+    topo_colors,
+)
+from ._contour import compute_contour3d, contour3d
+from ._export import export_scene
+from ._misc3d import __version__
+from ._points import Points3D
+from ._render import Image, draw_scene, persp_lighting, phong_lighting
+from ._triangles import (
+    Material,
+    Triangles3D,
+    make_triangles,
+    scale_triangles,
+    transform_triangles,
+    translate_triangles,
+    update_triangles,
+)
+from ._volume import image3d, slices3d
+from .view import Viewer, draw_scene_view, show
+
+#: misc3d's own names (camelCase) and the seed manual's spellings -> canonical names.
+ALIASES: dict[str, str] = {
+    "computeContour3d": "compute_contour3d",
+    "drawScene": "draw_scene",
+    "drawscene": "draw_scene",
+    "drawScene_rgl": "draw_scene_view",
+    "drawscene_rgl": "draw_scene_view",
+    "phongLighting": "phong_lighting",
+    "perspLighting": "persp_lighting",
+    "phonglighting": "phong_lighting",
+    "persplighting": "persp_lighting",
+    "surfaceTriangles": "surface_triangles",
+    "surfacetriangles": "surface_triangles",
+    "makeTriangles": "make_triangles",
+    "maketriangles": "make_triangles",
+    "updateTriangles": "update_triangles",
+    "updatetriangles": "update_triangles",
+    "translateTriangles": "translate_triangles",
+    "translatetriangles": "translate_triangles",
+    "scaleTriangles": "scale_triangles",
+    "scaletriangles": "scale_triangles",
+    "transformTriangles": "transform_triangles",
+    "exportScene": "export_scene",
+    "pointsTetrahedra": "points_tetrahedra",
+    "linesTetrahedra": "lines_tetrahedra",
+}
+
+for _alias, _name in ALIASES.items():
+    globals()[_alias] = globals()[_name]
+teapot = datasets.teapot
+del _alias, _name
+
+__all__ = [
+    "ALIASES",
+    "Image",
+    "Material",
+    "Points3D",
+    "Triangles3D",
+    "Viewer",
+    "cm_colors",
+    "color_names",
+    "compute_contour3d",
+    "contour3d",
+    "datasets",
+    "draw_scene",
+    "draw_scene_view",
+    "export_scene",
+    "gray_colors",
+    "heat_colors",
+    "image3d",
+    "kde3d",
+    "lines_tetrahedra",
+    "make_triangles",
+    "parametric3d",
+    "persp_lighting",
+    "phong_lighting",
+    "points_tetrahedra",
+    "rainbow",
+    "scale_triangles",
+    "show",
+    "slices3d",
+    "surface_triangles",
+    "teapot",
+    "terrain_colors",
+    "topo_colors",
+    "transform_triangles",
+    "translate_triangles",
+    "update_triangles",
+    "__version__",
+    *ALIASES,
+]

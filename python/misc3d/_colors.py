@@ -1,0 +1,180 @@
+"""Colour specifications and R's palettes."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _misc3d as _native
+
+__all__ = [
+    "ColorSpec",
+    "to_rgba",
+    "resolve_colors",
+    "heat_colors",
+    "terrain_colors",
+    "topo_colors",
+    "rainbow",
+    "gray_colors",
+    "cm_colors",
+    "color_names",
+]
+
+ColorSpec = Union[str, Sequence[float], Sequence[Any], NDArray[Any]]
+
+
+def _from_array(arr: NDArray[Any], arg: str) -> NDArray[np.float64]:
+    a = np.asarray(arr, dtype=np.float64)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] not in (3, 4):
+        raise ValueError(f"{arg}: colour arrays must have shape (n, 3) or (n, 4), got {a.shape}")
+    if not (np.isfinite(a).all() and (a >= 0).all() and (a <= 1).all()):
+        raise ValueError(f"{arg}: RGB(A) components must lie in [0, 1]")
+    if a.shape[1] == 3:
+        a = np.concatenate([a, np.ones((len(a), 1))], axis=1)
+    return np.ascontiguousarray(a)
+
+
+def _cmap(name: str, n: int) -> NDArray[np.float64] | None:
+    try:
+        import matplotlib
+    except ImportError:
+        return None
+    try:
+        cmap = matplotlib.colormaps[name]
+    except KeyError:
+        return None
+    return np.asarray(cmap(np.linspace(0, 1, max(n, 1))), dtype=np.float64)
+
+
+def to_rgba(spec: Any, arg: str = "color") -> NDArray[np.float64]:
+    """Converts one colour or a sequence of colours into an ``(n, 4)`` float RGBA array.
+
+    Parameters
+    ----------
+    spec : str, tuple, sequence or array
+        A name (R's colour names, CSS names R lacks), ``"#RRGGBB"``/``"#RRGGBBAA"``, an RGB or
+        RGBA tuple of floats in [0, 1], a sequence of those, or an ``(n, 3)``/``(n, 4)`` array.
+    arg : str
+        The argument's name for error messages.
+
+    Raises
+    ------
+    ValueError
+        For an unknown colour name (the message names it) or components outside [0, 1].
+    """
+    if isinstance(spec, str):
+        return np.asarray(_native.parse_colors([spec], arg))
+    if isinstance(spec, np.ndarray) and spec.dtype.kind in "fiu":
+        return _from_array(spec, arg)
+    if isinstance(spec, (list, tuple)):
+        if len(spec) == 0:
+            raise ValueError(f"{arg}: empty colour sequence")
+        if all(isinstance(s, str) for s in spec):
+            return np.asarray(_native.parse_colors(list(spec), arg))
+        if all(isinstance(s, (int, float, np.number)) and not isinstance(s, bool) for s in spec):
+            return _from_array(np.asarray(spec, dtype=np.float64), arg)
+        return np.concatenate([to_rgba(s, arg) for s in spec], axis=0)
+    if isinstance(spec, np.ndarray) and spec.dtype.kind in "US":
+        return np.asarray(_native.parse_colors([str(s) for s in spec.ravel()], arg))
+    if isinstance(spec, np.ndarray) and spec.dtype == object:
+        return to_rgba(list(spec.ravel()), arg)
+    raise TypeError(f"{arg}: cannot interpret {type(spec).__name__} as a colour")
+
+
+def resolve_colors(
+    spec: Any,
+    n: int,
+    arg: str,
+    midpoints: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Resolves a colour spec for a mesh of ``n`` triangles into a ``(1, 4)`` or ``(n, 4)``
+    array; a callable is evaluated at the ``(n, 3)`` triangle midpoints."""
+    if callable(spec) and not isinstance(spec, str):
+        if midpoints is None:
+            raise ValueError(f"{arg}: a colour function needs the triangle midpoints")
+        out = spec(midpoints[:, 0], midpoints[:, 1], midpoints[:, 2])
+        rgba = to_rgba(out if not isinstance(out, str) else [out], arg)
+        if len(rgba) not in (1, n):
+            raise ValueError(
+                f"{arg}: the colour function returned {len(rgba)} colours for {n} triangles"
+            )
+        return rgba
+    rgba = to_rgba(spec, arg)
+    rgba.setflags(write=False)
+    return rgba
+
+
+def _alpha_arg(alpha: float | None) -> float | None:
+    if alpha is None:
+        return None
+    a = float(alpha)
+    if not 0.0 <= a <= 1.0:
+        raise ValueError(f"alpha: must lie in [0, 1], got {alpha}")
+    return a
+
+
+def _n_arg(n: int) -> int:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"n: expected an integer >= 0, got {n!r}")
+    return int(n)
+
+
+def heat_colors(n: int, alpha: float | None = None) -> list[str]:
+    """R's ``heat.colors(n)``: ``n`` hex colours from red through yellow to white."""
+    return list(_native.palette("heat", _n_arg(n), _alpha_arg(alpha)))
+
+
+def terrain_colors(n: int, alpha: float | None = None) -> list[str]:
+    """R's ``terrain.colors(n)``."""
+    return list(_native.palette("terrain", _n_arg(n), _alpha_arg(alpha)))
+
+
+def topo_colors(n: int, alpha: float | None = None) -> list[str]:
+    """R's ``topo.colors(n)``."""
+    return list(_native.palette("topo", _n_arg(n), _alpha_arg(alpha)))
+
+
+def rainbow(n: int, alpha: float | None = None) -> list[str]:
+    """R's ``rainbow(n)``."""
+    return list(_native.palette("rainbow", _n_arg(n), _alpha_arg(alpha)))
+
+
+def cm_colors(n: int, alpha: float | None = None) -> list[str]:
+    """R's ``cm.colors(n)``: cyan to magenta."""
+    return list(_native.palette("cm", _n_arg(n), _alpha_arg(alpha)))
+
+
+def gray_colors(
+    n: int, start: float = 0.3, end: float = 0.9, gamma: float = 2.2, alpha: float | None = None
+) -> list[str]:
+    """R's ``gray.colors(n, start, end, gamma)``: gamma-corrected greys."""
+    for name, x in (("start", start), ("end", end)):
+        if not 0.0 <= x <= 1.0:
+            raise ValueError(f"{name}: must lie in [0, 1], got {x}")
+    return list(_native.palette("gray", _n_arg(n), _alpha_arg(alpha), start, end, gamma))
+
+
+def color_names() -> list[str]:
+    """Every colour name misc3d knows (R's 657 and the CSS names R lacks)."""
+    return list(_native.color_names())
+
+
+def palette_colors(col: Any, arg: str = "col") -> NDArray[np.float64]:
+    """A colour list (a spec as in :func:`to_rgba`) or a matplotlib colormap name (256 colours)
+    as an ``(n, 4)`` array."""
+    if isinstance(col, str):
+        try:
+            return to_rgba(col, arg)
+        except ValueError:
+            cm = _cmap(col, 256)
+            if cm is None:
+                raise
+            return cm
+    return to_rgba(col, arg)
+
+

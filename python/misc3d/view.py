@@ -1,23 +1,398 @@
-"""The interactive viewer (in progress: issue 5)."""
+"""The interactive viewer: ``engine="view"`` (misc3d's ``"rgl"``) and the ``misc3d-view`` script.
+
+Each window is a separate process (``python -m misc3d.view --serve``, which runs the Rust viewer
+of the extension module) fed with scenes over a pipe, so the prompt stays free and closing a
+window never affects Python. A :class:`Viewer` is the handle of one such process.
+
+Environment: ``MISC3D_VIEW=offscreen`` runs the viewer headless (screenshots work, nothing is
+shown); ``MISC3D_VIEW_TIMEOUT`` is the reply timeout in seconds (default 120).
+"""
 
 from __future__ import annotations
 
-from typing import Any
+import atexit
+import os
+import select
+import struct
+import subprocess
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+__all__ = ["Viewer", "ViewerError", "draw_scene_view", "show", "main"]
+
+_OPEN: list[Viewer] = []
+_WARNED = False
+
+
+class ViewerError(RuntimeError):
+    """The viewer process failed, was closed, or did not answer in time."""
+
+
+def _offscreen() -> bool:
+    return os.environ.get("MISC3D_VIEW", "") == "offscreen"
+
+
+def _timeout() -> float:
+    try:
+        return float(os.environ.get("MISC3D_VIEW_TIMEOUT", "120"))
+    except ValueError:
+        return 120.0
+
+
+def _f32(a: Any) -> bytes:
+    return np.ascontiguousarray(a, dtype="<f4").tobytes()
+
+
+def _encode_scene(
+    scene: Any,
+    add: bool,
+    background: tuple[float, float, float, float],
+    light: tuple[float, float, float, float],
+    bbox: bool,
+) -> bytes:
+    from ._points import Points3D
+    from ._triangles import Triangles3D, scene_list
+
+    items = scene_list(scene)
+    meshes = [o for o in items if isinstance(o, Triangles3D)]
+    points = [o for o in items if isinstance(o, Points3D)]
+    out = [struct.pack("<BB4f4fB", 1, int(add), *background, *light, int(bbox))]
+    out.append(struct.pack("<I", len(meshes)))
+    for m in meshes:
+        v = np.asarray(m.vertices)
+        f = np.asarray(m.faces)
+        smooth = int(m.smooth)
+        normals = np.asarray(m.normals) if smooth > 0 else None
+        color = np.asarray(m.color)
+        color2 = np.zeros((0, 4)) if m.color2 is None else np.asarray(m.color2)
+        alpha = np.asarray(m.alpha)
+        col_mesh = None if m.col_mesh is None else np.asarray(m.col_mesh)[0]
+        mat = m.material
+        out.append(
+            struct.pack(
+                "<IIBIIIBBI5f",
+                len(v),
+                len(f),
+                int(normals is not None),
+                len(color),
+                len(color2),
+                len(alpha),
+                int(col_mesh is not None),
+                int(bool(m.fill)),
+                smooth,
+                mat.ambient,
+                mat.diffuse,
+                mat.specular,
+                mat.exponent,
+                mat.sr,
+            )
+        )
+        out.append(_f32(v))
+        if normals is not None:
+            out.append(_f32(normals))
+        out.append(np.ascontiguousarray(f, dtype="<u4").tobytes())
+        out += [_f32(color), _f32(color2), _f32(alpha)]
+        if col_mesh is not None:
+            out.append(_f32(col_mesh))
+    out.append(struct.pack("<I", len(points)))
+    for p in points:
+        out.append(
+            struct.pack(
+                "<IIIfB", len(p.positions), len(p.colors), len(p.alphas), p.radius, int(p.sprites)
+            )
+        )
+        out += [_f32(p.positions), _f32(p.colors), _f32(p.alphas)]
+    return b"".join(out)
 
 
 class Viewer:
-    """Handle of an open viewer window (in progress)."""
+    """Handle of one viewer window (a separate process).
+
+    Created by :func:`draw_scene_view` (``draw_scene(..., engine="view")``, ``contour3d(...,
+    engine="view")``); not meant to be constructed directly.
+
+    Parameters
+    ----------
+    offscreen : bool, optional
+        Run headless (default: ``MISC3D_VIEW=offscreen``).
+    """
+
+    def __init__(self, offscreen: bool | None = None) -> None:
+        self.offscreen = _offscreen() if offscreen is None else bool(offscreen)
+        cmd = [sys.executable, "-m", "misc3d.view", "--serve"]
+        if self.offscreen:
+            cmd.append("--offscreen")
+        self._stderr: IO[bytes] = tempfile.TemporaryFile()
+        self._proc = subprocess.Popen(
+            cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr
+        )
+        self._closed = False
+        _OPEN.append(self)
+
+    @property
+    def pid(self) -> int:
+        """Process id of the viewer."""
+        return self._proc.pid
+
+    def is_open(self) -> bool:
+        """Whether the window (process) is still running."""
+        return not self._closed and self._proc.poll() is None
+
+    def _stderr_text(self) -> str:
+        try:
+            self._stderr.seek(0)
+            return self._stderr.read().decode(errors="replace").strip()[-2000:]
+        except (OSError, ValueError):
+            return ""
+
+    def _fail(self, what: str) -> ViewerError:
+        code = self._proc.poll()
+        msg = f"viewer {what}"
+        if code is not None:
+            msg += f" (process exited with code {code})"
+        err = self._stderr_text()
+        if err:
+            msg += f":\n{err}"
+        return ViewerError(msg)
+
+    def _request(self, payload: bytes, timeout: float | None = None) -> str:
+        if self._closed:
+            raise ViewerError("viewer was closed")
+        if self._proc.poll() is not None:
+            raise self._fail("is not running (window closed?)")
+        stdin, stdout = self._proc.stdin, self._proc.stdout
+        assert stdin is not None and stdout is not None
+        try:
+            stdin.write(struct.pack("<I", len(payload)) + payload)
+            stdin.flush()
+        except (BrokenPipeError, OSError):
+            raise self._fail("is not running (window closed?)") from None
+        head = self._read(stdout, 4, timeout)
+        (n,) = struct.unpack("<I", head)
+        body = self._read(stdout, n, timeout)
+        text = body[1:].decode(errors="replace")
+        if body[:1] != b"\x00":
+            raise ViewerError(text)
+        return text
+
+    def _read(self, f: IO[bytes], n: int, timeout: float | None) -> bytes:
+        limit = _timeout() if timeout is None else timeout
+        buf = b""
+        fd = f.fileno()
+        while len(buf) < n:
+            ready, _, _ = select.select([fd], [], [], limit)
+            if not ready:
+                raise self._fail(f"did not answer within {limit:g} s")
+            chunk = os.read(fd, n - len(buf))
+            if not chunk:
+                raise self._fail("closed the connection")
+            buf += chunk
+        return buf
+
+    def show_scene(
+        self,
+        scene: Any,
+        add: bool = False,
+        col_bg: Any = "white",
+        light: Any = (0, 0, 1),
+        bbox: bool = False,
+    ) -> Viewer:
+        """Shows ``scene`` (replacing the current one, or added to it with ``add=True``)."""
+        from ._colors import to_rgba
+
+        bg = to_rgba("white" if col_bg in (None, "transparent") else col_bg, "col_bg")[0]
+        li = [float(x) for x in np.asarray(light, dtype=float).ravel()]
+        if len(li) not in (3, 4):
+            raise ValueError(f"light: expected 3 or 4 numbers, got {len(li)}")
+        if len(li) == 3:
+            li.append(1.0)
+        payload = _encode_scene(
+            scene, add, tuple(float(x) for x in bg), tuple(li), bool(bbox)  # type: ignore[arg-type]
+        )
+        self._request(payload)
+        return self
+
+    def add(self, scene: Any) -> Viewer:
+        """Adds ``scene`` (meshes and points) to this window."""
+        return self.show_scene(scene, add=True)
+
+    def screenshot(self, path: str | os.PathLike[str], width: int = 800, height: int = 800) -> Path:
+        """Renders the current view at ``width`` x ``height`` into the PNG ``path``."""
+        p = Path(path).resolve()
+        if not (0 < int(width) <= 16384 and 0 < int(height) <= 16384):
+            raise ValueError(f"width, height: must lie in 1..16384, got {width}x{height}")
+        self._request(struct.pack("<BII", 2, int(width), int(height)) + str(p).encode())
+        return p
+
+    def info(self) -> str:
+        """The GPU adapter the viewer uses (name, backend, device type)."""
+        return self._request(b"\x04")
+
+    def close(self, timeout: float = 10.0) -> None:
+        """Closes the window and waits for its process to end (no zombie remains)."""
+        if not self._closed and self._proc.poll() is None:
+            try:
+                self._request(b"\x03", timeout=timeout)
+            except ViewerError:
+                pass
+        self._closed = True
+        for f in (self._proc.stdin, self._proc.stdout):
+            try:
+                if f is not None:
+                    f.close()
+            except OSError:
+                pass
+        try:
+            self._proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self._proc.kill()
+            self._proc.wait()
+        self._stderr.close()
+        if self in _OPEN:
+            _OPEN.remove(self)
+
+    def wait(self) -> None:
+        """Blocks until the user closes the window."""
+        self._proc.wait()
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "open" if self.is_open() else "closed"
+        kind = "offscreen " if self.offscreen else ""
+        return f"<misc3d Viewer {kind}pid={self._proc.pid} {state}>"
 
 
-def draw_scene_view(scene: Any, *args: Any, **kwargs: Any) -> Any:
-    """``draw_scene(..., engine="view")``."""
-    raise NotImplementedError("draw_scene_view: in progress")
+def _last_open() -> Viewer | None:
+    for v in reversed(_OPEN):
+        if v.is_open():
+            return v
+    return None
+
+
+_IGNORED = {
+    "screen", "scale", "r_mat", "perspective", "distance", "xlim", "ylim", "zlim", "aspect",
+    "polynum", "lighting", "depth", "width", "height", "file", "newpage", "engine",
+}  # fmt: skip
+
+
+def draw_scene_view(
+    scene: Any,
+    add: bool = False,
+    light: Any = (0, 0, 1),
+    col_bg: Any = "white",
+    fill: bool = True,
+    col_mesh: Any = None,
+    bbox: bool = False,
+    **kwargs: Any,
+) -> Any:
+    """``draw_scene(..., engine="view")``: shows ``scene`` in a viewer window.
+
+    Parameters
+    ----------
+    scene : Triangles3D, Points3D or list of them
+        What to draw.
+    add : bool or Viewer
+        Add to the last open window (True) or to the given one.
+    light : sequence of 3 or 4 float
+        Light direction in view coordinates (follows the camera), optional intensity.
+    col_bg : colour
+        Background (``"transparent"`` draws white).
+    fill : bool
+        ``False`` draws every mesh as a wire frame in ``col_mesh`` (default black).
+    col_mesh : colour, optional
+        Edge colour for ``fill=False``.
+    bbox : bool
+        Show the bounding box with axis ticks.
+    **kwargs
+        Other ``draw_scene`` arguments are accepted; the viewer's camera starts at
+        ``draw_scene``'s default view.
+
+    Returns
+    -------
+    Viewer or Image
+        The window's handle; where no display can be opened (and ``MISC3D_VIEW`` is not
+        ``offscreen``) a warning and the software renderer's ``Image`` instead.
+    """
+    global _WARNED
+    unknown = set(kwargs) - _IGNORED
+    if unknown:
+        raise TypeError(f"draw_scene_view: unexpected arguments {sorted(unknown)}")
+    from . import _misc3d
+
+    no_display = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if not getattr(_misc3d, "HAS_VIEWER", False) or (no_display and not _offscreen()):
+        if not _WARNED:
+            why = "no display" if getattr(_misc3d, "HAS_VIEWER", False) else "no viewer built"
+            warnings.warn(
+                f'engine="view": {why}; drawing with engine="standard" instead '
+                "(set MISC3D_VIEW=offscreen for headless viewer screenshots)",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+            _WARNED = True
+        from ._render import draw_scene
+
+        return draw_scene(
+            scene, add=add, engine="standard", light=light, col_bg=col_bg, fill=fill,
+            col_mesh=col_mesh, **{k: v for k, v in kwargs.items() if k != "engine"},
+        )  # fmt: skip
+    if not fill:
+        scene = _as_wire(scene, "black" if col_mesh is None else col_mesh)
+    if isinstance(add, Viewer):
+        return add.show_scene(scene, add=True, col_bg=col_bg, light=light, bbox=bbox)
+    if add:
+        v = _last_open()
+        if v is not None:
+            return v.show_scene(scene, add=True, col_bg=col_bg, light=light, bbox=bbox)
+    v = Viewer()
+    try:
+        return v.show_scene(scene, col_bg=col_bg, light=light, bbox=bbox)
+    except Exception:
+        v.close()
+        raise
+
+
+def _as_wire(scene: Any, col_mesh: Any) -> list[Any]:
+    from ._triangles import Triangles3D, scene_list, update_triangles
+
+    return [
+        update_triangles(o, fill=False, col_mesh=col_mesh) if isinstance(o, Triangles3D) else o
+        for o in scene_list(scene)
+    ]
 
 
 def show() -> None:
-    """Block until every viewer window is closed."""
+    """Blocks until every viewer window is closed (returns at once for offscreen viewers)."""
+    for v in list(_OPEN):
+        if v.offscreen:
+            continue
+        v.wait()
 
 
-def main() -> None:
-    """The ``misc3d-view`` console script."""
-    raise SystemExit("misc3d-view: in progress")
+@atexit.register
+def _close_all() -> None:
+    for v in list(_OPEN):
+        if v.offscreen or not v.is_open():
+            v.close()
+        else:
+            # a window outlives nothing: stdin closes with us and the viewer exits
+            pass
+
+
+def main(argv: list[str] | None = None) -> None:
+    """The ``misc3d-view`` console script: the same code as the cargo binary."""
+    from . import _misc3d
+
+    args = sys.argv[1:] if argv is None else list(argv)
+    if not getattr(_misc3d, "HAS_VIEWER", False):
+        raise SystemExit("misc3d-view: this build of misc3d has no viewer (feature 'view')")
+    raise SystemExit(_misc3d.view_main(args))
+
+
+if __name__ == "__main__":
+    main()

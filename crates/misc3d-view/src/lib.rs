@@ -1,1 +1,361 @@
-//! misc3d viewer (in progress).
+//! misc3d's interactive viewer (egui + wgpu): the scene renderer, the window, headless
+//! screenshots, the `misc3d-view` command line and the server that Python's `engine="view"`
+//! talks to over a pipe.
+//!
+//! [`run`] is the one entry point: the cargo binary and Python's `misc3d-view` console script
+//! (through the extension module) both call it with the command line.
+#![warn(missing_docs)]
+
+pub mod app;
+pub mod camera;
+pub mod contour;
+pub mod loaders;
+pub mod npy;
+pub mod offscreen;
+pub mod protocol;
+pub mod renderer;
+pub mod scene;
+
+use app::{App, View, VolumeSource};
+use protocol::{Command, Incoming, Reply};
+use std::path::PathBuf;
+use std::sync::mpsc;
+
+/// Exit code for bad input (unreadable file, bad arguments).
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code when no window or GPU could be opened.
+pub const EXIT_NO_DEVICE: i32 = 3;
+
+const USAGE: &str =
+    "usage: misc3d-view [FILE.npy|.ply|.off|.obj|.glb] [--level L] [--color C] [--alpha A]
+                   [--bbox] [--title T] [--size WxH] [--screenshot OUT.png] [--offscreen]
+       misc3d-view --serve [--offscreen]     (used by misc3d's engine=\"view\")
+       misc3d-view --info                    (print the GPU adapter)
+  drag: orbit, wheel: zoom, right/middle or shift drag: pan, double click: reset view";
+
+/// Parsed command line.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Options {
+    /// Volume or mesh file.
+    pub file: Option<PathBuf>,
+    /// Isosurface level (volumes).
+    pub level: Option<f32>,
+    /// Surface colour.
+    pub color: [f32; 4],
+    /// Write a PNG headless and exit.
+    pub screenshot: Option<PathBuf>,
+    /// Window / screenshot size.
+    pub size: [u32; 2],
+    /// Serve Python on stdin/stdout.
+    pub serve: bool,
+    /// No window (also `MISC3D_VIEW=offscreen`).
+    pub offscreen: bool,
+    /// Show the bounding box.
+    pub bbox: bool,
+    /// Window title.
+    pub title: String,
+    /// Print the adapter and exit.
+    pub info: bool,
+    /// `--color` was given (mesh files keep their own colours otherwise).
+    pub color_set: bool,
+}
+
+/// Parses the command line (without the program name).
+pub fn parse_args(args: &[String]) -> Result<Options, String> {
+    let mut o = Options {
+        color: [1.0, 0.0, 0.0, 1.0],
+        size: [800, 800],
+        title: "misc3d".into(),
+        offscreen: std::env::var("MISC3D_VIEW").is_ok_and(|v| v == "offscreen"),
+        ..Default::default()
+    };
+    let mut it = args.iter();
+    let num = |v: Option<&String>, what: &str| -> Result<f32, String> {
+        let v = v.ok_or_else(|| format!("{what}: missing value"))?;
+        v.parse::<f32>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("{what}: not a number: {v:?}"))
+    };
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--level" => o.level = Some(num(it.next(), "--level")?),
+            "--alpha" => {
+                let x = num(it.next(), "--alpha")?;
+                if !(0.0..=1.0).contains(&x) {
+                    return Err(format!("--alpha: must lie in [0, 1], got {x}"));
+                }
+                o.color[3] = x;
+            }
+            "--color" => {
+                let v = it.next().ok_or("--color: missing value")?;
+                let c = misc3d_core::color::parse_color(v, "--color").map_err(|e| e.to_string())?;
+                o.color = [
+                    c[0] as f32,
+                    c[1] as f32,
+                    c[2] as f32,
+                    o.color[3] * c[3] as f32,
+                ];
+                o.color_set = true;
+            }
+            "--screenshot" => {
+                o.screenshot = Some(PathBuf::from(
+                    it.next().ok_or("--screenshot: missing path")?,
+                ))
+            }
+            "--size" => {
+                let v = it.next().ok_or("--size: missing WxH")?;
+                let parsed = v
+                    .split_once(['x', 'X'])
+                    .and_then(|(w, h)| Some([w.parse::<u32>().ok()?, h.parse::<u32>().ok()?]));
+                match parsed {
+                    Some([w, h]) if (1..=16384).contains(&w) && (1..=16384).contains(&h) => {
+                        o.size = [w, h]
+                    }
+                    _ => return Err(format!("--size: expected WxH like 800x600, got {v:?}")),
+                }
+            }
+            "--title" => o.title = it.next().ok_or("--title: missing value")?.clone(),
+            "--serve" => o.serve = true,
+            "--offscreen" => o.offscreen = true,
+            "--bbox" => o.bbox = true,
+            "--info" => o.info = true,
+            "-h" | "--help" => return Err(USAGE.into()),
+            s if s.starts_with('-') => return Err(format!("unknown option {s}\n{USAGE}")),
+            s => {
+                if o.file.is_some() {
+                    return Err(format!("only one file, got a second: {s}"));
+                }
+                o.file = Some(PathBuf::from(s));
+            }
+        }
+    }
+    Ok(o)
+}
+
+/// Loads the file of `o` into a view.
+pub fn load_view(o: &Options) -> Result<Option<View>, String> {
+    let Some(path) = &o.file else { return Ok(None) };
+    let title = format!(
+        "misc3d-view: {}",
+        path.file_name()
+            .map(|s| s.to_string_lossy())
+            .unwrap_or_default()
+    );
+    let is_npy = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("npy"));
+    let mut view = if is_npy {
+        let vol = npy::load(path)?;
+        View::from_volume(title, VolumeSource::new(vol, o.level, o.color))
+    } else {
+        let mut s = loaders::load_mesh(path)?;
+        if s.n_triangles() == 0 {
+            return Err(format!("{}: no triangles", path.display()));
+        }
+        for m in &mut s.meshes {
+            m.alpha = vec![o.color[3]];
+            if o.color_set {
+                m.color = vec![[o.color[0], o.color[1], o.color[2], 1.0]];
+            }
+        }
+        View::new(title, s)
+    };
+    view.settings.bbox = o.bbox;
+    Ok(Some(view))
+}
+
+/// Runs the viewer with command line `args` (without the program name); returns the exit code.
+pub fn run(args: Vec<String>) -> i32 {
+    let o = match parse_args(&args) {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("misc3d-view: {e}");
+            return if e == USAGE { 0 } else { EXIT_BAD_INPUT };
+        }
+    };
+    let view = match load_view(&o) {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("misc3d-view: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    if o.info {
+        return match offscreen::Headless::new() {
+            Ok(h) => {
+                println!("{}", offscreen::describe(&h.adapter.get_info()));
+                0
+            }
+            Err(e) => {
+                eprintln!("misc3d-view: {e}");
+                EXIT_NO_DEVICE
+            }
+        };
+    }
+    if let Some(out) = &o.screenshot {
+        let Some(view) = view else {
+            eprintln!("misc3d-view: --screenshot needs a file");
+            return EXIT_BAD_INPUT;
+        };
+        return match screenshot_file(&view, out, o.size) {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("misc3d-view: {e}");
+                EXIT_NO_DEVICE
+            }
+        };
+    }
+    if o.serve {
+        let (inbox, outbox) = spawn_pipe_threads();
+        if o.offscreen {
+            serve_headless(inbox, outbox);
+            return 0;
+        }
+        return run_window(&o, view.into_iter().collect(), Some(inbox), Some(outbox));
+    }
+    let Some(view) = view else {
+        eprintln!("misc3d-view: {USAGE}");
+        return EXIT_BAD_INPUT;
+    };
+    if o.offscreen {
+        eprintln!("misc3d-view: offscreen without --screenshot or --serve does nothing");
+        return EXIT_BAD_INPUT;
+    }
+    run_window(&o, vec![view], None, None)
+}
+
+/// Renders `view` headless into the PNG `out`.
+pub fn screenshot_file(view: &View, out: &std::path::Path, size: [u32; 2]) -> Result<(), String> {
+    let h = offscreen::Headless::new()?;
+    let img = h.screenshot(&view.scene, &view.camera, &view.settings, size[0], size[1])?;
+    img.save(out)
+        .map_err(|e| format!("cannot write {}: {e}", out.display()))
+}
+
+/// Opens the window (blocks until it is closed).
+pub fn run_window(
+    o: &Options,
+    views: Vec<View>,
+    inbox: Option<mpsc::Receiver<Incoming>>,
+    outbox: Option<mpsc::Sender<Reply>>,
+) -> i32 {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_inner_size([o.size[0] as f32 + 220.0, o.size[1] as f32])
+            .with_title(o.title.clone()),
+        ..Default::default()
+    };
+    let r = eframe::run_native(
+        &o.title,
+        options,
+        Box::new(move |cc| {
+            let app =
+                App::new(views, inbox, outbox).with_render_state(cc.wgpu_render_state.clone());
+            Ok(Box::new(app))
+        }),
+    );
+    match r {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("misc3d-view: cannot open a window: {e}");
+            EXIT_NO_DEVICE
+        }
+    }
+}
+
+/// Starts the stdin reader and stdout writer threads of `--serve`.
+fn spawn_pipe_threads() -> (mpsc::Receiver<Incoming>, mpsc::Sender<Reply>) {
+    let (tx, rx) = mpsc::channel::<Incoming>();
+    let (rtx, rrx) = mpsc::channel::<Reply>();
+    std::thread::spawn(move || {
+        let mut stdin = std::io::stdin().lock();
+        loop {
+            match protocol::read_frame(&mut stdin) {
+                Ok(Some(f)) => {
+                    if tx.send(protocol::decode(&f)).is_err() {
+                        break;
+                    }
+                }
+                // the other side is gone: close
+                Ok(None) | Err(_) => {
+                    let _ = tx.send(Ok(Command::Close));
+                    break;
+                }
+            }
+        }
+    });
+    std::thread::spawn(move || {
+        let mut out = std::io::stdout().lock();
+        for r in rrx {
+            if protocol::write_reply(&mut out, &r).is_err() {
+                break;
+            }
+        }
+    });
+    (rx, rtx)
+}
+
+/// The `--serve --offscreen` loop: same commands, no window.
+pub fn serve_headless(inbox: mpsc::Receiver<Incoming>, outbox: mpsc::Sender<Reply>) {
+    let gpu = offscreen::Headless::new();
+    let mut views: Vec<View> = Vec::new();
+    for cmd in inbox {
+        let (reply, stop) = match cmd {
+            Err(e) => (Reply::Err(e), false),
+            Ok(Command::Close) => (Reply::Ok("closing".into()), true),
+            Ok(Command::Info) => (
+                match &gpu {
+                    Ok(h) => Reply::Ok(offscreen::describe(&h.adapter.get_info())),
+                    Err(e) => Reply::Err(e.clone()),
+                },
+                false,
+            ),
+            Ok(Command::Scene {
+                add,
+                scene,
+                settings,
+                view,
+            }) => {
+                app::apply_scene(&mut views, add, scene, settings, view);
+                (
+                    Reply::Ok(format!(
+                        "{} triangles",
+                        views.last().map_or(0, |v| v.scene.n_triangles())
+                    )),
+                    false,
+                )
+            }
+            Ok(Command::Screenshot {
+                path,
+                width,
+                height,
+            }) => {
+                let r = match (&gpu, views.last()) {
+                    (Err(e), _) => Err(e.clone()),
+                    (_, None) => Err("screenshot: no scene".to_string()),
+                    (Ok(h), Some(v)) => h
+                        .screenshot(&v.scene, &v.camera, &v.settings, width, height)
+                        .and_then(|img| {
+                            img.save(&path)
+                                .map_err(|e| format!("screenshot: cannot write {path}: {e}"))
+                        }),
+                };
+                (
+                    match r {
+                        Ok(()) => Reply::Ok(path),
+                        Err(e) => Reply::Err(e),
+                    },
+                    false,
+                )
+            }
+        };
+        let _ = outbox.send(reply);
+        if stop {
+            break;
+        }
+    }
+    // let the writer flush the last reply
+    drop(outbox);
+    std::thread::sleep(std::time::Duration::from_millis(50));
+}

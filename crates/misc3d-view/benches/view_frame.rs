@@ -1,0 +1,275 @@
+//! Frame time of the viewer's renderer against a minimal raw-wgpu peer (indexed vertex buffer,
+//! one pipeline, the same MSAA 4x target) at 1024x1024, for 200k, 1M and 5M triangles.
+//! `cargo bench -p misc3d-view --bench view_frame` (keep it short: `MISC3D_BENCH_SIZES=200000`).
+
+use egui_wgpu::wgpu;
+use misc3d_view::camera::Camera;
+use misc3d_view::offscreen::{describe, Headless};
+use misc3d_view::renderer::{GpuScene, Settings, Target};
+use misc3d_view::scene::{Mesh, Scene};
+use std::time::Instant;
+use wgpu::util::DeviceExt;
+
+/// A UV sphere with about `n` triangles.
+fn sphere(n: usize) -> Mesh {
+    let k = ((n as f64 / 2.0).sqrt()).ceil() as usize;
+    let (nu, nv) = (k, k);
+    let mut v = Vec::with_capacity((nu + 1) * (nv + 1));
+    for i in 0..=nu {
+        let th = std::f32::consts::PI * i as f32 / nu as f32;
+        for j in 0..=nv {
+            let ph = 2.0 * std::f32::consts::PI * j as f32 / nv as f32;
+            v.push([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]);
+        }
+    }
+    let id = |i: usize, j: usize| (i * (nv + 1) + j) as u32;
+    let mut f = Vec::with_capacity(2 * nu * nv);
+    for i in 0..nu {
+        for j in 0..nv {
+            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::new(v, f, [1.0, 0.0, 0.0, 1.0])
+}
+
+fn wait(h: &Headless) {
+    h.device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+}
+
+fn median(mut t: Vec<f64>) -> f64 {
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
+const RAW: &str = r#"
+struct U { mvp: mat4x4<f32> };
+@group(0) @binding(0) var<uniform> u: U;
+struct O { @builtin(position) p: vec4<f32>, @location(0) n: vec3<f32> };
+@vertex fn vs(@location(0) p: vec3<f32>, @location(1) n: vec3<f32>) -> O {
+    var o: O; o.p = u.mvp * vec4<f32>(p, 1.0); o.n = n; return o;
+}
+@fragment fn fs(i: O) -> @location(0) vec4<f32> {
+    let d = max(normalize(i.n).z, 0.0);
+    return vec4<f32>(0.3 + 0.7 * d, 0.0, 0.0, 1.0);
+}
+"#;
+
+fn raw_frame_ms(h: &Headless, m: &Mesh, frames: usize) -> f64 {
+    let d = &h.device;
+    let normals = m.vertex_normals();
+    let verts: Vec<f32> = m
+        .vertices
+        .iter()
+        .zip(&normals)
+        .flat_map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
+        .collect();
+    let vb = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(&verts),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let ib = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: None,
+        contents: bytemuck::cast_slice(m.faces.as_flattened()),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    let ub = d.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: 64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let module = d.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: None,
+        source: wgpu::ShaderSource::Wgsl(RAW.into()),
+    });
+    let bgl = d.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: None,
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let bg = d.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &bgl,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: ub.as_entire_binding(),
+        }],
+    });
+    let pl = d.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: None,
+        bind_group_layouts: &[Some(&bgl)],
+        immediate_size: 0,
+    });
+    let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+    let samples = h.renderer.samples;
+    let pipe = d.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: None,
+        layout: Some(&pl),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: 24,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &attrs,
+            })],
+        },
+        primitive: Default::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: misc3d_view::renderer::DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: samples,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs"),
+            compilation_options: Default::default(),
+            targets: &[Some(misc3d_view::renderer::COLOR_FORMAT.into())],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let size = wgpu::Extent3d {
+        width: 1024,
+        height: 1024,
+        depth_or_array_layers: 1,
+    };
+    let tex = |format, samples| {
+        d.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size,
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        })
+        .create_view(&Default::default())
+    };
+    let msaa = tex(misc3d_view::renderer::COLOR_FORMAT, samples);
+    let resolve = tex(misc3d_view::renderer::COLOR_FORMAT, 1);
+    let depth = tex(misc3d_view::renderer::DEPTH_FORMAT, samples);
+    let cam = Camera::default_for(Scene::from_mesh(m.clone()).ranges());
+    let mut times = Vec::new();
+    for i in 0..frames + 1 {
+        let mut c = cam.clone();
+        c.orbit(i as f32, 0.0);
+        let mvp = c.projection(1024, 1024) * c.view_matrix();
+        h.queue
+            .write_buffer(&ub, 0, bytemuck::cast_slice(&mvp.to_cols_array()));
+        let t0 = Instant::now();
+        let mut enc = d.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &msaa,
+                    depth_slice: None,
+                    resolve_target: Some(&resolve),
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipe);
+            pass.set_bind_group(0, &bg, &[]);
+            pass.set_vertex_buffer(0, vb.slice(..));
+            pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..3 * m.faces.len() as u32, 0, 0..1);
+        }
+        h.queue.submit([enc.finish()]);
+        wait(h);
+        if i > 0 {
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    median(times)
+}
+
+fn viewer_frame_ms(h: &Headless, m: &Mesh, frames: usize, alpha: f32) -> (f64, f64) {
+    let mut m = m.clone();
+    m.alpha = vec![alpha];
+    let scene = Scene::from_mesh(m);
+    let cam = Camera::default_for(scene.ranges());
+    let t0 = Instant::now();
+    let mut gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
+    wait(h);
+    let upload = t0.elapsed().as_secs_f64() * 1e3;
+    let target = Target::new(&h.device, [1024, 1024], h.renderer.samples);
+    let mut times = Vec::new();
+    for i in 0..frames + 1 {
+        let mut c = cam.clone();
+        c.orbit(i as f32, 0.0);
+        let t0 = Instant::now();
+        let mut enc = h.device.create_command_encoder(&Default::default());
+        h.renderer.render(
+            &h.queue,
+            &mut enc,
+            &target,
+            &mut gpu,
+            &c,
+            &Settings::default(),
+        );
+        h.queue.submit([enc.finish()]);
+        wait(h);
+        if i > 0 {
+            times.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    (median(times), upload)
+}
+
+fn main() {
+    let h = Headless::new().expect("GPU");
+    println!("adapter: {}", describe(&h.adapter.get_info()));
+    println!("target 1024x1024, MSAA {}x; median of the frames after a warm-up frame, each with a new rotation", h.renderer.samples);
+    let sizes: Vec<usize> = std::env::var("MISC3D_BENCH_SIZES")
+        .ok()
+        .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
+        .unwrap_or_else(|| vec![200_000, 1_000_000, 5_000_000]);
+    println!("| triangles | raw wgpu ms | viewer ms | ratio | viewer fps | upload ms | viewer alpha 0.5 ms (sorted) |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    for n in sizes {
+        let m = sphere(n);
+        let frames = if n > 2_000_000 { 3 } else { 5 };
+        let raw = raw_frame_ms(&h, &m, frames);
+        let (view, upload) = viewer_frame_ms(&h, &m, frames, 1.0);
+        let (blend, _) = viewer_frame_ms(&h, &m, frames.min(3), 0.5);
+        println!(
+            "| {} | {raw:.1} | {view:.1} | {:.2} | {:.1} | {upload:.0} | {blend:.1} |",
+            m.faces.len(),
+            view / raw,
+            1000.0 / view
+        );
+    }
+}

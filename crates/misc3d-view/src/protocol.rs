@@ -1,0 +1,397 @@
+//! The pipe protocol between Python and a viewer process.
+//!
+//! Frames, both ways: `u32 length (LE)` then `length` bytes. A request starts with an opcode
+//! byte; a reply with a status byte (0 ok, 1 error) and a UTF-8 message. All numbers are little
+//! endian. `SCENE` (opcode 1):
+//!
+//! ```text
+//! u8 add; f32x4 background; f32x4 light; u8 bbox; u8 scale; u32 n_screen, n_screen x (u8 axis
+//!   0/1/2 = x/y/z, f32 degrees)   -- misc3d's `screen` and `scale` for the first camera
+//! u32 n_meshes, then per mesh:
+//!   u32 nv, u32 nf, u8 has_normals, u32 n_color, u32 n_color2, u32 n_alpha, u8 has_col_mesh,
+//!   u8 fill, u32 smooth, f32x5 material (ambient, diffuse, specular, exponent, sr)
+//!   f32 vertices[3 nv], [f32 normals[3 nv]], u32 faces[3 nf], f32 color[4 n_color],
+//!   f32 color2[4 n_color2], f32 alpha[n_alpha], [f32 col_mesh[4]]
+//! u32 n_point_sets, then per set:
+//!   u32 k, u32 n_colors, u32 n_alphas, f32 radius, u8 sprites,
+//!   f32 positions[3 k], f32 colors[4 n_colors], f32 alphas[n_alphas]
+//! ```
+//!
+//! `SCREENSHOT` (2): `u32 width, u32 height`, then the UTF-8 path. `CLOSE` (3). `INFO` (4): the
+//! adapter in use.
+
+use crate::camera::Axis;
+use crate::renderer::Settings;
+use crate::scene::{Material, Mesh, Points, Scene};
+use std::io::{Read, Write};
+
+/// A request from Python.
+#[derive(Debug)]
+pub enum Command {
+    /// Show a scene (replace, or add to the current one).
+    Scene {
+        /// Add to the current scene.
+        add: bool,
+        /// The scene.
+        scene: Scene,
+        /// Drawing options.
+        settings: Option<Settings>,
+        /// misc3d's `screen` rotations and `scale` for the first camera (ignored with `add`).
+        view: Option<(Vec<(Axis, f32)>, bool)>,
+    },
+    /// Save a PNG of the current view.
+    Screenshot {
+        /// Output path.
+        path: String,
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+    /// Close the window and exit.
+    Close,
+    /// Describe the GPU adapter.
+    Info,
+}
+
+/// What the pipe reader hands to the UI: a request, or why one could not be decoded.
+pub type Incoming = Result<Command, String>;
+
+/// A reply to Python.
+#[derive(Debug, PartialEq)]
+pub enum Reply {
+    /// Success, with a message.
+    Ok(String),
+    /// Failure, with a message.
+    Err(String),
+}
+
+/// Largest frame accepted (4 GiB would be a bug on the sender's side).
+pub const MAX_FRAME: usize = 1 << 31;
+
+/// Reads one frame; `Ok(None)` at a clean end of stream.
+pub fn read_frame(r: &mut impl Read) -> std::io::Result<Option<Vec<u8>>> {
+    let mut len = [0u8; 4];
+    match r.read_exact(&mut len) {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => return Ok(None),
+        Err(e) => return Err(e),
+    }
+    let n = u32::from_le_bytes(len) as usize;
+    if n > MAX_FRAME {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "frame too large",
+        ));
+    }
+    let mut buf = Vec::new();
+    r.take(n as u64).read_to_end(&mut buf)?;
+    if buf.len() != n {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::UnexpectedEof,
+            "truncated frame",
+        ));
+    }
+    Ok(Some(buf))
+}
+
+/// Writes one reply frame.
+pub fn write_reply(w: &mut impl Write, r: &Reply) -> std::io::Result<()> {
+    let (status, msg) = match r {
+        Reply::Ok(m) => (0u8, m),
+        Reply::Err(m) => (1u8, m),
+    };
+    let len = (1 + msg.len()) as u32;
+    w.write_all(&len.to_le_bytes())?;
+    w.write_all(&[status])?;
+    w.write_all(msg.as_bytes())?;
+    w.flush()
+}
+
+struct Cursor<'a> {
+    b: &'a [u8],
+}
+
+impl<'a> Cursor<'a> {
+    fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
+        if self.b.len() < n {
+            return Err(format!("truncated message reading {what}"));
+        }
+        let (h, t) = self.b.split_at(n);
+        self.b = t;
+        Ok(h)
+    }
+    fn u8(&mut self, what: &str) -> Result<u8, String> {
+        Ok(self.take(1, what)?[0])
+    }
+    fn u32(&mut self, what: &str) -> Result<u32, String> {
+        let s = self.take(4, what)?;
+        Ok(u32::from_le_bytes([s[0], s[1], s[2], s[3]]))
+    }
+    fn f32s(&mut self, n: usize, what: &str) -> Result<Vec<f32>, String> {
+        let bytes = n
+            .checked_mul(4)
+            .ok_or_else(|| format!("{what}: count too large"))?;
+        let s = self.take(bytes, what)?;
+        Ok(s.chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect())
+    }
+    fn u32s(&mut self, n: usize, what: &str) -> Result<Vec<u32>, String> {
+        let bytes = n
+            .checked_mul(4)
+            .ok_or_else(|| format!("{what}: count too large"))?;
+        let s = self.take(bytes, what)?;
+        Ok(s.chunks_exact(4)
+            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect())
+    }
+    fn n(&mut self, what: &str) -> Result<usize, String> {
+        self.u32(what).map(|x| x as usize)
+    }
+}
+
+fn rows<const N: usize>(v: Vec<f32>) -> Vec<[f32; N]> {
+    v.chunks_exact(N)
+        .map(|c| std::array::from_fn(|i| c[i]))
+        .collect()
+}
+
+/// Decodes a request frame.
+pub fn decode(frame: &[u8]) -> Result<Command, String> {
+    let mut c = Cursor { b: frame };
+    match c.u8("opcode")? {
+        1 => {
+            let add = c.u8("add")? != 0;
+            let bg = c.f32s(4, "background")?;
+            let light = c.f32s(4, "light")?;
+            let bbox = c.u8("bbox")? != 0;
+            let scale = c.u8("scale")? != 0;
+            let n_screen = c.n("n_screen")?;
+            if n_screen > 1000 {
+                return Err(format!("screen: {n_screen} rotations is too many"));
+            }
+            let mut screen = Vec::with_capacity(n_screen);
+            for _ in 0..n_screen {
+                let axis = match c.u8("screen axis")? {
+                    0 => Axis::X,
+                    1 => Axis::Y,
+                    2 => Axis::Z,
+                    a => return Err(format!("screen: bad axis {a}")),
+                };
+                let deg = c.f32s(1, "screen angle")?[0];
+                if !deg.is_finite() {
+                    return Err("screen: angles must be finite".into());
+                }
+                screen.push((axis, deg));
+            }
+            let settings = Settings {
+                background: [bg[0], bg[1], bg[2], bg[3]],
+                light: [light[0], light[1], light[2], light[3]],
+                bbox,
+                ..Default::default()
+            };
+            let mut scene = Scene::default();
+            for _ in 0..c.n("n_meshes")? {
+                let nv = c.n("nv")?;
+                let nf = c.n("nf")?;
+                let has_normals = c.u8("has_normals")? != 0;
+                let (ncol, ncol2, nalpha) = (c.n("n_color")?, c.n("n_color2")?, c.n("n_alpha")?);
+                let has_col_mesh = c.u8("has_col_mesh")? != 0;
+                let fill = c.u8("fill")? != 0;
+                let smooth = c.u32("smooth")?;
+                let m = c.f32s(5, "material")?;
+                let vertices = rows::<3>(c.f32s(3 * nv, "vertices")?);
+                let normals = if has_normals {
+                    rows::<3>(c.f32s(3 * nv, "normals")?)
+                } else {
+                    vec![]
+                };
+                let faces: Vec<[u32; 3]> = c
+                    .u32s(3 * nf, "faces")?
+                    .chunks_exact(3)
+                    .map(|f| [f[0], f[1], f[2]])
+                    .collect();
+                let mesh = Mesh {
+                    vertices,
+                    normals,
+                    faces,
+                    color: rows::<4>(c.f32s(4 * ncol, "color")?),
+                    color2: rows::<4>(c.f32s(4 * ncol2, "color2")?),
+                    alpha: c.f32s(nalpha, "alpha")?,
+                    material: Material {
+                        ambient: m[0],
+                        diffuse: m[1],
+                        specular: m[2],
+                        exponent: m[3],
+                        sr: m[4],
+                    },
+                    smooth,
+                    fill,
+                    col_mesh: if has_col_mesh {
+                        let v = c.f32s(4, "col_mesh")?;
+                        Some([v[0], v[1], v[2], v[3]])
+                    } else {
+                        None
+                    },
+                };
+                mesh.validate()?;
+                scene.meshes.push(mesh);
+            }
+            for _ in 0..c.n("n_point_sets")? {
+                let k = c.n("k")?;
+                let (nc, na) = (c.n("n_colors")?, c.n("n_alphas")?);
+                let radius = c.f32s(1, "radius")?[0];
+                let sprites = c.u8("sprites")? != 0;
+                let p = Points {
+                    positions: rows::<3>(c.f32s(3 * k, "positions")?),
+                    colors: rows::<4>(c.f32s(4 * nc, "colors")?),
+                    alphas: c.f32s(na, "alphas")?,
+                    radius,
+                    sprites,
+                };
+                p.validate()?;
+                scene.points.push(p);
+            }
+            Ok(Command::Scene {
+                add,
+                scene,
+                settings: Some(settings),
+                view: Some((screen, scale)),
+            })
+        }
+        2 => {
+            let width = c.u32("width")?;
+            let height = c.u32("height")?;
+            if !(1..=16384).contains(&width) || !(1..=16384).contains(&height) {
+                return Err(format!("screenshot: size {width}x{height} out of range"));
+            }
+            let path = String::from_utf8(c.b.to_vec())
+                .map_err(|_| "screenshot: path is not UTF-8".to_string())?;
+            Ok(Command::Screenshot {
+                path,
+                width,
+                height,
+            })
+        }
+        3 => Ok(Command::Close),
+        4 => Ok(Command::Info),
+        op => Err(format!("unknown opcode {op}")),
+    }
+}
+
+/// Encodes a scene request (Rust senders: tests and benchmarks).
+pub fn encode_scene(add: bool, scene: &Scene, s: &Settings) -> Vec<u8> {
+    encode_scene_view(add, scene, s, &crate::camera::DEFAULT_SCREEN, true)
+}
+
+/// Encodes a scene request with misc3d's `screen` and `scale`.
+pub fn encode_scene_view(
+    add: bool,
+    scene: &Scene,
+    s: &Settings,
+    screen: &[(Axis, f32)],
+    scale: bool,
+) -> Vec<u8> {
+    let mut b = vec![1u8, u8::from(add)];
+    let f = |b: &mut Vec<u8>, v: &[f32]| v.iter().for_each(|x| b.extend(x.to_le_bytes()));
+    let u = |b: &mut Vec<u8>, x: u32| b.extend(x.to_le_bytes());
+    f(&mut b, &s.background);
+    f(&mut b, &s.light);
+    b.push(u8::from(s.bbox));
+    b.push(u8::from(scale));
+    u(&mut b, screen.len() as u32);
+    for &(a, d) in screen {
+        b.push(match a {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        });
+        f(&mut b, &[d]);
+    }
+    u(&mut b, scene.meshes.len() as u32);
+    for m in &scene.meshes {
+        u(&mut b, m.vertices.len() as u32);
+        u(&mut b, m.faces.len() as u32);
+        b.push(u8::from(!m.normals.is_empty()));
+        u(&mut b, m.color.len() as u32);
+        u(&mut b, m.color2.len() as u32);
+        u(&mut b, m.alpha.len() as u32);
+        b.push(u8::from(m.col_mesh.is_some()));
+        b.push(u8::from(m.fill));
+        u(&mut b, m.smooth);
+        let mt = m.material;
+        f(
+            &mut b,
+            &[mt.ambient, mt.diffuse, mt.specular, mt.exponent, mt.sr],
+        );
+        f(&mut b, m.vertices.as_flattened());
+        f(&mut b, m.normals.as_flattened());
+        m.faces.as_flattened().iter().for_each(|&i| u(&mut b, i));
+        f(&mut b, m.color.as_flattened());
+        f(&mut b, m.color2.as_flattened());
+        f(&mut b, &m.alpha);
+        if let Some(c) = m.col_mesh {
+            f(&mut b, &c);
+        }
+    }
+    u(&mut b, scene.points.len() as u32);
+    for p in &scene.points {
+        u(&mut b, p.positions.len() as u32);
+        u(&mut b, p.colors.len() as u32);
+        u(&mut b, p.alphas.len() as u32);
+        f(&mut b, &[p.radius]);
+        b.push(u8::from(p.sprites));
+        f(&mut b, p.positions.as_flattened());
+        f(&mut b, p.colors.as_flattened());
+        f(&mut b, &p.alphas);
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scene_round_trip_and_truncation() {
+        let mut m = Mesh::new(
+            vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            vec![[0, 1, 2]],
+            [1.0, 0.0, 0.0, 1.0],
+        );
+        m.col_mesh = Some([0.0, 0.0, 0.0, 1.0]);
+        m.smooth = 2;
+        let p = Points {
+            positions: vec![[0.5; 3]],
+            colors: vec![[0.0, 1.0, 0.0, 1.0]],
+            alphas: vec![0.5],
+            radius: 0.1,
+            sprites: true,
+        };
+        let scene = Scene {
+            meshes: vec![m],
+            points: vec![p],
+        };
+        let bytes = encode_scene(true, &scene, &Settings::default());
+        match decode(&bytes).unwrap() {
+            Command::Scene { add, scene: s, .. } => {
+                assert!(add);
+                assert_eq!(s.meshes[0].faces, scene.meshes[0].faces);
+                assert_eq!(s.meshes[0].col_mesh, scene.meshes[0].col_mesh);
+                assert_eq!(s.meshes[0].smooth, 2);
+                assert_eq!(s.points[0].alphas, vec![0.5]);
+            }
+            c => panic!("{c:?}"),
+        }
+        for cut in [1, 10, bytes.len() / 2, bytes.len() - 1] {
+            assert!(decode(&bytes[..cut]).is_err(), "cut at {cut}");
+        }
+        // an index out of range is refused, not drawn
+        let mut bad = scene.clone();
+        bad.meshes[0].faces[0][2] = 7;
+        assert!(decode(&encode_scene(false, &bad, &Settings::default()))
+            .unwrap_err()
+            .contains("out of range"));
+    }
+}

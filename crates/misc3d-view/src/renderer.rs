@@ -1,0 +1,684 @@
+//! The wgpu scene renderer: one MSAA colour + depth offscreen target per view, resolved into a
+//! texture that egui composites (window) or that is read back (screenshots).
+//!
+//! Transparency: translucent triangles of all meshes are drawn after the opaque ones, depth
+//! tested but not depth written, **sorted back to front by centroid depth** (re-sorted whenever
+//! the rotation changes), like misc3d's painter's algorithm; nested translucent surfaces blend
+//! correctly except where triangles intersect.
+
+use crate::camera::Camera;
+use crate::scene::Scene;
+use egui_wgpu::wgpu;
+use glam::{Mat3, Mat4, Vec3};
+use rayon::prelude::*;
+use wgpu::util::DeviceExt;
+
+/// Colour format of the offscreen target (sRGB-encoded values blended as R blends them).
+pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Depth format.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// Per-view drawing options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Settings {
+    /// Background colour (RGBA in [0, 1]).
+    pub background: [f32; 4],
+    /// Light direction in view coordinates and intensity (misc3d's `light`).
+    pub light: [f32; 4],
+    /// Draw the bounding box with axis ticks.
+    pub bbox: bool,
+    /// Size of non-sprite points in pixels.
+    pub point_px: f32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            background: [1.0, 1.0, 1.0, 1.0],
+            light: [0.0, 0.0, 1.0, 1.0],
+            bbox: false,
+            point_px: 3.0,
+        }
+    }
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Uniforms {
+    view: [[f32; 4]; 4],
+    proj: [[f32; 4]; 4],
+    nmat: [[f32; 4]; 4],
+    light: [f32; 4],
+    viewport: [f32; 4],
+    counts: [u32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct MeshParams {
+    mat: [f32; 4],
+    extra: [f32; 4],
+    col_mesh: [f32; 4],
+}
+
+/// A vertex of the bounding-box line list.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct BoxVertex {
+    /// Position in data coordinates.
+    pub p: [f32; 3],
+    /// RGBA colour.
+    pub color: [f32; 4],
+}
+
+fn pack(c: [f32; 4]) -> u32 {
+    let b = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u32);
+    b[0] | (b[1] << 8) | (b[2] << 16) | (b[3] << 24)
+}
+
+/// The MSAA colour, depth and resolve textures of one view.
+pub struct Target {
+    /// Size in pixels.
+    pub size: [u32; 2],
+    /// Samples per pixel.
+    pub samples: u32,
+    msaa: Option<wgpu::TextureView>,
+    depth: wgpu::TextureView,
+    /// The single-sampled result.
+    pub resolved: wgpu::Texture,
+    /// View of `resolved`.
+    pub resolved_view: wgpu::TextureView,
+}
+
+impl Target {
+    /// Allocates a target of `size` pixels with `samples` (1 or 4) samples.
+    pub fn new(device: &wgpu::Device, size: [u32; 2], samples: u32) -> Self {
+        let size = [size[0].max(1), size[1].max(1)];
+        let extent = wgpu::Extent3d {
+            width: size[0],
+            height: size[1],
+            depth_or_array_layers: 1,
+        };
+        let tex = |label, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let att = wgpu::TextureUsages::RENDER_ATTACHMENT;
+        let msaa = (samples > 1).then(|| {
+            tex("misc3d msaa", COLOR_FORMAT, samples, att).create_view(&Default::default())
+        });
+        let depth =
+            tex("misc3d depth", DEPTH_FORMAT, samples, att).create_view(&Default::default());
+        let resolved = tex(
+            "misc3d resolved",
+            COLOR_FORMAT,
+            1,
+            att | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+        );
+        let resolved_view = resolved.create_view(&Default::default());
+        Target {
+            size,
+            samples,
+            msaa,
+            depth,
+            resolved,
+            resolved_view,
+        }
+    }
+}
+
+/// Pipelines shared by every view on one device.
+pub struct Renderer {
+    layout: wgpu::BindGroupLayout,
+    tri_opaque: wgpu::RenderPipeline,
+    tri_blend: wgpu::RenderPipeline,
+    wire: wgpu::RenderPipeline,
+    bbox: wgpu::RenderPipeline,
+    pt_opaque: wgpu::RenderPipeline,
+    pt_blend: wgpu::RenderPipeline,
+    /// Samples per pixel of the pipelines (4 where the adapter allows it).
+    pub samples: u32,
+}
+
+impl Renderer {
+    /// Creates the pipelines for `samples` samples per pixel.
+    pub fn new(device: &wgpu::Device, samples: u32) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("misc3d scene.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/scene.wgsl").into()),
+        });
+        let vis = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
+        let mut entries = vec![wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: vis,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }];
+        for b in 1..=8 {
+            entries.push(wgpu::BindGroupLayoutEntry {
+                binding: b,
+                visibility: vis,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: true },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            });
+        }
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("misc3d scene layout"),
+            entries: &entries,
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("misc3d scene pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let blend = Some(wgpu::BlendState::ALPHA_BLENDING);
+        let box_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
+        let box_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<BoxVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &box_attrs,
+        };
+        let make = |label: &str,
+                    vs: &str,
+                    fs: &str,
+                    topology: wgpu::PrimitiveTopology,
+                    depth_write: bool,
+                    buffers: &[Option<wgpu::VertexBufferLayout>]| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&pl),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        use wgpu::PrimitiveTopology::{LineList, TriangleList};
+        Renderer {
+            tri_opaque: make(
+                "misc3d tri opaque",
+                "vs_tri",
+                "fs_tri",
+                TriangleList,
+                true,
+                &[],
+            ),
+            tri_blend: make(
+                "misc3d tri blend",
+                "vs_tri",
+                "fs_tri",
+                TriangleList,
+                false,
+                &[],
+            ),
+            wire: make("misc3d wire", "vs_wire", "fs_color", LineList, true, &[]),
+            bbox: make(
+                "misc3d box",
+                "vs_box",
+                "fs_color",
+                LineList,
+                true,
+                &[Some(box_layout)],
+            ),
+            pt_opaque: make("misc3d points", "vs_pt", "fs_pt", TriangleList, true, &[]),
+            pt_blend: make(
+                "misc3d points blend",
+                "vs_pt",
+                "fs_pt",
+                TriangleList,
+                false,
+                &[],
+            ),
+            layout,
+            samples,
+        }
+    }
+
+    /// Encodes one frame of `scene` seen by `cam` into `target`.
+    pub fn render(
+        &self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &Target,
+        scene: &mut GpuScene,
+        cam: &Camera,
+        settings: &Settings,
+    ) {
+        scene.sort_for(queue, cam);
+        let view = cam.view_matrix();
+        let proj = cam.projection(target.size[0], target.size[1]);
+        // normals: inverse transpose of R·diag(1/half) = R·diag(half)
+        let nmat = Mat4::from_mat3(cam.rotation * Mat3::from_diagonal(cam.half));
+        let l = Vec3::from_slice(&settings.light[..3]).normalize_or(Vec3::Z);
+        let u = Uniforms {
+            view: view.to_cols_array_2d(),
+            proj: proj.to_cols_array_2d(),
+            nmat: nmat.to_cols_array_2d(),
+            light: [l.x, l.y, l.z, settings.light[3]],
+            viewport: [
+                target.size[0] as f32,
+                target.size[1] as f32,
+                settings.point_px,
+                2e-4,
+            ],
+            counts: [scene.n_opaque + scene.n_blend, 0, 0, 0],
+        };
+        queue.write_buffer(&scene.uniforms, 0, bytemuck::bytes_of(&u));
+        let bg = settings.background.map(f64::from);
+        let (view_tex, resolve) = match &target.msaa {
+            Some(m) => (m, Some(&target.resolved_view)),
+            None => (&target.resolved_view, None),
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("misc3d scene pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: view_tex,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: bg[0],
+                        g: bg[1],
+                        b: bg[2],
+                        a: bg[3],
+                    }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &target.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &scene.bind_group, &[]);
+        if scene.n_opaque > 0 {
+            pass.set_pipeline(&self.tri_opaque);
+            pass.draw(0..3 * scene.n_opaque, 0..1);
+        }
+        if scene.n_wire > 0 {
+            pass.set_pipeline(&self.wire);
+            pass.draw(0..6 * scene.n_wire, 0..1);
+        }
+        if settings.bbox && scene.n_box > 0 {
+            pass.set_pipeline(&self.bbox);
+            pass.set_vertex_buffer(0, scene.box_vertices.slice(..));
+            pass.draw(0..scene.n_box, 0..1);
+        }
+        if scene.n_pt_opaque > 0 {
+            pass.set_pipeline(&self.pt_opaque);
+            pass.draw(0..6 * scene.n_pt_opaque, 0..1);
+        }
+        if scene.n_blend > 0 {
+            pass.set_pipeline(&self.tri_blend);
+            pass.draw(
+                3 * scene.n_opaque..3 * (scene.n_opaque + scene.n_blend),
+                0..1,
+            );
+        }
+        if scene.n_pt_blend > 0 {
+            pass.set_pipeline(&self.pt_blend);
+            pass.draw(
+                6 * scene.n_pt_opaque..6 * (scene.n_pt_opaque + scene.n_pt_blend),
+                0..1,
+            );
+        }
+    }
+}
+
+/// A scene uploaded to the GPU, with the depth-sorted draw order of its translucent parts.
+pub struct GpuScene {
+    uniforms: wgpu::Buffer,
+    order: wgpu::Buffer,
+    porder: wgpu::Buffer,
+    box_vertices: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    n_opaque: u32,
+    n_blend: u32,
+    n_wire: u32,
+    n_box: u32,
+    n_pt_opaque: u32,
+    n_pt_blend: u32,
+    /// Normalised centroids (data / half-range) of the translucent triangles, with their ids.
+    blend_tris: Vec<([f32; 3], u32)>,
+    blend_pts: Vec<([f32; 3], u32)>,
+    order_host: Vec<u32>,
+    porder_host: Vec<u32>,
+    sorted_for: Option<Mat3>,
+    /// Number of triangles uploaded.
+    pub n_triangles: usize,
+}
+
+fn storage(device: &wgpu::Device, label: &str, data: &[u8], copy_dst: bool) -> wgpu::Buffer {
+    let mut usage = wgpu::BufferUsages::STORAGE;
+    if copy_dst {
+        usage |= wgpu::BufferUsages::COPY_DST;
+    }
+    // zero-sized bindings are not allowed
+    let pad = [0u8; 16];
+    let contents = if data.is_empty() { &pad[..] } else { data };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents,
+        usage,
+    })
+}
+
+impl GpuScene {
+    /// Uploads `scene` for drawing with `renderer`; `cam` fixes the scaling (sprite radii).
+    pub fn new(device: &wgpu::Device, renderer: &Renderer, scene: &Scene, cam: &Camera) -> Self {
+        let mut pos: Vec<f32> = Vec::new();
+        let mut nrm: Vec<f32> = Vec::new();
+        let mut faces: Vec<u32> = Vec::new();
+        let mut tris: Vec<u32> = Vec::new();
+        let mut params: Vec<MeshParams> = Vec::new();
+        let mut opaque: Vec<u32> = Vec::new();
+        let mut wire: Vec<u32> = Vec::new();
+        let mut blend_tris = Vec::new();
+        let mut tri_id = 0u32;
+        let inv_half = cam.half.recip();
+        for (mi, m) in scene.meshes.iter().enumerate() {
+            let base = (pos.len() / 3) as u32;
+            pos.extend(m.vertices.iter().flatten());
+            if m.smooth > 0 {
+                nrm.extend(m.vertex_normals().iter().flatten());
+            } else {
+                nrm.resize(pos.len(), 0.0);
+            }
+            let mat = m.material;
+            params.push(MeshParams {
+                mat: [mat.ambient, mat.diffuse, mat.specular, mat.exponent],
+                extra: [
+                    mat.sr,
+                    m.smooth as f32,
+                    if m.col_mesh.is_some() { 1.0 } else { 0.0 },
+                    0.0,
+                ],
+                col_mesh: m.col_mesh.unwrap_or([0.0, 0.0, 0.0, 1.0]),
+            });
+            for (i, f) in m.faces.iter().enumerate() {
+                faces.extend(f.iter().map(|&k| k + base));
+                let (front, back) = (m.front(i), m.back(i));
+                tris.extend([pack(front), pack(back), mi as u32]);
+                if m.fill {
+                    if front[3] < 1.0 || back[3] < 1.0 {
+                        let c = f
+                            .iter()
+                            .fold(Vec3::ZERO, |s, &k| s + Vec3::from(m.vertices[k as usize]));
+                        blend_tris.push((((c / 3.0 - cam.mid) * inv_half).into(), tri_id));
+                    } else {
+                        opaque.push(tri_id);
+                    }
+                    if m.col_mesh.is_some() {
+                        wire.push(tri_id);
+                    }
+                } else {
+                    wire.push(tri_id);
+                }
+                tri_id += 1;
+            }
+        }
+        let n_opaque = opaque.len() as u32;
+        let n_blend = blend_tris.len() as u32;
+        let n_wire = wire.len() as u32;
+        let mut order_host = opaque;
+        order_host.extend(blend_tris.iter().map(|t| t.1));
+        order_host.extend(wire);
+
+        // points: (xyz, radius in view units), rgba
+        let mut pts: Vec<[f32; 4]> = Vec::new();
+        let mut opaque_pts = Vec::new();
+        let mut blend_pts = Vec::new();
+        let gmean = (cam.half.x * cam.half.y * cam.half.z).cbrt();
+        for p in &scene.points {
+            let r = if p.sprites { p.radius / gmean } else { 0.0 };
+            for (i, q) in p.positions.iter().enumerate() {
+                let id = (pts.len() / 2) as u32;
+                let c = p.rgba(i);
+                pts.push([q[0], q[1], q[2], r]);
+                pts.push(c);
+                if c[3] < 1.0 {
+                    blend_pts.push((((Vec3::from(*q) - cam.mid) * inv_half).into(), id));
+                } else {
+                    opaque_pts.push(id);
+                }
+            }
+        }
+        let n_pt_opaque = opaque_pts.len() as u32;
+        let n_pt_blend = blend_pts.len() as u32;
+        let mut porder_host = opaque_pts;
+        porder_host.extend(blend_pts.iter().map(|t| t.1));
+
+        let box_v = bbox_lines(scene.ranges());
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("misc3d uniforms"),
+            size: std::mem::size_of::<Uniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let b_pos = storage(
+            device,
+            "misc3d positions",
+            bytemuck::cast_slice(&pos),
+            false,
+        );
+        let b_nrm = storage(device, "misc3d normals", bytemuck::cast_slice(&nrm), false);
+        let b_faces = storage(device, "misc3d faces", bytemuck::cast_slice(&faces), false);
+        let b_tris = storage(
+            device,
+            "misc3d triangles",
+            bytemuck::cast_slice(&tris),
+            false,
+        );
+        let b_params = storage(
+            device,
+            "misc3d meshes",
+            bytemuck::cast_slice(&params),
+            false,
+        );
+        let order = storage(
+            device,
+            "misc3d order",
+            bytemuck::cast_slice(&order_host),
+            true,
+        );
+        let b_pts = storage(device, "misc3d points", bytemuck::cast_slice(&pts), false);
+        let porder = storage(
+            device,
+            "misc3d point order",
+            bytemuck::cast_slice(&porder_host),
+            true,
+        );
+        let box_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("misc3d box"),
+            contents: bytemuck::cast_slice(&box_v),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let bufs = [
+            &uniforms, &b_pos, &b_nrm, &b_faces, &b_tris, &b_params, &order, &b_pts, &porder,
+        ];
+        let entries: Vec<_> = bufs
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("misc3d scene bind group"),
+            layout: &renderer.layout,
+            entries: &entries,
+        });
+        GpuScene {
+            uniforms,
+            order,
+            porder,
+            box_vertices,
+            bind_group,
+            n_opaque,
+            n_blend,
+            n_wire,
+            n_box: box_v.len() as u32,
+            n_pt_opaque,
+            n_pt_blend,
+            blend_tris,
+            blend_pts,
+            order_host,
+            porder_host,
+            sorted_for: None,
+            n_triangles: tri_id as usize,
+        }
+    }
+
+    /// Re-sorts the translucent triangles and points back to front when the rotation changed.
+    fn sort_for(&mut self, queue: &wgpu::Queue, cam: &Camera) {
+        if self.sorted_for == Some(cam.rotation) {
+            return;
+        }
+        self.sorted_for = Some(cam.rotation);
+        let r = cam.rotation.row(2);
+        let depth = |c: &[f32; 3]| r.dot(Vec3::from(*c));
+        if self.n_blend > 1 {
+            self.blend_tris
+                .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
+            let o = self.n_opaque as usize;
+            for (dst, t) in self.order_host[o..o + self.blend_tris.len()]
+                .iter_mut()
+                .zip(&self.blend_tris)
+            {
+                *dst = t.1;
+            }
+            queue.write_buffer(
+                &self.order,
+                4 * o as u64,
+                bytemuck::cast_slice(&self.order_host[o..o + self.blend_tris.len()]),
+            );
+        }
+        if self.n_pt_blend > 1 {
+            self.blend_pts
+                .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
+            let o = self.n_pt_opaque as usize;
+            for (dst, t) in self.porder_host[o..].iter_mut().zip(&self.blend_pts) {
+                *dst = t.1;
+            }
+            queue.write_buffer(
+                &self.porder,
+                4 * o as u64,
+                bytemuck::cast_slice(&self.porder_host[o..]),
+            );
+        }
+    }
+}
+
+/// R's `pretty()` in short: about `n` round tick values covering `[lo, hi]`.
+pub fn pretty(lo: f32, hi: f32, n: usize) -> Vec<f32> {
+    let span = hi - lo;
+    if !(span > 0.0) || !span.is_finite() {
+        return vec![lo];
+    }
+    let raw = span / n.max(1) as f32;
+    let mag = 10f32.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f32 * step).collect()
+}
+
+/// The 12 edges of the data box plus tick marks on three of its edges, as a line list.
+pub fn bbox_lines(r: [[f32; 3]; 2]) -> Vec<BoxVertex> {
+    let [lo, hi] = r;
+    let black = [0.0, 0.0, 0.0, 1.0];
+    let corner = |k: usize| {
+        [
+            if k & 1 == 0 { lo[0] } else { hi[0] },
+            if k & 2 == 0 { lo[1] } else { hi[1] },
+            if k & 4 == 0 { lo[2] } else { hi[2] },
+        ]
+    };
+    let mut v = Vec::new();
+    for a in 0..8usize {
+        for bit in [1usize, 2, 4] {
+            if a & bit == 0 {
+                v.push(BoxVertex {
+                    p: corner(a),
+                    color: black,
+                });
+                v.push(BoxVertex {
+                    p: corner(a | bit),
+                    color: black,
+                });
+            }
+        }
+    }
+    // ticks along the x edge at (y=lo, z=lo), the y edge at (x=lo, z=lo), the z edge at (x=lo, y=lo),
+    // pointing outwards by 3 % of the perpendicular range
+    for axis in 0..3 {
+        let other = [(axis + 1) % 3, (axis + 2) % 3];
+        for t in pretty(lo[axis], hi[axis], 5) {
+            let mut p = lo;
+            p[axis] = t;
+            let mut q = p;
+            q[other[0]] -= 0.03 * (hi[other[0]] - lo[other[0]]);
+            v.push(BoxVertex { p, color: black });
+            v.push(BoxVertex { p: q, color: black });
+        }
+    }
+    v
+}

@@ -1,0 +1,144 @@
+//! The `misc3d-view` binary: bad input gives exit code 2 and a message; volumes and the mesh
+//! formats render headless with `--screenshot`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_misc3d-view"));
+    c.env_remove("MISC3D_VIEW");
+    c
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("misc3d-view-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn npy_bytes(descr: &str, shape: &str, body: &[u8]) -> Vec<u8> {
+    let h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}\n");
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(body);
+    out
+}
+
+#[test]
+fn bad_npy_files_exit_2_with_a_message() {
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("garbage.npy", b"not numpy at all".to_vec(), "bad magic"),
+        (
+            "truncated.npy",
+            npy_bytes("<f4", "(4, 4, 4)", &[0u8; 100]),
+            "truncated data",
+        ),
+        (
+            "huge.npy",
+            npy_bytes("<f8", "(100000, 100000, 100000)", &[0u8; 8]),
+            "truncated data",
+        ),
+        (
+            "complex.npy",
+            npy_bytes("<c8", "(2, 2, 2)", &[0u8; 64]),
+            "unsupported dtype",
+        ),
+        ("flat.npy", npy_bytes("<f4", "(8,)", &[0u8; 32]), "3D or 4D"),
+    ];
+    for (name, bytes, want) in cases {
+        let p = tmp(name);
+        std::fs::write(&p, bytes).unwrap();
+        let out = bin()
+            .arg(&p)
+            .arg("--screenshot")
+            .arg(tmp("never.png"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(want), "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    let out = bin().arg(tmp("missing.npy")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin().args(["--size", "12"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--size"));
+}
+
+fn red_fraction(png: &Path) -> f64 {
+    let img = image::open(png).unwrap().to_rgba8();
+    let red = img
+        .pixels()
+        .filter(|p| p[0] > 100 && p[1] < 80 && p[2] < 80)
+        .count();
+    red as f64 / (img.width() * img.height()) as f64
+}
+
+#[test]
+fn screenshots_of_a_volume_and_of_mesh_files() {
+    let _g = common::gpu_lock();
+    // a ball volume, uint8, 3D
+    let n = 20usize;
+    let mut body = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let c = |a: usize| a as f32 - 9.5;
+                let r2 = c(i) * c(i) + c(j) * c(j) + c(k) * c(k);
+                body.push(if r2 < 49.0 { 200u8 } else { 0 });
+            }
+        }
+    }
+    let vol = tmp("ball.npy");
+    std::fs::write(&vol, npy_bytes("|u1", "(20, 20, 20)", &body)).unwrap();
+    let out_png = tmp("ball.png");
+    let out = bin()
+        .arg(&vol)
+        .args(["--level", "100", "--size", "96x80", "--screenshot"])
+        .arg(&out_png)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(&out_png).unwrap();
+    assert_eq!((img.width(), img.height()), (96, 80));
+    assert!(red_fraction(&out_png) > 0.1, "no surface in the picture");
+
+    // the same tetrahedron in OFF, PLY (ascii, face colours) and OBJ
+    let off = "OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n";
+    let ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n\
+               element face 4\nproperty list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n\
+               0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1 255 0 0\n3 0 1 3 255 0 0\n3 0 3 2 255 0 0\n3 1 2 3 255 0 0\n";
+    let obj = "mtllib t.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nusemtl r\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    std::fs::write(tmp("t.mtl"), "newmtl r\nKd 1 0 0\n").unwrap();
+    for (name, text) in [("t.off", off), ("t.ply", ply), ("t.obj", obj)] {
+        let p = tmp(name);
+        std::fs::write(&p, text).unwrap();
+        let png = tmp(&format!("{name}.png"));
+        let mut c = bin();
+        c.arg(&p)
+            .args(["--size", "64x64", "--screenshot"])
+            .arg(&png);
+        if name == "t.off" {
+            c.args(["--color", "red"]);
+        }
+        let out = c.output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        if name != "t.off" {
+            assert!(red_fraction(&png) > 0.05, "{name}: no red surface");
+        }
+    }
+}

@@ -1,0 +1,190 @@
+//! Shared test helpers: the reference scenes (built from misc3d's own meshes and data sets under
+//! `../shared`), the GPU lock, and the one picture-comparison helper of the Rust tests.
+#![allow(dead_code)]
+
+use misc3d_view::scene::{Material, Mesh, Scene};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// GPU tests run one at a time (lavapipe is slow and memory hungry when run in parallel).
+pub static GPU: Mutex<()> = Mutex::new(());
+
+pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
+    GPU.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// `../shared` next to the repository root, or `MISC3D_SHARED`; fails (never skips) if missing.
+pub fn shared() -> PathBuf {
+    if let Ok(p) = std::env::var("MISC3D_SHARED") {
+        return PathBuf::from(p);
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..");
+    let p = root.join("shared");
+    assert!(
+        p.is_dir(),
+        "shared data not found at {} (set MISC3D_SHARED)",
+        p.display()
+    );
+    p
+}
+
+fn csv_rows(path: &Path) -> Vec<Vec<f32>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter_map(|l| {
+            let r: Result<Vec<f32>, _> = l.split(',').map(|t| t.trim().parse::<f32>()).collect();
+            r.ok()
+        })
+        .collect()
+}
+
+/// A misc3d triangle soup (`x1,y1,z1,...,z3` rows), welded.
+pub fn soup(name: &str, color: [f32; 4]) -> Mesh {
+    let rows = csv_rows(&shared().join("reference/meshes").join(name));
+    let corners: Vec<[f64; 3]> = rows
+        .iter()
+        .flat_map(|r| {
+            (0..3).map(move |k| [r[3 * k] as f64, r[3 * k + 1] as f64, r[3 * k + 2] as f64])
+        })
+        .collect();
+    let (v, f) = misc3d_core::mesh::weld_exact(&corners);
+    let v = v
+        .iter()
+        .map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+        .collect();
+    Mesh::new(v, f, color)
+}
+
+pub const RED: [f32; 4] = [1.0, 0.0, 0.0, 1.0];
+pub const GREEN: [f32; 4] = [0.0, 1.0, 0.0, 1.0];
+
+/// `contour3d(ball, 4, x, x, x)` with x = seq(-2, 2, len = 20): misc3d's own mesh.
+pub fn ball() -> Scene {
+    Scene::from_mesh(soup("a_ball_len20.csv", RED))
+}
+
+/// nmix3 at level 0.125 (translucent, heat-coloured) around an opaque copy shrunk to 60 %:
+/// nested surfaces with alpha.
+pub fn nested_nmix3() -> Scene {
+    let mut outer = soup("d_nmix3_len40_level3_0.125.csv", [1.0, 1.0, 0.0, 1.0]);
+    outer.alpha = vec![0.35];
+    let mut inner = outer.clone();
+    inner.alpha = vec![1.0];
+    inner.color = vec![[1.0, 0.0, 0.0, 1.0]];
+    let c = centroid(&inner.vertices);
+    for p in &mut inner.vertices {
+        for k in 0..3 {
+            p[k] = c[k] + 0.6 * (p[k] - c[k]);
+        }
+    }
+    Scene {
+        meshes: vec![inner, outer],
+        points: vec![],
+    }
+}
+
+fn centroid(v: &[[f32; 3]]) -> [f32; 3] {
+    let mut s = [0f32; 3];
+    for p in v {
+        for k in 0..3 {
+            s[k] += p[k] / v.len() as f32;
+        }
+    }
+    s
+}
+
+/// `makeTriangles(teapot$vertices, teapot$edges, color = "red", color2 = "green")`.
+pub fn teapot() -> Scene {
+    let d = shared().join("data");
+    let v: Vec<[f32; 3]> = csv_rows(&d.join("teapot_vertices.csv"))
+        .iter()
+        .map(|r| [r[0], r[1], r[2]])
+        .collect();
+    let f: Vec<[u32; 3]> = csv_rows(&d.join("teapot_triangles.csv"))
+        .iter()
+        .map(|r| [r[0] as u32, r[1] as u32, r[2] as u32])
+        .collect();
+    let mut m = Mesh::new(v, f, RED);
+    m.color2 = vec![GREEN];
+    Scene::from_mesh(m)
+}
+
+/// `surfaceTriangles(10 * 1:87, 10 * 1:61, 2 * volcano, color = "green3")`.
+pub fn volcano() -> Scene {
+    let z = csv_rows(&shared().join("data/volcano.csv"));
+    let (nx, ny) = (z.len(), z[0].len());
+    let mut v = Vec::with_capacity(nx * ny);
+    for (i, row) in z.iter().enumerate() {
+        for (j, h) in row.iter().enumerate() {
+            v.push([10.0 * (i + 1) as f32, 10.0 * (j + 1) as f32, 2.0 * h]);
+        }
+    }
+    let id = |i: usize, j: usize| (i * ny + j) as u32;
+    let mut f = Vec::new();
+    for i in 0..nx - 1 {
+        for j in 0..ny - 1 {
+            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let mut m = Mesh::new(v, f, [0.0, 205.0 / 255.0, 0.0, 1.0]);
+    m.material = Material::default();
+    Scene::from_mesh(m)
+}
+
+/// Compares `actual` with the reference PNG `tests/images/<name>.png`: a pixel differs when a
+/// channel differs by more than `tol` (0-255); at most `max_frac` of the pixels may differ.
+/// Writes `<name>.new.png` and `<name>.diff.png` on failure; `UPDATE_SNAPSHOTS=1` rewrites the
+/// reference instead.
+pub fn assert_image_close(actual: &image::RgbaImage, name: &str, tol: u8, max_frac: f64) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/images");
+    let reference = dir.join(format!("{name}.png"));
+    if std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| v == "1") {
+        actual.save(&reference).unwrap();
+        return;
+    }
+    let want = image::open(&reference)
+        .unwrap_or_else(|e| {
+            panic!(
+                "{}: {e} (run with UPDATE_SNAPSHOTS=1 to create it)",
+                reference.display()
+            )
+        })
+        .to_rgba8();
+    assert_eq!(
+        want.dimensions(),
+        actual.dimensions(),
+        "{name}: size differs"
+    );
+    let mut diff = image::RgbaImage::new(want.width(), want.height());
+    let mut bad = 0usize;
+    for (x, y, a) in actual.enumerate_pixels() {
+        let b = want.get_pixel(x, y);
+        let d = (0..4).map(|k| a[k].abs_diff(b[k])).max().unwrap_or(0);
+        if d > tol {
+            bad += 1;
+            diff.put_pixel(x, y, image::Rgba([255, 0, 255, 255]));
+        } else {
+            let g = a[0] / 3 + a[1] / 3 + a[2] / 3;
+            diff.put_pixel(x, y, image::Rgba([g, g, g, 255]));
+        }
+    }
+    let frac = bad as f64 / (want.width() * want.height()) as f64;
+    if frac > max_frac {
+        actual.save(dir.join(format!("{name}.new.png"))).unwrap();
+        diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
+        panic!(
+            "{name}: {:.3} % of pixels differ by more than {tol} (allowed {:.3} %)",
+            100.0 * frac,
+            100.0 * max_frac
+        );
+    }
+}
+
+/// Pixels whose colour differs from `bg` by more than 8 in some channel.
+pub fn foreground(img: &image::RgbaImage, bg: [u8; 3]) -> Vec<(u32, u32)> {
+    img.enumerate_pixels()
+        .filter(|(_, _, p)| (0..3).any(|k| p[k].abs_diff(bg[k]) > 8))
+        .map(|(x, y, _)| (x, y))
+        .collect()
+}

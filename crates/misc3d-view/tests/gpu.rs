@@ -1,0 +1,271 @@
+//! Offscreen rendering on the GPU adapter (lavapipe in CI): reference pictures of misc3d's
+//! scenes, and checks against values computed by hand (misc3d's lighting formula, a sphere's
+//! silhouette, alpha blending order). One test at a time (`common::gpu_lock`).
+
+mod common;
+
+use common::*;
+use misc3d_view::camera::Camera;
+use misc3d_view::offscreen::Headless;
+use misc3d_view::renderer::Settings;
+use misc3d_view::scene::{Material, Mesh, Scene};
+use std::sync::OnceLock;
+
+fn gpu() -> &'static Headless {
+    static H: OnceLock<Headless> = OnceLock::new();
+    H.get_or_init(|| Headless::new().expect("no GPU adapter"))
+}
+
+fn shot(scene: &Scene, w: u32, h: u32) -> image::RgbaImage {
+    let cam = Camera::default_for(scene.ranges());
+    gpu()
+        .screenshot(scene, &cam, &Settings::default(), w, h)
+        .unwrap()
+}
+
+#[test]
+fn adapter_is_vulkan_cpu() {
+    let _g = gpu_lock();
+    let info = gpu().adapter.get_info();
+    eprintln!("adapter: {}", misc3d_view::offscreen::describe(&info));
+    if std::env::var("MISC3D_ALLOW_ANY_ADAPTER").is_ok_and(|v| v == "1") {
+        return;
+    }
+    assert_eq!(
+        info.backend,
+        egui_wgpu::wgpu::Backend::Vulkan,
+        "expected lavapipe (Vulkan), got {info:?}"
+    );
+    assert_eq!(
+        info.device_type,
+        egui_wgpu::wgpu::DeviceType::Cpu,
+        "expected lavapipe (CPU), got {info:?}"
+    );
+    assert_eq!(gpu().renderer.samples, 4, "MSAA 4x expected");
+}
+
+/// A unit square in the plane z = 0 facing +z (counter-clockwise seen from +z).
+fn square(z: f32, color: [f32; 4]) -> Mesh {
+    let v = vec![
+        [-1.0, -1.0, z],
+        [1.0, -1.0, z],
+        [1.0, 1.0, z],
+        [-1.0, 1.0, z],
+    ];
+    Mesh::new(v, vec![[0, 1, 2], [0, 2, 3]], color)
+}
+
+/// misc3d's phongLighting for a normal facing the viewer and the default light (0, 0, 1):
+/// H = N, so rgb = min((ambient + diffuse + sr·specular)·C + (1 - sr)·specular, 1).
+fn phong_facing(m: Material, c: [f32; 3]) -> [u8; 3] {
+    c.map(|x| {
+        let v =
+            ((m.ambient + m.diffuse + m.sr * m.specular) * x + (1.0 - m.sr) * m.specular).min(1.0);
+        (v * 255.0).round() as u8
+    })
+}
+
+fn close(a: &[u8], b: &[u8], tol: u8) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.abs_diff(*y) <= tol)
+}
+
+#[test]
+fn lighting_matches_misc3d_formula_front_and_back() {
+    let _g = gpu_lock();
+    for name in ["default", "dull", "shiny", "metal"] {
+        let mut m = square(0.0, [0.2, 0.5, 0.8, 1.0]);
+        m.material = Material::named(name);
+        m.color2 = vec![[0.9, 0.1, 0.3, 1.0]];
+        let scene = Scene::from_mesh(m);
+        // screen = {} : data plane faces the viewer
+        let cam = Camera::misc3d([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]], &[], true);
+        let img = gpu()
+            .screenshot(&scene, &cam, &Settings::default(), 64, 64)
+            .unwrap();
+        let want = phong_facing(Material::named(name), [0.2, 0.5, 0.8]);
+        let got = img.get_pixel(32, 32);
+        assert!(
+            close(&got.0[..3], &want, 1),
+            "{name} front: got {got:?}, want {want:?}"
+        );
+        // seen from behind (rotated 180 degrees about y): the back colour, lit the same way
+        let cam = Camera::misc3d(
+            [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]],
+            &[(misc3d_view::camera::Axis::Y, 180.0)],
+            true,
+        );
+        let img = gpu()
+            .screenshot(&scene, &cam, &Settings::default(), 64, 64)
+            .unwrap();
+        let want = phong_facing(Material::named(name), [0.9, 0.1, 0.3]);
+        let got = img.get_pixel(32, 32);
+        assert!(
+            close(&got.0[..3], &want, 1),
+            "{name} back: got {got:?}, want {want:?}"
+        );
+    }
+}
+
+#[test]
+fn translucent_layers_blend_back_to_front_from_both_sides() {
+    let _g = gpu_lock();
+    // red (alpha .5) at z = +0.5, blue (alpha .5) at z = -0.5, listed near first
+    let mut near = square(0.5, [1.0, 0.0, 0.0, 1.0]);
+    near.alpha = vec![0.5];
+    near.material = Material {
+        ambient: 1.0,
+        diffuse: 0.0,
+        specular: 0.0,
+        exponent: 1.0,
+        sr: 0.0,
+    };
+    let mut far = square(-0.5, [0.0, 0.0, 1.0, 1.0]);
+    far.alpha = vec![0.5];
+    far.material = near.material;
+    let scene = Scene {
+        meshes: vec![near, far],
+        points: vec![],
+    };
+    let r = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]];
+    let settings = Settings {
+        background: [1.0, 1.0, 1.0, 1.0],
+        ..Default::default()
+    };
+    // white, then blue at .5, then red at .5 on top: (0.5·1 + 0.5·0.5·1...) by hand
+    let over = |dst: [f32; 3], src: [f32; 3]| [0, 1, 2].map(|k| 0.5 * src[k] + 0.5 * dst[k]);
+    let expect = |first: [f32; 3], second: [f32; 3]| {
+        over(over([1.0; 3], first), second).map(|x| (x * 255.0).round() as u8)
+    };
+    let cam = Camera::misc3d(r, &[], true);
+    let img = gpu().screenshot(&scene, &cam, &settings, 64, 64).unwrap();
+    let want = expect([0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
+    assert!(
+        close(&img.get_pixel(32, 32).0[..3], &want, 2),
+        "front view: {:?} vs {want:?}",
+        img.get_pixel(32, 32)
+    );
+    let cam = Camera::misc3d(r, &[(misc3d_view::camera::Axis::Y, 180.0)], true);
+    let img = gpu().screenshot(&scene, &cam, &settings, 64, 64).unwrap();
+    let want = expect([1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+    assert!(
+        close(&img.get_pixel(32, 32).0[..3], &want, 2),
+        "back view: {:?} vs {want:?}",
+        img.get_pixel(32, 32)
+    );
+}
+
+#[test]
+fn ball_silhouette_is_the_analytic_disc() {
+    let _g = gpu_lock();
+    let scene = ball();
+    let cam = Camera::default_for(scene.ranges());
+    let (w, h) = (200u32, 200u32);
+    let img = gpu()
+        .screenshot(&scene, &cam, &Settings::default(), w, h)
+        .unwrap();
+    let fg = foreground(&img, [255, 255, 255]);
+    // the ball of radius 2 fills its own data range: in view coordinates a sphere of radius
+    // about 1 (the mesh's extent / half-range), drawn with 1 / rr_half pixels per unit
+    let [lo, hi] = scene.ranges();
+    let radius_view =
+        (0..3).map(|k| (hi[k] - lo[k]) / 2.0).fold(0.0, f32::max) / cam.half.max_element();
+    let r_px = radius_view / cam.rr_half * w as f32 / 2.0;
+    let disc = std::f32::consts::PI * r_px * r_px;
+    let area = fg.len() as f32;
+    assert!(
+        (area / disc - 1.0).abs() < 0.04,
+        "area {area} vs disc {disc}"
+    );
+    let cx = fg.iter().map(|p| p.0 as f32).sum::<f32>() / area;
+    let cy = fg.iter().map(|p| p.1 as f32).sum::<f32>() / area;
+    assert!(
+        (cx - w as f32 / 2.0).abs() < 2.0 && (cy - h as f32 / 2.0).abs() < 2.0,
+        "centre {cx},{cy}"
+    );
+}
+
+#[test]
+fn sprites_are_round_and_occluded() {
+    let _g = gpu_lock();
+    use misc3d_view::scene::Points;
+    let p = Points {
+        positions: vec![[0.0, 0.0, 0.0]],
+        colors: vec![[0.0, 0.0, 1.0, 1.0]],
+        alphas: vec![1.0],
+        radius: 0.5,
+        sprites: true,
+    };
+    let scene = Scene {
+        meshes: vec![],
+        points: vec![p.clone()],
+    };
+    let r = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]];
+    let cam = Camera::misc3d(r, &[], true);
+    let img = gpu()
+        .screenshot(&scene, &cam, &Settings::default(), 100, 100)
+        .unwrap();
+    let fg = foreground(&img, [255, 255, 255]);
+    let r_px = 0.5 / cam.rr_half * 50.0;
+    let disc = std::f32::consts::PI * r_px * r_px;
+    assert!(
+        (fg.len() as f32 / disc - 1.0).abs() < 0.06,
+        "{} vs {disc}",
+        fg.len()
+    );
+    // an opaque square in front hides it
+    let mut s2 = Scene::from_mesh(square(0.9, [0.0, 1.0, 0.0, 1.0]));
+    s2.points.push(p);
+    let img = gpu()
+        .screenshot(&s2, &cam, &Settings::default(), 100, 100)
+        .unwrap();
+    assert!(
+        img.get_pixel(50, 50)[2] < 60,
+        "sprite shows through: {:?}",
+        img.get_pixel(50, 50)
+    );
+}
+
+#[test]
+fn wire_frame_draws_edges_only() {
+    let _g = gpu_lock();
+    let mut m = square(0.0, [1.0, 0.0, 0.0, 1.0]);
+    m.fill = false;
+    m.col_mesh = Some([0.0, 0.0, 0.0, 1.0]);
+    let scene = Scene::from_mesh(m);
+    let cam = Camera::misc3d([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]], &[], true);
+    let img = gpu()
+        .screenshot(&scene, &cam, &Settings::default(), 100, 100)
+        .unwrap();
+    let fg = foreground(&img, [255, 255, 255]);
+    assert!(!fg.is_empty());
+    assert!(
+        fg.len() < 2000,
+        "wire frame should be thin lines, {} px",
+        fg.len()
+    );
+    // the centre of a triangle is background, the diagonal is drawn
+    assert_eq!(img.get_pixel(70, 70).0[..3], [255, 255, 255]);
+    // the diagonal from data (-1, -1) (bottom left) to (1, 1) (top right): x + y = 100 px
+    assert!(
+        fg.iter()
+            .filter(|&&(x, y)| (x + y).abs_diff(100) <= 1 && (40..60).contains(&x))
+            .count()
+            >= 15
+    );
+}
+
+#[test]
+fn reference_scenes_match_snapshots() {
+    let _g = gpu_lock();
+    // tolerance: 8/255 per channel (lavapipe vs another Vulkan driver's rasterisation), at most
+    // 1.5 % of pixels (anti-aliased edges)
+    for (name, scene) in [
+        ("ball", ball()),
+        ("nested_nmix3", nested_nmix3()),
+        ("teapot", teapot()),
+        ("volcano", volcano()),
+    ] {
+        let img = shot(&scene, 128, 128);
+        assert_image_close(&img, &format!("view_{name}"), 8, 0.015);
+    }
+}

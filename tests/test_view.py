@@ -1,0 +1,245 @@
+"""The viewer from Python (engine="view"): offscreen viewer processes on lavapipe, the pipe
+protocol's failure modes, the no-display fallback, the console script, and one real window
+under xvfb-run."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import misc3d
+from misc3d import view as mview
+
+
+def _shared() -> Path:
+    env = os.environ.get("MISC3D_SHARED")
+    p = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
+    assert p.is_dir(), f"shared data not found at {p} (set MISC3D_SHARED)"
+    return p
+
+
+def _soup(name: str, **kw: object) -> misc3d.Triangles3D:
+    rows = np.loadtxt(_shared() / "reference" / "meshes" / name, delimiter=",", skiprows=1)
+    corners = rows.reshape(-1, 3)
+    verts, inv = np.unique(corners, axis=0, return_inverse=True)
+    return misc3d.Triangles3D(verts, inv.reshape(-1, 3).astype(np.int32), **kw)  # type: ignore[arg-type]
+
+
+def _teapot(**kw: object) -> misc3d.Triangles3D:
+    d = _shared() / "data"
+    v = np.loadtxt(d / "teapot_vertices.csv", delimiter=",")
+    f = np.loadtxt(d / "teapot_triangles.csv", delimiter=",").astype(np.int32)
+    return misc3d.Triangles3D(v, f, **kw)  # type: ignore[arg-type]
+
+
+@pytest.fixture
+def offscreen(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("MISC3D_VIEW", "offscreen")
+
+
+def _no_zombie(pid: int) -> None:
+    # reaped: waitpid on it fails, and /proc has no entry (a zombie would still be listed)
+    with pytest.raises(ChildProcessError):
+        os.waitpid(pid, os.WNOHANG)
+    assert not Path(f"/proc/{pid}").exists()
+
+
+def _rgb(path: Path) -> np.ndarray:
+    return np.asarray(Image.open(path).convert("RGB"), dtype=np.int16)
+
+
+def test_viewer_lifecycle_add_screenshot_close(offscreen: None, tmp_path: Path) -> None:
+    ball = _soup("a_ball_len20.csv", color="red")
+    v = misc3d.draw_scene(ball, engine="view")
+    assert isinstance(v, mview.Viewer) and v.is_open()
+    info = v.info()
+    if os.environ.get("MISC3D_ALLOW_ANY_ADAPTER") != "1":
+        assert "Vulkan" in info and "Cpu" in info, info  # lavapipe, not a GL fallback
+    a = v.screenshot(tmp_path / "one.png", 160, 120)
+    img1 = _rgb(a)
+    assert img1.shape == (120, 160, 3)
+    red = (img1[..., 0] > 120) & (img1[..., 1] < 90) & (img1[..., 2] < 90)
+    assert red.mean() > 0.1, "the ball is missing"
+    # a second mesh, next to the ball, in blue: the picture gains blue pixels
+    tp = _teapot(color="blue")
+    tp = misc3d.Triangles3D(
+        np.asarray(tp.vertices) * 0.3 + [3.5, 0, 0], np.asarray(tp.faces), color="blue"
+    )
+    assert v.add(tp) is v
+    img2 = _rgb(v.screenshot(tmp_path / "two.png", 160, 120))
+    blue = (img2[..., 2] > 120) & (img2[..., 0] < 90) & (img2[..., 1] < 90)
+    assert blue.mean() > 0.01 and not blue[red].all()
+    pid = v.pid
+    v.close()
+    assert not v.is_open()
+    _no_zombie(pid)
+    with pytest.raises(mview.ViewerError):
+        v.add(ball)
+
+
+def test_add_true_joins_the_last_window(offscreen: None, tmp_path: Path) -> None:
+    ball = _soup("a_ball_len20.csv", color="red")
+    v = mview.draw_scene_view(ball)
+    try:
+        w = mview.draw_scene_view(_teapot(color="green"), add=True)
+        assert w is v
+    finally:
+        v.close()
+
+
+def test_points_are_drawn(offscreen: None, tmp_path: Path) -> None:
+    rng = np.random.default_rng(1)
+    pts = misc3d.Points3D(rng.uniform(-1, 1, (200, 3)), [[0, 0, 1, 1]], 0.8, radius=0.08)
+    v = mview.draw_scene_view(pts)
+    try:
+        img = _rgb(v.screenshot(tmp_path / "p.png", 100, 100))
+    finally:
+        v.close()
+    blueish = (img[..., 2] > 150) & (img[..., 0] < 150)
+    assert blueish.mean() > 0.05
+
+
+def test_crashed_viewer_is_an_exception_not_a_hang(offscreen: None) -> None:
+    v = mview.draw_scene_view(_soup("a_ball_len20.csv"))
+    os.kill(v.pid, signal.SIGKILL)
+    time.sleep(0.2)
+    t0 = time.monotonic()
+    with pytest.raises(mview.ViewerError, match="not running|closed"):
+        v.add(_teapot())
+    assert time.monotonic() - t0 < 5
+    pid = v.pid
+    v.close()
+    _no_zombie(pid)
+
+
+def test_hung_viewer_times_out(offscreen: None, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    v = mview.draw_scene_view(_soup("a_ball_len20.csv"))
+    monkeypatch.setenv("MISC3D_VIEW_TIMEOUT", "1.5")
+    os.kill(v.pid, signal.SIGSTOP)
+    try:
+        t0 = time.monotonic()
+        with pytest.raises(mview.ViewerError, match="did not answer"):
+            v.screenshot(tmp_path / "x.png")
+        assert time.monotonic() - t0 < 10
+    finally:
+        os.kill(v.pid, signal.SIGCONT)
+        v.close()
+
+
+def test_no_display_falls_back_to_standard(monkeypatch: pytest.MonkeyPatch) -> None:
+    for k in ("DISPLAY", "WAYLAND_DISPLAY", "MISC3D_VIEW"):
+        monkeypatch.delenv(k, raising=False)
+    calls: list[dict[str, object]] = []
+
+    def fake_draw_scene(scene: object, **kw: object) -> str:
+        calls.append(kw)
+        return "an Image"
+
+    import misc3d._render
+
+    monkeypatch.setattr(misc3d._render, "draw_scene", fake_draw_scene)
+    monkeypatch.setattr(mview, "_WARNED", False)
+    with pytest.warns(RuntimeWarning, match="no display"):
+        out = mview.draw_scene_view(_teapot(), light=(1, 0, 1))
+    assert out == "an Image" and calls[0]["engine"] == "standard"
+    # warns once only
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert mview.draw_scene_view(_teapot()) == "an Image"
+
+
+def test_bad_arguments() -> None:
+    with pytest.raises(TypeError, match="unexpected"):
+        mview.draw_scene_view(_teapot(), colour="red")
+
+
+def _npy(path: Path, data: bytes) -> Path:
+    path.write_bytes(data)
+    return path
+
+
+def test_console_script_bad_npy_exit_2(tmp_path: Path) -> None:
+    good = tmp_path / "good.npy"
+    np.save(good, np.zeros((4, 4, 4), dtype=np.float32))
+    raw = good.read_bytes()
+    cases = {
+        "truncated.npy": (raw[:-10], "truncated data"),
+        "complex.npy": (None, "unsupported dtype"),
+        "junk.npy": (b"junk" * 10, "bad magic"),
+    }
+    np.save(tmp_path / "complex.npy", np.zeros((2, 2, 2), dtype=np.complex64))
+    for name, (data, want) in cases.items():
+        p = tmp_path / name
+        if data is not None:
+            p.write_bytes(data)
+        r = subprocess.run(
+            [sys.executable, "-m", "misc3d.view", str(p), "--screenshot", str(tmp_path / "n.png")],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert r.returncode == 2, r.stderr
+        assert want in r.stderr and "Traceback" not in r.stderr and "panicked" not in r.stderr
+
+
+def test_console_script_screenshot_of_volume_any_order_and_dtype(tmp_path: Path) -> None:
+    g = np.linspace(-2, 2, 24)
+    x, y, z = np.meshgrid(g, g, g, indexing="ij")
+    ball = x**2 + y**2 + z**2
+    outs = []
+    for name, arr in [
+        ("c.npy", ball.astype(np.float64)),
+        ("f.npy", np.asfortranarray(ball.astype(np.float32))),
+        ("i.npy", (ball * 10).astype(np.int16)),
+    ]:
+        np.save(tmp_path / name, arr)
+        level = "30" if name == "i.npy" else "3"
+        png = tmp_path / f"{name}.png"
+        r = subprocess.run(
+            [sys.executable, "-m", "misc3d.view", str(tmp_path / name), "--level", level,
+             "--size", "96x96", "--screenshot", str(png)],
+            capture_output=True, text=True, timeout=120,
+            env={**os.environ, "MISC3D_VIEW": "offscreen"},
+        )  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        outs.append(_rgb(png))
+    # C and Fortran order give the same picture
+    assert np.abs(outs[0] - outs[1]).max() <= 2
+    assert ((outs[2][..., 0] > 120) & (outs[2][..., 1] < 90)).mean() > 0.1
+
+
+def test_real_window_under_xvfb(tmp_path: Path) -> None:
+    xvfb = shutil.which("xvfb-run")
+    assert xvfb is not None, "xvfb-run is needed (apt-get install xvfb xauth x11-apps imagemagick)"
+    g = np.linspace(-2, 2, 30)
+    x, y, z = np.meshgrid(g, g, g, indexing="ij")
+    np.save(tmp_path / "ball.npy", (x**2 + y**2 + z**2).astype(np.float32))
+    shot = tmp_path / "screen.png"
+    script = (
+        f"{sys.executable} -m misc3d.view {tmp_path / 'ball.npy'} --level 3 --size 500x500 & "
+        "pid=$!; for i in $(seq 1 60); do sleep 1; "
+        f"import -window root {shot} 2>/dev/null && "
+        f"[ $(convert {shot} -fuzz 20% -fill black +opaque red -fill white -opaque red "
+        "-format '%[fx:mean]' info:) != 0 ] && break; done; kill $pid; wait $pid; true"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MISC3D_VIEW")}
+    r = subprocess.run(
+        [xvfb, "-a", "-s", "-screen 0 1024x768x24", "sh", "-c", script],
+        capture_output=True, text=True, timeout=180, env=env,
+    )  # fmt: skip
+    assert shot.exists(), r.stderr
+    img = _rgb(shot)
+    red = (img[..., 0] > 100) & (img[..., 1] < 80) & (img[..., 2] < 80)
+    # the surface covers a good part of the 500x500 scene area of a 1024x768 screen
+    assert red.sum() > 20000, f"{red.sum()} red pixels; {r.stderr[-2000:]}"

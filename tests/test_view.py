@@ -121,7 +121,9 @@ def test_crashed_viewer_is_an_exception_not_a_hang(offscreen: None) -> None:
     _no_zombie(pid)
 
 
-def test_hung_viewer_times_out(offscreen: None, monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+def test_hung_viewer_times_out(
+    offscreen: None, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
     v = mview.draw_scene_view(_soup("a_ball_len20.csv"))
     monkeypatch.setenv("MISC3D_VIEW_TIMEOUT", "1.5")
     os.kill(v.pid, signal.SIGSTOP)
@@ -233,7 +235,11 @@ def test_real_window_under_xvfb(tmp_path: Path) -> None:
         f"[ $(convert {shot} -fuzz 20% -fill black +opaque red -fill white -opaque red "
         "-format '%[fx:mean]' info:) != 0 ] && break; done; kill $pid; wait $pid; true"
     )
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MISC3D_VIEW")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MISC3D_VIEW")
+    }
     r = subprocess.run(
         [xvfb, "-a", "-s", "-screen 0 1024x768x24", "sh", "-c", script],
         capture_output=True, text=True, timeout=180, env=env,

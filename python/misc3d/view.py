@@ -54,6 +54,8 @@ def _encode_scene(
     background: tuple[float, float, float, float],
     light: tuple[float, float, float, float],
     bbox: bool,
+    screen: list[tuple[str, float]],
+    scale: bool,
 ) -> bytes:
     from ._points import Points3D
     from ._triangles import Triangles3D, scene_list
@@ -61,7 +63,13 @@ def _encode_scene(
     items = scene_list(scene)
     meshes = [o for o in items if isinstance(o, Triangles3D)]
     points = [o for o in items if isinstance(o, Points3D)]
-    out = [struct.pack("<BB4f4fB", 1, int(add), *background, *light, int(bbox))]
+    out = [
+        struct.pack(
+            "<BB4f4fBBI", 1, int(add), *background, *light, int(bbox), int(scale), len(screen)
+        )
+    ]
+    for axis, angle in screen:
+        out.append(struct.pack("<Bf", "xyz".index(axis), angle))
     out.append(struct.pack("<I", len(meshes)))
     for m in meshes:
         v = np.asarray(m.vertices)
@@ -201,8 +209,13 @@ class Viewer:
         col_bg: Any = "white",
         light: Any = (0, 0, 1),
         bbox: bool = False,
+        screen: Any = None,
+        scale: bool = True,
     ) -> Viewer:
-        """Shows ``scene`` (replacing the current one, or added to it with ``add=True``)."""
+        """Shows ``scene`` (replacing the current one, or added to it with ``add=True``).
+
+        ``screen`` and ``scale`` set the first camera as in ``draw_scene`` (default
+        ``{"z": 40, "x": -60}``, ``True``)."""
         from ._colors import to_rgba
 
         bg = to_rgba("white" if col_bg in (None, "transparent") else col_bg, "col_bg")[0]
@@ -212,7 +225,13 @@ class Viewer:
         if len(li) == 3:
             li.append(1.0)
         payload = _encode_scene(
-            scene, add, tuple(float(x) for x in bg), tuple(li), bool(bbox)  # type: ignore[arg-type]
+            scene,
+            add,
+            tuple(float(x) for x in bg),  # type: ignore[arg-type]
+            tuple(li),  # type: ignore[arg-type]
+            bool(bbox),
+            _screen_list(screen),
+            bool(scale),
         )
         self._request(payload)
         return self
@@ -267,6 +286,26 @@ class Viewer:
         return f"<misc3d Viewer {kind}pid={self._proc.pid} {state}>"
 
 
+def _screen_list(screen: Any) -> list[tuple[str, float]]:
+    """misc3d's ``screen``: a dict or a sequence of ``(axis, degrees)`` pairs, in order."""
+    if screen is None:
+        return [("z", 40.0), ("x", -60.0)]
+    items = list(screen.items()) if isinstance(screen, dict) else list(screen)
+    out: list[tuple[str, float]] = []
+    for it in items:
+        try:
+            axis, angle = it
+        except (TypeError, ValueError):
+            raise ValueError(f"screen: expected (axis, degrees) pairs, got {it!r}") from None
+        if axis not in ("x", "y", "z"):
+            raise ValueError(f"screen: axis must be 'x', 'y' or 'z', got {axis!r}")
+        a = float(angle)
+        if not np.isfinite(a):
+            raise ValueError(f"screen: angles must be finite, got {angle!r}")
+        out.append((axis, a))
+    return out
+
+
 def _last_open() -> Viewer | None:
     for v in reversed(_OPEN):
         if v.is_open():
@@ -275,7 +314,7 @@ def _last_open() -> Viewer | None:
 
 
 _IGNORED = {
-    "screen", "scale", "r_mat", "perspective", "distance", "xlim", "ylim", "zlim", "aspect",
+    "r_mat", "perspective", "distance", "xlim", "ylim", "zlim", "aspect",
     "polynum", "lighting", "depth", "width", "height", "file", "newpage", "engine",
 }  # fmt: skip
 
@@ -288,6 +327,8 @@ def draw_scene_view(
     fill: bool = True,
     col_mesh: Any = None,
     bbox: bool = False,
+    screen: Any = None,
+    scale: bool = True,
     **kwargs: Any,
 ) -> Any:
     """``draw_scene(..., engine="view")``: shows ``scene`` in a viewer window.
@@ -308,6 +349,10 @@ def draw_scene_view(
         Edge colour for ``fill=False``.
     bbox : bool
         Show the bounding box with axis ticks.
+    screen : dict or sequence of (str, float), optional
+        misc3d's rotations of the first camera (default ``{"z": 40, "x": -60}``).
+    scale : bool
+        Scale each axis to the same length (True) or keep the aspect ratios.
     **kwargs
         Other ``draw_scene`` arguments are accepted; the viewer's camera starts at
         ``draw_scene``'s default view.
@@ -337,21 +382,25 @@ def draw_scene_view(
             _WARNED = True
         from ._render import draw_scene
 
+        extra = {k: v for k, v in kwargs.items() if k != "engine"}
+        if screen is not None:
+            extra["screen"] = screen
         return draw_scene(
             scene, add=add, engine="standard", light=light, col_bg=col_bg, fill=fill,
-            col_mesh=col_mesh, **{k: v for k, v in kwargs.items() if k != "engine"},
+            col_mesh=col_mesh, scale=scale, **extra,
         )  # fmt: skip
     if not fill:
         scene = _as_wire(scene, "black" if col_mesh is None else col_mesh)
+    opts: dict[str, Any] = dict(col_bg=col_bg, light=light, bbox=bbox, screen=screen, scale=scale)
     if isinstance(add, Viewer):
-        return add.show_scene(scene, add=True, col_bg=col_bg, light=light, bbox=bbox)
+        return add.show_scene(scene, add=True, **opts)
     if add:
         v = _last_open()
         if v is not None:
-            return v.show_scene(scene, add=True, col_bg=col_bg, light=light, bbox=bbox)
+            return v.show_scene(scene, add=True, **opts)
     v = Viewer()
     try:
-        return v.show_scene(scene, col_bg=col_bg, light=light, bbox=bbox)
+        return v.show_scene(scene, **opts)
     except Exception:
         v.close()
         raise
@@ -376,12 +425,9 @@ def show() -> None:
 
 @atexit.register
 def _close_all() -> None:
+    # windows close with Python (like rgl's): `show()` keeps a script alive until they are closed
     for v in list(_OPEN):
-        if v.offscreen or not v.is_open():
-            v.close()
-        else:
-            # a window outlives nothing: stdin closes with us and the viewer exits
-            pass
+        v.close()
 
 
 def main(argv: list[str] | None = None) -> None:

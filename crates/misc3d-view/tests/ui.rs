@@ -41,7 +41,7 @@ fn level_slider_changes_the_mesh() {
     let before = h.state().views[0].scene.n_triangles();
     let rev = h.state().views[0].revision;
     assert!(before > 0);
-    h.get_by_label("level").set_value_accesskit(8.0);
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "level").set_value_accesskit(8.0);
     h.run();
     let v = &h.state().views[0];
     assert_eq!(v.source.as_ref().unwrap().level, 8.0);

@@ -1,0 +1,109 @@
+"""The viewer against misc3d itself: misc3d's painted polygons (``reference/render/*.csv.gz``:
+projected triangles in painter's order with their lit fill colours) are rasterised here with
+PIL, independently of the viewer, and compared with the viewer's offscreen screenshot of the
+same scene and camera. Tolerances: silhouettes agree on >= 97 % of their union (IoU), and the
+mean colour difference over the common area is below 6/255 per channel (per-triangle lighting
+is the same formula; MSAA edges and misc3d's polygon borders account for the rest)."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image, ImageDraw
+
+import misc3d
+from misc3d import view as mview
+
+S = 240
+BG = (128, 128, 128)
+
+
+def _shared() -> Path:
+    env = os.environ.get("MISC3D_SHARED")
+    p = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
+    assert p.is_dir(), f"shared data not found at {p} (set MISC3D_SHARED)"
+    return p
+
+
+def _misc3d_picture(name: str) -> np.ndarray:
+    ref = _shared() / "reference" / "render"
+    usr = json.loads((ref / "render_reference.json").read_text())[name]["par_usr"]
+    img = Image.new("RGB", (S, S), BG)
+    draw = ImageDraw.Draw(img)
+    with gzip.open(ref / f"{name}.csv.gz", "rt") as f:
+        next(f)
+        for line in f:
+            t = line.strip().split(",")
+            if t[7] in ("NA", ""):
+                continue
+            xy = [float(v) for v in t[:6]]
+            pts = [
+                (
+                    (xy[2 * k] - usr[0]) / (usr[1] - usr[0]) * S,
+                    (usr[3] - xy[2 * k + 1]) / (usr[3] - usr[2]) * S,
+                )
+                for k in range(3)
+            ]
+            draw.polygon(pts, fill=t[7][:7])
+    return np.asarray(img, dtype=np.int16)
+
+
+def _viewer_picture(scene: object, screen: object, scale: bool, tmp: Path) -> np.ndarray:
+    v = mview.draw_scene_view(scene, screen=screen, scale=scale, col_bg="#808080")
+    try:
+        p = v.screenshot(tmp / "v.png", S, S)
+    finally:
+        v.close()
+    return np.asarray(Image.open(p).convert("RGB"), dtype=np.int16)
+
+
+def _soup(name: str, **kw: object) -> misc3d.Triangles3D:
+    rows = np.loadtxt(_shared() / "reference" / "meshes" / name, delimiter=",", skiprows=1)
+    verts, inv = np.unique(rows.reshape(-1, 3), axis=0, return_inverse=True)
+    return misc3d.Triangles3D(verts, inv.reshape(-1, 3).astype(np.int32), **kw)  # type: ignore[arg-type]
+
+
+def _teapot() -> misc3d.Triangles3D:
+    d = _shared() / "data"
+    v = np.loadtxt(d / "teapot_vertices.csv", delimiter=",")
+    f = np.loadtxt(d / "teapot_triangles.csv", delimiter=",").astype(np.int32)
+    return misc3d.Triangles3D(v, f, color="red", color2="green")
+
+
+CASES = {
+    "teapot_default": (_teapot, [("y", -30), ("x", 40)], False),
+    "ball20_corner_red_white": (
+        lambda: _soup("c_ball_len20_corner_masked.csv", color="red", color2="white"),
+        [("x", 290), ("y", -20)],
+        True,
+    ),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_viewer_matches_misc3d_polygons(
+    name: str, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    monkeypatch.setenv("MISC3D_VIEW", "offscreen")
+    make, screen, scale = CASES[name]
+    want = _misc3d_picture(name)
+    got = _viewer_picture(make(), screen, scale, tmp_path)
+    fg_w = np.abs(want - BG).max(axis=2) > 10
+    fg_g = np.abs(got - BG).max(axis=2) > 10
+    iou = (fg_w & fg_g).sum() / (fg_w | fg_g).sum()
+    both = fg_w & fg_g
+    # inner pixels only (away from silhouette edges, where MSAA blends with the background)
+    inner = both.copy()
+    for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+        inner &= np.roll(both, (dy, dx), axis=(0, 1))
+    mean_diff = np.abs(want[inner] - got[inner]).mean(axis=0)
+    if iou < 0.97 or mean_diff.max() > 6:
+        Image.fromarray(want.astype(np.uint8)).save(tmp_path / "misc3d.png")
+        Image.fromarray(got.astype(np.uint8)).save(tmp_path / "viewer.png")
+    assert iou >= 0.97, f"{name}: silhouette IoU {iou:.4f} (pictures in {tmp_path})"
+    assert mean_diff.max() <= 6, f"{name}: mean colour difference {mean_diff} (in {tmp_path})"

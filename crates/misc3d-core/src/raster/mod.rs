@@ -1,0 +1,795 @@
+//! The software rasteriser of the standard engine.
+//!
+//! A [`Picture`] holds what misc3d would paint: lit, depth-cued triangles in plot coordinates,
+//! wire lines and point splats. [`rasterize`] draws it with
+//!
+//! * 8 coverage samples per pixel (D3D's standard 8× pattern) for anti-aliased silhouettes, wire
+//!   lines and splats;
+//! * exact fixed-point edge functions (1/256 pixel) with a top-left rule, so adjacent triangles
+//!   share every sample exactly once: no seams, cracks or darker borders;
+//! * a per-sample depth buffer for opaque primitives (correct occlusion where surfaces
+//!   intersect) and a per-pixel fragment list for translucent ones, sorted by depth and
+//!   composited back to front per sample (correct transparency);
+//! * horizontal bands rendered in parallel with rayon; no per-pixel allocations.
+
+use crate::error::{Error, Result};
+use crate::mesh::Vec3;
+use crate::view::Framing;
+use rayon::prelude::*;
+
+pub mod scene;
+pub mod svg;
+use std::collections::HashSet;
+
+/// Triangles of one scene object, ready to paint.
+#[derive(Debug, Clone, Default)]
+pub struct TriLayer {
+    /// Vertices: plot x, plot y (after perspective) and the depth key (larger is nearer).
+    pub verts: Vec<Vec3>,
+    /// Faces into `verts`.
+    pub faces: Vec<[u32; 3]>,
+    /// misc3d's `z`: the mean view z of each face (painter's order for SVG).
+    pub zmean: Vec<f64>,
+    /// Fill colour per face (straight RGBA8), or `None` for a wire frame.
+    pub fill: Option<Vec<[u8; 4]>>,
+    /// Wire colour (1 or one per face), or `None` for no lines.
+    pub mesh: Option<Vec<[u8; 4]>>,
+}
+
+/// Point splats of one scene object.
+#[derive(Debug, Clone, Default)]
+pub struct PointLayer {
+    /// Plot x, plot y and depth key per point.
+    pub pos: Vec<Vec3>,
+    /// misc3d-style view z (painter's order for SVG).
+    pub z: Vec<f64>,
+    /// Radius in plot units (1 or one per point); ignored when `round` is false.
+    pub radius: Vec<f64>,
+    /// Straight RGBA8 colour (1 or one per point).
+    pub colors: Vec<[u8; 4]>,
+    /// Round sprites of `radius` (true) or small fixed-size dots (false).
+    pub round: bool,
+}
+
+/// Everything a picture contains.
+#[derive(Debug, Clone, Default)]
+pub struct Picture {
+    /// Triangle layers in scene order.
+    pub tris: Vec<TriLayer>,
+    /// Point layers in scene order.
+    pub points: Vec<PointLayer>,
+}
+
+impl Picture {
+    /// Appends the layers of `other` (drawing over this picture).
+    pub fn extend(&mut self, other: Picture) {
+        self.tris.extend(other.tris);
+        self.points.extend(other.points);
+    }
+
+    /// Number of triangles.
+    pub fn n_triangles(&self) -> usize {
+        self.tris.iter().map(|t| t.faces.len()).sum()
+    }
+}
+
+/// Options of [`rasterize`].
+#[derive(Debug, Clone, Copy)]
+pub struct RasterOptions {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Where plot coordinates land.
+    pub framing: Framing,
+    /// Background (straight RGBA8); `[0, 0, 0, 0]` is transparent.
+    pub background: [u8; 4],
+    /// Wire line width in pixels.
+    pub line_width: f64,
+}
+
+/// The largest picture side accepted.
+pub const MAX_SIDE: u32 = 16384;
+
+const NS: usize = 8;
+const SUB: i64 = 256;
+/// D3D's standard 8× sample positions in 1/16 pixel from the centre.
+const PATTERN: [(i64, i64); NS] = [
+    (1, -3),
+    (-1, 3),
+    (5, 1),
+    (-3, -5),
+    (-5, 5),
+    (-7, -1),
+    (3, 7),
+    (7, -7),
+];
+const BAND: usize = 16;
+const FULL: u8 = 0xFF;
+
+#[inline]
+fn sample_xy(s: usize) -> (i64, i64) {
+    (SUB / 2 + PATTERN[s].0 * 16, SUB / 2 + PATTERN[s].1 * 16)
+}
+
+/// A triangle ready for the bands: fixed-point pixel coordinates (1/256 px), depth keys and a
+/// straight RGBA8 colour.
+#[derive(Clone, Copy)]
+struct Tri {
+    x: [i32; 3],
+    y: [i32; 3],
+    k: [f32; 3],
+    color: [u8; 4],
+}
+
+#[derive(Clone, Copy)]
+struct Disc {
+    cx: f32,
+    cy: f32,
+    r: f32,
+    k: f32,
+    color: [u8; 4],
+}
+
+#[derive(Clone, Copy)]
+struct Frag {
+    key: f32,
+    color: [u8; 4],
+    mask: u8,
+    next: u32,
+}
+
+const LIMIT: f64 = 1_048_576.0; // 2^20 px: beyond that a vertex is dropped (overflow guard)
+
+#[inline]
+fn fixed(p: f64) -> Option<i32> {
+    if p.is_finite() && p.abs() < LIMIT {
+        Some((p * SUB as f64).round() as i32)
+    } else {
+        None
+    }
+}
+
+/// Draws `pic` into a `height × width` straight RGBA8 buffer (row-major). `underlay`, if given,
+/// is an RGBA8 picture of the same size painted first (instead of the background).
+pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -> Result<Vec<u8>> {
+    let (w, h) = (opts.width as usize, opts.height as usize);
+    if opts.width == 0 || opts.height == 0 || opts.width > MAX_SIDE || opts.height > MAX_SIDE {
+        return Err(Error::value(
+            "width",
+            format!(
+                "width and height must lie in [1, {MAX_SIDE}], got {} x {}",
+                opts.width, opts.height
+            ),
+        ));
+    }
+    if let Some(u) = underlay {
+        if u.len() != w * h * 4 {
+            return Err(Error::shape("image", "the underlay must have the picture's size"));
+        }
+    }
+    let fr = opts.framing;
+    // Depth range for the line bias.
+    let (mut klo, mut khi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for l in &pic.tris {
+        for v in &l.verts {
+            if v[2].is_finite() {
+                klo = klo.min(v[2]);
+                khi = khi.max(v[2]);
+            }
+        }
+    }
+    let bias = if khi > klo { 2e-3 * (khi - klo) } else { 1e-6 };
+
+    let mut tris: Vec<Tri> = Vec::with_capacity(pic.n_triangles());
+    let mut opaque: Vec<bool> = Vec::with_capacity(pic.n_triangles());
+    for l in &pic.tris {
+        let pv: Vec<Option<([i32; 2], f32)>> = l
+            .verts
+            .par_iter()
+            .map(|v| {
+                let p = fr.px(v[0], v[1]);
+                match (fixed(p[0]), fixed(p[1])) {
+                    (Some(x), Some(y)) if v[2].is_finite() => Some(([x, y], v[2] as f32)),
+                    _ => None,
+                }
+            })
+            .collect();
+        if let Some(fill) = &l.fill {
+            let part: Vec<Option<Tri>> = l
+                .faces
+                .par_iter()
+                .zip(fill.par_iter())
+                .map(|(f, &c)| {
+                    if c[3] == 0 {
+                        return None;
+                    }
+                    let a = pv[f[0] as usize]?;
+                    let b = pv[f[1] as usize]?;
+                    let d = pv[f[2] as usize]?;
+                    Some(Tri {
+                        x: [a.0[0], b.0[0], d.0[0]],
+                        y: [a.0[1], b.0[1], d.0[1]],
+                        k: [a.1, b.1, d.1],
+                        color: c,
+                    })
+                })
+                .collect();
+            for t in part.into_iter().flatten() {
+                opaque.push(t.color[3] == 255);
+                tris.push(t);
+            }
+        }
+        if let Some(mesh) = &l.mesh {
+            let mut seen: HashSet<(u32, u32)> = HashSet::new();
+            for (i, f) in l.faces.iter().enumerate() {
+                let c = if mesh.len() == 1 { mesh[0] } else { mesh[i] };
+                if c[3] == 0 {
+                    continue;
+                }
+                for (a, b) in [(f[0], f[1]), (f[1], f[2]), (f[2], f[0])] {
+                    if !seen.insert((a.min(b), a.max(b))) {
+                        continue;
+                    }
+                    let (pa, pb) = (l.verts[a as usize], l.verts[b as usize]);
+                    line_quad(pa, pb, &fr, opts.line_width, bias, c, &mut tris, &mut opaque);
+                }
+            }
+        }
+    }
+    let mut discs: Vec<Disc> = Vec::new();
+    let min_r = 0.5 * opts.line_width.max(1.0);
+    for l in &pic.points {
+        for (i, p) in l.pos.iter().enumerate() {
+            let c = if l.colors.len() == 1 { l.colors[0] } else { l.colors[i] };
+            if c[3] == 0 || !p.iter().all(|x| x.is_finite()) {
+                continue;
+            }
+            let q = fr.px(p[0], p[1]);
+            if q[0].abs() > LIMIT || q[1].abs() > LIMIT {
+                continue;
+            }
+            let r = if l.round {
+                let r = if l.radius.len() == 1 { l.radius[0] } else { l.radius[i] };
+                (r * fr.s).max(min_r)
+            } else {
+                1.5 * opts.line_width.max(1.0)
+            };
+            discs.push(Disc {
+                cx: q[0] as f32,
+                cy: q[1] as f32,
+                r: r as f32,
+                k: p[2] as f32,
+                color: c,
+            });
+        }
+    }
+
+    // Binning into bands of BAND rows.
+    let nb = h.div_ceil(BAND);
+    let band_of = |y: i64| -> i64 { y.div_euclid(SUB) / BAND as i64 };
+    let tri_rows = |t: &Tri| -> Option<(usize, usize)> {
+        let y0 = *t.y.iter().min().unwrap() as i64;
+        let y1 = *t.y.iter().max().unwrap() as i64;
+        let x0 = *t.x.iter().min().unwrap() as i64;
+        let x1 = *t.x.iter().max().unwrap() as i64;
+        if y1 < 0 || y0 >= (h as i64) * SUB || x1 < 0 || x0 >= (w as i64) * SUB {
+            return None;
+        }
+        let b0 = band_of(y0).max(0) as usize;
+        let b1 = (band_of(y1).max(0) as usize).min(nb - 1);
+        Some((b0, b1))
+    };
+    let disc_rows = |d: &Disc| -> Option<(usize, usize)> {
+        let y0 = (d.cy - d.r).floor() as i64;
+        let y1 = (d.cy + d.r).floor() as i64;
+        let x0 = (d.cx - d.r).floor() as i64;
+        let x1 = (d.cx + d.r).floor() as i64;
+        if y1 < 0 || y0 >= h as i64 || x1 < 0 || x0 >= w as i64 {
+            return None;
+        }
+        Some(((y0.max(0) as usize) / BAND, ((y1.max(0) as usize) / BAND).min(nb - 1)))
+    };
+    let tri_bins = bin(nb, tris.len(), |i| tri_rows(&tris[i]));
+    let disc_bins = bin(nb, discs.len(), |i| disc_rows(&discs[i]));
+
+    let mut out = vec![0u8; w * h * 4];
+    let bg = opts.background;
+    out.par_chunks_mut(BAND * w * 4)
+        .enumerate()
+        .for_each(|(b, chunk)| {
+            let rows = chunk.len() / (w * 4);
+            let y0 = b * BAND;
+            let mut band = Band::new(w, rows, y0);
+            let ti = &tri_bins.1[tri_bins.0[b]..tri_bins.0[b + 1]];
+            let di = &disc_bins.1[disc_bins.0[b]..disc_bins.0[b + 1]];
+            for &i in ti {
+                if opaque[i as usize] {
+                    band.tri(&tris[i as usize], true);
+                }
+            }
+            for &i in di {
+                let d = &discs[i as usize];
+                if d.color[3] == 255 {
+                    band.disc(d, true);
+                }
+            }
+            for &i in ti {
+                if !opaque[i as usize] {
+                    band.tri(&tris[i as usize], false);
+                }
+            }
+            for &i in di {
+                let d = &discs[i as usize];
+                if d.color[3] != 255 {
+                    band.disc(d, false);
+                }
+            }
+            let under = underlay.map(|u| &u[y0 * w * 4..(y0 + rows) * w * 4]);
+            band.resolve(chunk, bg, under);
+        });
+    Ok(out)
+}
+
+/// CSR bins: offsets per band and primitive indices.
+fn bin(
+    nb: usize,
+    n: usize,
+    rows: impl Fn(usize) -> Option<(usize, usize)> + Sync,
+) -> (Vec<usize>, Vec<u32>) {
+    let ranges: Vec<Option<(usize, usize)>> = (0..n).into_par_iter().map(&rows).collect();
+    let mut counts = vec![0usize; nb + 1];
+    for (b0, b1) in ranges.iter().flatten() {
+        for c in &mut counts[*b0..=*b1] {
+            *c += 1;
+        }
+    }
+    let mut off = vec![0usize; nb + 1];
+    for b in 0..nb {
+        off[b + 1] = off[b] + counts[b];
+    }
+    let mut fill = off.clone();
+    let mut idx = vec![0u32; off[nb]];
+    for (i, r) in ranges.iter().enumerate() {
+        if let Some((b0, b1)) = r {
+            for b in *b0..=*b1 {
+                idx[fill[b]] = i as u32;
+                fill[b] += 1;
+            }
+        }
+    }
+    (off, idx)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn line_quad(
+    pa: Vec3,
+    pb: Vec3,
+    fr: &Framing,
+    width: f64,
+    bias: f64,
+    c: [u8; 4],
+    tris: &mut Vec<Tri>,
+    opaque: &mut Vec<bool>,
+) {
+    let a = fr.px(pa[0], pa[1]);
+    let b = fr.px(pb[0], pb[1]);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len = (dx * dx + dy * dy).sqrt();
+    if !(len.is_finite() && pa[2].is_finite() && pb[2].is_finite()) || len == 0.0 {
+        return;
+    }
+    let hw = width / 2.0;
+    let (ux, uy) = (dx / len, dy / len);
+    let (nx, ny) = (-uy * hw, ux * hw);
+    // Square caps: extend by half the width, extrapolating the depth.
+    let ext = hw / len;
+    let ka = pa[2] + bias - ext * (pb[2] - pa[2]);
+    let kb = pb[2] + bias + ext * (pb[2] - pa[2]);
+    let a2 = [a[0] - ux * hw, a[1] - uy * hw];
+    let b2 = [b[0] + ux * hw, b[1] + uy * hw];
+    let corners = [
+        ([a2[0] + nx, a2[1] + ny], ka),
+        ([a2[0] - nx, a2[1] - ny], ka),
+        ([b2[0] - nx, b2[1] - ny], kb),
+        ([b2[0] + nx, b2[1] + ny], kb),
+    ];
+    let mut q = [([0i32; 2], 0f32); 4];
+    for (i, (p, k)) in corners.iter().enumerate() {
+        match (fixed(p[0]), fixed(p[1])) {
+            (Some(x), Some(y)) => q[i] = ([x, y], *k as f32),
+            _ => return,
+        }
+    }
+    for [i, j, k] in [[0, 1, 2], [0, 2, 3]] {
+        tris.push(Tri {
+            x: [q[i].0[0], q[j].0[0], q[k].0[0]],
+            y: [q[i].0[1], q[j].0[1], q[k].0[1]],
+            k: [q[i].1, q[j].1, q[k].1],
+            color: c,
+        });
+        opaque.push(c[3] == 255);
+    }
+}
+
+/// The per-band sample buffers.
+struct Band {
+    w: usize,
+    rows: usize,
+    y0: usize,
+    depth: Vec<f32>,
+    color: Vec<[u8; 4]>,
+    heads: Vec<u32>,
+    frags: Vec<Frag>,
+}
+
+const NONE: u32 = u32::MAX;
+
+impl Band {
+    fn new(w: usize, rows: usize, y0: usize) -> Self {
+        Band {
+            w,
+            rows,
+            y0,
+            depth: vec![f32::NEG_INFINITY; w * rows * NS],
+            color: vec![[0, 0, 0, 0]; w * rows * NS],
+            heads: Vec::new(),
+            frags: Vec::new(),
+        }
+    }
+
+    /// Stores an opaque sample mask or a translucent fragment at pixel `p` (band-local).
+    #[inline]
+    fn put(&mut self, p: usize, mask: u8, keys: &[f32; NS], kc: f32, color: [u8; 4], opaque: bool) {
+        let base = p * NS;
+        if opaque {
+            for (s, &ks) in keys.iter().enumerate() {
+                if mask & (1 << s) != 0 && ks > self.depth[base + s] {
+                    self.depth[base + s] = ks;
+                    self.color[base + s] = color;
+                }
+            }
+        } else {
+            let mut m = 0u8;
+            for (s, &ks) in keys.iter().enumerate() {
+                if mask & (1 << s) != 0 && ks > self.depth[base + s] {
+                    m |= 1 << s;
+                }
+            }
+            if m != 0 {
+                if self.heads.is_empty() {
+                    self.heads = vec![NONE; self.w * self.rows];
+                }
+                let next = self.heads[p];
+                self.heads[p] = self.frags.len() as u32;
+                self.frags.push(Frag {
+                    key: kc,
+                    color,
+                    mask: m,
+                    next,
+                });
+            }
+        }
+    }
+
+    fn tri(&mut self, t: &Tri, opaque: bool) {
+        let (mut x, mut y, mut k) = (
+            t.x.map(|v| v as i64),
+            t.y.map(|v| v as i64),
+            t.k.map(|v| v as f64),
+        );
+        let area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+        if area == 0 {
+            return;
+        }
+        if area < 0 {
+            x.swap(1, 2);
+            y.swap(1, 2);
+            k.swap(1, 2);
+        }
+        // Edge functions E(p) = A p.x + B p.y + C, positive inside, top-left rule in C.
+        let mut ea = [0i64; 3];
+        let mut eb = [0i64; 3];
+        let mut ec = [0i64; 3];
+        for e in 0..3 {
+            let (i, j) = (e, (e + 1) % 3);
+            let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
+            let a = -dy;
+            let b = dx;
+            let top_left = dy > 0 || (dy == 0 && dx < 0);
+            ea[e] = a;
+            eb[e] = b;
+            ec[e] = -(a * x[i] + b * y[i]) - if top_left { 0 } else { 1 };
+        }
+        // Per-sample offsets within a pixel.
+        let mut off = [[0i64; NS]; 3];
+        let mut omin = [i64::MAX; 3];
+        let mut omax = [i64::MIN; 3];
+        for e in 0..3 {
+            for s in 0..NS {
+                let (sx, sy) = sample_xy(s);
+                let o = ea[e] * sx + eb[e] * sy;
+                off[e][s] = o;
+                omin[e] = omin[e].min(o);
+                omax[e] = omax[e].max(o);
+            }
+        }
+        // Depth plane in pixel units relative to vertex 0.
+        let fx = |v: i64| v as f64 / SUB as f64;
+        let (x0, y0) = (fx(x[0]), fx(y[0]));
+        let (x1, y1, x2, y2) = (fx(x[1]) - x0, fx(y[1]) - y0, fx(x[2]) - x0, fx(y[2]) - y0);
+        let det = x1 * y2 - x2 * y1;
+        let (k1, k2) = (k[1] - k[0], k[2] - k[0]);
+        let kx = (k1 * y2 - k2 * y1) / det;
+        let ky = (k2 * x1 - k1 * x2) / det;
+        let mut koff = [0f32; NS];
+        for (s, ko) in koff.iter_mut().enumerate() {
+            let (sx, sy) = sample_xy(s);
+            *ko = (kx * fx(sx) + ky * fx(sy)) as f32;
+        }
+        let px0 = (x.iter().min().unwrap().div_euclid(SUB)).max(0);
+        let px1 = (x.iter().max().unwrap().div_euclid(SUB)).min(self.w as i64 - 1);
+        let band_lo = self.y0 as i64;
+        let band_hi = (self.y0 + self.rows) as i64 - 1;
+        let py0 = (y.iter().min().unwrap().div_euclid(SUB)).max(band_lo);
+        let py1 = (y.iter().max().unwrap().div_euclid(SUB)).min(band_hi);
+        if px0 > px1 || py0 > py1 {
+            return;
+        }
+        let step = [ea[0] * SUB, ea[1] * SUB, ea[2] * SUB];
+        let mut keys = [0f32; NS];
+        for py in py0..=py1 {
+            let yy = py * SUB;
+            let xx = px0 * SUB;
+            let mut e = [
+                ea[0] * xx + eb[0] * yy + ec[0],
+                ea[1] * xx + eb[1] * yy + ec[1],
+                ea[2] * xx + eb[2] * yy + ec[2],
+            ];
+            let row = (py as usize - self.y0) * self.w;
+            for pxl in px0..=px1 {
+                let cur = e;
+                e[0] += step[0];
+                e[1] += step[1];
+                e[2] += step[2];
+                if cur[0] + omax[0] < 0 || cur[1] + omax[1] < 0 || cur[2] + omax[2] < 0 {
+                    continue;
+                }
+                let mask = if cur[0] + omin[0] >= 0 && cur[1] + omin[1] >= 0 && cur[2] + omin[2] >= 0
+                {
+                    FULL
+                } else {
+                    let mut m = 0u8;
+                    for s in 0..NS {
+                        let inside = (cur[0] + off[0][s] >= 0)
+                            & (cur[1] + off[1][s] >= 0)
+                            & (cur[2] + off[2][s] >= 0);
+                        m |= (inside as u8) << s;
+                    }
+                    if m == 0 {
+                        continue;
+                    }
+                    m
+                };
+                let kp = k[0] + kx * (pxl as f64 - x0) + ky * (py as f64 - y0);
+                let kpf = kp as f32;
+                for s in 0..NS {
+                    keys[s] = kpf + koff[s];
+                }
+                let kc = (kp + 0.5 * (kx + ky)) as f32;
+                self.put(row + pxl as usize, mask, &keys, kc, t.color, opaque);
+            }
+        }
+    }
+
+    fn disc(&mut self, d: &Disc, opaque: bool) {
+        let px0 = ((d.cx - d.r).floor() as i64).max(0);
+        let px1 = ((d.cx + d.r).floor() as i64).min(self.w as i64 - 1);
+        let py0 = ((d.cy - d.r).floor() as i64).max(self.y0 as i64);
+        let py1 = ((d.cy + d.r).floor() as i64).min((self.y0 + self.rows) as i64 - 1);
+        let r2 = d.r * d.r;
+        let keys = [d.k; NS];
+        for py in py0..=py1 {
+            let row = (py as usize - self.y0) * self.w;
+            for pxl in px0..=px1 {
+                let mut m = 0u8;
+                for s in 0..NS {
+                    let (sx, sy) = sample_xy(s);
+                    let dx = pxl as f32 + sx as f32 / SUB as f32 - d.cx;
+                    let dy = py as f32 + sy as f32 / SUB as f32 - d.cy;
+                    m |= ((dx * dx + dy * dy <= r2) as u8) << s;
+                }
+                if m != 0 {
+                    self.put(row + pxl as usize, m, &keys, d.k, d.color, opaque);
+                }
+            }
+        }
+    }
+
+    /// Composites the samples into straight RGBA8 pixels.
+    fn resolve(&mut self, out: &mut [u8], bg: [u8; 4], under: Option<&[u8]>) {
+        let mut list: Vec<u32> = Vec::new();
+        let inv = 1.0 / 255.0;
+        for p in 0..self.w * self.rows {
+            let base_bg = match under {
+                Some(u) => [u[p * 4], u[p * 4 + 1], u[p * 4 + 2], u[p * 4 + 3]],
+                None => bg,
+            };
+            let premul = |c: [u8; 4]| -> [f32; 4] {
+                let a = c[3] as f32 * inv;
+                [
+                    c[0] as f32 * inv * a,
+                    c[1] as f32 * inv * a,
+                    c[2] as f32 * inv * a,
+                    a,
+                ]
+            };
+            let bgp = premul(base_bg);
+            let mut acc = [0f32; 4];
+            let head = if self.heads.is_empty() {
+                NONE
+            } else {
+                self.heads[p]
+            };
+            let samples = &self.depth[p * NS..(p + 1) * NS];
+            let colors = &self.color[p * NS..(p + 1) * NS];
+            if head == NONE {
+                if samples.iter().all(|d| *d == f32::NEG_INFINITY) {
+                    out[p * 4..p * 4 + 4].copy_from_slice(&base_bg);
+                    continue;
+                }
+                for s in 0..NS {
+                    let c = if samples[s] == f32::NEG_INFINITY {
+                        bgp
+                    } else {
+                        premul(colors[s])
+                    };
+                    for d in 0..4 {
+                        acc[d] += c[d];
+                    }
+                }
+            } else {
+                list.clear();
+                let mut i = head;
+                while i != NONE {
+                    list.push(i);
+                    i = self.frags[i as usize].next;
+                }
+                let frags = &self.frags;
+                // Far to near; ties keep drawing order (the list is newest first).
+                list.reverse();
+                list.sort_by(|a, b| frags[*a as usize].key.total_cmp(&frags[*b as usize].key));
+                for s in 0..NS {
+                    let mut c = if samples[s] == f32::NEG_INFINITY {
+                        bgp
+                    } else {
+                        premul(colors[s])
+                    };
+                    for &fi in &list {
+                        let f = &frags[fi as usize];
+                        if f.mask & (1 << s) != 0 {
+                            let fc = premul(f.color);
+                            let t = 1.0 - fc[3];
+                            for d in 0..4 {
+                                c[d] = fc[d] + c[d] * t;
+                            }
+                        }
+                    }
+                    for d in 0..4 {
+                        acc[d] += c[d];
+                    }
+                }
+            }
+            let a = acc[3] / NS as f32;
+            let px = &mut out[p * 4..p * 4 + 4];
+            if a <= 0.0 {
+                px.copy_from_slice(&[0, 0, 0, 0]);
+            } else {
+                for d in 0..3 {
+                    px[d] = ((acc[d] / NS as f32 / a).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                }
+                px[3] = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+            }
+        }
+    }
+}
+
+/// Encodes a straight RGBA8 buffer as PNG.
+pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
+    use image::ImageEncoder;
+    if rgba.len() != width as usize * height as usize * 4 {
+        return Err(Error::shape(
+            "rgba",
+            format!("expected {width} x {height} x 4 bytes, got {}", rgba.len()),
+        ));
+    }
+    let mut buf = Vec::new();
+    image::codecs::png::PngEncoder::new_with_quality(
+        &mut buf,
+        image::codecs::png::CompressionType::Fast,
+        image::codecs::png::FilterType::Adaptive,
+    )
+    .write_image(rgba, width, height, image::ExtendedColorType::Rgba8)
+    .map_err(|e| Error::Io(format!("PNG encoding failed: {e}")))?;
+    Ok(buf)
+}
+
+/// Decodes a PNG into `(width, height, straight RGBA8)`.
+pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>)> {
+    let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
+        .map_err(|e| Error::value("png", format!("not a readable PNG: {e}")))?
+        .to_rgba8();
+    let (w, h) = img.dimensions();
+    Ok((w, h, img.into_raw()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::view::{Frame, Framing};
+
+    fn opts(w: u32) -> RasterOptions {
+        RasterOptions {
+            width: w,
+            height: w,
+            framing: Framing::new([-1.0, 1.0], w, w, Frame::Grid),
+            background: [0, 0, 0, 0],
+            line_width: 1.0,
+        }
+    }
+
+    fn square(z: f64, c: [u8; 4]) -> TriLayer {
+        TriLayer {
+            verts: vec![[-0.5, -0.5, z], [0.5, -0.5, z], [0.5, 0.5, z], [-0.5, 0.5, z]],
+            faces: vec![[0, 1, 2], [0, 2, 3]],
+            zmean: vec![z, z],
+            fill: Some(vec![c, c]),
+            mesh: None,
+        }
+    }
+
+    #[test]
+    fn no_seam_on_shared_edge() {
+        let pic = Picture {
+            tris: vec![square(0.0, [255, 0, 0, 255])],
+            points: vec![],
+        };
+        let img = rasterize(&pic, &opts(64), None).unwrap();
+        // Every pixel strictly inside the square is fully covered, diagonal included.
+        for y in 20..44 {
+            for x in 20..44 {
+                let p = &img[(y * 64 + x) * 4..(y * 64 + x) * 4 + 4];
+                assert_eq!(p, &[255, 0, 0, 255], "pixel {x},{y}");
+            }
+        }
+        assert_eq!(img[3], 0);
+    }
+
+    #[test]
+    fn translucent_over_opaque_any_order() {
+        let front = square(0.5, [0, 0, 255, 128]);
+        let back = square(0.0, [255, 0, 0, 255]);
+        let a = Picture {
+            tris: vec![front.clone(), back.clone()],
+            points: vec![],
+        };
+        let b = Picture {
+            tris: vec![back, front],
+            points: vec![],
+        };
+        let ia = rasterize(&a, &opts(32), None).unwrap();
+        let ib = rasterize(&b, &opts(32), None).unwrap();
+        assert_eq!(ia, ib);
+        let p = &ia[(16 * 32 + 16) * 4..(16 * 32 + 16) * 4 + 4];
+        assert!((p[0] as i32 - 127).abs() <= 1 && (p[2] as i32 - 128).abs() <= 1, "{p:?}");
+    }
+
+    #[test]
+    fn png_roundtrip() {
+        let px: Vec<u8> = (0..4 * 3 * 2).map(|i| i as u8 * 10).collect();
+        let png = encode_png(&px, 3, 2).unwrap();
+        let (w, h, back) = decode_png(&png).unwrap();
+        assert_eq!((w, h), (3, 2));
+        assert_eq!(back, px);
+    }
+}

@@ -1,0 +1,534 @@
+//! misc3d's `drawScene` pipeline up to painting, in separate steps so that a user's lighting
+//! function can run between them:
+//!
+//! 1. [`scene_ranges`] and [`make_view`]: data ranges and the view transform;
+//! 2. [`prepare`]: vertices to view coordinates, `smooth` normals (misc3d's `lightTriangles`);
+//! 3. [`Prepared::light_builtin`] or [`Prepared::set_lit`]: one lit colour per triangle;
+//! 4. [`Prepared::compose`]: perspective, depth cueing, wire colours → a [`Picture`].
+
+use super::{Picture, PointLayer, TriLayer};
+use crate::error::{Error, Result};
+use crate::lighting::{self, check_len, pick, quantize, quantize4, Light, LightingKind, Material};
+use crate::mesh::Vec3;
+use crate::view::{self, Axis, Mat4, Ranges, View};
+use rayon::prelude::*;
+
+/// Vertex coordinates in float64 or float32 (isosurfaces).
+#[derive(Debug, Clone, Copy)]
+pub enum Verts<'a> {
+    /// float64 rows.
+    F64(&'a [[f64; 3]]),
+    /// float32 rows.
+    F32(&'a [[f32; 3]]),
+}
+
+impl Verts<'_> {
+    /// Number of vertices.
+    pub fn len(&self) -> usize {
+        match self {
+            Verts::F64(v) => v.len(),
+            Verts::F32(v) => v.len(),
+        }
+    }
+    /// True when there are no vertices.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    #[inline]
+    fn get(&self, i: usize) -> Vec3 {
+        match self {
+            Verts::F64(v) => v[i],
+            Verts::F32(v) => v[i].map(|x| x as f64),
+        }
+    }
+}
+
+/// One `Triangles3D` of the scene.
+#[derive(Debug, Clone, Copy)]
+pub struct MeshInput<'a> {
+    /// Vertex positions (data coordinates).
+    pub vertices: Verts<'a>,
+    /// 0-based faces.
+    pub faces: &'a [[u32; 3]],
+    /// Front colours (1 or one per face), straight RGBA in [0, 1].
+    pub color: &'a [[f64; 4]],
+    /// Back colours (1 or one per face), or `None` for the front colours.
+    pub color2: Option<&'a [[f64; 4]]>,
+    /// Opacity (1 or one per face).
+    pub alpha: &'a [f64],
+    /// Filled (true) or a wire frame.
+    pub fill: bool,
+    /// Wire colour (1 or one per face), or `None`.
+    pub col_mesh: Option<&'a [[f64; 4]]>,
+    /// misc3d's `smooth`.
+    pub smooth: u32,
+    /// Lighting constants.
+    pub material: Material,
+}
+
+/// One `Points3D` of the scene.
+#[derive(Debug, Clone, Copy)]
+pub struct PointsInput<'a> {
+    /// Positions (data coordinates).
+    pub positions: &'a [[f64; 3]],
+    /// Colours (1 or one per point).
+    pub colors: &'a [[f64; 4]],
+    /// Opacities (1 or one per point).
+    pub alphas: &'a [f64],
+    /// Sprite radius in data units.
+    pub radius: f64,
+    /// Round sprites (true) or small dots.
+    pub sprites: bool,
+}
+
+/// misc3d's `sceneRanges`: the data range of every axis over the referenced vertices and the
+/// points, replaced by `xlim`/`ylim`/`zlim` where given.
+pub fn scene_ranges(
+    meshes: &[MeshInput<'_>],
+    points: &[PointsInput<'_>],
+    lims: [Option<[f64; 2]>; 3],
+) -> Result<Ranges> {
+    let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
+    let mut upd = |v: Vec3| {
+        for k in 0..3 {
+            if !v[k].is_nan() {
+                r[k][0] = r[k][0].min(v[k]);
+                r[k][1] = r[k][1].max(v[k]);
+            }
+        }
+    };
+    for m in meshes {
+        for f in m.faces {
+            for &i in f {
+                if i as usize >= m.vertices.len() {
+                    return Err(Error::value("faces", "index out of range"));
+                }
+                upd(m.vertices.get(i as usize));
+            }
+        }
+    }
+    for p in points {
+        for &v in p.positions {
+            upd(v);
+        }
+    }
+    for k in 0..3 {
+        if let Some(l) = lims[k] {
+            r[k] = l;
+        } else if r[k][0] > r[k][1] {
+            r[k] = [-1.0, 1.0]; // empty scene
+        }
+    }
+    Ok(r)
+}
+
+/// How to build the view matrix.
+#[derive(Debug, Clone)]
+pub struct ViewSpec {
+    /// Rotations in order.
+    pub screen: Vec<(Axis, f64)>,
+    /// misc3d's `scale`.
+    pub scale: bool,
+    /// misc3d's `aspect`.
+    pub aspect: [f64; 2],
+    /// misc3d's `R.mat`.
+    pub r_mat: Mat4,
+    /// With `add`, `r_mat` is the view matrix as is (misc3d's `rot.mat <- R.mat`).
+    pub add: bool,
+    /// Perspective distance in [0, 1].
+    pub distance: f64,
+}
+
+/// The view misc3d's `drawScene` builds for `ranges`.
+pub fn make_view(ranges: &Ranges, spec: &ViewSpec) -> Result<View> {
+    if spec.r_mat.iter().flatten().any(|x| !x.is_finite()) {
+        return Err(Error::value("r_mat", "entries must be finite"));
+    }
+    let m = if spec.add {
+        spec.r_mat
+    } else {
+        view::view_transform(ranges, spec.scale, spec.aspect, &spec.screen, &spec.r_mat)?
+    };
+    View::new(ranges, m, spec.distance)
+}
+
+/// A mesh in view coordinates with the normals it is lit with.
+#[derive(Debug, Clone)]
+pub struct PreparedMesh {
+    /// Geometry and normals (after `smooth`).
+    pub shaded: lighting::Shaded,
+    color: Vec<[f64; 4]>,
+    color2: Option<Vec<[f64; 4]>>,
+    alpha: Vec<f64>,
+    fill: bool,
+    col_mesh: Option<Vec<[f64; 4]>>,
+    /// Lighting constants.
+    pub material: Material,
+    lit: Option<Vec<[f64; 4]>>,
+}
+
+impl PreparedMesh {
+    /// Number of triangles lit (after `smooth` subdivision).
+    pub fn len(&self) -> usize {
+        self.shaded.faces.len()
+    }
+    /// True without triangles.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    #[inline]
+    fn src(&self, i: usize) -> usize {
+        self.shaded.parent.as_ref().map_or(i, |p| p[i] as usize)
+    }
+
+    /// The lighting function's inputs, one row per triangle: front colours, back colours (the
+    /// front ones where there are none) and alphas.
+    pub fn lighting_inputs(&self) -> (Vec<[f64; 4]>, Vec<[f64; 4]>, Vec<f64>) {
+        let n = self.len();
+        let c: Vec<[f64; 4]> = (0..n).map(|i| self.front(i)).collect();
+        let c2: Vec<[f64; 4]> = (0..n).map(|i| self.back(i)).collect();
+        let a: Vec<f64> = (0..n).map(|i| pick(&self.alpha, self.src(i))).collect();
+        (c, c2, a)
+    }
+
+    #[inline]
+    fn front(&self, i: usize) -> [f64; 4] {
+        match &self.shaded.color {
+            Some(c) => c[i],
+            None => pick(&self.color, i),
+        }
+    }
+    #[inline]
+    fn back(&self, i: usize) -> [f64; 4] {
+        match (&self.shaded.color2, &self.color2) {
+            (Some(c), _) => c[i],
+            (None, Some(c2)) => pick(c2, i),
+            (None, None) => pick(&self.color, i),
+        }
+    }
+}
+
+/// Points in view coordinates.
+#[derive(Debug, Clone)]
+pub struct PreparedPoints {
+    view: Vec<Vec3>,
+    colors: Vec<[f64; 4]>,
+    alphas: Vec<f64>,
+    radius: f64,
+    sprites: bool,
+}
+
+/// The scene after [`prepare`].
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The view.
+    pub view: View,
+    /// The meshes.
+    pub meshes: Vec<PreparedMesh>,
+    /// The point sets.
+    pub points: Vec<PreparedPoints>,
+}
+
+/// Transforms every object into view coordinates and computes its lighting normals.
+pub fn prepare(meshes: &[MeshInput<'_>], points: &[PointsInput<'_>], view: View) -> Result<Prepared> {
+    let mut out = Vec::with_capacity(meshes.len());
+    for (k, m) in meshes.iter().enumerate() {
+        let n = m.faces.len();
+        check_len(m.color, n, "color")?;
+        if let Some(c2) = m.color2 {
+            check_len(c2, n, "color2")?;
+        }
+        check_len(m.alpha, n, "alpha")?;
+        if let Some(cm) = m.col_mesh {
+            check_len(cm, n, "col_mesh")?;
+        }
+        if m.faces.iter().flatten().any(|&i| i as usize >= m.vertices.len()) {
+            return Err(Error::value(
+                "faces",
+                format!("scene element {k}: a face index is out of range"),
+            ));
+        }
+        let mat = view.matrix;
+        let verts: Vec<Vec3> = (0..m.vertices.len())
+            .into_par_iter()
+            .map(|i| view::apply(&mat, m.vertices.get(i)))
+            .collect();
+        let shaded = lighting::shade(verts, m.faces.to_vec(), m.smooth, m.color, m.color2);
+        out.push(PreparedMesh {
+            shaded,
+            color: m.color.to_vec(),
+            color2: m.color2.map(|c| c.to_vec()),
+            alpha: m.alpha.to_vec(),
+            fill: m.fill,
+            col_mesh: m.col_mesh.map(|c| c.to_vec()),
+            material: m.material,
+            lit: None,
+        });
+    }
+    let mut pts = Vec::with_capacity(points.len());
+    for p in points {
+        let n = p.positions.len();
+        check_len(p.colors, n, "colors")?;
+        check_len(p.alphas, n, "alphas")?;
+        let mat = view.matrix;
+        pts.push(PreparedPoints {
+            view: p.positions.par_iter().map(|&v| view::apply(&mat, v)).collect(),
+            colors: p.colors.to_vec(),
+            alphas: p.alphas.to_vec(),
+            radius: p.radius,
+            sprites: p.sprites,
+        });
+    }
+    Ok(Prepared {
+        view,
+        meshes: out,
+        points: pts,
+    })
+}
+
+/// Options of [`Prepared::compose`].
+#[derive(Debug, Clone, Copy)]
+pub struct ComposeOptions {
+    /// drawScene's `fill`: false draws every object as a wire frame in `col_mesh`.
+    pub fill: bool,
+    /// drawScene's `col_mesh` (used when `fill` is false).
+    pub col_mesh: [f64; 4],
+    /// Depth cueing amount in [0, 1].
+    pub depth: f64,
+    /// drawScene's `col_bg` (depth cueing blends towards its RGB).
+    pub col_bg: [f64; 4],
+}
+
+impl Prepared {
+    /// Lights every mesh with a built-in lighting function.
+    pub fn light_builtin(&mut self, kind: LightingKind, light: Light) -> Result<()> {
+        self.meshes.par_iter_mut().try_for_each(|m| {
+            let (c, c2, a) = m.lighting_inputs();
+            let lit = lighting::light(
+                kind,
+                &m.shaded.normals,
+                [0.0, 0.0, 1.0],
+                light,
+                &c,
+                Some(&c2),
+                &a,
+                m.material,
+            )?;
+            m.lit = Some(lit);
+            Ok(())
+        })
+    }
+
+    /// Sets the lit colours of mesh `i` (from a user's lighting function): one straight RGBA row
+    /// per triangle, in [0, 1].
+    pub fn set_lit(&mut self, i: usize, colors: Vec<[f64; 4]>) -> Result<()> {
+        let m = self
+            .meshes
+            .get_mut(i)
+            .ok_or_else(|| Error::value("lighting", format!("no scene element {i}")))?;
+        if colors.len() != m.len() {
+            return Err(Error::shape(
+                "lighting",
+                format!(
+                    "the lighting function must return one colour per triangle: expected ({}, 4), got ({}, 4)",
+                    m.len(),
+                    colors.len()
+                ),
+            ));
+        }
+        if colors.iter().flatten().any(|x| !(0.0..=1.0).contains(x)) {
+            return Err(Error::value(
+                "lighting",
+                "the lighting function returned values outside [0, 1]",
+            ));
+        }
+        m.lit = Some(colors);
+        Ok(())
+    }
+
+    /// misc3d's perspective, `renderScene` colours and depth cueing: builds the [`Picture`].
+    pub fn compose(&self, opts: &ComposeOptions) -> Result<Picture> {
+        if !(0.0..=1.0).contains(&opts.depth) {
+            return Err(Error::value(
+                "depth",
+                format!("must lie in [0, 1], got {}", opts.depth),
+            ));
+        }
+        let d = self.view.distance;
+        let project = |v: Vec3| -> Vec3 {
+            let p = view::perspective(v, d);
+            let key = if d > 0.0 && 1.0 / d - v[2] <= 0.0 {
+                f64::NAN // behind the viewer
+            } else {
+                view::depth_key(v[2], d)
+            };
+            [p[0], p[1], key]
+        };
+        // Mean z per face, and the scene's largest (depth cueing).
+        let zmeans: Vec<Vec<f64>> = self
+            .meshes
+            .iter()
+            .map(|m| {
+                let v = &m.shaded.vertices;
+                m.shaded
+                    .faces
+                    .par_iter()
+                    .map(|f| (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0)
+                    .collect()
+            })
+            .collect();
+        let mut zmax = zmeans
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|z| !z.is_nan())
+            .fold(f64::NEG_INFINITY, f64::max);
+        if !zmax.is_finite() {
+            zmax = self
+                .points
+                .iter()
+                .flat_map(|p| p.view.iter().map(|v| v[2]))
+                .fold(f64::NEG_INFINITY, f64::max);
+        }
+        let depth = opts.depth;
+        let bg = [
+            quantize(opts.col_bg[0]) as f64 / 255.0,
+            quantize(opts.col_bg[1]) as f64 / 255.0,
+            quantize(opts.col_bg[2]) as f64 / 255.0,
+        ];
+        let cue = move |c: [u8; 4], z: f64| -> [u8; 4] {
+            if depth > 0.0 {
+                let s = (1.0 + depth * z) / (1.0 + depth * zmax);
+                let q = |k: usize| quantize(c[k] as f64 / 255.0 * s + bg[k] * (1.0 - s));
+                [q(0), q(1), q(2), c[3]]
+            } else {
+                c
+            }
+        };
+        let mut pic = Picture::default();
+        for (m, zm) in self.meshes.iter().zip(&zmeans) {
+            let verts: Vec<Vec3> = m.shaded.vertices.par_iter().map(|&v| project(v)).collect();
+            let faces = m.shaded.faces.clone();
+            let (fill, mesh) = if !opts.fill {
+                (None, Some(vec![quantize4(opts.col_mesh)]))
+            } else if m.fill {
+                let lit = m.lit.as_ref().ok_or_else(|| {
+                    Error::value("lighting", "the scene has not been lit")
+                })?;
+                let fill: Vec<[u8; 4]> = lit
+                    .par_iter()
+                    .zip(zm.par_iter())
+                    .map(|(&c, &z)| cue(quantize4(c), z))
+                    .collect();
+                let mesh = m.col_mesh.as_ref().map(|cm| {
+                    if cm.len() == 1 {
+                        vec![quantize4(cm[0])]
+                    } else {
+                        (0..m.len()).map(|i| quantize4(cm[m.src(i)])).collect()
+                    }
+                });
+                (Some(fill), mesh)
+            } else {
+                // A wire frame in col_mesh, or in its colour when there is none (misc3d's
+                // makeTriangles default `col.mesh = color`).
+                let src = m.col_mesh.as_ref().unwrap_or(&m.color);
+                let mesh = if src.len() == 1 {
+                    vec![quantize4(src[0])]
+                } else {
+                    (0..m.len()).map(|i| quantize4(src[m.src(i)])).collect()
+                };
+                (None, Some(mesh))
+            };
+            pic.tris.push(TriLayer {
+                verts,
+                faces,
+                zmean: zm.clone(),
+                fill,
+                mesh,
+            });
+        }
+        // Sprite radius: data units through the linear part of the view (geometric mean scale).
+        let m = &self.view.matrix;
+        let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+        let lin = det.abs().cbrt();
+        for p in &self.points {
+            let pos: Vec<Vec3> = p.view.iter().map(|&v| project(v)).collect();
+            let radius: Vec<f64> = if d > 0.0 {
+                p.view.iter().map(|v| p.radius * lin / (1.0 / d - v[2])).collect()
+            } else {
+                vec![p.radius * lin]
+            };
+            let n = p.view.len();
+            let one = p.colors.len() == 1 && p.alphas.len() == 1 && depth == 0.0;
+            let colors: Vec<[u8; 4]> = if one {
+                let c = p.colors[0];
+                vec![quantize4([c[0], c[1], c[2], c[3] * p.alphas[0]])]
+            } else {
+                (0..n)
+                    .map(|i| {
+                        let c = pick(&p.colors, i);
+                        cue(quantize4([c[0], c[1], c[2], c[3] * pick(&p.alphas, i)]), p.view[i][2])
+                    })
+                    .collect()
+            };
+            pic.points.push(PointLayer {
+                pos,
+                z: p.view.iter().map(|v| v[2]).collect(),
+                radius,
+                colors,
+                round: p.sprites,
+            });
+        }
+        Ok(pic)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::view::IDENTITY;
+
+    #[test]
+    fn pipeline_on_one_triangle() {
+        let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 1.0]];
+        let f = [[0u32, 1, 2]];
+        let mesh = MeshInput {
+            vertices: Verts::F64(&v),
+            faces: &f,
+            color: &[[1.0, 0.0, 0.0, 1.0]],
+            color2: None,
+            alpha: &[1.0],
+            fill: true,
+            col_mesh: None,
+            smooth: 0,
+            material: Material::DEFAULT,
+        };
+        let r = scene_ranges(&[mesh], &[], [None; 3]).unwrap();
+        assert_eq!(r[2], [0.0, 1.0]);
+        let spec = ViewSpec {
+            screen: vec![],
+            scale: true,
+            aspect: [1.0, 1.0],
+            r_mat: IDENTITY,
+            add: false,
+            distance: 0.0,
+        };
+        let view = make_view(&r, &spec).unwrap();
+        let mut p = prepare(&[mesh], &[], view).unwrap();
+        p.light_builtin(LightingKind::Phong, Light::from_slice(&[0.0, 0.0, 1.0]).unwrap())
+            .unwrap();
+        let pic = p
+            .compose(&ComposeOptions {
+                fill: true,
+                col_mesh: [0.0, 0.0, 0.0, 1.0],
+                depth: 0.0,
+                col_bg: [1.0, 1.0, 1.0, 0.0],
+            })
+            .unwrap();
+        assert_eq!(pic.tris[0].verts[0], [-1.0, -1.0, -1.0]);
+        assert_eq!(pic.tris[0].fill.as_ref().unwrap().len(), 1);
+    }
+}

@@ -476,7 +476,7 @@ def make_triangles(
     ValueError
         Shapes that fit none of the forms, mismatched lengths, non-finite vertices.
     """
-    props = {
+    props: dict[str, Any] = {
         "color": color,
         "color2": color2,
         "alpha": alpha,
@@ -502,7 +502,7 @@ def make_triangles(
         if len(corners) % 3:
             raise ValueError(f"v1: a triangle soup needs a multiple of 3 rows, got {len(corners)}")
     else:
-        cs = [_as_vertices(a, name) for a, name in ((a1, "v1"), (v2, "v2"), (v3, "v3"))]
+        cs = [_as_vertices(a, name) for a, name in ((a1, "v1"), (v2, "v2"), (v3, "v3")) if a is not None]
         if not (len(cs[0]) == len(cs[1]) == len(cs[2])):
             raise ValueError(
                 f"v2, v3: corner arrays must have the same length, got "

@@ -24,7 +24,7 @@ def _load(name: str, skip: int, dtype: type = np.float64) -> NDArray[np.float64]
         return np.loadtxt(fh, delimiter=",", skiprows=skip, dtype=dtype)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _teapot_arrays() -> tuple[NDArray[np.float64], NDArray[np.int32]]:
     v = _load("teapot_vertices.csv", 0)
     f = _load("teapot_triangles.csv", 0, np.int64).astype(np.int32)

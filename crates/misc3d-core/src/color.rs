@@ -143,14 +143,17 @@ fn hsv_to_rgb(h: f64, s: f64, v: f64) -> [f64; 3] {
     }
 }
 
-/// R's `seq.int(from, to, length.out = n)`.
+/// R's `seq(from, to, length.out = n)`: `c(from, from + (1:(n-2)) * by, to)`, ending
+/// exactly at `to`.
 fn seq(from: f64, to: f64, n: usize) -> Vec<f64> {
     match n {
         0 => vec![],
         1 => vec![from],
         _ => {
             let by = (to - from) / (n - 1) as f64;
-            (0..n).map(|i| from + i as f64 * by).collect()
+            let mut v: Vec<f64> = (0..n).map(|i| from + i as f64 * by).collect();
+            v[n - 1] = to;
+            v
         }
     }
 }
@@ -246,7 +249,7 @@ pub fn cm_colors(n: usize, alpha: Option<f64>) -> Vec<String> {
     if n == 0 {
         return vec![];
     }
-    let even = n % 2 == 0;
+    let even = n.is_multiple_of(2);
     let k = n / 2;
     let l1 = k + 1 - usize::from(even);
     let l2 = n - k + usize::from(even);

@@ -1,4 +1,6 @@
 //! PyO3 glue for misc3d: registration only; one file a topic.
+// Binding functions return tuples of numpy arrays; naming each tuple type would not help.
+#![allow(clippy::type_complexity)]
 
 use pyo3::prelude::*;
 

@@ -102,7 +102,6 @@ fn mesh_weld<'py>(
 }
 
 #[pyfunction]
-#[allow(clippy::type_complexity)]
 fn mesh_gather<'py>(
     py: Python<'py>,
     vertices: PyReadonlyArray2<'py, f64>,
@@ -158,7 +157,6 @@ fn mesh_components<'py>(
 }
 
 #[pyfunction]
-#[allow(clippy::type_complexity)]
 fn mesh_submesh<'py>(
     py: Python<'py>,
     vertices: PyReadonlyArray2<'py, f64>,
@@ -186,7 +184,22 @@ fn mesh_submesh<'py>(
     ))
 }
 
+/// A grid mesh (surface_triangles, parametric3d): `points` is `(nx * ny, 3)` with `i` fastest
+/// and may hold NaN; returns vertices, faces and the number of dropped triangles.
+#[pyfunction]
+fn grid_mesh<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    nx: usize,
+    ny: usize,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i32>>, usize)> {
+    let p = vec3s(&points, "points")?;
+    let (v, f, dropped) = run_released(py, || misc3d_core::surface::grid_mesh(p, nx, ny))?;
+    Ok((to_array3(py, v)?, faces_to_array(py, f)?, dropped))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(grid_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(mesh_validate, m)?)?;
     m.add_function(wrap_pyfunction!(mesh_face_normals, m)?)?;
     m.add_function(wrap_pyfunction!(mesh_vertex_normals, m)?)?;

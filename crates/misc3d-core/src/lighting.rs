@@ -476,8 +476,8 @@ pub fn shade(
                 let (a, b, c) = (v[f[0] as usize], v[f[1] as usize], v[f[2] as usize]);
                 let q = |d: usize| {
                     let x = (a[d] + b[d] + c[d]) / 3.0;
-                    // rgb(..., maxColorValue = 255) rounds to whole levels.
-                    ((x / 255.0) * 255.0 + 0.5).floor() / 255.0
+                    // rgb(..., maxColorValue = 255) coerces to integer: truncation.
+                    x.trunc().clamp(0.0, 255.0) / 255.0
                 };
                 [q(0), q(1), q(2), (a[3] + b[3] + c[3]) / 3.0]
             })

@@ -7,13 +7,7 @@ its 2007 manual are aliases (the table ``ALIASES`` below is the one place they a
 from __future__ import annotations
 
 from . import datasets
-from ._builders import (
-    kde3d,
-    lines_tetrahedra,
-    parametric3d,
-    points_tetrahedra,
-    surface_triangles,
-)
+from ._builders import parametric3d, surface_triangles
 from ._colors import (
     cm_colors,
     color_names,
@@ -25,9 +19,11 @@ from ._colors import (
 )
 from ._contour import compute_contour3d, contour3d
 from ._export import export_scene
+from ._kde import kde3d
 from ._misc3d import __version__
 from ._points import Points3D
 from ._render import Image, draw_scene, persp_lighting, phong_lighting
+from ._tetra import lines_tetrahedra, points_tetrahedra
 from ._triangles import (
     Material,
     Triangles3D,

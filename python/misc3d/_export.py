@@ -1,10 +1,141 @@
-"""export_scene (in progress)."""
+"""``export_scene``: write a scene to a mesh file (the writers are in Rust)."""
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
+import numpy as np
+from numpy.typing import NDArray
 
-def export_scene(scene: Any, path: str, format: str | None = None) -> str:
-    """Write a scene to a file."""
-    raise NotImplementedError("export_scene: in progress")
+from . import _misc3d as _native
+from ._triangles import Triangles3D, scene_list
+
+__all__ = ["export_scene", "FORMATS"]
+
+#: Format name -> file extension. ``OFF``, ``IDTF`` and ``ASY`` are misc3d's three.
+FORMATS: dict[str, str] = {
+    "off": ".off",
+    "idtf": ".idtf",
+    "asy": ".asy",
+    "ply": ".ply",
+    "obj": ".obj",
+    "stl": ".stl",
+    "glb": ".glb",
+}
+
+
+def _rgba(t: Triangles3D) -> NDArray[np.float64]:
+    """The mesh's colours with its alpha folded in: ``(1, 4)`` or ``(N, 4)``."""
+    color, alpha = t.color, t.alpha
+    if len(color) == 1 and len(alpha) == 1:
+        out = color.astype(np.float64, copy=True)
+    else:
+        out = np.array(np.broadcast_to(color, (len(t), 4)), dtype=np.float64)
+    out[:, 3] = out[:, 3] * alpha
+    return np.ascontiguousarray(out)
+
+
+def _mesh_args(t: Triangles3D) -> tuple[Any, ...]:
+    return (
+        np.ascontiguousarray(t.vertices, dtype=np.float64),
+        np.ascontiguousarray(t.faces, dtype=np.int32),
+        np.ascontiguousarray(t.normals, dtype=np.float64),
+        _rgba(t),
+        t.material.as_tuple(),
+    )
+
+
+def _resolve(path: str, format: str | None) -> tuple[str, str]:
+    if format is not None:
+        if not isinstance(format, str):
+            raise TypeError(f"format: expected a format name, got {type(format).__name__}")
+        name = format.lower().lstrip(".")
+        if name not in FORMATS:
+            raise ValueError(
+                f"format: unknown format {format!r}; expected one of "
+                f"{', '.join(k.upper() for k in FORMATS)}"
+            )
+        ext = FORMATS[name]
+        if not path.lower().endswith(ext):
+            path = path + ext
+        return path, name
+    suffix = os.path.splitext(path)[1].lower()
+    for name, ext in FORMATS.items():
+        if suffix == ext:
+            return path, name
+    raise ValueError(
+        f"path: cannot tell the format from {path!r} (suffix {suffix!r}); use one of "
+        f"{', '.join(FORMATS.values())} or pass format="
+    )
+
+
+def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = None) -> str:
+    """Write a scene of triangle meshes to a file (misc3d's ``exportScene``, and more formats).
+
+    Parameters
+    ----------
+    scene : Triangles3D or list of Triangles3D
+        The meshes to write (nested lists are flattened).
+    path : str or os.PathLike
+        Where to write. Without ``format``, its suffix names the format.
+    format : str, optional
+        ``"OFF"``, ``"IDTF"``, ``"ASY"`` (misc3d's three), or ``"PLY"``, ``"OBJ"``, ``"STL"``,
+        ``"GLB"`` (any case). The extension is appended to ``path`` as misc3d does, unless
+        ``path`` already ends with it.
+
+    Returns
+    -------
+    str
+        The path written (with the extension appended, where it was). OBJ also writes the
+        ``.mtl`` material file beside it.
+
+    Notes
+    -----
+    What each format holds (colours carry each triangle's ``color`` with its alpha multiplied
+    by ``alpha``; ``color2``, ``fill`` and ``col_mesh`` are not exported):
+
+    - ``.off``: all meshes merged; header ``vertices faces edges`` with the true edge count
+      (misc3d writes ``3 × faces``); per-face ``r g b a`` floats after the indices.
+    - ``.idtf``: U3D source, one MODEL per mesh (a bare Triangles3D works too, unlike misc3d)
+      with vertex normals, a material with the first face's diffuse colour and opacity and,
+      where faces differ in colour, a per-face diffuse colour list.
+    - ``.asy``: an Asymptote program, one material per face with ``rgb()`` in 0–1 (misc3d writes
+      0–255) and ``opacity()`` when some alpha < 1.
+    - ``.ply``: binary little-endian, float32 positions and normals, per-face 8-bit RGBA.
+    - ``.obj``: one object per mesh, normals, one MTL material per distinct colour (``Kd`` the
+      colour, ``d`` the alpha).
+    - ``.stl``: binary, float32, no colours (STL has no standard colour).
+    - ``.glb``: glTF 2.0 binary, one mesh per mesh under a root node that turns misc3d's z-up
+      into glTF's y-up. Colours are converted from sRGB to glTF's linear space: one colour
+      becomes the material's ``baseColorFactor``; per-face colours a per-vertex ``COLOR_0``,
+      with the vertices split per face so each triangle keeps its exact colour. Alpha < 1 sets
+      ``alphaMode`` ``BLEND``.
+
+    :class:`Points3D` elements (from :func:`image3d`) cannot be exported: a ``TypeError`` says
+    so; export the meshes alone.
+
+    Raises
+    ------
+    TypeError
+        ``scene`` is not a scene, or holds a Points3D; ``path`` or ``format`` of the wrong type.
+    ValueError
+        Unknown ``format``, or no ``format`` and a ``path`` suffix that names none.
+    OSError
+        The file cannot be written.
+    """
+    items = scene_list(scene)
+    meshes = []
+    for i, t in enumerate(items):
+        if not isinstance(t, Triangles3D):
+            raise TypeError(
+                f"scene: element {i} is a {type(t).__name__}; export_scene writes triangle "
+                "meshes only (leave point sets out)"
+            )
+        meshes.append(_mesh_args(t))
+    p = os.fspath(path)
+    if not isinstance(p, str):
+        raise TypeError(f"path: expected a str or os.PathLike of str, got {type(p).__name__}")
+    p, name = _resolve(p, format)
+    written = _native.export_write(p, name, meshes)
+    return str(written[0])

@@ -1,7 +1,61 @@
-//! (in progress)
+//! export_scene: writes a scene to OFF, IDTF, ASY, PLY, OBJ + MTL, STL or GLB.
 
+use std::path::PathBuf;
+
+use misc3d_core::export::{self, ExportMesh, Format};
+use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+use crate::convert::{faces, vec3s};
+use crate::errors::run_released;
+
+type MeshArgs<'py> = (
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, i32>,
+    PyReadonlyArray2<'py, f64>,
+    PyReadonlyArray2<'py, f64>,
+    [f64; 5],
+);
+
+/// Writes `meshes` (tuples `(vertices, faces, normals, colors, material)`, colours `(1, 4)` or
+/// `(N, 4)` RGBA with alpha = opacity) to `path` in `format`; returns the paths written.
+#[pyfunction]
+fn export_write(
+    py: Python<'_>,
+    path: PathBuf,
+    format: &str,
+    meshes: Vec<MeshArgs<'_>>,
+) -> PyResult<Vec<String>> {
+    let fmt = Format::from_name(format)
+        .ok_or_else(|| PyValueError::new_err(format!("format: unknown format {format:?}")))?;
+    let mut views = Vec::with_capacity(meshes.len());
+    for (v, f, n, c, mat) in &meshes {
+        if c.shape()[1] != 4 {
+            return Err(PyValueError::new_err(format!(
+                "colors: expected an (n, 4) array, got shape {:?}",
+                c.shape()
+            )));
+        }
+        let cs = c
+            .as_slice()
+            .map_err(|_| PyValueError::new_err("colors: array must be C-contiguous"))?;
+        views.push(ExportMesh {
+            vertices: vec3s(v, "vertices")?,
+            faces: faces(f, "faces")?,
+            normals: vec3s(n, "normals")?,
+            colors: cs.as_chunks::<4>().0,
+            material: *mat,
+        });
+    }
+    let written = run_released(py, || export::export_scene(&path, fmt, &views))?;
+    Ok(written
+        .into_iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect())
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(export_write, m)?)?;
     Ok(())
 }

@@ -102,7 +102,9 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
       where faces differ in colour, a per-face diffuse colour list.
     - ``.asy``: an Asymptote program, one material per face with ``rgb()`` in 0–1 (misc3d writes
       0–255) and ``opacity()`` when some alpha < 1.
-    - ``.ply``: binary little-endian, float32 positions and normals, per-face 8-bit RGBA.
+    - ``.ply``: all meshes merged; binary little-endian, float32 positions and normals, 8-bit
+      RGBA per vertex (what most readers take). A mesh whose faces differ in colour has its
+      vertices split per face (three per triangle) so each triangle keeps its exact colour.
     - ``.obj``: one object per mesh, normals, one MTL material per distinct colour (``Kd`` the
       colour, ``d`` the alpha).
     - ``.stl``: binary, float32, no colours (STL has no standard colour).

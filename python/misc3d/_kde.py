@@ -24,7 +24,9 @@ def _data(a: ArrayLike, arg: str) -> NDArray[np.float64]:
 def _recycle(a: Any, arg: str, length: int = 3) -> list[Any]:
     vals = np.atleast_1d(np.asarray(a)).ravel()
     if not 1 <= len(vals) <= length:
-        raise ValueError(f"{arg}: expected 1 to {length} values (recycled to {length}), got {len(vals)}")
+        raise ValueError(
+            f"{arg}: expected 1 to {length} values (recycled to {length}), got {len(vals)}"
+        )
     return [vals[i % len(vals)] for i in range(length)]
 
 

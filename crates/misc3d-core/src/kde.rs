@@ -92,7 +92,10 @@ fn check_data(names: [&'static str; 3], data: [&[f64]; 3]) -> Result<usize> {
         if d.len() != n {
             return Err(Error::shape(
                 name,
-                format!("data vectors must have the same length: x has {n}, {name} has {}", d.len()),
+                format!(
+                    "data vectors must have the same length: x has {n}, {name} has {}",
+                    d.len()
+                ),
             ));
         }
         if let Some(i) = d.iter().position(|v| !v.is_finite()) {
@@ -153,7 +156,10 @@ pub fn kde3d(
 ) -> Result<Kde> {
     let npts = check_data(["x", "y", "z"], [x, y, z])?;
     if n.iter().any(|&k| k < 2) {
-        return Err(Error::value("n", format!("grid sizes must be >= 2, got {n:?}")));
+        return Err(Error::value(
+            "n",
+            format!("grid sizes must be >= 2, got {n:?}"),
+        ));
     }
     if n.iter().map(|&k| k as f64).product::<f64>() > 1e9 {
         return Err(Error::value("n", format!("grid {n:?} is too large")));
@@ -173,14 +179,19 @@ pub fn kde3d(
     let lims = match lims {
         Some(l) => {
             if !l.iter().all(|v| v.is_finite()) {
-                return Err(Error::value("lims", format!("limits must be finite, got {l:?}")));
+                return Err(Error::value(
+                    "lims",
+                    format!("limits must be finite, got {l:?}"),
+                ));
             }
             l
         }
         None => {
             let r = |d: &[f64]| {
                 d.iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)))
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                        (a.min(v), b.max(v))
+                    })
             };
             let (a, b) = r(x);
             let (c, d) = r(y);
@@ -266,8 +277,15 @@ mod tests {
 
     #[test]
     fn single_point_density_is_the_product_kernel() {
-        let k = kde3d(&[0.0], &[1.0], &[2.0], Some([1.0, 2.0, 0.5]), [3, 4, 5], Some([-1.0, 1.0, 0.0, 3.0, 1.0, 3.0]))
-            .unwrap();
+        let k = kde3d(
+            &[0.0],
+            &[1.0],
+            &[2.0],
+            Some([1.0, 2.0, 0.5]),
+            [3, 4, 5],
+            Some([-1.0, 1.0, 0.0, 3.0, 1.0, 3.0]),
+        )
+        .unwrap();
         assert_eq!(k.d.len(), 60);
         let (i, j, kk) = (2, 1, 4);
         let expect = dnorm(k.x[i], 0.0, 1.0) * dnorm(k.y[j], 1.0, 2.0) * dnorm(k.z[kk], 2.0, 0.5);
@@ -278,13 +296,29 @@ mod tests {
     fn bad_input_names_the_argument() {
         let e = kde3d(&[0.0, 1.0], &[0.0], &[0.0, 1.0], None, [5; 3], None).unwrap_err();
         assert!(e.to_string().starts_with("y:"), "{e}");
-        let e = kde3d(&[0.0, f64::NAN], &[0.0, 1.0], &[0.0, 1.0], None, [5; 3], None).unwrap_err();
+        let e = kde3d(
+            &[0.0, f64::NAN],
+            &[0.0, 1.0],
+            &[0.0, 1.0],
+            None,
+            [5; 3],
+            None,
+        )
+        .unwrap_err();
         assert!(e.to_string().starts_with("x:"), "{e}");
         let e = kde3d(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], None, [1, 5, 5], None).unwrap_err();
         assert!(e.to_string().starts_with("n:"), "{e}");
         let e = kde3d(&[0.0, 1.0], &[0.0, 1.0], &[2.0, 2.0], None, [5; 3], None).unwrap_err();
         assert!(e.to_string().starts_with("z:"), "{e}");
-        let e = kde3d(&[0.0, 1.0], &[0.0, 1.0], &[0.0, 1.0], Some([0.0; 3]), [5; 3], None).unwrap_err();
+        let e = kde3d(
+            &[0.0, 1.0],
+            &[0.0, 1.0],
+            &[0.0, 1.0],
+            Some([0.0; 3]),
+            [5; 3],
+            None,
+        )
+        .unwrap_err();
         assert!(e.to_string().starts_with("h:"), "{e}");
     }
 }

@@ -62,9 +62,11 @@ pub fn tetra_scale(points: &[Vec3], size: [f64; 3]) -> [f64; 3] {
     }
     let mut range = [0.0f64; 3];
     for (a, r) in range.iter_mut().enumerate() {
-        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p[a]), hi.max(p[a]))
-        });
+        let (lo, hi) = points
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[a]), hi.max(p[a]))
+            });
         *r = hi - lo;
     }
     let widest = range.iter().copied().fold(0.0, f64::max);
@@ -184,11 +186,7 @@ pub fn line_points(starts: &[Vec3], ends: &[Vec3], delta: Option<[f64; 3]>) -> R
     if starts.len() != ends.len() {
         return Err(Error::shape(
             "x, y, z",
-            format!(
-                "{} segment starts but {} ends",
-                starts.len(),
-                ends.len()
-            ),
+            format!("{} segment starts but {} ends", starts.len(), ends.len()),
         ));
     }
     check_points("x, y, z", starts)?;

@@ -44,7 +44,7 @@ fn export_write(
             vertices: vec3s(v, "vertices")?,
             faces: faces(f, "faces")?,
             normals: vec3s(n, "normals")?,
-            colors: cs.as_chunks::<4>().0,
+            colors: bytemuck::cast_slice(cs),
             material: *mat,
         });
     }

@@ -44,7 +44,13 @@ pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()
     for m in meshes {
         for f in 0..m.faces.len() {
             let c = m.color(f);
-            write!(w, "M[{i}] = rgb({}, {}, {})", num(c[0]), num(c[1]), num(c[2]))?;
+            write!(
+                w,
+                "M[{i}] = rgb({}, {}, {})",
+                num(c[0]),
+                num(c[1]),
+                num(c[2])
+            )?;
             if translucent {
                 write!(w, " + opacity({})", num(c[3]))?;
             }

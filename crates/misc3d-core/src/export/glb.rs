@@ -12,7 +12,7 @@ use std::io::{Result, Write};
 
 use serde_json::{json, Value};
 
-use super::ExportMesh;
+use super::{vertex_colored, ExportMesh};
 use crate::mesh::Vec3;
 
 const FLOAT: u32 = 5126;
@@ -68,7 +68,11 @@ impl Builder {
     }
 
     fn floats<const N: usize>(&mut self, data: &[[f32; N]], with_bounds: bool) -> usize {
-        let bytes: Vec<u8> = data.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+        let bytes: Vec<u8> = data
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
         let view = self.view(&bytes, ARRAY_BUFFER);
         let ty = match N {
             3 => "VEC3",
@@ -142,19 +146,18 @@ pub(crate) fn build(meshes: &[ExportMesh<'_>]) -> (Value, Vec<u8>) {
             let base = linear_rgba(m.color(0));
             (idx, material(base, translucent, m, format!("mesh{s}")))
         } else {
-            let corners = m.faces.iter().flatten();
-            let pos: Vec<[f32; 3]> = corners.clone().map(|&k| f32s(m.vertices[k as usize])).collect();
-            let nrm: Vec<[f32; 3]> = corners.map(|&k| unit(m.normals[k as usize])).collect();
-            let col: Vec<[f32; 4]> = (0..m.faces.len())
-                .flat_map(|f| {
-                    let c = linear_rgba(m.color(f)).map(|x| x as f32);
-                    [c; 3]
-                })
+            let vc = vertex_colored(m);
+            let pos: Vec<[f32; 3]> = vc.vertices.iter().map(|&v| f32s(v)).collect();
+            let nrm: Vec<[f32; 3]> = vc.normals.iter().map(|&n| unit(n)).collect();
+            let col: Vec<[f32; 4]> = vc
+                .colors
+                .iter()
+                .map(|&c| linear_rgba(c).map(|x| x as f32))
                 .collect();
             attributes.insert("POSITION".into(), json!(b.floats(&pos, true)));
             attributes.insert("NORMAL".into(), json!(b.floats(&nrm, false)));
             attributes.insert("COLOR_0".into(), json!(b.floats(&col, false)));
-            let idx: Vec<u32> = (0..pos.len() as u32).collect();
+            let idx: Vec<u32> = vc.faces.iter().flatten().copied().collect();
             (idx, material([1.0; 4], translucent, m, format!("mesh{s}")))
         };
         let ind = b.indices(&indices);
@@ -200,7 +203,8 @@ pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()
     }
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
     let total = 12 + 8 + js.len() + bin_chunk;
-    let total = u32::try_from(total).map_err(|_| std::io::Error::other("scene too large for GLB"))?;
+    let total =
+        u32::try_from(total).map_err(|_| std::io::Error::other("scene too large for GLB"))?;
     w.write_all(b"glTF")?;
     w.write_all(&2u32.to_le_bytes())?;
     w.write_all(&total.to_le_bytes())?;
@@ -243,7 +247,10 @@ mod tests {
         let mut out = Vec::new();
         write(&mut out, &s.meshes()).unwrap();
         assert_eq!(&out[0..4], b"glTF");
-        assert_eq!(u32::from_le_bytes(out[8..12].try_into().unwrap()) as usize, out.len());
+        assert_eq!(
+            u32::from_le_bytes(out[8..12].try_into().unwrap()) as usize,
+            out.len()
+        );
         let jl = u32::from_le_bytes(out[12..16].try_into().unwrap()) as usize;
         assert_eq!(&out[16..20], b"JSON");
         assert_eq!(&out[20 + jl + 4..20 + jl + 8], b"BIN\0");

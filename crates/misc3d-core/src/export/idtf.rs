@@ -55,7 +55,10 @@ fn mesh<W: Write>(w: &mut W, m: &ExportMesh<'_>) -> Result<()> {
         }
         w.write_all(b"\t\t\t}\n")?;
     }
-    for (list, data) in [("MODEL_POSITION_LIST", m.vertices), ("MODEL_NORMAL_LIST", m.normals)] {
+    for (list, data) in [
+        ("MODEL_POSITION_LIST", m.vertices),
+        ("MODEL_NORMAL_LIST", m.normals),
+    ] {
         writeln!(w, "\t\t\t{list} {{")?;
         for v in data {
             writeln!(w, "\t\t\t\t{} {} {}", num(v[0]), num(v[1]), num(v[2]))?;
@@ -65,7 +68,14 @@ fn mesh<W: Write>(w: &mut W, m: &ExportMesh<'_>) -> Result<()> {
     if per_face {
         w.write_all(b"\t\t\tMODEL_DIFFUSE_COLOR_LIST {\n")?;
         for c in &pal {
-            writeln!(w, "\t\t\t\t{} {} {} {}", num(c[0]), num(c[1]), num(c[2]), num(c[3]))?;
+            writeln!(
+                w,
+                "\t\t\t\t{} {} {} {}",
+                num(c[0]),
+                num(c[1]),
+                num(c[2]),
+                num(c[3])
+            )?;
         }
         w.write_all(b"\t\t\t}\n")?;
     }
@@ -115,8 +125,20 @@ pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()
             num(amb * c[1]),
             num(amb * c[2])
         )?;
-        writeln!(w, "\t\tMATERIAL_DIFFUSE {} {} {}", num(c[0]), num(c[1]), num(c[2]))?;
-        writeln!(w, "\t\tMATERIAL_SPECULAR {} {} {}", num(sp), num(sp), num(sp))?;
+        writeln!(
+            w,
+            "\t\tMATERIAL_DIFFUSE {} {} {}",
+            num(c[0]),
+            num(c[1]),
+            num(c[2])
+        )?;
+        writeln!(
+            w,
+            "\t\tMATERIAL_SPECULAR {} {} {}",
+            num(sp),
+            num(sp),
+            num(sp)
+        )?;
         w.write_all(b"\t\tMATERIAL_EMISSIVE 0.0 0.0 0.0\n")?;
         writeln!(
             w,

@@ -10,7 +10,7 @@
 //! | OFF | all meshes merged | per face, `r g b a` floats after the indices |
 //! | IDTF | one MODEL per mesh, vertex normals | material diffuse + opacity from the first face; per-face colours as a diffuse colour list |
 //! | ASY | all meshes merged | one `material` per face, `rgb()` in 0–1, `opacity()` when some alpha < 1 |
-//! | PLY | merged, binary little-endian, float32 | per face `uchar` RGBA |
+//! | PLY | merged, binary little-endian, float32 | per vertex `uchar` RGBA; vertices split per face where faces differ in colour |
 //! | OBJ | one `o` per mesh, `vn` normals | one MTL material per distinct colour (`Kd`, `d`) |
 //! | STL | merged, binary | none (the format has no standard colour) |
 //! | GLB | one glTF mesh per mesh | `baseColorFactor` for one colour, else per-vertex `COLOR_0` with vertices split per face so colours stay exact; `alphaMode` `BLEND` where alpha < 1 |
@@ -144,16 +144,30 @@ impl Format {
 pub fn validate(meshes: &[ExportMesh<'_>]) -> Result<()> {
     for (m, mesh) in meshes.iter().enumerate() {
         let nv = mesh.vertices.len();
-        if let Some(i) = mesh.vertices.iter().position(|v| !v.iter().all(|c| c.is_finite())) {
+        if let Some(i) = mesh
+            .vertices
+            .iter()
+            .position(|v| !v.iter().all(|c| c.is_finite()))
+        {
             return Err(Error::value(
                 "scene",
-                format!("mesh {m}: vertex {i} is not finite ({:?})", mesh.vertices[i]),
+                format!(
+                    "mesh {m}: vertex {i} is not finite ({:?})",
+                    mesh.vertices[i]
+                ),
             ));
         }
-        if let Some(f) = mesh.faces.iter().position(|f| f.iter().any(|&k| k as usize >= nv)) {
+        if let Some(f) = mesh
+            .faces
+            .iter()
+            .position(|f| f.iter().any(|&k| k as usize >= nv))
+        {
             return Err(Error::value(
                 "scene",
-                format!("mesh {m}: face {f} {:?} indexes beyond its {nv} vertices", mesh.faces[f]),
+                format!(
+                    "mesh {m}: face {f} {:?} indexes beyond its {nv} vertices",
+                    mesh.faces[f]
+                ),
             ));
         }
         if mesh.normals.len() != nv {
@@ -197,9 +211,14 @@ pub fn companion_path(path: &Path, format: Format) -> Option<PathBuf> {
 ///
 /// # Errors
 /// [`validate`]'s errors; [`Error::Io`] (naming the path) when a file cannot be written.
-pub fn export_scene(path: &Path, format: Format, meshes: &[ExportMesh<'_>]) -> Result<Vec<PathBuf>> {
+pub fn export_scene(
+    path: &Path,
+    format: Format,
+    meshes: &[ExportMesh<'_>],
+) -> Result<Vec<PathBuf>> {
     validate(meshes)?;
-    let io = |p: &Path, e: std::io::Error| Error::Io(format!("path: cannot write {}: {e}", p.display()));
+    let io =
+        |p: &Path, e: std::io::Error| Error::Io(format!("path: cannot write {}: {e}", p.display()));
     let mut written = vec![path.to_path_buf()];
     let main = File::create(path).map_err(|e| io(path, e))?;
     let mut w = BufWriter::new(main);
@@ -222,7 +241,11 @@ pub fn export_scene(path: &Path, format: Format, meshes: &[ExportMesh<'_>]) -> R
 }
 
 /// Writes a single-file format to `w` (for OBJ, only the `.obj` part, naming `scene.mtl`).
-pub fn write_to<W: Write>(w: &mut W, format: Format, meshes: &[ExportMesh<'_>]) -> std::io::Result<()> {
+pub fn write_to<W: Write>(
+    w: &mut W,
+    format: Format,
+    meshes: &[ExportMesh<'_>],
+) -> std::io::Result<()> {
     match format {
         Format::Off => off::write(w, meshes),
         Format::Idtf => idtf::write(w, meshes),
@@ -245,8 +268,41 @@ pub(crate) fn byte(c: f64) -> u8 {
     (c * 255.0).round().clamp(0.0, 255.0) as u8
 }
 
+/// A mesh with one colour per vertex: the mesh itself (every vertex in its colour) when it has
+/// one colour, else its faces with three vertices each (positions and normals copied), so each
+/// triangle keeps its exact colour where a format has only vertex colours.
+pub(crate) struct VertexColored {
+    pub(crate) vertices: Vec<Vec3>,
+    pub(crate) normals: Vec<Vec3>,
+    pub(crate) faces: Vec<[u32; 3]>,
+    pub(crate) colors: Vec<[f64; 4]>,
+}
+
+pub(crate) fn vertex_colored(m: &ExportMesh<'_>) -> VertexColored {
+    if m.is_uniform() {
+        let c = m.colors.first().copied().unwrap_or([1.0; 4]);
+        return VertexColored {
+            vertices: m.vertices.to_vec(),
+            normals: m.normals.to_vec(),
+            faces: m.faces.to_vec(),
+            colors: vec![c; m.vertices.len()],
+        };
+    }
+    let corners = m.faces.iter().flatten();
+    VertexColored {
+        vertices: corners.clone().map(|&k| m.vertices[k as usize]).collect(),
+        normals: corners.map(|&k| m.normals[k as usize]).collect(),
+        faces: (0..m.faces.len() as u32)
+            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
+            .collect(),
+        colors: (0..m.faces.len()).flat_map(|f| [m.color(f); 3]).collect(),
+    }
+}
+
 /// Iterates `(vertex offset, mesh)` for writers that merge a scene into one vertex list.
-pub(crate) fn offsets<'a>(meshes: &'a [ExportMesh<'a>]) -> impl Iterator<Item = (u32, &'a ExportMesh<'a>)> {
+pub(crate) fn offsets<'a>(
+    meshes: &'a [ExportMesh<'a>],
+) -> impl Iterator<Item = (u32, &'a ExportMesh<'a>)> {
     meshes.iter().scan(0u32, |off, m| {
         let o = *off;
         *off += m.vertices.len() as u32;
@@ -363,7 +419,12 @@ pub(crate) mod tests {
     #[test]
     fn unwritable_path_is_an_io_error() {
         let s = scene();
-        let e = export_scene(Path::new("/nonexistent-dir/x.off"), Format::Off, &s.meshes()).unwrap_err();
+        let e = export_scene(
+            Path::new("/nonexistent-dir/x.off"),
+            Format::Off,
+            &s.meshes(),
+        )
+        .unwrap_err();
         assert!(matches!(e, Error::Io(_)), "{e:?}");
     }
 

@@ -25,7 +25,13 @@ pub(crate) fn write<W: Write, M: Write>(
         let [amb, _, spec, exponent, _] = m.material;
         for (k, c) in pal.iter().enumerate() {
             writeln!(mtl, "\nnewmtl {}", material_name(s, k as u32))?;
-            writeln!(mtl, "Ka {} {} {}", num(amb * c[0]), num(amb * c[1]), num(amb * c[2]))?;
+            writeln!(
+                mtl,
+                "Ka {} {} {}",
+                num(amb * c[0]),
+                num(amb * c[1]),
+                num(amb * c[2])
+            )?;
             writeln!(mtl, "Kd {} {} {}", num(c[0]), num(c[1]), num(c[2]))?;
             let sp = spec.min(1.0);
             writeln!(mtl, "Ks {} {} {}", num(sp), num(sp), num(sp))?;

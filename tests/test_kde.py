@@ -4,7 +4,6 @@ evaluation of the formula."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -15,17 +14,9 @@ from misc3d import kde3d
 from misc3d._kde import bandwidth_nrd
 
 
-def shared() -> Path:
-    env = os.environ.get("MISC3D_SHARED")
-    p = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
-    if not p.is_dir():
-        pytest.fail(f"shared reference data not found at {p} (set MISC3D_SHARED)")
-    return p
-
-
 @pytest.fixture(scope="module")
-def ref() -> dict:
-    return json.loads((shared() / "reference" / "r-values" / "kde3d_quakes.json").read_text())
+def ref(reference: Path) -> dict:
+    return json.loads((reference / "r-values" / "kde3d_quakes.json").read_text())
 
 
 @pytest.fixture(scope="module")

@@ -71,6 +71,24 @@ pub fn seq_length(from: f64, to: f64, n: usize) -> Vec<f64> {
     }
 }
 
+/// `Σ a[l] b[l]` with eight independent partial sums (vectorisable).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
 /// A density on a grid: axes `x, y, z` and `d` in C order, shape `(x.len(), y.len(), z.len())`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Kde {
@@ -224,7 +242,7 @@ pub fn kde3d(
             }
             for k in 0..nz {
                 let azk = &az[k * npts..(k + 1) * npts];
-                out[j * nz + k] = t.iter().zip(azk).map(|(a, b)| a * b).sum();
+                out[j * nz + k] = dot(&t, azk);
             }
         }
     });

@@ -48,6 +48,12 @@ fn unit(n: Vec3) -> [f32; 3] {
     }
 }
 
+/// Pads `v` with `byte` to a multiple of 4 bytes (glTF's alignment).
+fn pad4(v: &mut Vec<u8>, byte: u8) {
+    let pad = (4 - v.len() % 4) % 4;
+    v.resize(v.len() + pad, byte);
+}
+
 struct Builder {
     bin: Vec<u8>,
     views: Vec<Value>,
@@ -56,9 +62,7 @@ struct Builder {
 
 impl Builder {
     fn view(&mut self, bytes: &[u8], target: u32) -> usize {
-        while self.bin.len() % 4 != 0 {
-            self.bin.push(0);
-        }
+        pad4(&mut self.bin, 0);
         let offset = self.bin.len();
         self.bin.extend_from_slice(bytes);
         self.views.push(json!({
@@ -183,9 +187,7 @@ pub(crate) fn build(meshes: &[ExportMesh<'_>]) -> (Value, Vec<u8>) {
         "nodes": all_nodes,
     });
     if !gmeshes.is_empty() {
-        while b.bin.len() % 4 != 0 {
-            b.bin.push(0);
-        }
+        pad4(&mut b.bin, 0);
         doc["meshes"] = json!(gmeshes);
         doc["materials"] = json!(materials);
         doc["accessors"] = json!(b.accessors);
@@ -198,9 +200,7 @@ pub(crate) fn build(meshes: &[ExportMesh<'_>]) -> (Value, Vec<u8>) {
 pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()> {
     let (doc, bin) = build(meshes);
     let mut js = serde_json::to_vec(&doc)?;
-    while js.len() % 4 != 0 {
-        js.push(b' ');
-    }
+    pad4(&mut js, b' ');
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
     let total = 12 + 8 + js.len() + bin_chunk;
     let total =

@@ -208,18 +208,3 @@ def parametric3d(
     if not draw or eng == "none":
         return tri
     return render(tri, eng, add, **render_args)
-
-
-def points_tetrahedra(x: Any, y: Any, z: Any, **kwargs: Any) -> Any:
-    """Small tetrahedra at points (being implemented)."""
-    raise NotImplementedError
-
-
-def lines_tetrahedra(x: Any, y: Any, z: Any, **kwargs: Any) -> Any:
-    """Small tetrahedra along line segments (being implemented)."""
-    raise NotImplementedError
-
-
-def kde3d(x: Any, y: Any, z: Any, h: Any = None, n: Any = 20, lims: Any = None) -> Any:
-    """3D Gaussian kernel density estimate on a grid (being implemented)."""
-    raise NotImplementedError

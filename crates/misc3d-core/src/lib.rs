@@ -13,6 +13,7 @@ pub mod raster;
 pub mod surface;
 pub mod tetra;
 pub mod view;
+pub mod volume;
 
 pub use error::{Error, Result};
 pub use mesh::{EdgeCensus, Vec3};

@@ -10,6 +10,7 @@ mod export;
 mod isosurface;
 mod mesh;
 mod render;
+mod volume;
 #[cfg(feature = "view")]
 mod view;
 
@@ -24,6 +25,7 @@ fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     isosurface::register(m)?;
     render::register(m)?;
     export::register(m)?;
+    volume::register(m)?;
     #[cfg(feature = "view")]
     view::register(m)?;
     Ok(())

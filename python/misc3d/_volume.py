@@ -1,15 +1,479 @@
-"""image3d and slices3d (in progress: issue 6)."""
+"""Volumes you can look inside: :func:`image3d` (points on a grid, transparent by value) and
+:func:`slices3d` (three orthogonal planes through a point, with an optional overlay volume).
+
+The numeric work (quantiles, binning, slice extraction, colour mapping, the three-plane picture)
+runs in the Rust core with the GIL released; volumes cross without copies in their own dtype and
+memory order.
+"""
 
 from __future__ import annotations
 
+import math
+import warnings
+from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-def image3d(v: Any, *args: Any, **kwargs: Any) -> Any:
-    """Points/sprites on a 3D grid, transparent by value."""
-    raise NotImplementedError("image3d: in progress")
+from . import _misc3d as _native
+from ._colors import gray_colors, heat_colors, palette_colors, to_rgba
+from ._points import Points3D
+
+__all__ = ["image3d", "slices3d", "plane_layout", "image3d_bins"]
+
+#: The seed used when ``jitter=True`` (any int passed as ``jitter`` is used as the seed).
+JITTER_SEED = 20070101
+
+_NATIVE_DTYPES = {
+    np.dtype(t)
+    for t in (
+        np.float64,
+        np.float32,
+        np.int8,
+        np.int16,
+        np.int32,
+        np.int64,
+        np.uint8,
+        np.uint16,
+        np.uint32,
+        np.uint64,
+        np.bool_,
+    )
+}
 
 
-def slices3d(vol1: Any, *args: Any, **kwargs: Any) -> Any:
-    """Orthogonal slices of a 3D/4D volume."""
-    raise NotImplementedError("slices3d: in progress")
+def _volume(v: Any, arg: str, ndims: tuple[int, ...]) -> NDArray[Any]:
+    """``v`` as a numpy array the core reads in place (native dtype, any strides)."""
+    a = np.asarray(v)
+    if a.dtype.kind == "c":
+        raise TypeError(f"{arg}: expected a real array, got dtype {a.dtype}")
+    if a.dtype.kind not in "fiub":
+        try:
+            a = a.astype(np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(f"{arg}: expected a real array, got dtype {a.dtype}") from None
+    if a.dtype.newbyteorder("=") in _NATIVE_DTYPES and not a.dtype.isnative:
+        a = a.astype(a.dtype.newbyteorder("="))
+    if a.dtype not in _NATIVE_DTYPES:  # float16, longdouble, ...
+        a = a.astype(np.float64)
+    if a.ndim not in ndims:
+        want = " or ".join(f"{d}D" for d in ndims)
+        raise ValueError(f"{arg}: expected a {want} array, got {a.ndim} dimensions {a.shape}")
+    if 0 in a.shape:
+        raise ValueError(f"{arg}: empty axis in shape {a.shape}")
+    return a
+
+
+def _grid(g: ArrayLike | None, n: int, arg: str) -> NDArray[np.float64]:
+    if g is None:
+        return np.arange(n, dtype=np.float64)
+    a = np.ascontiguousarray(g, dtype=np.float64)
+    if a.ndim != 1 or len(a) != n:
+        raise ValueError(f"{arg}: expected {n} values (the volume's length along it), got {a.shape}")
+    if not np.all(np.isfinite(a)) or np.any(np.diff(a) <= 0):
+        raise ValueError(f"{arg}: must be finite and strictly increasing")
+    return a
+
+
+def _limits(lim: Any, arg: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in lim)
+    except (TypeError, ValueError):
+        raise ValueError(f"{arg}: expected two numbers (min, max), got {lim!r}") from None
+    if math.isnan(lo) or math.isnan(hi) or hi < lo:
+        raise ValueError(f"{arg}: expected (min, max) with min <= max, got ({lo}, {hi})")
+    return lo, hi
+
+
+def image3d_bins(
+    v: NDArray[Any], vlim: tuple[float, float], ncol: int, breaks: Sequence[float] | None = None
+) -> NDArray[np.int64]:
+    """misc3d's colour index (0-based) of each value of ``v``, ``-1`` where it is not drawn: the
+    numpy form of ``floor((nc - 1e-5) * (v - vlim[0]) / diff(vlim) + 1e-7)`` (or the bin of
+    ``breaks``), for checking and for users who want the bins themselves."""
+    x = np.asarray(v, dtype=np.float64)
+    if breaks is None:
+        lo, hi = vlim
+        with np.errstate(invalid="ignore", divide="ignore"):
+            z = (x - lo) / (hi - lo)
+            zi = np.floor((ncol - 1e-5) * z + 1e-7)
+        ok = (zi >= 0) & (zi < ncol)
+    else:
+        b = np.asarray(breaks, dtype=np.float64)
+        zi = np.searchsorted(b, x, side="left") - 1.0
+        zi = np.where(x == b[0], 0, zi)
+        ok = (x >= b[0]) & (x <= b[-1])
+    return np.where(ok, zi, -1).astype(np.int64)
+
+
+def image3d(
+    v: ArrayLike,
+    x: ArrayLike | None = None,
+    y: ArrayLike | None = None,
+    z: ArrayLike | None = None,
+    vlim: Sequence[float] | None = None,
+    col: Any = None,
+    alpha_power: float = 2,
+    alpha: ArrayLike | None = None,
+    breaks: Sequence[float] | None = None,
+    sprites: bool = True,
+    jitter: bool | int = False,
+    radius: float | None = None,
+    add: Any = False,
+    engine: str = "view",
+    **render_args: Any,
+) -> Any:
+    """Points or round sprites at the grid points of a 3D array whose values lie in ``vlim``,
+    coloured and made transparent by value (misc3d's ``image3d``).
+
+    Parameters
+    ----------
+    v : (nx, ny, nz) array_like
+        The values, any real dtype and memory order; axis 0 is x.
+    x, y, z : (nx,), (ny,), (nz,) array_like, optional
+        Strictly increasing grid coordinates; default ``0..n-1``.
+    vlim : (2,) sequence of float, optional
+        The values drawn; default the 0.9 and 1.0 quantiles of ``v`` ignoring NaN (R type 7).
+        Values outside are not drawn.
+    col : colour list, optional
+        The bin colours; default ``heat_colors(256)``. A matplotlib colormap name also works.
+    alpha_power : float
+        Alphas ``((1..nc) / nc) ** alpha_power`` when ``alpha`` is not given.
+    alpha : (nc,) array_like, optional
+        One alpha in [0, 1] per colour.
+    breaks : (nc + 1,) sequence of float, optional
+        Strictly increasing bin edges (bin ``b`` holds ``breaks[b] < v <= breaks[b+1]``, the first
+        bin also ``breaks[0]``), overriding the equal bins over ``vlim``.
+    sprites : bool
+        Round sprites of ``radius`` (True) or points (False).
+    jitter : bool or int
+        Add uniform noise of a fifth of the smallest grid step (R's ``jitter()`` amount); an int
+        is the seed (``True`` uses :data:`JITTER_SEED`), so pictures are reproducible.
+    radius : float, optional
+        Sprite radius; default the smallest grid step (1 for a one-point grid).
+    add : bool or scene
+        Add to the current picture/window (see the engines).
+    engine : {"view", "standard", "none"}
+        ``"none"`` returns the :class:`Points3D`; otherwise it is drawn.
+    **render_args
+        Passed to the engine (``draw_scene`` arguments for ``"standard"``).
+
+    Returns
+    -------
+    Points3D, Image or Viewer
+        What the engine returns.
+
+    Raises
+    ------
+    ValueError
+        For a non-3D ``v``, grids of the wrong length, ``breaks`` of the wrong length, alphas
+        outside [0, 1], bad ``vlim``.
+    """
+    from ._engines import normalize_engine, render
+
+    eng = normalize_engine(engine)
+    a = _volume(v, "v", (3,))
+    gx, gy, gz = (_grid(g, n, name) for g, n, name in zip((x, y, z), a.shape, "xyz"))
+    cols = palette_colors(heat_colors(256) if col is None else col, "col")
+    nc = len(cols)
+    if alpha is None:
+        alphas = (np.arange(1, nc + 1) / nc) ** float(alpha_power)
+    else:
+        alphas = np.atleast_1d(np.asarray(alpha, dtype=np.float64))
+        if alphas.ndim != 1 or len(alphas) != nc:
+            raise ValueError(f"alpha: expected {nc} values (one per colour), got {alphas.shape}")
+    if not np.all((alphas >= 0) & (alphas <= 1)):
+        raise ValueError("alpha: values must lie in [0, 1]")
+    brk: list[float] | None = None
+    if breaks is not None:
+        brk = [float(b) for b in np.asarray(breaks, dtype=np.float64).ravel()]
+        lim = (brk[0], brk[-1]) if brk else (0.0, 0.0)
+    elif vlim is None:
+        q = _native.volume_quantiles(a, [0.9, 1.0])
+        lim = (q[0], q[1])
+    else:
+        lim = _limits(vlim, "vlim")
+        if not all(math.isfinite(t) for t in lim):
+            lim = _native.volume_limits(a, lim, "vlim")
+    if isinstance(jitter, bool) or jitter is None:
+        seed = JITTER_SEED if jitter else None
+    else:
+        seed = int(jitter)
+        if seed < 0:
+            raise ValueError(f"jitter: a seed must be >= 0, got {jitter}")
+    pos, bins = _native.image3d_points(a, gx, gy, gz, lim, nc, brk, seed)
+    if radius is None:
+        steps = [float(np.min(np.diff(g))) for g in (gx, gy, gz) if len(g) > 1]
+        radius = min(steps) if steps else 1.0
+    pts = Points3D(pos, cols[bins] if len(bins) else cols[:1], alphas[bins] if len(bins) else alphas[:1], radius, sprites)
+    return render(pts, eng, add, **render_args)
+
+
+def plane_layout(
+    shape: Sequence[int],
+    spacing: Sequence[float] = (1.0, 1.0, 1.0),
+    layout: str = "counterclockwise",
+    width: int = 640,
+    main: str = "",
+) -> dict[str, Any]:
+    """Where :func:`slices3d` puts things in its picture: ``{"width", "height", "title",
+    "info", "planes"}``, rectangles ``(x, y, w, h)`` in pixels (y down), ``planes`` a list of
+    ``(fixed_axis, rect)`` for the upper-left, upper-right and lower-left quadrants."""
+    return dict(
+        _native.slices3d_layout(
+            [int(s) for s in shape[:3]], [float(s) for s in spacing], layout, int(width), main
+        )
+    )
+
+
+def _spacing(spacing: Any, shape: tuple[int, ...]) -> list[float]:
+    if spacing is None:
+        return [1.0, 1.0, 1.0]
+    if isinstance(spacing, (int, float, np.number)):
+        spacing = [spacing] * 3
+    items = list(spacing)
+    if len(items) != 3:
+        raise ValueError(f"spacing: expected (dx, dy, dz) or three grids, got {len(items)} items")
+    out = []
+    for s, n, name in zip(items, shape[:3], "xyz"):
+        arr = np.asarray(s, dtype=np.float64)
+        if arr.ndim == 1 and arr.size > 1:
+            g = _grid(arr, n, f"spacing ({name} grid)")
+            out.append(float((g[-1] - g[0]) / (n - 1)))
+        else:
+            d = float(arr.reshape(-1)[0]) if arr.size else float("nan")
+            if not (math.isfinite(d) and d > 0):
+                raise ValueError(f"spacing: expected positive numbers, got {s!r} for {name}")
+            out.append(d)
+    return out
+
+
+def _index(index: Any, shape: tuple[int, ...]) -> list[int]:
+    full = [n // 2 for n in shape[:3]] + [0]
+    if len(shape) == 4:
+        full[3] = 0
+    if index is None:
+        return full
+    idx = [int(i) for i in index]
+    if len(idx) not in (3, 4) or (len(idx) == 4 and len(shape) == 3 and idx[3] != 0):
+        raise ValueError(f"index: expected (i, j, k) or (i, j, k, t) within {shape}, got {index!r}")
+    idx = idx + [0] * (4 - len(idx))
+    dims = list(shape) + [1] * (4 - len(shape))
+    for a in range(4):
+        if not 0 <= idx[a] < dims[a]:
+            raise ValueError(f"index: {tuple(idx)} lies outside the volume of shape {shape}")
+    return idx
+
+
+def _make_image(rgba: NDArray[np.uint8]) -> Any:
+    """The ``Image`` the standard engine returns (the software renderer's class)."""
+    from . import _render
+
+    try:
+        return _render.Image(rgba, None)  # type: ignore[call-arg]
+    except TypeError:  # the renderer's Image has not landed: a minimal stand-in
+        return _SlicesImage(rgba)
+
+
+class _SlicesImage:
+    """Minimal picture wrapper used until the renderer's ``Image`` is available."""
+
+    def __init__(self, rgba: NDArray[np.uint8]) -> None:
+        self.rgba = rgba
+        self.transform = None
+
+    def to_numpy(self) -> NDArray[np.uint8]:
+        return self.rgba
+
+    def save(self, path: str) -> None:
+        from PIL import Image as PILImage
+
+        PILImage.fromarray(self.rgba, "RGBA").save(path)
+
+    def _repr_png_(self) -> bytes:
+        import io
+
+        from PIL import Image as PILImage
+
+        buf = io.BytesIO()
+        PILImage.fromarray(self.rgba, "RGBA").save(buf, format="PNG")
+        return buf.getvalue()
+
+
+def slices3d(
+    vol1: ArrayLike | None = None,
+    vol2: ArrayLike | None = None,
+    *,
+    rlim1: Sequence[float] = (-math.inf, math.inf),
+    rlim2: Sequence[float] | None = None,
+    col1: Any = None,
+    col2: Any = None,
+    main: str = "Three Planes View",
+    scale: float = 0.8,
+    alpha: float = 1,
+    cross: bool = True,
+    layout: str = "counterclockwise",
+    spacing: Any = None,
+    engine: str = "view",
+    index: Sequence[int] | None = None,
+    width: int | None = None,
+    bg: Any = "white",
+    vol: ArrayLike | None = None,
+    col: Any = None,
+) -> Any:
+    """The three orthogonal planes of a 3D or 4D volume through a point (misc3d's
+    ``slices3d``), with an optional overlay volume.
+
+    Parameters
+    ----------
+    vol1 : (nx, ny, nz) or (nx, ny, nz, nt) array_like
+        The volume at the bottom (any real dtype and memory order; axis 0 is x). The seed's
+        keyword ``vol=`` is accepted.
+    vol2 : array_like, optional
+        An overlay of ``vol1``'s spatial shape (3D, or 4D with ``vol1``'s ``nt``), drawn where its
+        values lie in ``rlim2``.
+    rlim1 : (2,) sequence of float
+        ``vol1`` values outside are left unpainted; infinite ends mean the data's range.
+    rlim2 : (2,) sequence of float, optional
+        The same for ``vol2`` (default its range).
+    col1 : colour list, optional
+        Colours for ``vol1`` (default ``gray_colors(512)``); the seed's ``col=`` is accepted.
+    col2 : colour list, optional
+        Colours for ``vol2`` (default ``heat_colors(256)``).
+    main : str
+        Title.
+    scale : float
+        Size of the picture/panel: the picture is ``round(800 * scale)`` pixels wide.
+    alpha : float
+        Opacity of the overlay, in [0, 1].
+    cross : bool
+        Crosshairs through the current point.
+    layout : {"counterclockwise", "clockwise"}
+        misc3d's layouts (abbreviations allowed): x-y planes lower left; counterclockwise puts
+        the y-z planes upper right and the x-z planes upper left, clockwise the other way round.
+    spacing : (dx, dy, dz) or three grids, optional
+        Voxel size, so anisotropic volumes keep their proportions.
+    engine : {"view", "standard"}
+        ``"view"``: the interactive panel (a ``Viewer``); ``"standard"``: an ``Image``.
+    index : (i, j, k) or (i, j, k, t), optional
+        The current point (0-based); default the centre (and ``t = 0``).
+    width : int, optional
+        Picture width in pixels (overrides ``scale``).
+    bg : colour
+        Background (what unpainted voxels show).
+
+    Returns
+    -------
+    Viewer or Image
+
+    Raises
+    ------
+    ValueError
+        For arrays that are not 3D/4D, an overlay of another shape, bad limits, ``alpha``
+        outside [0, 1], an unknown ``layout``, bad ``spacing`` or ``index``.
+    """
+    from ._engines import normalize_engine
+
+    if vol is not None:
+        if vol1 is not None:
+            raise TypeError("slices3d: give vol1 or vol (the seed's name), not both")
+        vol1 = vol
+    if vol1 is None:
+        raise TypeError("slices3d: missing the volume vol1")
+    if col is not None:
+        if col1 is not None:
+            raise TypeError("slices3d: give col1 or col (the seed's name), not both")
+        col1 = col
+    eng = normalize_engine(engine)
+    if eng == "none":
+        raise ValueError('engine: slices3d draws; use "view" or "standard"')
+    a1 = _volume(vol1, "vol1", (3, 4))
+    a2 = None if vol2 is None else _volume(vol2, "vol2", (3, 4))
+    if a2 is not None and (
+        a2.shape[:3] != a1.shape[:3] or (a2.ndim == 4 and a2.shape[3] != (a1.shape + (1,))[3])
+    ):
+        raise ValueError(
+            f"vol2: must have vol1's shape {a1.shape} (or its first three dims), got {a2.shape}"
+        )
+    alpha = float(alpha)
+    if not 0.0 <= alpha <= 1.0:
+        raise ValueError(f"alpha: must lie in [0, 1], got {alpha}")
+    scale = float(scale)
+    if not (math.isfinite(scale) and scale > 0):
+        raise ValueError(f"scale: must be a positive number, got {scale}")
+    lim1 = _native.volume_limits(a1, _limits(rlim1, "rlim1"), "rlim1")
+    c1 = palette_colors(gray_colors(512) if col1 is None else col1, "col1")
+    lim2 = c2 = None
+    if a2 is not None:
+        lim2 = _native.volume_limits(
+            a2, _limits((-math.inf, math.inf) if rlim2 is None else rlim2, "rlim2"), "rlim2"
+        )
+        c2 = palette_colors(heat_colors(256) if col2 is None else col2, "col2")
+    sp = _spacing(spacing, a1.shape)
+    idx = _index(index, a1.shape)
+    w = int(round(800 * scale)) if width is None else int(width)
+    bgc = [float(t) for t in to_rgba(bg, "bg")[0]]
+    opts = {
+        "col1": c1,
+        "rlim1": lim1,
+        "col2": c2,
+        "rlim2": lim2,
+        "alpha": alpha,
+        "cross": bool(cross),
+        "main": "" if main is None else str(main),
+        "bg": bgc,
+        "spacing": sp,
+        "layout": str(layout),
+        "width": w,
+    }
+    if eng == "view":
+        viewer = _open_viewer(a1, a2, idx, opts)
+        if viewer is not None:
+            return viewer
+    rgba, _ = _native.slices3d_render(
+        a1,
+        a2,
+        c1,
+        lim1,
+        c2,
+        lim2,
+        alpha,
+        bool(cross),
+        opts["main"],
+        bgc,
+        sp,
+        str(layout),
+        w,
+        idx,
+    )
+    return _make_image(rgba)
+
+
+_WARNED = False
+
+
+def _open_viewer(
+    a1: NDArray[Any], a2: NDArray[Any] | None, idx: list[int], opts: dict[str, Any]
+) -> Any:
+    """Opens the viewer's slices panel, or returns None (after one warning) where the viewer
+    is unavailable, so the caller falls back to the standard engine."""
+    global _WARNED
+    from . import view
+
+    opener = getattr(view, "slices3d_view", None)
+    if opener is not None and getattr(_native, "HAS_VIEWER", False):
+        try:
+            return opener(a1, a2, index=idx, **opts)
+        except RuntimeError as e:  # no display
+            reason = str(e)
+    else:
+        reason = "this build has no viewer"
+    if not _WARNED:
+        warnings.warn(
+            f"slices3d: the viewer is unavailable ({reason}); drawing with engine='standard'",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        _WARNED = True
+    return None

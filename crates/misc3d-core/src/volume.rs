@@ -953,7 +953,8 @@ pub fn title_height(width: u32, main: &str) -> u32 {
     }
 }
 
-const CROSS: [f64; 4] = [1.0, 0.0, 0.0, 1.0];
+/// Crosshair colour: green shows on both grey and heat scales.
+const CROSS: [f64; 4] = [0.0, 1.0, 0.0, 1.0];
 const FRAME: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
 
 fn check_index(dims: [usize; 4], index: [usize; 4]) -> Result<()> {
@@ -1428,7 +1429,7 @@ mod tests {
         assert_eq!(px(cx, cy), [g, g, g, 255]);
         // crosshair through i = 2 on the x-y plane
         let (cx, _) = lay.voxel_center(Axis::Z, 2, 0);
-        assert_eq!(px(cx, cy), [255, 0, 0, 255]);
+        assert_eq!(px(cx, cy), [0, 255, 0, 255]);
         // the title left dark pixels in the title band
         let dark = (0..pic.width)
             .flat_map(|x| (0..lay.title.h as u32).map(move |y| (x, y)))

@@ -1063,19 +1063,6 @@ pub fn render_slices(
                 pic.blend(px, cy.floor() as i64, CROSS, 1.0);
             }
         }
-        let label = match p.axis {
-            Axis::X => format!("x = {}", index[0]),
-            Axis::Y => format!("y = {}", index[1]),
-            Axis::Z => format!("z = {}", index[2]),
-        };
-        draw_text(
-            &mut pic,
-            &label,
-            r.x + 2.0,
-            r.y + font_px * 1.05,
-            font_px,
-            [0.3, 0.3, 0.3, 1.0],
-        );
     }
     if !style.main.is_empty() {
         let px = lay.title.h * 0.6;
@@ -1091,6 +1078,13 @@ pub fn render_slices(
     }
     let v1 = vol1.get(index[0], index[1], index[2], index[3]);
     let mut lines = vec![format!("index ({}, {}, {})", index[0], index[1], index[2])];
+    for p in &lay.planes {
+        lines.push(match p.axis {
+            Axis::X => format!("y-z plane at x = {}", index[0]),
+            Axis::Y => format!("x-z plane at y = {}", index[1]),
+            Axis::Z => format!("x-y plane at z = {}", index[2]),
+        });
+    }
     if vol1.is_4d() {
         lines.push(format!("t = {} of {}", index[3], dims[3]));
     }

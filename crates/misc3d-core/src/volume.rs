@@ -32,6 +32,47 @@ pub trait Voxels: Sync {
     fn is_4d(&self) -> bool {
         false
     }
+    /// The spatial axes from the slowest to the fastest in memory (`[0, 1, 2]` for C order,
+    /// `[2, 1, 0]` for Fortran order), so whole-volume passes read memory in order.
+    fn memory_order(&self) -> [usize; 3] {
+        [0, 1, 2]
+    }
+}
+
+/// Sorts three axes by decreasing stride: the loop order that reads memory in order.
+pub fn order_from_strides(strides: [usize; 3]) -> [usize; 3] {
+    let mut o = [0, 1, 2];
+    o.sort_by_key(|&a| std::cmp::Reverse(strides[a]));
+    o
+}
+
+/// Calls `f(i, j, k, value)` for every voxel of time point `t`, in parallel over the slowest
+/// memory axis and in memory order within it; `f` returns the partial results of one outer
+/// index, which come back in outer-index order.
+fn par_scan<R: Send>(
+    v: &dyn Voxels,
+    t: usize,
+    f: impl Fn(&mut R, [usize; 3], f64) + Sync,
+    init: impl Fn() -> R + Sync,
+) -> Vec<R> {
+    let d = v.dims();
+    let [a0, a1, a2] = v.memory_order();
+    (0..d[a0])
+        .into_par_iter()
+        .map(|p| {
+            let mut acc = init();
+            let mut idx = [0usize; 3];
+            idx[a0] = p;
+            for q in 0..d[a1] {
+                idx[a1] = q;
+                for r in 0..d[a2] {
+                    idx[a2] = r;
+                    f(&mut acc, idx, v.get(idx[0], idx[1], idx[2], t));
+                }
+            }
+            acc
+        })
+        .collect()
 }
 
 /// A numeric element type a volume may hold.
@@ -160,29 +201,30 @@ impl<T: Scalar> Voxels for Strided<'_, T> {
     fn is_4d(&self) -> bool {
         self.four_d
     }
+    fn memory_order(&self) -> [usize; 3] {
+        order_from_strides([self.strides[0], self.strides[1], self.strides[2]])
+    }
 }
 
 /// The smallest and largest finite values of `v` (all time points), or `None` when it has none.
 pub fn finite_range(v: &dyn Voxels) -> Option<(f64, f64)> {
-    let [nx, ny, nz, nt] = v.dims();
-    (0..nt * nz)
-        .into_par_iter()
-        .filter_map(|tk| {
-            let (t, k) = (tk / nz, tk % nz);
-            let mut lo = f64::INFINITY;
-            let mut hi = f64::NEG_INFINITY;
-            for j in 0..ny {
-                for i in 0..nx {
-                    let x = v.get(i, j, k, t);
+    let nt = v.dims()[3];
+    (0..nt)
+        .flat_map(|t| {
+            par_scan(
+                v,
+                t,
+                |acc: &mut (f64, f64), _, x| {
                     if x.is_finite() {
-                        lo = lo.min(x);
-                        hi = hi.max(x);
+                        acc.0 = acc.0.min(x);
+                        acc.1 = acc.1.max(x);
                     }
-                }
-            }
-            (lo <= hi).then_some((lo, hi))
+                },
+                || (f64::INFINITY, f64::NEG_INFINITY),
+            )
         })
-        .reduce_with(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+        .filter(|r| r.0 <= r.1)
+        .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
 }
 
 /// R's `quantile(v, probs, na.rm = TRUE)` (type 7, numpy's default `linear`) of the non-NaN
@@ -192,17 +234,27 @@ pub fn finite_range(v: &dyn Voxels) -> Option<(f64, f64)> {
 /// `Error::Value` when `v` holds only NaN or a probability lies outside `[0, 1]`.
 pub fn quantiles(v: &dyn Voxels, probs: &[f64]) -> Result<Vec<f64>> {
     if let Some(p) = probs.iter().find(|p| !(0.0..=1.0).contains(*p)) {
-        return Err(Error::value("probs", format!("must lie in [0, 1], got {p}")));
+        return Err(Error::value(
+            "probs",
+            format!("must lie in [0, 1], got {p}"),
+        ));
     }
-    let [nx, ny, nz, nt] = v.dims();
-    let mut vals: Vec<f64> = (0..nt * nz)
-        .into_par_iter()
-        .flat_map_iter(|tk| {
-            let (t, k) = (tk / nz, tk % nz);
-            (0..ny).flat_map(move |j| (0..nx).map(move |i| v.get(i, j, k, t)))
-        })
-        .filter(|x| !x.is_nan())
-        .collect();
+    let nt = v.dims()[3];
+    let mut vals: Vec<f64> = Vec::new();
+    for t in 0..nt {
+        for part in par_scan(
+            v,
+            t,
+            |acc: &mut Vec<f64>, _, x| {
+                if !x.is_nan() {
+                    acc.push(x);
+                }
+            },
+            Vec::new,
+        ) {
+            vals.extend(part);
+        }
+    }
     if vals.is_empty() {
         return Err(Error::value("v", "all values are NaN"));
     }
@@ -397,30 +449,33 @@ pub fn image3d_points(
     check_grid(x, nx, "x")?;
     check_grid(y, ny, "y")?;
     check_grid(z, nz, "z")?;
-    let slabs: Vec<VolumePoints> = (0..nz)
-        .into_par_iter()
-        .map(|k| {
-            let mut out = VolumePoints::default();
-            for j in 0..ny {
-                for i in 0..nx {
-                    if let Some(b) = bins.index(v.get(i, j, k, 0)) {
-                        out.positions.push([x[i], y[j], z[k]]);
-                        out.bins.push(b as u32);
-                    }
-                }
+    // scan in memory order, then put the points in R's which() order (x fastest)
+    let parts = par_scan(
+        v,
+        0,
+        |acc: &mut Vec<(u64, u32)>, [i, j, k], x| {
+            if let Some(b) = bins.index(x) {
+                acc.push((((k * ny + j) * nx + i) as u64, b as u32));
             }
-            out
-        })
-        .collect();
-    let total = slabs.iter().map(|s| s.bins.len()).sum();
-    let mut out = VolumePoints {
-        positions: Vec::with_capacity(total),
-        bins: Vec::with_capacity(total),
-    };
-    for s in slabs {
-        out.positions.extend(s.positions);
-        out.bins.extend(s.bins);
+        },
+        Vec::new,
+    );
+    let mut sel: Vec<(u64, u32)> = parts.concat();
+    if v.memory_order() != [2, 1, 0] {
+        sel.par_sort_unstable_by_key(|p| p.0);
     }
+    let (nxy, nx64) = ((nx * ny) as u64, nx as u64);
+    let mut out = VolumePoints {
+        positions: sel
+            .par_iter()
+            .map(|&(key, _)| {
+                let (k, r) = ((key / nxy) as usize, key % nxy);
+                let (j, i) = ((r / nx64) as usize, (r % nx64) as usize);
+                [x[i], y[j], z[k]]
+            })
+            .collect(),
+        bins: sel.iter().map(|p| p.1).collect(),
+    };
     if let Some(seed) = jitter {
         let amount = [jitter_amount(x), jitter_amount(y), jitter_amount(z)];
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
@@ -514,19 +569,16 @@ pub fn extract_slice(v: &dyn Voxels, axis: Axis, index: usize, t: usize) -> Resu
     let (a, b) = axis.plane_axes();
     let (w, h) = (d[a], d[b]);
     let mut values = vec![0.0; w * h];
-    values
-        .par_chunks_mut(w)
-        .enumerate()
-        .for_each(|(row, out)| {
-            let u = h - 1 - row;
-            for (c, o) in out.iter_mut().enumerate() {
-                *o = match axis {
-                    Axis::X => v.get(index, c, u, t),
-                    Axis::Y => v.get(c, index, u, t),
-                    Axis::Z => v.get(c, u, index, t),
-                };
-            }
-        });
+    values.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
+        let u = h - 1 - row;
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = match axis {
+                Axis::X => v.get(index, c, u, t),
+                Axis::Y => v.get(c, index, u, t),
+                Axis::Z => v.get(c, u, index, t),
+            };
+        }
+    });
     Ok(Slice {
         width: w,
         height: h,
@@ -770,7 +822,10 @@ impl PlaneLayout {
             ));
         }
         if width < 32 {
-            return Err(Error::value("width", format!("must be at least 32, got {width}")));
+            return Err(Error::value(
+                "width",
+                format!("must be at least 32, got {width}"),
+            ));
         }
         let ext = [0, 1, 2].map(|a| dims[a] as f64 * spacing[a]);
         let size = |axis: Axis| {
@@ -908,14 +963,33 @@ fn to_u8(c: [f64; 4]) -> [u8; 4] {
 pub fn blit(pic: &mut Picture, rect: Rect, colors: &[[f64; 4]], w: usize, h: usize) {
     let (x0, y0) = (rect.x as i64, rect.y as i64);
     let (rw, rh) = (rect.w as i64, rect.h as i64);
+    let opaque: Vec<Option<[u8; 4]>> = colors
+        .iter()
+        .map(|c| (c[3] >= 1.0).then(|| to_u8(*c)))
+        .collect();
+    let cols: Vec<usize> = (0..rw)
+        .map(|px| ((((px as f64 + 0.5) / rw as f64) * w as f64) as usize).min(w - 1))
+        .collect();
+    let (pw, ph) = (pic.width as i64, pic.height as i64);
     for py in 0..rh {
-        let row = (((py as f64 + 0.5) / rh as f64) * h as f64) as usize;
-        let row = row.min(h - 1);
-        for px in 0..rw {
-            let col = (((px as f64 + 0.5) / rw as f64) * w as f64) as usize;
-            let c = colors[row * w + col.min(w - 1)];
-            if c[3] > 0.0 {
-                pic.blend(x0 + px, y0 + py, c, 1.0);
+        let y = y0 + py;
+        if y < 0 || y >= ph {
+            continue;
+        }
+        let row = ((((py as f64 + 0.5) / rh as f64) * h as f64) as usize).min(h - 1);
+        for (px, &col) in cols.iter().enumerate() {
+            let x = x0 + px as i64;
+            if x < 0 || x >= pw {
+                continue;
+            }
+            let n = row * w + col;
+            match opaque[n] {
+                Some(c) => {
+                    let o = (y as usize * pic.width as usize + x as usize) * 4;
+                    pic.rgba[o..o + 4].copy_from_slice(&c);
+                }
+                None if colors[n][3] > 0.0 => pic.blend(x, y, colors[n], 1.0),
+                None => {}
             }
         }
     }
@@ -1362,8 +1436,14 @@ mod tests {
 
     #[test]
     fn layout_geometry_and_pick() {
-        let lay = PlaneLayout::new([40, 20, 10], [1.0, 1.0, 2.0], Layout::CounterClockwise, 400, 0)
-            .unwrap();
+        let lay = PlaneLayout::new(
+            [40, 20, 10],
+            [1.0, 1.0, 2.0],
+            Layout::CounterClockwise,
+            400,
+            0,
+        )
+        .unwrap();
         let [ul, ur, ll] = lay.planes;
         assert_eq!((ul.axis, ur.axis, ll.axis), (Axis::Y, Axis::X, Axis::Z));
         // proportions: x-z is 40 x 20 physical, x-y 40 x 20, y-z 20 x 20
@@ -1415,7 +1495,12 @@ mod tests {
         assert_eq!(pic.rgba.len(), (pic.width * pic.height * 4) as usize);
         let px = |x: f64, y: f64| {
             let n = (y as usize * pic.width as usize + x as usize) * 4;
-            [pic.rgba[n], pic.rgba[n + 1], pic.rgba[n + 2], pic.rgba[n + 3]]
+            [
+                pic.rgba[n],
+                pic.rgba[n + 1],
+                pic.rgba[n + 2],
+                pic.rgba[n + 3],
+            ]
         };
         // x-y plane: voxel (5, 0) has value 5 -> gray 5/7
         let (cx, cy) = lay.voxel_center(Axis::Z, 5, 0);

@@ -12,9 +12,9 @@ mod export;
 mod isosurface;
 mod mesh;
 mod render;
-mod volume;
 #[cfg(feature = "view")]
 mod view;
+mod volume;
 
 /// The native module `misc3d._misc3d`.
 #[pymodule]

@@ -32,6 +32,10 @@ impl<T: Scalar> Voxels for NdVox<'_, T> {
     fn is_4d(&self) -> bool {
         self.four_d
     }
+    fn memory_order(&self) -> [usize; 3] {
+        let s = self.view.strides();
+        vol::order_from_strides([0, 1, 2].map(|a| s[a].unsigned_abs()))
+    }
 }
 
 macro_rules! vol_enum {

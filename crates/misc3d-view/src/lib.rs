@@ -1,1 +1,2 @@
 //! misc3d viewer (in progress).
+pub mod slices;

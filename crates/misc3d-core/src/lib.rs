@@ -15,4 +15,5 @@ pub mod tetra;
 pub mod view;
 
 pub use error::{Error, Result};
+pub use isosurface::{contour, IsoMesh, Sample};
 pub use mesh::{EdgeCensus, Vec3};

@@ -1,0 +1,610 @@
+//! Isosurfaces of 3D arrays: marching cubes 33 on the trilinear interpolant.
+//!
+//! [`contour`] reads the volume in its own element type and memory order (any strides, no
+//! copy), walks it slab by slab along its slowest axis (slabs in parallel), and writes an
+//! indexed mesh: one vertex per cut grid edge, shared by every triangle that uses it, with a
+//! normal from the field's gradient (central differences at the edge's ends, interpolated),
+//! oriented toward decreasing values; triangles are wound so that `(b - a) × (c - b)` points
+//! the same way (misc3d's convention).
+//!
+//! Topology is that of the trilinear interpolant (MC33): ambiguous faces follow the asymptotic
+//! decider, computed from the face's four values alone (so both cells agree), and the interior
+//! test ([`interior`]) decides the tunnels. The triangulations are generated ([`table`]).
+//!
+//! Ties: a grid value equal to the level counts as below it (`value > level` is inside); a
+//! face saddle equal to the level joins the corners below it, and so does an interior saddle.
+//! Cells with a NaN corner, or a masked-out one, are skipped.
+
+mod interior;
+pub(crate) mod table;
+
+use ndarray::{s, ArrayView3};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+
+/// A volume element that converts to `f64` for comparison with the level.
+pub trait Sample: Copy + Send + Sync {
+    /// The value as `f64`.
+    fn to_f64(self) -> f64;
+}
+
+macro_rules! sample {
+    ($($t:ty),*) => {$(
+        impl Sample for $t {
+            #[inline(always)]
+            fn to_f64(self) -> f64 {
+                self as f64
+            }
+        }
+    )*};
+}
+sample!(f32, f64, i8, i16, i32, i64, u8, u16, u32, u64);
+
+impl Sample for bool {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as u8 as f64
+    }
+}
+
+/// An indexed isosurface mesh.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct IsoMesh {
+    /// Vertex coordinates, mapped through the grids.
+    pub vertices: Vec<[f32; 3]>,
+    /// Unit normals (toward decreasing values), one per vertex.
+    pub normals: Vec<[f32; 3]>,
+    /// Triangles (0-based indices).
+    pub faces: Vec<[u32; 3]>,
+}
+
+/// Checks that `g` is a strictly increasing, finite grid of `n` points.
+pub fn check_grid(g: &[f64], n: usize, arg: &'static str) -> Result<()> {
+    if g.len() != n {
+        return Err(Error::shape(
+            arg,
+            format!(
+                "expected {n} grid points (the volume's extent), got {}",
+                g.len()
+            ),
+        ));
+    }
+    if let Some(v) = g.iter().find(|v| !v.is_finite()) {
+        return Err(Error::value(
+            arg,
+            format!("grid values must be finite, got {v}"),
+        ));
+    }
+    if let Some(i) = (1..g.len()).find(|&i| g[i] <= g[i - 1]) {
+        return Err(Error::value(
+            arg,
+            format!(
+                "grid must be strictly increasing, but element {i} ({}) <= element {} ({})",
+                g[i],
+                i - 1,
+                g[i - 1]
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The isosurface `f = level` of the volume `vol` (axis 0 ↔ `grids[0]`, etc.).
+///
+/// `mask`, when given, must have the volume's shape: only cells whose eight corners are `true`
+/// are contoured. A level outside the data's range gives an empty mesh.
+pub fn contour<T: Sample>(
+    vol: ArrayView3<'_, T>,
+    level: f64,
+    grids: [&[f64]; 3],
+    mask: Option<ArrayView3<'_, bool>>,
+) -> Result<IsoMesh> {
+    let dims = vol.shape();
+    let dims = [dims[0], dims[1], dims[2]];
+    for (a, name) in ["x", "y", "z"].into_iter().enumerate() {
+        check_grid(grids[a], dims[a], name)?;
+    }
+    if let Some(m) = &mask {
+        if m.shape() != dims {
+            return Err(Error::shape(
+                "mask",
+                format!(
+                    "expected shape {:?} (the volume's), got {:?}",
+                    dims,
+                    m.shape()
+                ),
+            ));
+        }
+    }
+    if level.is_nan() {
+        return Err(Error::value("level", "must be a number, got NaN"));
+    }
+    if dims.iter().any(|&n| n < 2) {
+        return Ok(IsoMesh::default());
+    }
+    // Internal axes (i, j, k): fastest to slowest in memory.
+    let st = vol.strides();
+    let mut perm = [0usize, 1, 2];
+    perm.sort_by_key(|&a| (st[a].unsigned_abs(), a));
+    let odd = (perm[0] > perm[1]) as u8 + (perm[0] > perm[2]) as u8 + (perm[1] > perm[2]) as u8;
+    let ctx = Ctx {
+        v: vol.permuted_axes(perm),
+        mask: mask.map(|m| m.permuted_axes(perm)),
+        g: perm.map(|a| grids[a]),
+        perm,
+        n: perm.map(|a| dims[a]),
+        level,
+        flip: odd % 2 == 1,
+    };
+    Ok(ctx.run())
+}
+
+const FOREIGN: u32 = 1 << 31;
+const NONE: u32 = u32::MAX;
+
+struct Ctx<'a, T> {
+    v: ArrayView3<'a, T>,
+    mask: Option<ArrayView3<'a, bool>>,
+    g: [&'a [f64]; 3],
+    perm: [usize; 3],
+    n: [usize; 3],
+    level: f64,
+    flip: bool,
+}
+
+#[derive(Default)]
+struct ChunkOut {
+    verts: Vec<[f32; 3]>,
+    norms: Vec<[f32; 3]>,
+    faces: Vec<[u32; 3]>,
+    /// (key, local index) of the vertices on the chunk's first plane's x/y edges (sorted).
+    bottom: Vec<(u64, u32)>,
+    /// Keys of the next chunk's first-plane edges referenced here (`FOREIGN | position`).
+    foreign: Vec<u64>,
+}
+
+/// Per-worker scratch, reused across chunks.
+struct Scratch {
+    signs: [Vec<u8>; 2],
+    uni: [Vec<u8>; 2],
+    xi: [Vec<u32>; 2],
+    yi: [Vec<u32>; 2],
+    zi: Vec<u32>,
+    touched: [Vec<(u8, u32)>; 2],
+    ztouched: Vec<u32>,
+}
+
+impl Scratch {
+    fn new(ni: usize, nj: usize) -> Self {
+        let p = ni * nj;
+        Scratch {
+            signs: [vec![0; p], vec![0; p]],
+            uni: [vec![0; nj], vec![0; nj]],
+            xi: [vec![NONE; p], vec![NONE; p]],
+            yi: [vec![NONE; p], vec![NONE; p]],
+            zi: vec![NONE; p],
+            touched: [vec![], vec![]],
+            ztouched: vec![],
+        }
+    }
+    fn reset_plane(&mut self, slot: usize) {
+        for &(axis, idx) in &self.touched[slot] {
+            if axis == 0 {
+                self.xi[slot][idx as usize] = NONE;
+            } else {
+                self.yi[slot][idx as usize] = NONE;
+            }
+        }
+        self.touched[slot].clear();
+    }
+    fn reset_z(&mut self) {
+        for &idx in &self.ztouched {
+            self.zi[idx as usize] = NONE;
+        }
+        self.ztouched.clear();
+    }
+}
+
+impl<T: Sample> Ctx<'_, T> {
+    #[inline]
+    fn r(&self, p: [usize; 3]) -> f64 {
+        self.v[p].to_f64() - self.level
+    }
+
+    fn grad(&self, p: [usize; 3]) -> [f64; 3] {
+        let mut g = [0.0; 3];
+        for (a, ga) in g.iter_mut().enumerate() {
+            let (n, x, c) = (self.n[a], self.g[a], p[a]);
+            let at = |q: usize| {
+                let mut pp = p;
+                pp[a] = q;
+                self.r(pp)
+            };
+            let central =
+                (c > 0 && c + 1 < n).then(|| (at(c + 1) - at(c - 1)) / (x[c + 1] - x[c - 1]));
+            let fwd = (c + 1 < n).then(|| (at(c + 1) - at(c)) / (x[c + 1] - x[c]));
+            let bwd = (c > 0).then(|| (at(c) - at(c - 1)) / (x[c] - x[c - 1]));
+            *ga = [central, fwd, bwd]
+                .into_iter()
+                .flatten()
+                .find(|v| v.is_finite())
+                .unwrap_or(0.0);
+        }
+        g
+    }
+
+    /// Position and normal (output axis order) of the point on the edge from `p` along `axis`.
+    fn edge_vertex(&self, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
+        let mut q = p;
+        q[axis] += 1;
+        let (r0, r1) = (self.r(p), self.r(q));
+        let s = r0 / (r0 - r1);
+        let mut pos = [0.0; 3];
+        for a in 0..3 {
+            let x = self.g[a];
+            pos[self.perm[a]] = if a == axis {
+                x[p[a]] + s * (x[p[a] + 1] - x[p[a]])
+            } else {
+                x[p[a]]
+            };
+        }
+        let (g0, g1) = (self.grad(p), self.grad(q));
+        let mut nrm = [0.0; 3];
+        for a in 0..3 {
+            nrm[self.perm[a]] = -(g0[a] + s * (g1[a] - g0[a]));
+        }
+        let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
+        if len > 0.0 && len.is_finite() {
+            nrm = nrm.map(|c| c / len);
+        } else {
+            nrm = [0.0; 3];
+            nrm[self.perm[axis]] = if r0 > r1 { 1.0 } else { -1.0 };
+        }
+        (pos, nrm)
+    }
+
+    fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) {
+        let (ni, nj) = (self.n[0], self.n[1]);
+        let lev = self.level;
+        let code = |v: T| {
+            let r = v.to_f64() - lev;
+            (r > 0.0) as u8 | (((r == r) as u8) << 1)
+        };
+        for j in 0..nj {
+            let o = &mut out[j * ni..(j + 1) * ni];
+            let row = self.v.slice(s![.., j, k]);
+            match row.as_slice() {
+                Some(sl) => o.iter_mut().zip(sl).for_each(|(o, &v)| *o = code(v)),
+                None => o
+                    .iter_mut()
+                    .zip(row.iter())
+                    .for_each(|(o, &v)| *o = code(v)),
+            }
+            if let Some(m) = &self.mask {
+                for (o, &b) in o.iter_mut().zip(m.slice(s![.., j, k]).iter()) {
+                    if !b {
+                        *o = 0;
+                    }
+                }
+            }
+            let first = o[0];
+            uni[j] = if o.iter().all(|&x| x == first) {
+                first
+            } else {
+                4
+            };
+        }
+    }
+
+    fn run(&self) -> IsoMesh {
+        let [ni, nj, nk] = self.n;
+        let nslab = nk - 1;
+        let threads = rayon::current_num_threads().max(1);
+        let nchunks = nslab.min(8 * threads).max(1);
+        let bounds: Vec<usize> = (0..=nchunks).map(|c| c * nslab / nchunks).collect();
+        let mut outs: Vec<ChunkOut> = (0..nchunks)
+            .into_par_iter()
+            .map_init(
+                || Scratch::new(ni, nj),
+                |sc, c| self.chunk(sc, bounds[c], bounds[c + 1]),
+            )
+            .collect();
+        // Resolve references to the next chunk's first plane.
+        let mut res: Vec<Vec<(usize, u32)>> = Vec::with_capacity(nchunks);
+        for c in 0..nchunks {
+            let mut r = Vec::with_capacity(outs[c].foreign.len());
+            for fi in 0..outs[c].foreign.len() {
+                let key = outs[c].foreign[fi];
+                let hit = outs
+                    .get(c + 1)
+                    .and_then(|o| o.bottom.binary_search_by_key(&key, |&(k, _)| k).ok())
+                    .map(|pos| outs[c + 1].bottom[pos].1);
+                match hit {
+                    Some(li) => r.push((c + 1, li)),
+                    None => {
+                        let plane = (ni * nj) as u64;
+                        let axis = (key / plane) as usize;
+                        let rem = (key % plane) as usize;
+                        let p = [rem % ni, rem / ni, bounds[c + 1]];
+                        let (pos, nrm) = self.edge_vertex(axis, p);
+                        let o = &mut outs[c];
+                        o.verts.push(pos.map(|x| x as f32));
+                        o.norms.push(nrm.map(|x| x as f32));
+                        r.push((c, (o.verts.len() - 1) as u32));
+                    }
+                }
+            }
+            res.push(r);
+        }
+        let mut voff = vec![0usize; nchunks + 1];
+        let mut foff = vec![0usize; nchunks + 1];
+        for c in 0..nchunks {
+            voff[c + 1] = voff[c] + outs[c].verts.len();
+            foff[c + 1] = foff[c] + outs[c].faces.len();
+        }
+        if nchunks == 1 && res[0].is_empty() {
+            let o = outs.pop().expect("one chunk");
+            return IsoMesh {
+                vertices: o.verts,
+                normals: o.norms,
+                faces: o.faces,
+            };
+        }
+        let mut mesh = IsoMesh {
+            vertices: vec![[0.0; 3]; voff[nchunks]],
+            normals: vec![[0.0; 3]; voff[nchunks]],
+            faces: vec![[0; 3]; foff[nchunks]],
+        };
+        let mut vs = split(&mut mesh.vertices, &voff);
+        let mut ns = split(&mut mesh.normals, &voff);
+        let mut fs = split(&mut mesh.faces, &foff);
+        vs.par_iter_mut()
+            .zip(ns.par_iter_mut())
+            .zip(fs.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, ((v, n), f))| {
+                let o = &outs[c];
+                v.copy_from_slice(&o.verts);
+                n.copy_from_slice(&o.norms);
+                let base = voff[c] as u32;
+                for (d, s) in f.iter_mut().zip(&o.faces) {
+                    *d = s.map(|x| {
+                        if x & FOREIGN != 0 {
+                            let (cc, li) = res[c][(x & !FOREIGN) as usize];
+                            voff[cc] as u32 + li
+                        } else {
+                            base + x
+                        }
+                    });
+                }
+            });
+        mesh
+    }
+
+    fn chunk(&self, sc: &mut Scratch, k0: usize, k1: usize) -> ChunkOut {
+        let [ni, nj, nk] = self.n;
+        let mut out = ChunkOut::default();
+        let foreign_plane = if k1 < nk - 1 { k1 } else { usize::MAX };
+        {
+            let (s0, u0) = (&mut sc.signs[k0 & 1], &mut sc.uni[k0 & 1]);
+            self.sign_plane(k0, s0, u0);
+        }
+        let tb = table::tables();
+        for k in k0..k1 {
+            {
+                let sl = (k + 1) & 1;
+                let (s1, u1) = (&mut sc.signs[sl], &mut sc.uni[sl]);
+                self.sign_plane(k + 1, s1, u1);
+            }
+            let (lo, hi) = (k & 1, (k + 1) & 1);
+            for j in 0..nj - 1 {
+                let u = [
+                    sc.uni[lo][j],
+                    sc.uni[lo][j + 1],
+                    sc.uni[hi][j],
+                    sc.uni[hi][j + 1],
+                ];
+                if u.contains(&0) || (u[0] < 4 && u.iter().all(|&x| x == u[0])) {
+                    continue;
+                }
+                let row = |sl: usize, jj: usize| &sc.signs[sl][jj * ni..(jj + 1) * ni];
+                let (a, b, c, d) = (row(lo, j), row(lo, j + 1), row(hi, j), row(hi, j + 1));
+                let q = |i: usize| a[i] | (b[i] << 2) | (c[i] << 4) | (d[i] << 6);
+                let mut q1 = q(0);
+                let mut cells: Vec<(usize, u8)> = Vec::new();
+                for i in 0..ni - 1 {
+                    let q0 = q1;
+                    q1 = q(i + 1);
+                    if q0 == q1 && (q0 == 0xAA || q0 == 0xFF) {
+                        continue;
+                    }
+                    if q0 & q1 & 0xAA != 0xAA {
+                        continue;
+                    }
+                    let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
+                    if case == 0 || case == 0xFF {
+                        continue;
+                    }
+                    cells.push((i, case));
+                }
+                for (i, case) in cells {
+                    self.cell(tb, sc, &mut out, [i, j, k], case, k0, foreign_plane);
+                }
+            }
+            sc.reset_plane(lo);
+            sc.reset_z();
+        }
+        sc.reset_plane(k1 & 1);
+        out.bottom.sort_unstable();
+        out
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn cell(
+        &self,
+        tb: &table::Tables,
+        sc: &mut Scratch,
+        out: &mut ChunkOut,
+        p: [usize; 3],
+        case: u8,
+        k0: usize,
+        foreign_plane: usize,
+    ) {
+        let [i, j, k] = p;
+        let corner = |c: usize| [i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)];
+        let am = tb.amb[case as usize];
+        let mut r = [0.0f64; 8];
+        let mut fb = 0u8;
+        if am != 0 {
+            for (c, rc) in r.iter_mut().enumerate() {
+                *rc = self.r(corner(c));
+            }
+            for f in 0..6 {
+                if am & (1 << f) != 0 {
+                    let q = table::FACE_CORNERS[f].map(|c| c as usize);
+                    let (p1, p2, n1, n2) = if (case >> q[0]) & 1 == 1 {
+                        (q[0], q[2], q[1], q[3])
+                    } else {
+                        (q[1], q[3], q[0], q[2])
+                    };
+                    if r[p1] * r[p2] > r[n1] * r[n2] {
+                        fb |= 1 << f;
+                    }
+                }
+            }
+        }
+        let cfg = &tb.cfg[case as usize * 64 + fb as usize];
+        let mut var = 0;
+        if !cfg.cands.is_empty() {
+            if am == 0 {
+                for (c, rc) in r.iter_mut().enumerate() {
+                    *rc = self.r(corner(c));
+                }
+            }
+            let mut comp: [Option<[u8; 8]>; 2] = [None, None];
+            for (t, cd) in cfg.cands.iter().enumerate() {
+                let slot = cd.positive as usize;
+                let cc = *comp[slot].get_or_insert_with(|| interior::components(&r, cd.positive));
+                if cc[cd.c1 as usize] == cc[cd.c2 as usize] {
+                    var = t + 1;
+                    break;
+                }
+            }
+        }
+        let v = cfg.variants[var];
+        let mut ext = [0u32; 32];
+        for (x, m) in tb.extras[v.ext0 as usize..(v.ext0 + v.next) as usize]
+            .iter()
+            .enumerate()
+        {
+            let (mut ps, mut ns, mut cnt) = ([0.0f64; 3], [0.0f64; 3], 0.0);
+            let mut first = None;
+            for e in 0..12 {
+                if m & (1 << e) != 0 {
+                    let (axis, q) = edge_origin(e, p);
+                    let (pp, nn) = self.edge_vertex(axis, q);
+                    first.get_or_insert(nn);
+                    for a in 0..3 {
+                        ps[a] += pp[a];
+                        ns[a] += nn[a];
+                    }
+                    cnt += 1.0;
+                }
+            }
+            let mut len = (ns[0] * ns[0] + ns[1] * ns[1] + ns[2] * ns[2]).sqrt();
+            if len < 1e-9 {
+                // Opposite normals cancel (a ring vertex between two sheets): take one.
+                ns = first.unwrap_or([1.0, 0.0, 0.0]);
+                len = 1.0;
+            }
+            let mut pos = ps.map(|c| c / cnt);
+            if m & table::TOWARD_CENTRE != 0 {
+                for a in 0..3 {
+                    let g = self.g[a];
+                    let centre = 0.5 * (g[p[a]] + g[p[a] + 1]);
+                    pos[self.perm[a]] = 0.5 * pos[self.perm[a]] + 0.5 * centre;
+                }
+            }
+            out.verts.push(pos.map(|c| c as f32));
+            out.norms.push(ns.map(|c| (c / len) as f32));
+            ext[x] = (out.verts.len() - 1) as u32;
+        }
+        let [ni, _, _] = self.n;
+        for t in &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize] {
+            let mut f = [0u32; 3];
+            for (fv, &id) in f.iter_mut().zip(t) {
+                if id >= 12 {
+                    *fv = ext[(id - 12) as usize];
+                    continue;
+                }
+                let (axis, q) = edge_origin(id as usize, p);
+                let flat = q[1] * ni + q[0];
+                let slot = if axis == 2 { 0 } else { q[2] & 1 };
+                let cur = match axis {
+                    0 => sc.xi[slot][flat],
+                    1 => sc.yi[slot][flat],
+                    _ => sc.zi[flat],
+                };
+                if cur != NONE {
+                    *fv = cur;
+                    continue;
+                }
+                let key = (axis * self.n[0] * self.n[1] + flat) as u64;
+                let idx = if axis < 2 && q[2] == foreign_plane {
+                    out.foreign.push(key);
+                    FOREIGN | (out.foreign.len() - 1) as u32
+                } else {
+                    let (pp, nn) = self.edge_vertex(axis, q);
+                    out.verts.push(pp.map(|x| x as f32));
+                    out.norms.push(nn.map(|x| x as f32));
+                    let li = (out.verts.len() - 1) as u32;
+                    if axis < 2 && q[2] == k0 && k0 > 0 {
+                        out.bottom.push((key, li));
+                    }
+                    li
+                };
+                match axis {
+                    0 => sc.xi[slot][flat] = idx,
+                    1 => sc.yi[slot][flat] = idx,
+                    _ => sc.zi[flat] = idx,
+                }
+                if axis == 2 {
+                    sc.ztouched.push(flat as u32);
+                } else {
+                    sc.touched[slot].push((axis as u8, flat as u32));
+                }
+                *fv = idx;
+            }
+            if self.flip {
+                f.swap(1, 2);
+            }
+            out.faces.push(f);
+        }
+    }
+}
+
+/// The grid point an edge starts from, and its axis.
+#[inline]
+fn edge_origin(e: usize, p: [usize; 3]) -> (usize, [usize; 3]) {
+    let axis = e / 4;
+    let (b0, b1) = (e & 1, (e >> 1) & 1);
+    let [i, j, k] = p;
+    let q = match axis {
+        0 => [i, j + b0, k + b1],
+        1 => [i + b0, j, k + b1],
+        _ => [i + b0, j + b1, k],
+    };
+    (axis, q)
+}
+
+fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
+    let mut out = Vec::with_capacity(off.len() - 1);
+    let mut rest = v;
+    for w in off.windows(2) {
+        let (a, b) = rest.split_at_mut(w[1] - w[0]);
+        out.push(a);
+        rest = b;
+    }
+    out
+}

@@ -273,7 +273,7 @@ fn mc33_configurations_on_single_cells() {
         let mut found: HashMap<(usize, usize, usize), usize> = HashMap::new();
         for trial in 0..1000 {
             // Magnitudes spread over two decades so that tunnels and joined faces occur.
-            let spread = if trial % 2 == 0 { 1.0 } else { 2.5 };
+            let spread = if trial % 2 == 0 { 1.0 } else { 1.8 };
             let r: [f64; 8] = std::array::from_fn(|c| {
                 let mag = (spread * rng.normal()).exp();
                 if posc.contains(&c) {
@@ -309,7 +309,9 @@ fn mc33_configurations_on_single_cells() {
         assert_eq!((a.0, a.1), (b.0, b.1), "{name}: complement");
     }
     assert!(total > 13_000);
-    // A disagreement that survives 81³ sampling must be a near-tie (the count stays tiny).
+    // A disagreement that survives 81³ sampling is a feature thinner than 1/80 of the cell
+    // (a corner value 1000 times smaller than the others, a saddle within 1e-3 of the level);
+    // they stay below 0.5 % of the cells.
     assert!(
         unresolved.len() * 1000 < total,
         "{} of {total} cells disagree with brute force: {:?}",

@@ -1,7 +1,60 @@
-//! (in progress)
+//! Isosurfaces: the marching cubes 33 kernel on a numpy volume of any real dtype and layout.
 
+use misc3d_core::isosurface::{contour, IsoMesh};
+use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray3};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-pub(crate) fn register(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+use crate::convert::{faces_to_array, to_array3};
+use crate::errors::run_released;
+
+type MeshArrays<'py> = (
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray2<i32>>,
+);
+
+/// `(vertices, normals, faces)` of the isosurface `vol = level`: float32 `(V, 3)` vertices
+/// mapped through the grids, float32 unit normals toward decreasing values, int32 faces.
+/// `vol` is read in place (its own dtype and strides, memmaps included); the GIL is released.
+#[pyfunction]
+#[pyo3(signature = (vol, level, x, y, z, mask=None))]
+fn contour3d_mesh<'py>(
+    py: Python<'py>,
+    vol: &Bound<'py, PyAny>,
+    level: f64,
+    x: PyReadonlyArray1<'py, f64>,
+    y: PyReadonlyArray1<'py, f64>,
+    z: PyReadonlyArray1<'py, f64>,
+    mask: Option<PyReadonlyArray3<'py, bool>>,
+) -> PyResult<MeshArrays<'py>> {
+    let (gx, gy, gz) = (x.as_slice()?, y.as_slice()?, z.as_slice()?);
+    let m = mask.as_ref().map(|m| m.as_array());
+    macro_rules! dispatch {
+        ($($t:ty),*) => {
+            $(
+                if let Ok(a) = vol.extract::<PyReadonlyArray3<'py, $t>>() {
+                    let v = a.as_array();
+                    return finish(py, run_released(py, || contour(v, level, [gx, gy, gz], m))?);
+                }
+            )*
+        };
+    }
+    dispatch!(f64, f32, u8, bool, i32, i64, i16, i8, u16, u32, u64);
+    Err(PyTypeError::new_err(
+        "f: expected a 3D array of a real dtype (float32/64, integers or bool) in native byte order",
+    ))
+}
+
+fn finish(py: Python<'_>, m: IsoMesh) -> PyResult<MeshArrays<'_>> {
+    Ok((
+        to_array3(py, m.vertices)?,
+        to_array3(py, m.normals)?,
+        faces_to_array(py, m.faces)?,
+    ))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(contour3d_mesh, m)?)?;
     Ok(())
 }

@@ -16,4 +16,5 @@ pub mod view;
 pub mod volume;
 
 pub use error::{Error, Result};
+pub use isosurface::{contour, IsoMesh, Sample};
 pub use mesh::{EdgeCensus, Vec3};

@@ -6,6 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::mesh::Vec3;
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// Phong material constants (misc3d's `materials.database`).
@@ -164,6 +165,7 @@ pub fn light(
     let li = light.intensity;
     let m = material;
     let out = (0..n)
+        .into_par_iter()
         .map(|i| {
             let nn = normals[i];
             let front = dot(nn, v) > 0.0;
@@ -216,7 +218,7 @@ pub fn quantize4(c: [f64; 4]) -> [u8; 4] {
 /// Face normals `(v2 - v1) × (v3 - v2)` normalised (NaN for degenerate triangles, as in misc3d).
 pub fn face_normals_nan(vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Vec3> {
     faces
-        .iter()
+        .par_iter()
         .map(|f| {
             let a = vertices[f[0] as usize];
             let b = vertices[f[1] as usize];

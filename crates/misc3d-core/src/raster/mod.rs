@@ -169,6 +169,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         }
     }
     let fr = opts.framing;
+    let t0 = std::time::Instant::now();
     // Depth range for the line bias.
     let (mut klo, mut khi) = (f64::INFINITY, f64::NEG_INFINITY);
     for l in &pic.tris {
@@ -182,7 +183,6 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     let bias = if khi > klo { 2e-3 * (khi - klo) } else { 1e-6 };
 
     let mut tris: Vec<Tri> = Vec::with_capacity(pic.n_triangles());
-    let mut opaque: Vec<bool> = Vec::with_capacity(pic.n_triangles());
     for l in &pic.tris {
         let pv: Vec<Option<([i32; 2], f32)>> = l
             .verts
@@ -196,11 +196,11 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             })
             .collect();
         if let Some(fill) = &l.fill {
-            let part: Vec<Option<Tri>> = l
+            let part: Vec<Tri> = l
                 .faces
                 .par_iter()
                 .zip(fill.par_iter())
-                .map(|(f, &c)| {
+                .filter_map(|(f, &c)| {
                     if c[3] == 0 {
                         return None;
                     }
@@ -215,9 +215,10 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                     })
                 })
                 .collect();
-            for t in part.into_iter().flatten() {
-                opaque.push(t.color[3] == 255);
-                tris.push(t);
+            if tris.is_empty() {
+                tris = part;
+            } else {
+                tris.extend_from_slice(&part);
             }
         }
         if let Some(mesh) = &l.mesh {
@@ -232,7 +233,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                         continue;
                     }
                     let (pa, pb) = (l.verts[a as usize], l.verts[b as usize]);
-                    line_quad(pa, pb, &fr, opts.line_width, bias, c, &mut tris, &mut opaque);
+                    line_quad(pa, pb, &fr, opts.line_width, bias, c, &mut tris);
                 }
             }
         }
@@ -265,6 +266,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         }
     }
 
+    let t1 = t0.elapsed();
     // Binning into bands of BAND rows.
     let nb = h.div_ceil(BAND);
     let band_of = |y: i64| -> i64 { y.div_euclid(SUB) / BAND as i64 };
@@ -290,9 +292,10 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         }
         Some(((y0.max(0) as usize) / BAND, ((y1.max(0) as usize) / BAND).min(nb - 1)))
     };
-    let tri_bins = bin(nb, tris.len(), |i| tri_rows(&tris[i]));
-    let disc_bins = bin(nb, discs.len(), |i| disc_rows(&discs[i]));
+    let tri_bins = Bins::new(nb, tris.len(), |i| tri_rows(&tris[i]));
+    let disc_bins = Bins::new(nb, discs.len(), |i| disc_rows(&discs[i]));
 
+    let t2 = t0.elapsed();
     let mut out = vec![0u8; w * h * 4];
     let bg = opts.background;
     out.par_chunks_mut(BAND * w * 4)
@@ -300,26 +303,25 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         .for_each(|(b, chunk)| {
             let rows = chunk.len() / (w * 4);
             let y0 = b * BAND;
-            let mut band = Band::new(w, rows, y0);
-            let ti = &tri_bins.1[tri_bins.0[b]..tri_bins.0[b + 1]];
-            let di = &disc_bins.1[disc_bins.0[b]..disc_bins.0[b + 1]];
-            for &i in ti {
-                if opaque[i as usize] {
+            BAND_BUF.with_borrow_mut(|band| {
+            band.reset(w, rows, y0);
+            for i in tri_bins.band(b) {
+                if tris[i as usize].color[3] == 255 {
                     band.tri(&tris[i as usize], true);
                 }
             }
-            for &i in di {
+            for i in disc_bins.band(b) {
                 let d = &discs[i as usize];
                 if d.color[3] == 255 {
                     band.disc(d, true);
                 }
             }
-            for &i in ti {
-                if !opaque[i as usize] {
+            for i in tri_bins.band(b) {
+                if tris[i as usize].color[3] != 255 {
                     band.tri(&tris[i as usize], false);
                 }
             }
-            for &i in di {
+            for i in disc_bins.band(b) {
                 let d = &discs[i as usize];
                 if d.color[3] != 255 {
                     band.disc(d, false);
@@ -327,38 +329,59 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             }
             let under = underlay.map(|u| &u[y0 * w * 4..(y0 + rows) * w * 4]);
             band.resolve(chunk, bg, under);
+            });
         });
+    if std::env::var("MISC3D_PROFILE").is_ok() {
+        eprintln!("setup {:?} bin {:?} bands {:?}", t1, t2 - t1, t0.elapsed() - t2);
+    }
     Ok(out)
 }
 
-/// CSR bins: offsets per band and primitive indices.
-fn bin(
-    nb: usize,
-    n: usize,
-    rows: impl Fn(usize) -> Option<(usize, usize)> + Sync,
-) -> (Vec<usize>, Vec<u32>) {
-    let ranges: Vec<Option<(usize, usize)>> = (0..n).into_par_iter().map(&rows).collect();
-    let mut counts = vec![0usize; nb + 1];
-    for (b0, b1) in ranges.iter().flatten() {
-        for c in &mut counts[*b0..=*b1] {
-            *c += 1;
-        }
+/// Bins in chunks: for each chunk of primitives, CSR offsets per band and primitive indices.
+/// Bands visit the chunks in order, so primitives keep their order within a band.
+struct Bins {
+    chunks: Vec<(Vec<u32>, Vec<u32>)>,
+}
+
+impl Bins {
+    fn new(nb: usize, n: usize, rows: impl Fn(usize) -> Option<(usize, usize)> + Sync) -> Self {
+        const CHUNK: usize = 1 << 15;
+        let chunks = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let lo = c * CHUNK;
+                let hi = (lo + CHUNK).min(n);
+                let r: Vec<Option<(usize, usize)>> = (lo..hi).map(&rows).collect();
+                let mut off = vec![0u32; nb + 1];
+                for (b0, b1) in r.iter().flatten() {
+                    for o in &mut off[b0 + 1..=b1 + 1] {
+                        *o += 1;
+                    }
+                }
+                for b in 0..nb {
+                    off[b + 1] += off[b];
+                }
+                let mut fill = off.clone();
+                let mut idx = vec![0u32; off[nb] as usize];
+                for (i, rr) in r.iter().enumerate() {
+                    if let Some((b0, b1)) = rr {
+                        for f in &mut fill[*b0..=*b1] {
+                            idx[*f as usize] = (lo + i) as u32;
+                            *f += 1;
+                        }
+                    }
+                }
+                (off, idx)
+            })
+            .collect();
+        Bins { chunks }
     }
-    let mut off = vec![0usize; nb + 1];
-    for b in 0..nb {
-        off[b + 1] = off[b] + counts[b];
+
+    fn band(&self, b: usize) -> impl Iterator<Item = u32> + '_ {
+        self.chunks
+            .iter()
+            .flat_map(move |(off, idx)| idx[off[b] as usize..off[b + 1] as usize].iter().copied())
     }
-    let mut fill = off.clone();
-    let mut idx = vec![0u32; off[nb]];
-    for (i, r) in ranges.iter().enumerate() {
-        if let Some((b0, b1)) = r {
-            for b in *b0..=*b1 {
-                idx[fill[b]] = i as u32;
-                fill[b] += 1;
-            }
-        }
-    }
-    (off, idx)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -370,7 +393,6 @@ fn line_quad(
     bias: f64,
     c: [u8; 4],
     tris: &mut Vec<Tri>,
-    opaque: &mut Vec<bool>,
 ) {
     let a = fr.px(pa[0], pa[1]);
     let b = fr.px(pb[0], pb[1]);
@@ -408,7 +430,47 @@ fn line_quad(
             k: [q[i].1, q[j].1, q[k].1],
             color: c,
         });
-        opaque.push(c[3] == 255);
+    }
+}
+
+/// A depth plane over a box: `k_o + kx * (px - O.x) + ky * (py - O.y)` in pixel units.
+#[derive(Clone, Copy)]
+struct Plane {
+    k_o: f32,
+    kx: f32,
+    ky: f32,
+}
+
+/// The integer type of the edge functions (i32 for small triangles, i64 otherwise).
+trait EdgeInt:
+    Copy
+    + PartialOrd
+    + std::ops::Add<Output = Self>
+    + std::ops::Mul<Output = Self>
+{
+    const ZERO: Self;
+    const MAX: Self;
+    const MIN: Self;
+    fn from_i64(v: i64) -> Self;
+}
+
+impl EdgeInt for i32 {
+    const ZERO: Self = 0;
+    const MAX: Self = i32::MAX;
+    const MIN: Self = i32::MIN;
+    #[inline(always)]
+    fn from_i64(v: i64) -> Self {
+        v as i32
+    }
+}
+
+impl EdgeInt for i64 {
+    const ZERO: Self = 0;
+    const MAX: Self = i64::MAX;
+    const MIN: Self = i64::MIN;
+    #[inline(always)]
+    fn from_i64(v: i64) -> Self {
+        v
     }
 }
 
@@ -425,21 +487,36 @@ struct Band {
 
 const NONE: u32 = u32::MAX;
 
+thread_local! {
+    /// Each worker thread reuses one set of band buffers across bands and pictures.
+    static BAND_BUF: std::cell::RefCell<Band> = const { std::cell::RefCell::new(Band {
+        w: 0,
+        rows: 0,
+        y0: 0,
+        depth: Vec::new(),
+        color: Vec::new(),
+        heads: Vec::new(),
+        frags: Vec::new(),
+    }) };
+}
+
 impl Band {
-    fn new(w: usize, rows: usize, y0: usize) -> Self {
-        Band {
-            w,
-            rows,
-            y0,
-            depth: vec![f32::NEG_INFINITY; w * rows * NS],
-            color: vec![[0, 0, 0, 0]; w * rows * NS],
-            heads: Vec::new(),
-            frags: Vec::new(),
-        }
+    /// Resets `self` (reusing its buffers) for `rows` rows starting at `y0`.
+    fn reset(&mut self, w: usize, rows: usize, y0: usize) {
+        self.w = w;
+        self.rows = rows;
+        self.y0 = y0;
+        let n = w * rows * NS;
+        self.depth.clear();
+        self.depth.resize(n, f32::NEG_INFINITY);
+        self.color.clear();
+        self.color.resize(n, [0, 0, 0, 0]);
+        self.heads.clear();
+        self.frags.clear();
     }
 
     /// Stores an opaque sample mask or a translucent fragment at pixel `p` (band-local).
-    #[inline]
+    #[inline(always)]
     fn put(&mut self, p: usize, mask: u8, keys: &[f32; NS], kc: f32, color: [u8; 4], opaque: bool) {
         let base = p * NS;
         if opaque {
@@ -458,7 +535,7 @@ impl Band {
             }
             if m != 0 {
                 if self.heads.is_empty() {
-                    self.heads = vec![NONE; self.w * self.rows];
+                    self.heads.resize(self.w * self.rows, NONE);
                 }
                 let next = self.heads[p];
                 self.heads[p] = self.frags.len() as u32;
@@ -487,83 +564,119 @@ impl Band {
             y.swap(1, 2);
             k.swap(1, 2);
         }
-        // Edge functions E(p) = A p.x + B p.y + C, positive inside, top-left rule in C.
+        let (xmin, xmax) = (*x.iter().min().unwrap(), *x.iter().max().unwrap());
+        let (ymin, ymax) = (*y.iter().min().unwrap(), *y.iter().max().unwrap());
+        let px0 = xmin.div_euclid(SUB).max(0);
+        let px1 = xmax.div_euclid(SUB).min(self.w as i64 - 1);
+        let py0 = ymin.div_euclid(SUB).max(self.y0 as i64);
+        let py1 = ymax.div_euclid(SUB).min((self.y0 + self.rows) as i64 - 1);
+        if px0 > px1 || py0 > py1 {
+            return;
+        }
+        // Edge functions relative to the origin O of the clipped box, E(p) = A (p.x - O.x) +
+        // B (p.y - O.y) + C, positive inside; the top-left rule is folded into C.
+        let (ox, oy) = (px0 * SUB, py0 * SUB);
         let mut ea = [0i64; 3];
         let mut eb = [0i64; 3];
         let mut ec = [0i64; 3];
         for e in 0..3 {
             let (i, j) = (e, (e + 1) % 3);
             let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
-            let a = -dy;
-            let b = dx;
             let top_left = dy > 0 || (dy == 0 && dx < 0);
-            ea[e] = a;
-            eb[e] = b;
-            ec[e] = -(a * x[i] + b * y[i]) - if top_left { 0 } else { 1 };
+            ea[e] = -dy;
+            eb[e] = dx;
+            ec[e] = -dy * (ox - x[i]) + dx * (oy - y[i]) - if top_left { 0 } else { 1 };
         }
-        // Per-sample offsets within a pixel.
-        let mut off = [[0i64; NS]; 3];
-        let mut omin = [i64::MAX; 3];
-        let mut omax = [i64::MIN; 3];
-        for e in 0..3 {
-            for s in 0..NS {
-                let (sx, sy) = sample_xy(s);
-                let o = ea[e] * sx + eb[e] * sy;
-                off[e][s] = o;
-                omin[e] = omin[e].min(o);
-                omax[e] = omax[e].max(o);
-            }
-        }
-        // Depth plane in pixel units relative to vertex 0.
+        // Depth plane in pixel units relative to O.
         let fx = |v: i64| v as f64 / SUB as f64;
-        let (x0, y0) = (fx(x[0]), fx(y[0]));
-        let (x1, y1, x2, y2) = (fx(x[1]) - x0, fx(y[1]) - y0, fx(x[2]) - x0, fx(y[2]) - y0);
+        let (x1, y1, x2, y2) = (fx(x[1] - x[0]), fx(y[1] - y[0]), fx(x[2] - x[0]), fx(y[2] - y[0]));
         let det = x1 * y2 - x2 * y1;
         let (k1, k2) = (k[1] - k[0], k[2] - k[0]);
         let kx = (k1 * y2 - k2 * y1) / det;
         let ky = (k2 * x1 - k1 * x2) / det;
+        let k_o = k[0] + kx * fx(ox - x[0]) + ky * fx(oy - y[0]);
+        let plane = Plane {
+            k_o: k_o as f32,
+            kx: kx as f32,
+            ky: ky as f32,
+        };
+        let span = (xmax - xmin).max(ymax - ymin);
+        let (nx, ny) = ((px1 - px0 + 1) as usize, (py1 - py0 + 1) as usize);
+        let row0 = (py0 as usize - self.y0) * self.w + px0 as usize;
+        if span < (1 << 14) {
+            // Small triangles (< 64 px): exact in i32, vectorisable sample tests.
+            let e32 = |v: [i64; 3]| v.map(|q| q as i32);
+            self.scan::<i32>(e32(ea), e32(eb), e32(ec), plane, nx, ny, row0, t.color, opaque);
+        } else {
+            self.scan::<i64>(ea, eb, ec, plane, nx, ny, row0, t.color, opaque);
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scan<T: EdgeInt>(
+        &mut self,
+        ea: [T; 3],
+        eb: [T; 3],
+        ec: [T; 3],
+        plane: Plane,
+        nx: usize,
+        ny: usize,
+        row0: usize,
+        color: [u8; 4],
+        opaque: bool,
+    ) {
+        let mut off = [[T::ZERO; NS]; 3];
+        let mut omin = [T::MAX; 3];
+        let mut omax = [T::MIN; 3];
+        for e in 0..3 {
+            for s in 0..NS {
+                let (sx, sy) = sample_xy(s);
+                let o = ea[e] * T::from_i64(sx) + eb[e] * T::from_i64(sy);
+                off[e][s] = o;
+                if o < omin[e] {
+                    omin[e] = o;
+                }
+                if o > omax[e] {
+                    omax[e] = o;
+                }
+            }
+        }
         let mut koff = [0f32; NS];
         for (s, ko) in koff.iter_mut().enumerate() {
             let (sx, sy) = sample_xy(s);
-            *ko = (kx * fx(sx) + ky * fx(sy)) as f32;
+            *ko = plane.kx * (sx as f32 / SUB as f32) + plane.ky * (sy as f32 / SUB as f32);
         }
-        let px0 = (x.iter().min().unwrap().div_euclid(SUB)).max(0);
-        let px1 = (x.iter().max().unwrap().div_euclid(SUB)).min(self.w as i64 - 1);
-        let band_lo = self.y0 as i64;
-        let band_hi = (self.y0 + self.rows) as i64 - 1;
-        let py0 = (y.iter().min().unwrap().div_euclid(SUB)).max(band_lo);
-        let py1 = (y.iter().max().unwrap().div_euclid(SUB)).min(band_hi);
-        if px0 > px1 || py0 > py1 {
-            return;
-        }
-        let step = [ea[0] * SUB, ea[1] * SUB, ea[2] * SUB];
+        let sub = T::from_i64(SUB);
+        let step = [ea[0] * sub, ea[1] * sub, ea[2] * sub];
+        let mut rowe = ec;
         let mut keys = [0f32; NS];
-        for py in py0..=py1 {
-            let yy = py * SUB;
-            let xx = px0 * SUB;
-            let mut e = [
-                ea[0] * xx + eb[0] * yy + ec[0],
-                ea[1] * xx + eb[1] * yy + ec[1],
-                ea[2] * xx + eb[2] * yy + ec[2],
-            ];
-            let row = (py as usize - self.y0) * self.w;
-            for pxl in px0..=px1 {
+        for j in 0..ny {
+            let mut e = rowe;
+            let row = row0 + j * self.w;
+            let krow = plane.k_o + plane.ky * j as f32;
+            for i in 0..nx {
                 let cur = e;
-                e[0] += step[0];
-                e[1] += step[1];
-                e[2] += step[2];
-                if cur[0] + omax[0] < 0 || cur[1] + omax[1] < 0 || cur[2] + omax[2] < 0 {
+                e[0] = e[0] + step[0];
+                e[1] = e[1] + step[1];
+                e[2] = e[2] + step[2];
+                if cur[0] + omax[0] < T::ZERO
+                    || cur[1] + omax[1] < T::ZERO
+                    || cur[2] + omax[2] < T::ZERO
+                {
                     continue;
                 }
-                let mask = if cur[0] + omin[0] >= 0 && cur[1] + omin[1] >= 0 && cur[2] + omin[2] >= 0
+                let mask = if cur[0] + omin[0] >= T::ZERO
+                    && cur[1] + omin[1] >= T::ZERO
+                    && cur[2] + omin[2] >= T::ZERO
                 {
                     FULL
                 } else {
                     let mut m = 0u8;
                     for s in 0..NS {
-                        let inside = (cur[0] + off[0][s] >= 0)
-                            & (cur[1] + off[1][s] >= 0)
-                            & (cur[2] + off[2][s] >= 0);
+                        let inside = (cur[0] + off[0][s] >= T::ZERO)
+                            & (cur[1] + off[1][s] >= T::ZERO)
+                            & (cur[2] + off[2][s] >= T::ZERO);
                         m |= (inside as u8) << s;
                     }
                     if m == 0 {
@@ -571,14 +684,16 @@ impl Band {
                     }
                     m
                 };
-                let kp = k[0] + kx * (pxl as f64 - x0) + ky * (py as f64 - y0);
-                let kpf = kp as f32;
+                let kp = krow + plane.kx * i as f32;
                 for s in 0..NS {
-                    keys[s] = kpf + koff[s];
+                    keys[s] = kp + koff[s];
                 }
-                let kc = (kp + 0.5 * (kx + ky)) as f32;
-                self.put(row + pxl as usize, mask, &keys, kc, t.color, opaque);
+                let kc = kp + 0.5 * (plane.kx + plane.ky);
+                self.put(row + i, mask, &keys, kc, color, opaque);
             }
+            rowe[0] = rowe[0] + eb[0] * sub;
+            rowe[1] = rowe[1] + eb[1] * sub;
+            rowe[2] = rowe[2] + eb[2] * sub;
         }
     }
 
@@ -634,8 +749,31 @@ impl Band {
             let samples = &self.depth[p * NS..(p + 1) * NS];
             let colors = &self.color[p * NS..(p + 1) * NS];
             if head == NONE {
-                if samples.iter().all(|d| *d == f32::NEG_INFINITY) {
+                let covered = samples.iter().filter(|d| **d != f32::NEG_INFINITY).count();
+                if covered == 0 {
                     out[p * 4..p * 4 + 4].copy_from_slice(&base_bg);
+                    continue;
+                }
+                if covered == NS && colors.iter().all(|c| *c == colors[0]) {
+                    out[p * 4..p * 4 + 4].copy_from_slice(&colors[0]);
+                    continue;
+                }
+                if base_bg[3] == 0 {
+                    // Opaque samples over a transparent background: integer average.
+                    let mut sum = [0u32; 3];
+                    for s in 0..NS {
+                        if samples[s] != f32::NEG_INFINITY {
+                            for d in 0..3 {
+                                sum[d] += colors[s][d] as u32;
+                            }
+                        }
+                    }
+                    let n = covered as u32;
+                    let px = &mut out[p * 4..p * 4 + 4];
+                    for d in 0..3 {
+                        px[d] = ((sum[d] + n / 2) / n) as u8;
+                    }
+                    px[3] = ((255 * n + NS as u32 / 2) / NS as u32) as u8;
                     continue;
                 }
                 for s in 0..NS {

@@ -303,18 +303,32 @@ pub struct ComposeOptions {
 impl Prepared {
     /// Lights every mesh with a built-in lighting function.
     pub fn light_builtin(&mut self, kind: LightingKind, light: Light) -> Result<()> {
-        self.meshes.par_iter_mut().try_for_each(|m| {
-            let (c, c2, a) = m.lighting_inputs();
-            let lit = lighting::light(
-                kind,
-                &m.shaded.normals,
-                [0.0, 0.0, 1.0],
-                light,
-                &c,
-                Some(&c2),
-                &a,
-                m.material,
-            )?;
+        self.meshes.iter_mut().try_for_each(|m| {
+            let lit = if m.shaded.parent.is_none() {
+                // No subdivision: the object's own (1 or n) colours, no copies.
+                lighting::light(
+                    kind,
+                    &m.shaded.normals,
+                    [0.0, 0.0, 1.0],
+                    light,
+                    &m.color,
+                    m.color2.as_deref(),
+                    &m.alpha,
+                    m.material,
+                )?
+            } else {
+                let (c, c2, a) = m.lighting_inputs();
+                lighting::light(
+                    kind,
+                    &m.shaded.normals,
+                    [0.0, 0.0, 1.0],
+                    light,
+                    &c,
+                    Some(&c2),
+                    &a,
+                    m.material,
+                )?
+            };
             m.lit = Some(lit);
             Ok(())
         })

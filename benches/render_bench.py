@@ -1,0 +1,164 @@
+"""Benchmark: misc3d's software renderer against matplotlib's plot_trisurf, in one run.
+
+Both draw the same meshes at 800x800 to a pixel buffer:
+
+* misc3d: ``draw_scene(scene, width=800, height=800).to_numpy()`` (default view and Phong
+  lighting, 8 coverage samples per pixel), warm: one warm-up call, then the median of N;
+* matplotlib: Agg, ``figsize=(8, 8), dpi=100``, ``plot_trisurf(..., shade=True)`` for each mesh
+  (alpha for the translucent nmix3 levels), ``fig.canvas.draw()`` and ``buffer_rgba()`` into
+  numpy; a new figure each time (artist creation included), median of N (1 for large meshes).
+
+Meshes: the seed's nested nmix3 contours (n = 40, five levels 0.05..0.2, alpha 0.1..0.5, heat
+colours), misc3d's teapot, and gyroid isosurfaces (sin x cos y + sin y cos z + sin z cos x = 0 on
+[-3π, 3π]³) of about 250k, 470k and 1M triangles from scikit-image's marching cubes (extraction
+not timed).
+
+Run: ``python benches/render_bench.py`` (writes benches/results/render.json and render.md).
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+import misc3d
+
+HERE = Path(__file__).resolve().parent
+OUT = HERE / "results"
+
+
+def dnorm(x: np.ndarray, mu: float, sd: float) -> np.ndarray:
+    return np.exp(-0.5 * ((x - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi))
+
+
+def nmix3_scene(n: int = 40) -> list[misc3d.Triangles3D]:
+    from skimage.measure import marching_cubes
+
+    x = np.linspace(-2, 2, n)
+    m, s = 0.5, 0.5
+    v = np.zeros((n, n, n))
+    for w, (mx, my, mz) in ((0.4, (m, m, m)), (0.3, (-m, -m, -m)), (0.3, (m, -1.5 * m, m))):
+        v += w * dnorm(x, mx, s)[:, None, None] * dnorm(x, my, s)[None, :, None] * dnorm(x, mz, s)[None, None, :]
+    th = np.linspace(0.05, 0.2, 5)
+    cols = misc3d.heat_colors(5)[::-1]
+    al = np.linspace(0.1, 0.5, 5)
+    out = []
+    step = x[1] - x[0]
+    for lev, c, a in zip(th, cols, al):
+        verts, faces, _, _ = marching_cubes(v, lev, spacing=(step,) * 3)
+        out.append(misc3d.Triangles3D(verts - 2, faces, color=c, alpha=float(a)))
+    return out
+
+
+def gyroid_mesh(n: int) -> misc3d.Triangles3D:
+    from skimage.measure import marching_cubes
+
+    x = np.linspace(-3 * np.pi, 3 * np.pi, n)
+    s, c = np.sin(x), np.cos(x)
+    v = s[:, None, None] * c[None, :, None] + s[None, :, None] * c[None, None, :] + s[None, None, :] * c[:, None, None]
+    step = x[1] - x[0]
+    verts, faces, _, _ = marching_cubes(v.astype(np.float32), 0.0, spacing=(step,) * 3)
+    return misc3d.Triangles3D(verts.astype(np.float32), faces, color="#d08850")
+
+
+def timed(fn, reps: int) -> dict[str, float]:
+    t0 = time.perf_counter()
+    fn()
+    warm = (time.perf_counter() - t0) * 1e3
+    ts = []
+    for _ in range(reps):
+        gc.collect()
+        t0 = time.perf_counter()
+        fn()
+        ts.append((time.perf_counter() - t0) * 1e3)
+    return {"median_ms": statistics.median(ts), "min_ms": min(ts), "max_ms": max(ts), "warmup_ms": warm, "n": reps}
+
+
+def mpl_once(meshes: list[misc3d.Triangles3D]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LightSource, to_hex
+
+    fig = plt.figure(figsize=(8, 8), dpi=100)
+    ax = fig.add_subplot(projection="3d")
+    ax.set_box_aspect((1, 1, 1))
+    for m in meshes:
+        v = np.asarray(m.vertices, dtype=np.float64)
+        ax.plot_trisurf(
+            v[:, 0], v[:, 1], v[:, 2], triangles=m.faces, color=to_hex(m.color[0][:3]),
+            alpha=float(m.alpha[0]), shade=True, lightsource=LightSource(azdeg=315, altdeg=45),
+            linewidth=0, antialiased=False,
+        )
+    fig.canvas.draw()
+    px = np.asarray(fig.canvas.buffer_rgba())
+    assert px.shape == (800, 800, 4)
+    plt.close(fig)
+
+
+def main() -> None:
+    cases: list[tuple[str, list[misc3d.Triangles3D]]] = [
+        ("nmix3 5 levels (n=40, alpha)", nmix3_scene()),
+        ("teapot", [misc3d.datasets.teapot("red", "green")]),
+        ("gyroid n=94", [gyroid_mesh(94)]),
+        ("gyroid n=128", [gyroid_mesh(128)]),
+        ("gyroid n=188", [gyroid_mesh(188)]),
+    ]
+    rows = []
+    for name, meshes in cases:
+        ntri = sum(len(m) for m in meshes)
+        ours = timed(lambda: misc3d.draw_scene(meshes, width=800, height=800).to_numpy(), 7 if ntri < 300_000 else 5)
+        mpl = timed(lambda: mpl_once(meshes), 3 if ntri < 100_000 else 1)
+        rows.append({"scene": name, "triangles": ntri, "misc3d": ours, "mpl_trisurf": mpl,
+                     "ratio": mpl["median_ms"] / ours["median_ms"]})
+        print(f"{name:32s} {ntri:9d} tri  misc3d {ours['median_ms']:8.1f} ms  "
+              f"matplotlib {mpl['median_ms']:9.1f} ms  x{rows[-1]['ratio']:.0f}", flush=True)
+        misc3d.draw_scene(meshes, width=800, height=800).save(OUT / f"render_{name.split()[0]}_{ntri}.png")
+    info = {
+        "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "python": sys.version.split()[0],
+        "machine": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+        "numpy": np.__version__,
+    }
+    import matplotlib
+
+    info["matplotlib"] = matplotlib.__version__
+    (OUT / "render.json").write_text(json.dumps({"info": info, "rows": rows}, indent=1))
+    lines = [
+        "# draw_scene vs matplotlib plot_trisurf (800x800, warm, one run)",
+        "",
+        f"Run {info['date']}, {info['cpus']} CPUs, python {info['python']}, numpy {info['numpy']}, "
+        f"matplotlib {info['matplotlib']}. `python benches/render_bench.py` regenerates this file.",
+        "",
+        "| scene | triangles | misc3d draw_scene → numpy (ms, median) | matplotlib plot_trisurf → buffer (ms) | speed-up |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['scene']} | {r['triangles']:,} | {r['misc3d']['median_ms']:.1f} "
+            f"({r['misc3d']['min_ms']:.1f}–{r['misc3d']['max_ms']:.1f}) | {r['mpl_trisurf']['median_ms']:.0f} | "
+            f"{r['ratio']:.0f}× |"
+        )
+    lines += [
+        "",
+        "VTK off-screen on llvmpipe (same machine, earlier run, `/work/shared/bench/results/peers-render.md`): "
+        "gyroid128 (469,184 triangles) 455 ms cold, 332 ms warm, 284 ms warm without PNG.",
+        "",
+    ]
+    (OUT / "render.md").write_text("\n".join(lines))
+
+
+if __name__ == "__main__":
+    OUT.mkdir(exist_ok=True)
+    main()

@@ -117,8 +117,8 @@ def main() -> None:
     rows = []
     for name, meshes in cases:
         ntri = sum(len(m) for m in meshes)
-        ours = timed(lambda: misc3d.draw_scene(meshes, width=800, height=800).to_numpy(), 7 if ntri < 300_000 else 5)
-        mpl = timed(lambda: mpl_once(meshes), 3 if ntri < 100_000 else 1)
+        ours = timed(lambda m=meshes: misc3d.draw_scene(m, width=800, height=800).to_numpy(), 7 if ntri < 300_000 else 5)
+        mpl = timed(lambda m=meshes: mpl_once(m), 3 if ntri < 100_000 else 1)
         rows.append({"scene": name, "triangles": ntri, "misc3d": ours, "mpl_trisurf": mpl,
                      "ratio": mpl["median_ms"] / ours["median_ms"]})
         print(f"{name:32s} {ntri:9d} tri  misc3d {ours['median_ms']:8.1f} ms  "

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from _common import ball, example, nmix3
 
 import misc3d
+from _common import ball, example, nmix3
 
 X20 = np.linspace(-2, 2, 20)
 

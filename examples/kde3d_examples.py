@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from _common import example
 
 import misc3d
+from _common import example
 
 
 def _density():

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from _common import example
-
 import misc3d
+from _common import example
 
 SCREEN = [("y", -30), ("x", 40)]
 

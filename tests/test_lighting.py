@@ -7,9 +7,9 @@ import json
 
 import numpy as np
 import pytest
-from conftest import REFERENCE
 
 import misc3d
+from conftest import REFERENCE
 
 LIGHTING = json.loads((REFERENCE / "render" / "render_reference.json").read_text())["lighting"]
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from imagecmp import assert_image_close, image_diff, read_png
 
 import misc3d
+from imagecmp import assert_image_close, image_diff, read_png
 from misc3d import _render, datasets
 
 IMAGES = Path(__file__).resolve().parent / "images"

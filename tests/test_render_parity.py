@@ -7,15 +7,15 @@ from __future__ import annotations
 import csv
 import gzip
 import json
-from functools import lru_cache
+from functools import cache
 from typing import Any
 
 import numpy as np
 import pytest
-from conftest import REFERENCE
-from imagecmp import image_diff, over_white
 
 import misc3d
+from conftest import REFERENCE
+from imagecmp import image_diff, over_white
 from misc3d import datasets
 from misc3d._colors import to_rgba
 
@@ -23,7 +23,7 @@ RENDER = REFERENCE / "render"
 MESHES = REFERENCE / "meshes"
 
 
-@lru_cache(maxsize=None)
+@cache
 def ref_json() -> dict[str, Any]:
     return json.loads((RENDER / "render_reference.json").read_text())  # type: ignore[no-any-return]
 
@@ -39,7 +39,7 @@ def _hex(s: str) -> list[int]:
     return [int(s[i : i + 2], 16) for i in range(0, 8, 2)]
 
 
-@lru_cache(maxsize=None)
+@cache
 def ref_polygons(name: str) -> dict[str, np.ndarray]:
     with gzip.open(RENDER / f"{name}.csv.gz", "rt") as fh:
         rows = list(csv.DictReader(fh))
@@ -117,7 +117,7 @@ SCENES = [
 ]
 
 
-@lru_cache(maxsize=None)
+@cache
 def rendered(name: str, size: int = 96) -> misc3d.Image:
     s, kw = scene(name)
     return misc3d.draw_scene(s, width=size, height=size, **kw)

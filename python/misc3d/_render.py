@@ -464,6 +464,7 @@ def draw_scene(
     if builtin is not None:
         prep.light_builtin(builtin, lt)
     else:
+        assert lighting is not None
         view = np.array([0.0, 0.0, 1.0])
         for i, m in enumerate(meshes):
             normals, c, c2, a = prep.lighting_inputs(i)

@@ -84,7 +84,10 @@ impl Light {
         if v.len() != 3 && v.len() != 4 {
             return Err(Error::shape(
                 "light",
-                format!("expected 3 or 4 numbers (direction, optional intensity), got {}", v.len()),
+                format!(
+                    "expected 3 or 4 numbers (direction, optional intensity), got {}",
+                    v.len()
+                ),
             ));
         }
         if v.iter().any(|x| !x.is_finite()) {
@@ -96,7 +99,10 @@ impl Light {
         }
         let intensity = if v.len() == 4 { v[3] } else { 1.0 };
         if intensity < 0.0 {
-            return Err(Error::value("light", "the intensity (4th element) must be >= 0"));
+            return Err(Error::value(
+                "light",
+                "the intensity (4th element) must be >= 0",
+            ));
         }
         Ok(Light { dir, intensity })
     }
@@ -212,7 +218,12 @@ pub fn quantize(x: f64) -> u8 {
 /// Quantises straight RGBA floats to 8 bits per channel.
 #[inline]
 pub fn quantize4(c: [f64; 4]) -> [u8; 4] {
-    [quantize(c[0]), quantize(c[1]), quantize(c[2]), quantize(c[3])]
+    [
+        quantize(c[0]),
+        quantize(c[1]),
+        quantize(c[2]),
+        quantize(c[3]),
+    ]
 }
 
 /// Face normals `(v2 - v1) × (v3 - v2)` normalised (NaN for degenerate triangles, as in misc3d).
@@ -302,11 +313,7 @@ fn vertex_normals_mean(n_vertices: usize, ib: &[[u32; 3]], fnorm: &[Vec3]) -> Ve
     sum.iter()
         .zip(&cnt)
         .map(|(s, c)| {
-            let z = [
-                s[0] / c[0] as f64,
-                s[1] / c[1] as f64,
-                s[2] / c[2] as f64,
-            ];
+            let z = [s[0] / c[0] as f64, s[1] / c[1] as f64, s[2] / c[2] as f64];
             let u = unit(z);
             if u.iter().any(|x| x.is_nan()) {
                 [1.0, 0.0, 0.0]
@@ -526,13 +533,21 @@ mod tests {
     #[test]
     fn light_parsing() {
         assert!(Light::from_slice(&[1.0, 2.0]).is_err());
-        assert_eq!(Light::from_slice(&[0.0, 0.0, 1.0, 0.5]).unwrap().intensity, 0.5);
+        assert_eq!(
+            Light::from_slice(&[0.0, 0.0, 1.0, 0.5]).unwrap().intensity,
+            0.5
+        );
         assert!(Material::named("wood").is_err());
     }
 
     #[test]
     fn smooth_two_splits_in_four() {
-        let v = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.5]];
+        let v = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.5],
+        ];
         let f = vec![[0, 1, 2], [1, 3, 2]];
         let s = shade(v, f, 3, &[[1.0, 0.0, 0.0, 1.0]], None);
         assert_eq!(s.faces.len(), 2 * 16);

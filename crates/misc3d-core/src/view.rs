@@ -111,7 +111,10 @@ pub fn view_transform(
             let name = ["xlim", "ylim", "zlim"][k];
             return Err(Error::value(
                 name,
-                format!("expected a finite range [min, max], got [{}, {}]", r[0], r[1]),
+                format!(
+                    "expected a finite range [min, max], got [{}, {}]",
+                    r[0], r[1]
+                ),
             ));
         }
     }

@@ -6,7 +6,7 @@
 
 use misc3d_core::lighting::{self, Light, LightingKind, Material};
 use misc3d_core::raster::scene::{
-    self, ComposeOptions, MeshInput, PointsInput, Prepared as CorePrepared, ViewSpec, Verts,
+    self, ComposeOptions, MeshInput, PointsInput, Prepared as CorePrepared, Verts, ViewSpec,
 };
 use misc3d_core::raster::{self, svg, Picture as CorePicture, RasterOptions};
 use misc3d_core::view::{Axis, Frame, Framing, Mat4};
@@ -171,7 +171,11 @@ fn render_prepare(
             color2: a.color2.as_ref().map(|c| rows4(c, "color2")).transpose()?,
             alpha: slice1(&a.alpha, "alpha")?,
             fill: a.fill,
-            col_mesh: a.col_mesh.as_ref().map(|c| rows4(c, "col_mesh")).transpose()?,
+            col_mesh: a
+                .col_mesh
+                .as_ref()
+                .map(|c| rows4(c, "col_mesh"))
+                .transpose()?,
             smooth: a.smooth,
             material: a.material,
         });
@@ -286,7 +290,12 @@ impl Prepared {
         run_released(py, || inner.light_builtin(kind, Light::from_slice(&light)?))
     }
     /// Sets the lit colours of mesh `i`: an `(n, 4)` float array in [0, 1].
-    fn set_lit(&mut self, py: Python<'_>, i: usize, colors: PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+    fn set_lit(
+        &mut self,
+        py: Python<'_>,
+        i: usize,
+        colors: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<()> {
         let c = rows4(&colors, "lighting")?.to_vec();
         let inner = &mut self.inner;
         run_released(py, || inner.set_lit(i, c))
@@ -330,7 +339,11 @@ fn raster_opts(
     let frame = match frame {
         "standard" => Frame::Standard,
         "grid" => Frame::Grid,
-        _ => return Err(PyValueError::new_err(format!("engine: unknown frame {frame:?}"))),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "engine: unknown frame {frame:?}"
+            )))
+        }
     };
     if width == 0 || height == 0 || width > raster::MAX_SIDE || height > raster::MAX_SIDE {
         return Err(PyValueError::new_err(format!(
@@ -374,12 +387,13 @@ impl Picture {
         underlay: Option<PyReadonlyArray3<'py, u8>>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let opts = raster_opts(width, height, frame, range, background, line_width)?;
-        let under = match &underlay {
-            Some(u) => Some(u.as_slice().map_err(|_| {
-                PyValueError::new_err("image: the underlay must be C-contiguous")
-            })?),
-            None => None,
-        };
+        let under =
+            match &underlay {
+                Some(u) => Some(u.as_slice().map_err(|_| {
+                    PyValueError::new_err("image: the underlay must be C-contiguous")
+                })?),
+                None => None,
+            };
         let inner = &self.inner;
         let px = run_released(py, || raster::rasterize(inner, &opts, under))?;
         PyArray1::from_vec(py, px).reshape([height as usize, width as usize, 4])
@@ -425,11 +439,13 @@ impl Picture {
                 xy.push([v[0][0], v[0][1], v[1][0], v[1][1], v[2][0], v[2][1]]);
                 zs.push(z);
                 fill.push(l.fill.as_ref().map_or([0, 0, 0, 0], |c| c[fi]));
-                mesh.push(
-                    l.mesh
-                        .as_ref()
-                        .map_or([0, 0, 0, 0], |m| if m.len() == 1 { m[0] } else { m[fi] }),
-                );
+                mesh.push(l.mesh.as_ref().map_or([0, 0, 0, 0], |m| {
+                    if m.len() == 1 {
+                        m[0]
+                    } else {
+                        m[fi]
+                    }
+                }));
             }
             (xy, zs, fill, mesh)
         });
@@ -471,7 +487,10 @@ fn lighting_eval<'py>(
 
 /// PNG bytes of an `(h, w, 4)` uint8 array.
 #[pyfunction]
-fn png_encode<'py>(py: Python<'py>, rgba: PyReadonlyArray3<'py, u8>) -> PyResult<Bound<'py, PyBytes>> {
+fn png_encode<'py>(
+    py: Python<'py>,
+    rgba: PyReadonlyArray3<'py, u8>,
+) -> PyResult<Bound<'py, PyBytes>> {
     let sh = rgba.shape();
     if sh[2] != 4 {
         return Err(PyValueError::new_err(format!(

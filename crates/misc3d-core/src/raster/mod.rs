@@ -165,7 +165,10 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     }
     if let Some(u) = underlay {
         if u.len() != w * h * 4 {
-            return Err(Error::shape("image", "the underlay must have the picture's size"));
+            return Err(Error::shape(
+                "image",
+                "the underlay must have the picture's size",
+            ));
         }
     }
     let fr = opts.framing;
@@ -242,7 +245,11 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     let min_r = 0.5 * opts.line_width.max(1.0);
     for l in &pic.points {
         for (i, p) in l.pos.iter().enumerate() {
-            let c = if l.colors.len() == 1 { l.colors[0] } else { l.colors[i] };
+            let c = if l.colors.len() == 1 {
+                l.colors[0]
+            } else {
+                l.colors[i]
+            };
             if c[3] == 0 || !p.iter().all(|x| x.is_finite()) {
                 continue;
             }
@@ -251,7 +258,11 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 continue;
             }
             let r = if l.round {
-                let r = if l.radius.len() == 1 { l.radius[0] } else { l.radius[i] };
+                let r = if l.radius.len() == 1 {
+                    l.radius[0]
+                } else {
+                    l.radius[i]
+                };
                 (r * fr.s).max(min_r)
             } else {
                 1.5 * opts.line_width.max(1.0)
@@ -290,9 +301,13 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         if y1 < 0 || y0 >= h as i64 || x1 < 0 || x0 >= w as i64 {
             return None;
         }
-        Some(((y0.max(0) as usize) / BAND, ((y1.max(0) as usize) / BAND).min(nb - 1)))
+        Some((
+            (y0.max(0) as usize) / BAND,
+            ((y1.max(0) as usize) / BAND).min(nb - 1),
+        ))
     };
     let tri_bins = Bins::new(nb, tris.len(), |i| tri_rows(&tris[i]));
+
     let disc_bins = Bins::new(nb, discs.len(), |i| disc_rows(&discs[i]));
 
     let t2 = t0.elapsed();
@@ -304,35 +319,40 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             let rows = chunk.len() / (w * 4);
             let y0 = b * BAND;
             BAND_BUF.with_borrow_mut(|band| {
-            band.reset(w, rows, y0);
-            for i in tri_bins.band(b) {
-                if tris[i as usize].color[3] == 255 {
-                    band.tri(&tris[i as usize], true);
+                band.reset(w, rows, y0);
+                for i in tri_bins.band(b) {
+                    if tris[i as usize].color[3] == 255 {
+                        band.tri(&tris[i as usize], true);
+                    }
                 }
-            }
-            for i in disc_bins.band(b) {
-                let d = &discs[i as usize];
-                if d.color[3] == 255 {
-                    band.disc(d, true);
+                for i in disc_bins.band(b) {
+                    let d = &discs[i as usize];
+                    if d.color[3] == 255 {
+                        band.disc(d, true);
+                    }
                 }
-            }
-            for i in tri_bins.band(b) {
-                if tris[i as usize].color[3] != 255 {
-                    band.tri(&tris[i as usize], false);
+                for i in tri_bins.band(b) {
+                    if tris[i as usize].color[3] != 255 {
+                        band.tri(&tris[i as usize], false);
+                    }
                 }
-            }
-            for i in disc_bins.band(b) {
-                let d = &discs[i as usize];
-                if d.color[3] != 255 {
-                    band.disc(d, false);
+                for i in disc_bins.band(b) {
+                    let d = &discs[i as usize];
+                    if d.color[3] != 255 {
+                        band.disc(d, false);
+                    }
                 }
-            }
-            let under = underlay.map(|u| &u[y0 * w * 4..(y0 + rows) * w * 4]);
-            band.resolve(chunk, bg, under);
+                let under = underlay.map(|u| &u[y0 * w * 4..(y0 + rows) * w * 4]);
+                band.resolve(chunk, bg, under);
             });
         });
     if std::env::var("MISC3D_PROFILE").is_ok() {
-        eprintln!("setup {:?} bin {:?} bands {:?}", t1, t2 - t1, t0.elapsed() - t2);
+        eprintln!(
+            "setup {:?} bin {:?} bands {:?}",
+            t1,
+            t2 - t1,
+            t0.elapsed() - t2
+        );
     }
     Ok(out)
 }
@@ -439,15 +459,12 @@ struct Plane {
     k_o: f32,
     kx: f32,
     ky: f32,
+    /// The largest depth key of the triangle (nearest point).
+    kmax: f32,
 }
 
 /// The integer type of the edge functions (i32 for small triangles, i64 otherwise).
-trait EdgeInt:
-    Copy
-    + PartialOrd
-    + std::ops::Add<Output = Self>
-    + std::ops::Mul<Output = Self>
-{
+trait EdgeInt: Copy + PartialOrd + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self> {
     const ZERO: Self;
     const MAX: Self;
     const MIN: Self;
@@ -479,6 +496,8 @@ struct Band {
     w: usize,
     rows: usize,
     y0: usize,
+    /// Per pixel, the farthest of its samples' depths (early rejection).
+    zmin: Vec<f32>,
     depth: Vec<f32>,
     color: Vec<[u8; 4]>,
     heads: Vec<u32>,
@@ -493,6 +512,7 @@ thread_local! {
         w: 0,
         rows: 0,
         y0: 0,
+        zmin: Vec::new(),
         depth: Vec::new(),
         color: Vec::new(),
         heads: Vec::new(),
@@ -509,6 +529,8 @@ impl Band {
         let n = w * rows * NS;
         self.depth.clear();
         self.depth.resize(n, f32::NEG_INFINITY);
+        self.zmin.clear();
+        self.zmin.resize(w * rows, f32::NEG_INFINITY);
         self.color.clear();
         self.color.resize(n, [0, 0, 0, 0]);
         self.heads.clear();
@@ -520,12 +542,17 @@ impl Band {
     fn put(&mut self, p: usize, mask: u8, keys: &[f32; NS], kc: f32, color: [u8; 4], opaque: bool) {
         let base = p * NS;
         if opaque {
-            for (s, &ks) in keys.iter().enumerate() {
-                if mask & (1 << s) != 0 && ks > self.depth[base + s] {
-                    self.depth[base + s] = ks;
-                    self.color[base + s] = color;
+            let d = &mut self.depth[base..base + NS];
+            let c = &mut self.color[base..base + NS];
+            let mut lo = f32::INFINITY;
+            for s in 0..NS {
+                if mask & (1 << s) != 0 && keys[s] > d[s] {
+                    d[s] = keys[s];
+                    c[s] = color;
                 }
+                lo = lo.min(d[s]);
             }
+            self.zmin[p] = lo;
         } else {
             let mut m = 0u8;
             for (s, &ks) in keys.iter().enumerate() {
@@ -573,6 +600,23 @@ impl Band {
         if px0 > px1 || py0 > py1 {
             return;
         }
+        // Early rejection: the whole box is already covered by nearer samples.
+        let kmax = k[0].max(k[1]).max(k[2]) as f32;
+        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 {
+            let mut hidden = true;
+            'outer: for py in py0..=py1 {
+                let row = (py as usize - self.y0) * self.w;
+                for px in px0..=px1 {
+                    if kmax >= self.zmin[row + px as usize] {
+                        hidden = false;
+                        break 'outer;
+                    }
+                }
+            }
+            if hidden {
+                return;
+            }
+        }
         // Edge functions relative to the origin O of the clipped box, E(p) = A (p.x - O.x) +
         // B (p.y - O.y) + C, positive inside; the top-left rule is folded into C.
         let (ox, oy) = (px0 * SUB, py0 * SUB);
@@ -589,7 +633,12 @@ impl Band {
         }
         // Depth plane in pixel units relative to O.
         let fx = |v: i64| v as f64 / SUB as f64;
-        let (x1, y1, x2, y2) = (fx(x[1] - x[0]), fx(y[1] - y[0]), fx(x[2] - x[0]), fx(y[2] - y[0]));
+        let (x1, y1, x2, y2) = (
+            fx(x[1] - x[0]),
+            fx(y[1] - y[0]),
+            fx(x[2] - x[0]),
+            fx(y[2] - y[0]),
+        );
         let det = x1 * y2 - x2 * y1;
         let (k1, k2) = (k[1] - k[0], k[2] - k[0]);
         let kx = (k1 * y2 - k2 * y1) / det;
@@ -599,6 +648,7 @@ impl Band {
             k_o: k_o as f32,
             kx: kx as f32,
             ky: ky as f32,
+            kmax,
         };
         let span = (xmax - xmin).max(ymax - ymin);
         let (nx, ny) = ((px1 - px0 + 1) as usize, (py1 - py0 + 1) as usize);
@@ -606,7 +656,17 @@ impl Band {
         if span < (1 << 14) {
             // Small triangles (< 64 px): exact in i32, vectorisable sample tests.
             let e32 = |v: [i64; 3]| v.map(|q| q as i32);
-            self.scan::<i32>(e32(ea), e32(eb), e32(ec), plane, nx, ny, row0, t.color, opaque);
+            self.scan::<i32>(
+                e32(ea),
+                e32(eb),
+                e32(ec),
+                plane,
+                nx,
+                ny,
+                row0,
+                t.color,
+                opaque,
+            );
         } else {
             self.scan::<i64>(ea, eb, ec, plane, nx, ny, row0, t.color, opaque);
         }
@@ -663,6 +723,7 @@ impl Band {
                 if cur[0] + omax[0] < T::ZERO
                     || cur[1] + omax[1] < T::ZERO
                     || cur[2] + omax[2] < T::ZERO
+                    || plane.kmax < self.zmin[row + i]
                 {
                     continue;
                 }
@@ -707,6 +768,9 @@ impl Band {
         for py in py0..=py1 {
             let row = (py as usize - self.y0) * self.w;
             for pxl in px0..=px1 {
+                if d.k < self.zmin[row + pxl as usize] {
+                    continue;
+                }
                 let mut m = 0u8;
                 for s in 0..NS {
                     let (sx, sy) = sample_xy(s);
@@ -723,7 +787,7 @@ impl Band {
 
     /// Composites the samples into straight RGBA8 pixels.
     fn resolve(&mut self, out: &mut [u8], bg: [u8; 4], under: Option<&[u8]>) {
-        let mut list: Vec<u32> = Vec::new();
+        let mut list: Vec<(f32, [f32; 4], u8)> = Vec::new();
         let inv = 1.0 / 255.0;
         for p in 0..self.w * self.rows {
             let base_bg = match under {
@@ -789,32 +853,54 @@ impl Band {
             } else {
                 list.clear();
                 let mut i = head;
+                let mut all_full = true;
                 while i != NONE {
-                    list.push(i);
-                    i = self.frags[i as usize].next;
+                    let f = &self.frags[i as usize];
+                    all_full &= f.mask == FULL;
+                    list.push((f.key, premul(f.color), f.mask));
+                    i = f.next;
                 }
-                let frags = &self.frags;
                 // Far to near; ties keep drawing order (the list is newest first).
                 list.reverse();
-                list.sort_by(|a, b| frags[*a as usize].key.total_cmp(&frags[*b as usize].key));
-                for s in 0..NS {
-                    let mut c = if samples[s] == f32::NEG_INFINITY {
+                if list.len() > 1 {
+                    list.sort_by(|a, b| a.0.total_cmp(&b.0));
+                }
+                let base = |s: usize| {
+                    if samples[s] == f32::NEG_INFINITY {
                         bgp
                     } else {
                         premul(colors[s])
-                    };
-                    for &fi in &list {
-                        let f = &frags[fi as usize];
-                        if f.mask & (1 << s) != 0 {
-                            let fc = premul(f.color);
-                            let t = 1.0 - fc[3];
-                            for d in 0..4 {
-                                c[d] = fc[d] + c[d] * t;
-                            }
+                    }
+                };
+                let uniform = all_full
+                    && (1..NS).all(|s| samples[s].is_finite() == samples[0].is_finite())
+                    && (samples[0] == f32::NEG_INFINITY || colors.iter().all(|c| *c == colors[0]));
+                if uniform {
+                    // Every fragment covers every sample over one base colour: composite once.
+                    let mut c = base(0);
+                    for (_, fc, _) in &list {
+                        let t = 1.0 - fc[3];
+                        for d in 0..4 {
+                            c[d] = fc[d] + c[d] * t;
                         }
                     }
                     for d in 0..4 {
-                        acc[d] += c[d];
+                        acc[d] = c[d] * NS as f32;
+                    }
+                } else {
+                    for s in 0..NS {
+                        let mut c = base(s);
+                        for (_, fc, m) in &list {
+                            if m & (1 << s) != 0 {
+                                let t = 1.0 - fc[3];
+                                for d in 0..4 {
+                                    c[d] = fc[d] + c[d] * t;
+                                }
+                            }
+                        }
+                        for d in 0..4 {
+                            acc[d] += c[d];
+                        }
                     }
                 }
             }
@@ -878,7 +964,12 @@ mod tests {
 
     fn square(z: f64, c: [u8; 4]) -> TriLayer {
         TriLayer {
-            verts: vec![[-0.5, -0.5, z], [0.5, -0.5, z], [0.5, 0.5, z], [-0.5, 0.5, z]],
+            verts: vec![
+                [-0.5, -0.5, z],
+                [0.5, -0.5, z],
+                [0.5, 0.5, z],
+                [-0.5, 0.5, z],
+            ],
             faces: vec![[0, 1, 2], [0, 2, 3]],
             zmean: vec![z, z],
             fill: Some(vec![c, c]),
@@ -919,7 +1010,10 @@ mod tests {
         let ib = rasterize(&b, &opts(32), None).unwrap();
         assert_eq!(ia, ib);
         let p = &ia[(16 * 32 + 16) * 4..(16 * 32 + 16) * 4 + 4];
-        assert!((p[0] as i32 - 127).abs() <= 1 && (p[2] as i32 - 128).abs() <= 1, "{p:?}");
+        assert!(
+            (p[0] as i32 - 127).abs() <= 1 && (p[2] as i32 - 128).abs() <= 1,
+            "{p:?}"
+        );
     }
 
     #[test]

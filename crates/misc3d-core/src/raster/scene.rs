@@ -231,7 +231,11 @@ pub struct Prepared {
 }
 
 /// Transforms every object into view coordinates and computes its lighting normals.
-pub fn prepare(meshes: &[MeshInput<'_>], points: &[PointsInput<'_>], view: View) -> Result<Prepared> {
+pub fn prepare(
+    meshes: &[MeshInput<'_>],
+    points: &[PointsInput<'_>],
+    view: View,
+) -> Result<Prepared> {
     let mut out = Vec::with_capacity(meshes.len());
     for (k, m) in meshes.iter().enumerate() {
         let n = m.faces.len();
@@ -243,7 +247,11 @@ pub fn prepare(meshes: &[MeshInput<'_>], points: &[PointsInput<'_>], view: View)
         if let Some(cm) = m.col_mesh {
             check_len(cm, n, "col_mesh")?;
         }
-        if m.faces.iter().flatten().any(|&i| i as usize >= m.vertices.len()) {
+        if m.faces
+            .iter()
+            .flatten()
+            .any(|&i| i as usize >= m.vertices.len())
+        {
             return Err(Error::value(
                 "faces",
                 format!("scene element {k}: a face index is out of range"),
@@ -273,7 +281,11 @@ pub fn prepare(meshes: &[MeshInput<'_>], points: &[PointsInput<'_>], view: View)
         check_len(p.alphas, n, "alphas")?;
         let mat = view.matrix;
         pts.push(PreparedPoints {
-            view: p.positions.par_iter().map(|&v| view::apply(&mat, v)).collect(),
+            view: p
+                .positions
+                .par_iter()
+                .map(|&v| view::apply(&mat, v))
+                .collect(),
             colors: p.colors.to_vec(),
             alphas: p.alphas.to_vec(),
             radius: p.radius,
@@ -388,7 +400,9 @@ impl Prepared {
                 m.shaded
                     .faces
                     .par_iter()
-                    .map(|f| (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0)
+                    .map(|f| {
+                        (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0
+                    })
                     .collect()
             })
             .collect();
@@ -427,9 +441,10 @@ impl Prepared {
             let (fill, mesh) = if !opts.fill {
                 (None, Some(vec![quantize4(opts.col_mesh)]))
             } else if m.fill {
-                let lit = m.lit.as_ref().ok_or_else(|| {
-                    Error::value("lighting", "the scene has not been lit")
-                })?;
+                let lit = m
+                    .lit
+                    .as_ref()
+                    .ok_or_else(|| Error::value("lighting", "the scene has not been lit"))?;
                 let fill: Vec<[u8; 4]> = lit
                     .par_iter()
                     .zip(zm.par_iter())
@@ -471,7 +486,10 @@ impl Prepared {
         for p in &self.points {
             let pos: Vec<Vec3> = p.view.iter().map(|&v| project(v)).collect();
             let radius: Vec<f64> = if d > 0.0 {
-                p.view.iter().map(|v| p.radius * lin / (1.0 / d - v[2])).collect()
+                p.view
+                    .iter()
+                    .map(|v| p.radius * lin / (1.0 / d - v[2]))
+                    .collect()
             } else {
                 vec![p.radius * lin]
             };
@@ -484,7 +502,10 @@ impl Prepared {
                 (0..n)
                     .map(|i| {
                         let c = pick(&p.colors, i);
-                        cue(quantize4([c[0], c[1], c[2], c[3] * pick(&p.alphas, i)]), p.view[i][2])
+                        cue(
+                            quantize4([c[0], c[1], c[2], c[3] * pick(&p.alphas, i)]),
+                            p.view[i][2],
+                        )
                     })
                     .collect()
             };
@@ -532,8 +553,11 @@ mod tests {
         };
         let view = make_view(&r, &spec).unwrap();
         let mut p = prepare(&[mesh], &[], view).unwrap();
-        p.light_builtin(LightingKind::Phong, Light::from_slice(&[0.0, 0.0, 1.0]).unwrap())
-            .unwrap();
+        p.light_builtin(
+            LightingKind::Phong,
+            Light::from_slice(&[0.0, 0.0, 1.0]).unwrap(),
+        )
+        .unwrap();
         let pic = p
             .compose(&ComposeOptions {
                 fill: true,

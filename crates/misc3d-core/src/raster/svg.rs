@@ -101,7 +101,12 @@ pub fn to_svg(pic: &Picture, opts: &RasterOptions) -> String {
                             None if c[3] == 255 => format!(" stroke=\"{}\"", hex(c)),
                             None => String::new(),
                         };
-                        let _ = writeln!(s, "<path d=\"{d}\" fill=\"{}\"{}{stroke}/>", hex(c), opacity(c));
+                        let _ = writeln!(
+                            s,
+                            "<path d=\"{d}\" fill=\"{}\"{}{stroke}/>",
+                            hex(c),
+                            opacity(c)
+                        );
                     }
                     (None, Some(mc)) => {
                         let op = if mc[3] == 255 {
@@ -109,7 +114,11 @@ pub fn to_svg(pic: &Picture, opts: &RasterOptions) -> String {
                         } else {
                             format!(" stroke-opacity=\"{:.4}\"", mc[3] as f64 / 255.0)
                         };
-                        let _ = writeln!(s, "<path d=\"{d}\" fill=\"none\" stroke=\"{}\"{op}/>", hex(mc));
+                        let _ = writeln!(
+                            s,
+                            "<path d=\"{d}\" fill=\"none\" stroke=\"{}\"{op}/>",
+                            hex(mc)
+                        );
                     }
                     (None, None) => {}
                 }
@@ -121,9 +130,17 @@ pub fn to_svg(pic: &Picture, opts: &RasterOptions) -> String {
                 if !(p[0].is_finite() && p[1].is_finite()) {
                     continue;
                 }
-                let c = if l.colors.len() == 1 { l.colors[0] } else { l.colors[pi] };
+                let c = if l.colors.len() == 1 {
+                    l.colors[0]
+                } else {
+                    l.colors[pi]
+                };
                 let r = if l.round {
-                    let r = if l.radius.len() == 1 { l.radius[0] } else { l.radius[pi] };
+                    let r = if l.radius.len() == 1 {
+                        l.radius[0]
+                    } else {
+                        l.radius[pi]
+                    };
                     (r * fr.s).max(0.5 * lw.max(1.0))
                 } else {
                     1.5 * lw.max(1.0)

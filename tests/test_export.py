@@ -416,6 +416,47 @@ def test_asy_opaque_scene_has_no_opacity(tmp_path):
     )
 
 
+# -- point sets ---------------------------------------------------------------------------------
+
+
+def point_set() -> Points3D:
+    rng = np.random.default_rng(5)
+    pos = rng.normal(size=(20, 3))
+    cols = np.column_stack([rng.uniform(size=(20, 3)), np.full(20, 0.8)])
+    return Points3D(pos, cols, alphas=np.linspace(0.1, 1, 20), radius=0.1)
+
+
+def test_points_in_ply_are_extra_vertices(tmp_path):
+    t, p = tetra_scene(), point_set()
+    path = export_scene([t, p], tmp_path / "p.ply")
+    m = trimesh.load(path, process=False)
+    np.testing.assert_allclose(m.vertices[3 * len(t) :], p.positions, atol=1e-6)
+    assert m.faces.max() < 3 * len(t)  # no face uses the points
+    want = p.colors.copy()
+    want[:, 3] *= p.alphas
+    np.testing.assert_array_equal(m.visual.vertex_colors[3 * len(t) :], byte(want))
+    mm = meshio.read(path)
+    assert len(mm.points) == 3 * len(t) + len(p)
+
+
+def test_points_in_glb_are_a_points_primitive(tmp_path):
+    t, p = tetra_scene(), point_set()
+    path = export_scene([p, t], tmp_path / "p.glb")
+    gl = pygltflib.GLTF2().load(path)
+    blob = gl.binary_blob()
+    (prim,) = [pr for m in gl.meshes for pr in m.primitives if pr.mode == 0]
+    np.testing.assert_allclose(
+        _accessor(gl, blob, prim.attributes.POSITION), p.positions, atol=1e-6
+    )
+    col = _accessor(gl, blob, prim.attributes.COLOR_0)
+    np.testing.assert_allclose(linear_to_srgb(col[:, :3]), p.colors[:, :3], atol=1e-6)
+    np.testing.assert_allclose(col[:, 3], 0.8 * p.alphas, atol=1e-7)
+    assert gl.materials[prim.material].alphaMode == "BLEND"
+    sc = trimesh.load(path, process=False)
+    clouds = [g for g in sc.geometry.values() if isinstance(g, trimesh.PointCloud)]
+    assert len(clouds) == 1 and len(clouds[0].vertices) == len(p)
+
+
 # -- API details and bad input ------------------------------------------------------------------
 
 
@@ -456,9 +497,10 @@ def test_non_scene_is_a_type_error(tmp_path):
     with pytest.raises(TypeError, match="scene"):
         export_scene([tetra_scene(), "teapot"], tmp_path / "x.off")
     pts = Points3D(np.zeros((2, 3)), np.ones((1, 4)))
-    with pytest.raises(TypeError, match="scene: element 1 is a Points3D"):
-        export_scene([tetra_scene(), pts], tmp_path / "x.ply")
-    assert not (tmp_path / "x.ply").exists()
+    for ext in ("off", "idtf", "asy", "obj", "stl"):
+        with pytest.raises(TypeError, match="scene: element 1 is a Points3D"):
+            export_scene([tetra_scene(), pts], tmp_path / f"x.{ext}")
+        assert not (tmp_path / f"x.{ext}").exists()
 
 
 def test_unwritable_path_is_an_os_error(tmp_path):
@@ -482,3 +524,13 @@ def test_glb_binary_layout(tmp_path):
     assert jtype == b"JSON" and jlen % 4 == 0
     blen, btype = struct.unpack("<I4s", data[20 + jlen : 28 + jlen])
     assert btype == b"BIN\x00" and 28 + jlen + blen == len(data)
+
+
+def test_float32_vertices_export_exactly(tmp_path):
+    # contour3d may hand out float32 vertices: the text formats write their exact values.
+    t = uniform_mesh()
+    t32 = Triangles3D(t.vertices.astype(np.float32), t.faces, color="orange")
+    m = trimesh.load(export_scene(t32, tmp_path / "f.off"), process=False)
+    np.testing.assert_array_equal(m.vertices, t32.vertices.astype(np.float64))
+    m = trimesh.load(export_scene(t32, tmp_path / "f.ply"), process=False)
+    np.testing.assert_array_equal(m.vertices, t32.vertices)

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _misc3d as _native
+from ._points import Points3D
 from ._triangles import Triangles3D, scene_list
 
 __all__ = ["export_scene", "FORMATS"]
@@ -46,6 +47,20 @@ def _mesh_args(t: Triangles3D) -> tuple[Any, ...]:
     )
 
 
+def _point_args(p: Points3D) -> tuple[Any, ...]:
+    colors, alphas = p.colors, p.alphas
+    if len(colors) == 1 and len(alphas) == 1:
+        out = colors.astype(np.float64, copy=True)
+    else:
+        out = np.array(np.broadcast_to(colors, (len(p), 4)), dtype=np.float64)
+    out[:, 3] = out[:, 3] * alphas
+    return (np.ascontiguousarray(p.positions, dtype=np.float64), np.ascontiguousarray(out))
+
+
+#: The formats that hold point sets.
+POINT_FORMATS = ("ply", "glb")
+
+
 def _resolve(path: str, format: str | None) -> tuple[str, str]:
     if format is not None:
         if not isinstance(format, str):
@@ -75,8 +90,8 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
 
     Parameters
     ----------
-    scene : Triangles3D or list of Triangles3D
-        The meshes to write (nested lists are flattened).
+    scene : Triangles3D, Points3D or list of them
+        The meshes (and, for PLY and GLB, point sets) to write; nested lists are flattened.
     path : str or os.PathLike
         Where to write. Without ``format``, its suffix names the format.
     format : str, optional
@@ -114,30 +129,36 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
       with the vertices split per face so each triangle keeps its exact colour. Alpha < 1 sets
       ``alphaMode`` ``BLEND``.
 
-    :class:`Points3D` elements (from :func:`image3d`) cannot be exported: a ``TypeError`` says
-    so; export the meshes alone.
+    :class:`Points3D` elements (from :func:`image3d`) go to ``.ply`` (as vertices that no face
+    uses, with their colours and alphas) and ``.glb`` (a ``POINTS`` primitive with per-point
+    ``COLOR_0``; radius and sprites are not kept). The other formats hold only triangles: a
+    ``TypeError`` says so.
 
     Raises
     ------
     TypeError
-        ``scene`` is not a scene, or holds a Points3D; ``path`` or ``format`` of the wrong type.
+        ``scene`` is not a scene, or holds a Points3D for a format without points; ``path`` or
+        ``format`` of the wrong type.
     ValueError
         Unknown ``format``, or no ``format`` and a ``path`` suffix that names none.
     OSError
         The file cannot be written.
     """
     items = scene_list(scene)
-    meshes = []
-    for i, t in enumerate(items):
-        if not isinstance(t, Triangles3D):
-            raise TypeError(
-                f"scene: element {i} is a {type(t).__name__}; export_scene writes triangle "
-                "meshes only (leave point sets out)"
-            )
-        meshes.append(_mesh_args(t))
     p = os.fspath(path)
     if not isinstance(p, str):
         raise TypeError(f"path: expected a str or os.PathLike of str, got {type(p).__name__}")
     p, name = _resolve(p, format)
-    written = _native.export_write(p, name, meshes)
+    meshes, points = [], []
+    for i, t in enumerate(items):
+        if isinstance(t, Triangles3D):
+            meshes.append(_mesh_args(t))
+        elif isinstance(t, Points3D) and name in POINT_FORMATS:
+            points.append(_point_args(t))
+        else:
+            raise TypeError(
+                f"scene: element {i} is a {type(t).__name__}; {name.upper()} files hold triangle "
+                "meshes only (point sets go to .ply or .glb; leave them out here)"
+            )
+    written = _native.export_write(p, name, meshes, points)
     return str(written[0])

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use misc3d_core::export::{self, ExportMesh, Format};
+use misc3d_core::export::{self, ExportMesh, ExportPoints, Format};
 use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -18,37 +18,53 @@ type MeshArgs<'py> = (
     [f64; 5],
 );
 
+type PointArgs<'py> = (PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f64>);
+
+fn rgba<'a>(c: &'a PyReadonlyArray2<'_, f64>) -> PyResult<&'a [[f64; 4]]> {
+    if c.shape()[1] != 4 {
+        return Err(PyValueError::new_err(format!(
+            "colors: expected an (n, 4) array, got shape {:?}",
+            c.shape()
+        )));
+    }
+    let cs = c
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("colors: array must be C-contiguous"))?;
+    Ok(bytemuck::cast_slice(cs))
+}
+
 /// Writes `meshes` (tuples `(vertices, faces, normals, colors, material)`, colours `(1, 4)` or
-/// `(N, 4)` RGBA with alpha = opacity) to `path` in `format`; returns the paths written.
+/// `(N, 4)` RGBA with alpha = opacity) and `points` (tuples `(positions, colors)`) to `path` in
+/// `format`; returns the paths written.
 #[pyfunction]
+#[pyo3(signature = (path, format, meshes, points=Vec::new()))]
 fn export_write(
     py: Python<'_>,
     path: PathBuf,
     format: &str,
     meshes: Vec<MeshArgs<'_>>,
+    points: Vec<PointArgs<'_>>,
 ) -> PyResult<Vec<String>> {
     let fmt = Format::from_name(format)
         .ok_or_else(|| PyValueError::new_err(format!("format: unknown format {format:?}")))?;
     let mut views = Vec::with_capacity(meshes.len());
     for (v, f, n, c, mat) in &meshes {
-        if c.shape()[1] != 4 {
-            return Err(PyValueError::new_err(format!(
-                "colors: expected an (n, 4) array, got shape {:?}",
-                c.shape()
-            )));
-        }
-        let cs = c
-            .as_slice()
-            .map_err(|_| PyValueError::new_err("colors: array must be C-contiguous"))?;
         views.push(ExportMesh {
             vertices: vec3s(v, "vertices")?,
             faces: faces(f, "faces")?,
             normals: vec3s(n, "normals")?,
-            colors: bytemuck::cast_slice(cs),
+            colors: rgba(c)?,
             material: *mat,
         });
     }
-    let written = run_released(py, || export::export_scene(&path, fmt, &views))?;
+    let mut pviews = Vec::with_capacity(points.len());
+    for (p, c) in &points {
+        pviews.push(ExportPoints {
+            positions: vec3s(p, "positions")?,
+            colors: rgba(c)?,
+        });
+    }
+    let written = run_released(py, || export::export_scene(&path, fmt, &views, &pviews))?;
     Ok(written
         .into_iter()
         .map(|p| p.to_string_lossy().into_owned())

@@ -6,13 +6,14 @@
 //! colour; a mesh with per-face colours has its vertices split per face (three per triangle,
 //! normals kept) with a per-vertex `COLOR_0`, so every triangle keeps its exact colour.
 //! Materials with alpha < 1 use `alphaMode` `BLEND`; all are double-sided (misc3d shows both
-//! sides). Empty meshes are left out.
+//! sides). Empty meshes are left out. Point sets become `POINTS` primitives with a per-point
+//! `COLOR_0`.
 
 use std::io::{Result, Write};
 
 use serde_json::{json, Value};
 
-use super::{vertex_colored, ExportMesh};
+use super::{vertex_colored, ExportMesh, ExportPoints};
 use crate::mesh::Vec3;
 
 const FLOAT: u32 = 5126;
@@ -127,7 +128,7 @@ fn material(base: [f64; 4], translucent: bool, m: &ExportMesh<'_>, name: String)
 }
 
 /// The glTF JSON document and its binary buffer.
-pub(crate) fn build(meshes: &[ExportMesh<'_>]) -> (Value, Vec<u8>) {
+pub(crate) fn build(meshes: &[ExportMesh<'_>], points: &[ExportPoints<'_>]) -> (Value, Vec<u8>) {
     let mut b = Builder {
         bin: Vec::new(),
         views: Vec::new(),
@@ -174,6 +175,29 @@ pub(crate) fn build(meshes: &[ExportMesh<'_>]) -> (Value, Vec<u8>) {
         }));
         nodes.push(json!({"name": format!("mesh{s}"), "mesh": gmeshes.len() - 1}));
     }
+    for (k, p) in points.iter().enumerate() {
+        if p.positions.is_empty() {
+            continue;
+        }
+        let pos: Vec<[f32; 3]> = p.positions.iter().map(|&v| f32s(v)).collect();
+        let col: Vec<[f32; 4]> = (0..pos.len())
+            .map(|i| linear_rgba(p.color(i)).map(|x| x as f32))
+            .collect();
+        let translucent = (0..pos.len()).any(|i| p.color(i)[3] < 1.0);
+        let mut attributes = serde_json::Map::new();
+        attributes.insert("POSITION".into(), json!(b.floats(&pos, true)));
+        attributes.insert("COLOR_0".into(), json!(b.floats(&col, false)));
+        materials.push(json!({
+            "name": format!("points{k}"),
+            "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0},
+            "alphaMode": if translucent { "BLEND" } else { "OPAQUE" },
+        }));
+        gmeshes.push(json!({
+            "name": format!("points{k}"),
+            "primitives": [{"attributes": attributes, "material": materials.len() - 1, "mode": 0}],
+        }));
+        nodes.push(json!({"name": format!("points{k}"), "mesh": gmeshes.len() - 1}));
+    }
     let children: Vec<usize> = (1..=nodes.len()).collect();
     let h = std::f64::consts::FRAC_1_SQRT_2;
     let mut all_nodes = vec![json!({
@@ -197,8 +221,12 @@ pub(crate) fn build(meshes: &[ExportMesh<'_>]) -> (Value, Vec<u8>) {
     (doc, b.bin)
 }
 
-pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()> {
-    let (doc, bin) = build(meshes);
+pub(crate) fn write<W: Write>(
+    w: &mut W,
+    meshes: &[ExportMesh<'_>],
+    points: &[ExportPoints<'_>],
+) -> Result<()> {
+    let (doc, bin) = build(meshes, points);
     let mut js = serde_json::to_vec(&doc)?;
     pad4(&mut js, b' ');
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
@@ -227,7 +255,7 @@ mod tests {
     #[test]
     fn uniform_mesh_is_indexed_and_per_face_mesh_split() {
         let s = scene();
-        let (doc, bin) = build(&s.meshes());
+        let (doc, bin) = build(&s.meshes(), &[]);
         let acc = doc["accessors"].as_array().unwrap();
         // mesh 0 (per-face): POSITION, NORMAL, COLOR_0 with 12 corners; mesh 1: 3 vertices.
         assert_eq!(acc[0]["count"], 12);
@@ -245,7 +273,7 @@ mod tests {
     fn glb_header_and_chunks() {
         let s = scene();
         let mut out = Vec::new();
-        write(&mut out, &s.meshes()).unwrap();
+        write(&mut out, &s.meshes(), &[]).unwrap();
         assert_eq!(&out[0..4], b"glTF");
         assert_eq!(
             u32::from_le_bytes(out[8..12].try_into().unwrap()) as usize,
@@ -256,6 +284,20 @@ mod tests {
         assert_eq!(&out[20 + jl + 4..20 + jl + 8], b"BIN\0");
         let doc: Value = serde_json::from_slice(&out[20..20 + jl]).unwrap();
         assert_eq!(doc["asset"]["version"], "2.0");
+    }
+
+    #[test]
+    fn points_are_a_points_primitive() {
+        let pos = [[0.0, 1.0, 2.0], [1.0, 1.0, 1.0]];
+        let col = [[1.0, 0.0, 0.0, 0.5]];
+        let pts = [ExportPoints {
+            positions: &pos,
+            colors: &col,
+        }];
+        let (doc, _) = build(&[], &pts);
+        assert_eq!(doc["meshes"][0]["primitives"][0]["mode"], 0);
+        assert_eq!(doc["materials"][0]["alphaMode"], "BLEND");
+        assert_eq!(doc["accessors"][1]["count"], 2);
     }
 
     #[test]

@@ -10,10 +10,10 @@
 //! | OFF | all meshes merged | per face, `r g b a` floats after the indices |
 //! | IDTF | one MODEL per mesh, vertex normals | material diffuse + opacity from the first face; per-face colours as a diffuse colour list |
 //! | ASY | all meshes merged | one `material` per face, `rgb()` in 0–1, `opacity()` when some alpha < 1 |
-//! | PLY | merged, binary little-endian, float32 | per vertex `uchar` RGBA; vertices split per face where faces differ in colour |
+//! | PLY | merged, binary little-endian, float32; point sets as extra vertices | per vertex `uchar` RGBA; vertices split per face where faces differ in colour |
 //! | OBJ | one `o` per mesh, `vn` normals | one MTL material per distinct colour (`Kd`, `d`) |
 //! | STL | merged, binary | none (the format has no standard colour) |
-//! | GLB | one glTF mesh per mesh | `baseColorFactor` for one colour, else per-vertex `COLOR_0` with vertices split per face so colours stay exact; `alphaMode` `BLEND` where alpha < 1 |
+//! | GLB | one glTF mesh per mesh; point sets as `POINTS` primitives | `baseColorFactor` for one colour, else per-vertex `COLOR_0` with vertices split per face so colours stay exact; `alphaMode` `BLEND` where alpha < 1 |
 
 use std::collections::HashMap;
 use std::fs::File;
@@ -81,6 +81,26 @@ impl ExportMesh<'_> {
     }
 }
 
+/// A set of coloured points (misc3d's `image3d` output), for the formats that hold points.
+#[derive(Debug, Clone, Copy)]
+pub struct ExportPoints<'a> {
+    /// Point positions.
+    pub positions: &'a [Vec3],
+    /// RGBA colours in [0, 1]: one for all points or one per point.
+    pub colors: &'a [[f64; 4]],
+}
+
+impl ExportPoints<'_> {
+    /// The colour of point `i`.
+    pub fn color(&self, i: usize) -> [f64; 4] {
+        if self.colors.len() == 1 {
+            self.colors[0]
+        } else {
+            self.colors[i]
+        }
+    }
+}
+
 /// The file formats [`export_scene`] writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
@@ -125,6 +145,11 @@ impl Format {
             .and_then(Format::from_name)
     }
 
+    /// True for the formats that can hold point sets (PLY, GLB).
+    pub fn supports_points(self) -> bool {
+        matches!(self, Format::Ply | Format::Glb)
+    }
+
     /// The file extension, without the dot.
     pub fn extension(self) -> &'static str {
         match self {
@@ -137,6 +162,51 @@ impl Format {
             Format::Glb => "glb",
         }
     }
+}
+
+fn check_colors(colors: &[[f64; 4]], what: &str) -> Result<()> {
+    if colors
+        .iter()
+        .flatten()
+        .any(|c| !(c.is_finite() && (0.0..=1.0).contains(c)))
+    {
+        return Err(Error::value(
+            "scene",
+            format!("{what}: colour components must lie in [0, 1]"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks point sets: finite positions, one colour or one per point, values in [0, 1].
+pub fn validate_points(points: &[ExportPoints<'_>]) -> Result<()> {
+    for (k, p) in points.iter().enumerate() {
+        if let Some(i) = p
+            .positions
+            .iter()
+            .position(|v| !v.iter().all(|c| c.is_finite()))
+        {
+            return Err(Error::value(
+                "scene",
+                format!(
+                    "point set {k}: point {i} is not finite ({:?})",
+                    p.positions[i]
+                ),
+            ));
+        }
+        let nc = p.colors.len();
+        if nc != 1 && nc != p.positions.len() {
+            return Err(Error::shape(
+                "scene",
+                format!(
+                    "point set {k}: {nc} colours; expected 1 or one per point ({})",
+                    p.positions.len()
+                ),
+            ));
+        }
+        check_colors(p.colors, &format!("point set {k}"))?;
+    }
+    Ok(())
 }
 
 /// Checks a scene before writing: finite vertices, indices in range, one normal per vertex,
@@ -186,17 +256,7 @@ pub fn validate(meshes: &[ExportMesh<'_>]) -> Result<()> {
                 ),
             ));
         }
-        if mesh
-            .colors
-            .iter()
-            .flatten()
-            .any(|c| !(c.is_finite() && (0.0..=1.0).contains(c)))
-        {
-            return Err(Error::value(
-                "scene",
-                format!("mesh {m}: colour components must lie in [0, 1]"),
-            ));
-        }
+        check_colors(mesh.colors, &format!("mesh {m}"))?;
     }
     Ok(())
 }
@@ -207,16 +267,29 @@ pub fn companion_path(path: &Path, format: Format) -> Option<PathBuf> {
 }
 
 /// Writes a scene in `format` to `path` (and, for OBJ, the `.mtl` beside it). Returns the
-/// paths written, the main file first.
+/// paths written, the main file first. `points` must be empty unless
+/// [`Format::supports_points`].
 ///
 /// # Errors
-/// [`validate`]'s errors; [`Error::Io`] (naming the path) when a file cannot be written.
+/// [`validate`]'s and [`validate_points`]' errors, point sets for a format without points;
+/// [`Error::Io`] (naming the path) when a file cannot be written.
 pub fn export_scene(
     path: &Path,
     format: Format,
     meshes: &[ExportMesh<'_>],
+    points: &[ExportPoints<'_>],
 ) -> Result<Vec<PathBuf>> {
     validate(meshes)?;
+    validate_points(points)?;
+    if !points.is_empty() && !format.supports_points() {
+        return Err(Error::value(
+            "scene",
+            format!(
+                "{} files cannot hold point sets (Points3D); use .ply or .glb, or leave them out",
+                format.extension().to_uppercase()
+            ),
+        ));
+    }
     let io =
         |p: &Path, e: std::io::Error| Error::Io(format!("path: cannot write {}: {e}", p.display()));
     let mut written = vec![path.to_path_buf()];
@@ -234,26 +307,28 @@ pub fn export_scene(
             mw.flush().map_err(|e| io(&mtl_path, e))?;
             written.push(mtl_path);
         }
-        None => write_to(&mut w, format, meshes).map_err(|e| io(path, e))?,
+        None => write_to(&mut w, format, meshes, points).map_err(|e| io(path, e))?,
     }
     w.flush().map_err(|e| io(path, e))?;
     Ok(written)
 }
 
 /// Writes a single-file format to `w` (for OBJ, only the `.obj` part, naming `scene.mtl`).
+/// Point sets are written by PLY and GLB and ignored by the other formats.
 pub fn write_to<W: Write>(
     w: &mut W,
     format: Format,
     meshes: &[ExportMesh<'_>],
+    points: &[ExportPoints<'_>],
 ) -> std::io::Result<()> {
     match format {
         Format::Off => off::write(w, meshes),
         Format::Idtf => idtf::write(w, meshes),
         Format::Asy => asy::write(w, meshes),
-        Format::Ply => ply::write(w, meshes),
+        Format::Ply => ply::write(w, meshes, points),
         Format::Obj => obj::write(w, &mut std::io::sink(), "scene.mtl", meshes),
         Format::Stl => stl::write(w, meshes),
-        Format::Glb => glb::write(w, meshes),
+        Format::Glb => glb::write(w, meshes, points),
     }
 }
 
@@ -411,7 +486,7 @@ pub(crate) mod tests {
         let s = scene();
         for f in Format::ALL {
             let mut out = Vec::new();
-            write_to(&mut out, f, &s.meshes()).unwrap();
+            write_to(&mut out, f, &s.meshes(), &[]).unwrap();
             assert!(out.len() > 50, "{f:?}");
         }
     }
@@ -423,9 +498,32 @@ pub(crate) mod tests {
             Path::new("/nonexistent-dir/x.off"),
             Format::Off,
             &s.meshes(),
+            &[],
         )
         .unwrap_err();
         assert!(matches!(e, Error::Io(_)), "{e:?}");
+    }
+
+    #[test]
+    fn points_only_where_the_format_holds_them() {
+        let s = scene();
+        let pos = [[0.0, 1.0, 2.0]];
+        let col = [[1.0, 0.0, 0.0, 0.5]];
+        let pts = [ExportPoints {
+            positions: &pos,
+            colors: &col,
+        }];
+        let dir = std::env::temp_dir();
+        let e =
+            export_scene(&dir.join("misc3d-pts.off"), Format::Off, &s.meshes(), &pts).unwrap_err();
+        assert!(e.to_string().contains("Points3D"), "{e}");
+        let bad = [[2.0, 0.0, 0.0, 1.0]];
+        let bad_pts = [ExportPoints {
+            positions: &pos,
+            colors: &bad,
+        }];
+        assert!(validate_points(&bad_pts).is_err());
+        assert!(validate_points(&pts).is_ok());
     }
 
     #[test]

@@ -2,14 +2,20 @@
 //! per face the indices (`uchar` count, `int` indices). All meshes are merged. Vertex colours
 //! are what most readers take (Blender, Open3D, meshio, MeshLab, trimesh), so a mesh whose
 //! faces differ in colour has its vertices split per face to keep every triangle's colour.
+//! Point sets follow the meshes' vertices as vertices that no face uses (normal 0).
 
 use std::io::{Result, Write};
 
-use super::{byte, vertex_colored, ExportMesh};
+use super::{byte, vertex_colored, ExportMesh, ExportPoints};
 
-pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()> {
+pub(crate) fn write<W: Write>(
+    w: &mut W,
+    meshes: &[ExportMesh<'_>],
+    points: &[ExportPoints<'_>],
+) -> Result<()> {
     let parts: Vec<_> = meshes.iter().map(vertex_colored).collect();
-    let nv: usize = parts.iter().map(|m| m.vertices.len()).sum();
+    let nv: usize = parts.iter().map(|m| m.vertices.len()).sum::<usize>()
+        + points.iter().map(|p| p.positions.len()).sum::<usize>();
     let nf: usize = parts.iter().map(|m| m.faces.len()).sum();
     write!(
         w,
@@ -25,6 +31,19 @@ pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()
             for (k, x) in v.iter().chain(n).enumerate() {
                 rec[4 * k..4 * k + 4].copy_from_slice(&(*x as f32).to_le_bytes());
             }
+            for k in 0..4 {
+                rec[24 + k] = byte(c[k]);
+            }
+            w.write_all(&rec)?;
+        }
+    }
+    for p in points {
+        for (i, v) in p.positions.iter().enumerate() {
+            rec = [0u8; 28];
+            for (k, x) in v.iter().enumerate() {
+                rec[4 * k..4 * k + 4].copy_from_slice(&(*x as f32).to_le_bytes());
+            }
+            let c = p.color(i);
             for k in 0..4 {
                 rec[24 + k] = byte(c[k]);
             }
@@ -55,7 +74,7 @@ mod tests {
     fn body_size_matches_the_header() {
         let s = scene();
         let mut out = Vec::new();
-        write(&mut out, &s.meshes()).unwrap();
+        write(&mut out, &s.meshes(), &[]).unwrap();
         let text = String::from_utf8_lossy(&out);
         // The tetrahedron has per-face colours: 12 split vertices; the triangle keeps 3.
         assert!(text.contains("element vertex 15\n"));

@@ -347,6 +347,13 @@ def test_idtf_structure(scene, tmp_path):
     assert len(find(top, "NODE", '"MODEL"')) == len(scene)
     (models,) = find(top, "RESOURCE_LIST", '"MODEL"')
     (materials,) = find(top, "RESOURCE_LIST", '"MATERIAL"')
+    (shaders,) = find(top, "RESOURCE_LIST", '"SHADER"')
+    shader_res = find(shaders[2], "RESOURCE")
+    assert len(shader_res) == len(scene)
+    assert [
+        any(ln == ["ATTRIBUTE_USE_VERTEX_COLOR", '"TRUE"'] for kind, ln in r[2] if kind == "line")
+        for r in shader_res
+    ] == [len(t.color) > 1 for t in scene]
     assert value(models[2], "RESOURCE_COUNT") == [str(len(scene))]
     res = find(models[2], "RESOURCE")
     mats = find(materials[2], "RESOURCE")

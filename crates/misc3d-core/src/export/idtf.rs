@@ -1,7 +1,8 @@
 //! IDTF, the text source of U3D (for 3-D PDF): one MODEL node and MESH resource per mesh with
 //! vertex normals, one shader and material per mesh (diffuse colour and opacity from its first
 //! face, as misc3d) and, where faces differ in colour, a diffuse colour list with one entry per
-//! distinct RGBA and per-face colour indices, so per-triangle colours survive.
+//! distinct RGBA and per-face colour indices (with the shader's `ATTRIBUTE_USE_VERTEX_COLOR`),
+//! so per-triangle colours survive.
 
 use std::io::{Result, Write};
 
@@ -104,11 +105,15 @@ pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()
     }
     w.write_all(b"}\n\n")?;
     writeln!(w, "RESOURCE_LIST \"SHADER\" {{\n\tRESOURCE_COUNT {ns}")?;
-    for s in 0..ns {
+    for (s, m) in meshes.iter().enumerate() {
+        writeln!(w, "\tRESOURCE {s} {{\n\t\tRESOURCE_NAME \"Shader{s}\"")?;
+        if !m.is_uniform() {
+            // The per-face colour list is used only when the shader asks for it.
+            w.write_all(b"\t\tATTRIBUTE_USE_VERTEX_COLOR \"TRUE\"\n")?;
+        }
         writeln!(
             w,
-            "\tRESOURCE {s} {{\n\t\tRESOURCE_NAME \"Shader{s}\"\n\t\tSHADER_MATERIAL_NAME \"Material{s}\"\n\
-             \t\tSHADER_ACTIVE_TEXTURE_COUNT 0\n\t}}"
+            "\t\tSHADER_MATERIAL_NAME \"Material{s}\"\n\t\tSHADER_ACTIVE_TEXTURE_COUNT 0\n\t}}"
         )?;
     }
     w.write_all(b"}\n\n")?;
@@ -177,5 +182,9 @@ mod tests {
         assert!(text.contains("MODEL_DIFFUSE_COLOR_COUNT 0"));
         assert!(text.contains("MATERIAL_DIFFUSE 0.2 0.4 0.6"));
         assert!(text.contains("MATERIAL_OPACITY 1.0"));
+        assert_eq!(
+            text.matches("ATTRIBUTE_USE_VERTEX_COLOR \"TRUE\"").count(),
+            1
+        );
     }
 }

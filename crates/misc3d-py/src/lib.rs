@@ -14,6 +14,7 @@ mod mesh;
 mod render;
 #[cfg(feature = "view")]
 mod view;
+mod volume;
 
 /// The native module `misc3d._misc3d`.
 #[pymodule]
@@ -26,6 +27,7 @@ fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     isosurface::register(m)?;
     render::register(m)?;
     export::register(m)?;
+    volume::register(m)?;
     #[cfg(feature = "view")]
     view::register(m)?;
     Ok(())

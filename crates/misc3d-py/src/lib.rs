@@ -1,4 +1,6 @@
 //! PyO3 glue for misc3d: registration only; one file a topic.
+// Binding functions return tuples of numpy arrays; naming each tuple type would not help.
+#![allow(clippy::type_complexity)]
 
 use pyo3::prelude::*;
 
@@ -12,6 +14,7 @@ mod mesh;
 mod render;
 #[cfg(feature = "view")]
 mod view;
+mod volume;
 
 /// The native module `misc3d._misc3d`.
 #[pymodule]
@@ -24,6 +27,7 @@ fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     isosurface::register(m)?;
     render::register(m)?;
     export::register(m)?;
+    volume::register(m)?;
     #[cfg(feature = "view")]
     view::register(m)?;
     Ok(())

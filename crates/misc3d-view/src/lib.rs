@@ -15,6 +15,7 @@ pub mod offscreen;
 pub mod protocol;
 pub mod renderer;
 pub mod scene;
+pub mod slices;
 
 use app::{App, View, VolumeSource};
 use protocol::{Command, Incoming, Reply};

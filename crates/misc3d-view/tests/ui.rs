@@ -41,12 +41,13 @@ fn level_slider_changes_the_mesh() {
     let before = h.state().views[0].scene.n_triangles();
     let rev = h.state().views[0].revision;
     assert!(before > 0);
-    h.get_by_role_and_label(egui::accesskit::Role::Slider, "level").set_value_accesskit(8.0);
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "level")
+        .set_value_accesskit(3.5);
     h.run();
     let v = &h.state().views[0];
-    assert_eq!(v.source.as_ref().unwrap().level, 8.0);
+    assert_eq!(v.source.as_ref().unwrap().level, 3.5);
     assert!(v.revision > rev, "no re-contour");
-    // a bigger ball: more surface
+    // a bigger ball (radius 1.87 instead of 1.41, still inside the grid): more surface
     assert!(
         v.scene.n_triangles() > before,
         "{} vs {before}",

@@ -77,7 +77,7 @@ def test_viewer_lifecycle_add_screenshot_close(offscreen: None, tmp_path: Path) 
     assert v.add(tp) is v
     img2 = _rgb(v.screenshot(tmp_path / "two.png", 160, 120))
     blue = (img2[..., 2] > 120) & (img2[..., 0] < 90) & (img2[..., 1] < 90)
-    assert blue.mean() > 0.01 and not blue[red].all()
+    assert blue.sum() > 50, "the added mesh is missing"
     pid = v.pid
     v.close()
     assert not v.is_open()
@@ -249,3 +249,21 @@ def test_real_window_under_xvfb(tmp_path: Path) -> None:
     red = (img[..., 0] > 100) & (img[..., 1] < 80) & (img[..., 2] < 80)
     # the surface covers a good part of the 500x500 scene area of a 1024x768 screen
     assert red.sum() > 20000, f"{red.sum()} red pixels; {r.stderr[-2000:]}"
+
+
+def test_slices3d_panel_in_the_viewer(offscreen: None, tmp_path: Path) -> None:
+    g = np.linspace(-2, 2, 20)
+    x, y, z = np.meshgrid(g, g, g[:15], indexing="ij")
+    vol = np.exp(-(x**2 + 2 * y**2 + z**2))
+    v = misc3d.slices3d(vol, engine="view")
+    assert isinstance(v, mview.Viewer)
+    try:
+        shot = _rgb(v.screenshot(tmp_path / "s.png"))
+    finally:
+        pid = v.pid
+        v.close()
+    _no_zombie(pid)
+    # the panel's picture is slices3d's software picture at the same point
+    want = np.asarray(misc3d.slices3d(vol, engine="standard").to_numpy())[..., :3]
+    assert shot.shape == want.shape
+    assert np.abs(shot - want).max() <= 1

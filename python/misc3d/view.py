@@ -23,7 +23,7 @@ from typing import IO, Any
 
 import numpy as np
 
-__all__ = ["Viewer", "ViewerError", "draw_scene_view", "show", "main"]
+__all__ = ["Viewer", "ViewerError", "draw_scene_view", "slices3d_view", "show", "main"]
 
 _OPEN: list[Viewer] = []
 _WARNED = False
@@ -115,6 +115,50 @@ def _encode_scene(
             )
         )
         out += [_f32(p.positions), _f32(p.colors), _f32(p.alphas)]
+    return b"".join(out)
+
+
+def _frames(a: Any) -> tuple[Any, int, bool]:
+    arr = np.asarray(a)
+    if arr.ndim == 4:
+        return np.ascontiguousarray(np.moveaxis(arr, 3, 0), dtype="<f4"), arr.shape[3], True
+    return np.ascontiguousarray(arr, dtype="<f4"), 1, False
+
+
+def _encode_slices(a1: Any, a2: Any, index: Any, opts: dict[str, Any]) -> bytes:
+    d1, f1, four1 = _frames(a1)
+    nx, ny, nz = np.asarray(a1).shape[:3]
+    out = [struct.pack("<BIIIIB", 5, nx, ny, nz, f1, int(four1)), d1.tobytes()]
+    if a2 is None:
+        out.append(b"\x00")
+    else:
+        d2, f2, four2 = _frames(a2)
+        out += [struct.pack("<BIB", 1, f2, int(four2)), d2.tobytes()]
+
+    def scale(col: Any, lim: Any) -> bytes:
+        c = np.asarray(col, dtype="<f4").reshape(-1, 4)
+        return struct.pack("<I", len(c)) + c.tobytes() + struct.pack("<2d", *lim)
+
+    out.append(scale(opts["col1"], opts["rlim1"]))
+    if opts.get("col2") is not None and opts.get("rlim2") is not None:
+        out += [b"\x01", scale(opts["col2"], opts["rlim2"])]
+    else:
+        out.append(b"\x00")
+    idx = [int(i) for i in index] + [0] * (4 - len(index))
+    out.append(
+        struct.pack(
+            "<fB4f3fI4I",
+            float(opts.get("alpha", 1.0)),
+            int(bool(opts.get("cross", True))),
+            *[float(x) for x in opts.get("bg", (1, 1, 1, 1))],
+            *[float(x) for x in opts.get("spacing", (1, 1, 1))],
+            int(opts.get("width", 640)),
+            *idx[:4],
+        )
+    )
+    for text in (str(opts.get("main", "")), str(opts.get("layout", "counterclockwise"))):
+        b = text.encode()
+        out += [struct.pack("<I", len(b)), b]
     return b"".join(out)
 
 
@@ -233,6 +277,12 @@ class Viewer:
             _screen_list(screen),
             bool(scale),
         )
+        self._request(payload)
+        return self
+
+    def show_slices(self, a1: Any, a2: Any, index: Any, opts: dict[str, Any]) -> Viewer:
+        """Shows slices3d's panel of ``a1`` (overlay ``a2``) in this window."""
+        payload = _encode_slices(a1, a2, index, opts)
         self._request(payload)
         return self
 
@@ -401,6 +451,28 @@ def draw_scene_view(
     v = Viewer()
     try:
         return v.show_scene(scene, **opts)
+    except Exception:
+        v.close()
+        raise
+
+
+def slices3d_view(a1: Any, a2: Any = None, index: Any = (0, 0, 0, 0), **opts: Any) -> Viewer:
+    """slices3d's interactive panel (called by :func:`misc3d.slices3d` with ``engine="view"``).
+
+    Raises
+    ------
+    RuntimeError
+        Where no display can be opened (the caller falls back to the standard engine).
+    """
+    from . import _misc3d
+
+    if not getattr(_misc3d, "HAS_VIEWER", False):
+        raise RuntimeError("this build has no viewer")
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and not _offscreen():
+        raise RuntimeError("no display")
+    v = Viewer()
+    try:
+        return v.show_slices(a1, a2, index, opts)
     except Exception:
         v.close()
         raise

@@ -249,6 +249,58 @@ fn viewer_frame_ms(h: &Headless, m: &Mesh, frames: usize, alpha: f32) -> (f64, f
     (median(times), upload)
 }
 
+/// misc3d's nmix3(x, y, z, .5, .5) on an n³ grid over [-2, 2]³ (x = 1..n in the viewer).
+fn nmix3(n: usize) -> misc3d_view::npy::Volume {
+    let d = |x: f32, m: f32| {
+        (-(x - m) * (x - m) / (2.0 * 0.25)).exp() / (0.5 * (2.0 * std::f32::consts::PI).sqrt())
+    };
+    let g: Vec<f32> = (0..n)
+        .map(|i| -2.0 + 4.0 * i as f32 / (n - 1) as f32)
+        .collect();
+    let mut data = Vec::with_capacity(n * n * n);
+    for &x in &g {
+        for &y in &g {
+            for &z in &g {
+                data.push(
+                    0.4 * d(x, 0.5) * d(y, 0.5) * d(z, 0.5)
+                        + 0.3 * d(x, -0.5) * d(y, -0.5) * d(z, -0.5)
+                        + 0.3 * d(x, 0.5) * d(y, -0.75) * d(z, 0.5),
+                );
+            }
+        }
+    }
+    misc3d_view::npy::Volume {
+        dims: [n, n, n],
+        frames: 1,
+        data,
+    }
+}
+
+fn recontour(h: &Headless) {
+    let n: usize = std::env::var("MISC3D_BENCH_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(256);
+    let vol = nmix3(n);
+    println!("\nre-contour latency, nmix3 {n}³ (contour with misc3d-core MC33 + GPU upload), level moved each time:");
+    println!("| level | triangles | contour ms | upload ms | total ms |");
+    println!("|---:|---:|---:|---:|---:|");
+    let cam = Camera::default_for([[1.0; 3], [n as f32; 3]]);
+    for level in [0.02f32, 0.021, 0.05, 0.051, 0.1] {
+        let t0 = Instant::now();
+        let m = misc3d_view::contour::isosurface(&vol, 0, level, [1.0, 0.0, 0.0, 1.0]);
+        let tc = t0.elapsed().as_secs_f64() * 1e3;
+        let nt = m.faces.len();
+        let scene = Scene::from_mesh(m);
+        let t1 = Instant::now();
+        let gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
+        wait(h);
+        let tu = t1.elapsed().as_secs_f64() * 1e3;
+        drop(gpu);
+        println!("| {level} | {nt} | {tc:.1} | {tu:.1} | {:.1} |", tc + tu);
+    }
+}
+
 fn main() {
     let h = Headless::new().expect("GPU");
     println!("adapter: {}", describe(&h.adapter.get_info()));
@@ -259,6 +311,10 @@ fn main() {
         .unwrap_or_else(|| vec![200_000, 1_000_000, 5_000_000]);
     println!("| triangles | raw wgpu ms | viewer ms | ratio | viewer fps | upload ms | viewer alpha 0.5 ms (sorted) |");
     println!("|---:|---:|---:|---:|---:|---:|---:|");
+    if std::env::var("MISC3D_BENCH_SKIP_FRAMES").is_ok() {
+        recontour(&h);
+        return;
+    }
     for n in sizes {
         let m = sphere(n);
         let frames = if n > 2_000_000 { 3 } else { 5 };
@@ -272,4 +328,5 @@ fn main() {
             1000.0 / view
         );
     }
+    recontour(&h);
 }

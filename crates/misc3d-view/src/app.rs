@@ -20,6 +20,45 @@ use std::sync::Arc;
 pub enum Mode {
     /// The 3D scene of the active view.
     Scene3d,
+    /// slices3d's three planes ([`crate::slices`]).
+    Slices,
+}
+
+/// slices3d's panel with what its software picture (screenshots) needs.
+pub struct SlicesView {
+    /// The interactive panel.
+    pub panel: crate::slices::SlicesPanel,
+    vol1: crate::slices::VolumeData,
+    vol2: Option<crate::slices::VolumeData>,
+    style: misc3d_core::volume::SlicesStyle,
+}
+
+impl SlicesView {
+    /// Builds the panel of a `SLICES` request.
+    pub fn new(r: crate::protocol::SlicesRequest) -> Result<Self, String> {
+        let style = r.opts.style.clone();
+        let panel = crate::slices::SlicesPanel::new(r.vol1.clone(), r.vol2.clone(), r.opts)?;
+        Ok(SlicesView {
+            panel,
+            vol1: r.vol1,
+            vol2: r.vol2,
+            style,
+        })
+    }
+
+    /// The software picture of the panel's current point (misc3d_core::volume::render_slices).
+    pub fn picture(&self) -> Result<image::RgbaImage, String> {
+        use misc3d_core::volume::Voxels;
+        let (pic, _) = misc3d_core::volume::render_slices(
+            &self.vol1,
+            self.vol2.as_ref().map(|v| v as &dyn Voxels),
+            &self.style,
+            self.panel.index(),
+        )
+        .map_err(|e| e.to_string())?;
+        image::RgbaImage::from_raw(pic.width, pic.height, pic.rgba)
+            .ok_or_else(|| "bad slices picture".to_string())
+    }
 }
 
 /// A volume whose isosurface a view shows, with the controls' state.
@@ -150,6 +189,8 @@ pub struct App {
     pub active: usize,
     /// What the central area shows.
     pub mode: Mode,
+    /// slices3d's panel (mode [`Mode::Slices`]).
+    pub slices: Option<SlicesView>,
     inbox: Option<Receiver<Incoming>>,
     outbox: Option<Sender<Reply>>,
     gpu: Option<egui_wgpu::RenderState>,
@@ -169,6 +210,7 @@ impl App {
             views,
             active: 0,
             mode: Mode::Scene3d,
+            slices: None,
             inbox,
             outbox,
             gpu: None,
@@ -225,12 +267,22 @@ impl App {
             } => {
                 apply_scene(&mut self.views, add, scene, settings, view);
                 self.active = self.views.len() - 1;
+                self.mode = Mode::Scene3d;
                 ctx.request_repaint();
                 Reply::Ok(format!(
                     "{} triangles",
                     self.views[self.active].scene.n_triangles()
                 ))
             }
+            Command::Slices(r) => match SlicesView::new(*r) {
+                Ok(s) => {
+                    self.slices = Some(s);
+                    self.mode = Mode::Slices;
+                    ctx.request_repaint();
+                    Reply::Ok("slices".into())
+                }
+                Err(e) => Reply::Err(e),
+            },
             Command::Screenshot {
                 path,
                 width,
@@ -256,6 +308,9 @@ impl App {
 
     /// Renders the active view at `width` x `height` with the window's device.
     pub fn screenshot(&mut self, width: u32, height: u32) -> Result<image::RgbaImage, String> {
+        if let (Mode::Slices, Some(s)) = (self.mode, &self.slices) {
+            return s.picture();
+        }
         let (Some(rs), Some(r)) = (&self.gpu, &self.shot_renderer) else {
             return Err("screenshot: no GPU device".into());
         };
@@ -278,14 +333,21 @@ impl App {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.poll_commands(&ctx);
-        egui::Panel::left("misc3d controls")
-            .resizable(true)
-            .default_size(220.0)
-            .show(ui, |ui| {
-                self.controls(ui);
-            });
+        if self.mode == Mode::Scene3d {
+            egui::Panel::left("misc3d controls")
+                .resizable(true)
+                .default_size(220.0)
+                .show(ui, |ui| {
+                    self.controls(ui);
+                });
+        }
         egui::CentralPanel::default().show(ui, |ui| match self.mode {
             Mode::Scene3d => self.scene_ui(ui),
+            Mode::Slices => {
+                if let Some(s) = self.slices.as_mut() {
+                    egui::ScrollArea::both().show(ui, |ui| s.panel.ui(ui));
+                }
+            }
         });
     }
 

@@ -301,6 +301,7 @@ fn spawn_pipe_threads() -> (mpsc::Receiver<Incoming>, mpsc::Sender<Reply>) {
 pub fn serve_headless(inbox: mpsc::Receiver<Incoming>, outbox: mpsc::Sender<Reply>) {
     let gpu = offscreen::Headless::new();
     let mut views: Vec<View> = Vec::new();
+    let mut slices: Option<app::SlicesView> = None;
     for cmd in inbox {
         let (reply, stop) = match cmd {
             Err(e) => (Reply::Err(e), false),
@@ -312,12 +313,20 @@ pub fn serve_headless(inbox: mpsc::Receiver<Incoming>, outbox: mpsc::Sender<Repl
                 },
                 false,
             ),
+            Ok(Command::Slices(r)) => match app::SlicesView::new(*r) {
+                Ok(s) => {
+                    slices = Some(s);
+                    (Reply::Ok("slices".into()), false)
+                }
+                Err(e) => (Reply::Err(e), false),
+            },
             Ok(Command::Scene {
                 add,
                 scene,
                 settings,
                 view,
             }) => {
+                slices = None;
                 app::apply_scene(&mut views, add, scene, settings, view);
                 (
                     Reply::Ok(format!(
@@ -333,6 +342,12 @@ pub fn serve_headless(inbox: mpsc::Receiver<Incoming>, outbox: mpsc::Sender<Repl
                 height,
             }) => {
                 let r = match (&gpu, views.last()) {
+                    _ if slices.is_some() => slices.as_ref().map_or(Err(String::new()), |s| {
+                        s.picture().and_then(|img| {
+                            img.save(&path)
+                                .map_err(|e| format!("screenshot: cannot write {path}: {e}"))
+                        })
+                    }),
                     (Err(e), _) => Err(e.clone()),
                     (_, None) => Err("screenshot: no scene".to_string()),
                     (Ok(h), Some(v)) => h

@@ -17,6 +17,17 @@
 //!   f32 positions[3 k], f32 colors[4 n_colors], f32 alphas[n_alphas]
 //! ```
 //!
+//! `SLICES` (5), slices3d's panel:
+//!
+//! ```text
+//! u32 nx, ny, nz, frames; u8 four_d; f32 data[nx ny nz frames] (frames slowest, then x, y, z)
+//! u8 has_vol2; [u32 frames2; u8 four_d2; f32 data2[nx ny nz frames2]]
+//! u32 n_col1; f32 col1[4 n_col1]; f64 lo1, hi1
+//! u8 has_scale2; [u32 n_col2; f32 col2[4 n_col2]; f64 lo2, hi2]
+//! f32 alpha; u8 cross; f32x4 bg; f32x3 spacing; u32 width; u32x4 index
+//! u32 n; main[n] (UTF-8); u32 n; layout[n] (UTF-8)
+//! ```
+//!
 //! `SCREENSHOT` (2): `u32 width, u32 height`, then the UTF-8 path. `CLOSE` (3). `INFO` (4): the
 //! adapter in use.
 
@@ -48,10 +59,23 @@ pub enum Command {
         /// Height in pixels.
         height: u32,
     },
+    /// Show slices3d's panel of a volume (and an overlay).
+    Slices(Box<SlicesRequest>),
     /// Close the window and exit.
     Close,
     /// Describe the GPU adapter.
     Info,
+}
+
+/// The volumes and options of a `SLICES` request.
+#[derive(Debug)]
+pub struct SlicesRequest {
+    /// The base volume.
+    pub vol1: crate::slices::VolumeData,
+    /// The overlay.
+    pub vol2: Option<crate::slices::VolumeData>,
+    /// Colours, limits, layout, title and the starting point.
+    pub opts: crate::slices::SlicesOptions,
 }
 
 /// What the pipe reader hands to the UI: a request, or why one could not be decoded.
@@ -274,10 +298,86 @@ pub fn decode(frame: &[u8]) -> Result<Command, String> {
                 height,
             })
         }
+        5 => decode_slices(&mut c).map(|r| Command::Slices(Box::new(r))),
         3 => Ok(Command::Close),
         4 => Ok(Command::Info),
         op => Err(format!("unknown opcode {op}")),
     }
+}
+
+fn f64s(c: &mut Cursor<'_>, n: usize, what: &str) -> Result<Vec<f64>, String> {
+    let s = c.take(n * 8, what)?;
+    Ok(s.chunks_exact(8)
+        .map(|b| f64::from_le_bytes(std::array::from_fn(|i| b[i])))
+        .collect())
+}
+
+fn text(c: &mut Cursor<'_>, what: &str) -> Result<String, String> {
+    let n = c.n(what)?;
+    String::from_utf8(c.take(n, what)?.to_vec()).map_err(|_| format!("{what}: not UTF-8"))
+}
+
+fn scale(c: &mut Cursor<'_>, arg: &'static str) -> Result<misc3d_core::volume::ColorScale, String> {
+    let n = c.n(arg)?;
+    let cols: Vec<[f64; 4]> = c
+        .f32s(4 * n, arg)?
+        .chunks_exact(4)
+        .map(|q| [q[0], q[1], q[2], q[3]].map(f64::from))
+        .collect();
+    let lim = f64s(c, 2, arg)?;
+    misc3d_core::volume::ColorScale::new(cols, (lim[0], lim[1]), arg).map_err(|e| e.to_string())
+}
+
+fn decode_slices(c: &mut Cursor<'_>) -> Result<SlicesRequest, String> {
+    use crate::slices::{SlicesOptions, VolumeData};
+    let dims = [c.n("nx")?, c.n("ny")?, c.n("nz")?];
+    let frames = c.n("frames")?;
+    let four_d = c.u8("four_d")? != 0;
+    let n3 = dims
+        .iter()
+        .try_fold(1usize, |a, &d| a.checked_mul(d))
+        .ok_or("volume too large")?;
+    let count = |f: usize| {
+        n3.checked_mul(f)
+            .ok_or_else(|| "volume too large".to_string())
+    };
+    let vol1 = VolumeData::new(c.f32s(count(frames)?, "vol1")?, dims, frames, four_d)?;
+    let vol2 = if c.u8("has_vol2")? != 0 {
+        let f2 = c.n("frames2")?;
+        let d2 = c.u8("four_d2")? != 0;
+        Some(VolumeData::new(c.f32s(count(f2)?, "vol2")?, dims, f2, d2)?)
+    } else {
+        None
+    };
+    let scale1 = scale(c, "col1")?;
+    let scale2 = if c.u8("has_scale2")? != 0 {
+        Some(scale(c, "col2")?)
+    } else {
+        None
+    };
+    let alpha = f64::from(c.f32s(1, "alpha")?[0]);
+    let cross = c.u8("cross")? != 0;
+    let bg = c.f32s(4, "bg")?;
+    let sp = c.f32s(3, "spacing")?;
+    let width = c.u32("width")?;
+    let idx = c.u32s(4, "index")?;
+    let main = text(c, "main")?;
+    let layout =
+        misc3d_core::volume::Layout::parse(&text(c, "layout")?).map_err(|e| e.to_string())?;
+    let mut opts = SlicesOptions::defaults(&vol1, &main)?;
+    opts.style = misc3d_core::volume::SlicesStyle {
+        scale1,
+        scale2,
+        alpha,
+        cross,
+        main,
+        bg: [bg[0], bg[1], bg[2], bg[3]].map(f64::from),
+        spacing: [sp[0], sp[1], sp[2]].map(f64::from),
+        layout,
+        width: width.clamp(16, 8192),
+    };
+    opts.index = Some([idx[0], idx[1], idx[2], idx[3]].map(|i| i as usize));
+    Ok(SlicesRequest { vol1, vol2, opts })
 }
 
 /// Encodes a scene request (Rust senders: tests and benchmarks).

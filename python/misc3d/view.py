@@ -371,7 +371,7 @@ _IGNORED = {
 
 def draw_scene_view(
     scene: Any,
-    add: bool = False,
+    add: Any = False,
     light: Any = (0, 0, 1),
     col_bg: Any = "white",
     fill: bool = True,

@@ -316,7 +316,8 @@ mod tests {
         let a = parse(&npy("<i2", false, "(2, 3, 2)", &c)).unwrap();
         let b = parse(&npy("<i2", true, "(2, 3, 2)", &f)).unwrap();
         assert_eq!(a, b);
-        assert_eq!(a.data[(1 * 3 + 2) * 2 + 1], 121.0);
+        let (x, y, z) = (1, 2, 1);
+        assert_eq!(a.data[(x * 3 + y) * 2 + z], 121.0);
     }
 
     #[test]

@@ -626,7 +626,7 @@ impl GpuScene {
 /// R's `pretty()` in short: about `n` round tick values covering `[lo, hi]`.
 pub fn pretty(lo: f32, hi: f32, n: usize) -> Vec<f32> {
     let span = hi - lo;
-    if !(span > 0.0) || !span.is_finite() {
+    if !span.is_finite() || span <= 0.0 {
         return vec![lo];
     }
     let raw = span / n.max(1) as f32;

@@ -304,6 +304,10 @@ fn recontour(h: &Headless) {
 fn main() {
     let h = Headless::new().expect("GPU");
     println!("adapter: {}", describe(&h.adapter.get_info()));
+    println!(
+        "indexed opaque path (PRIMITIVE_INDEX): {}",
+        h.renderer.has_fast_path()
+    );
     println!("target 1024x1024, MSAA {}x; median of the frames after a warm-up frame, each with a new rotation", h.renderer.samples);
     let sizes: Vec<usize> = std::env::var("MISC3D_BENCH_SIZES")
         .ok()

@@ -241,12 +241,21 @@ pub fn run_window(
     inbox: Option<mpsc::Receiver<Incoming>>,
     outbox: Option<mpsc::Sender<Reply>>,
 ) -> i32 {
-    let options = eframe::NativeOptions {
+    let mut options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([o.size[0] as f32 + 220.0, o.size[1] as f32])
             .with_title(o.title.clone()),
         ..Default::default()
     };
+    // the renderer's fast opaque path needs PRIMITIVE_INDEX: ask for it where the adapter has it
+    if let egui_wgpu::WgpuSetup::CreateNew(c) = &mut options.wgpu_options.wgpu_setup {
+        let prev = c.device_descriptor.clone();
+        c.device_descriptor = std::sync::Arc::new(move |a| {
+            let mut d = prev(a);
+            d.required_features |= a.features() & egui_wgpu::wgpu::Features::PRIMITIVE_INDEX;
+            d
+        });
+    }
     let r = eframe::run_native(
         &o.title,
         options,

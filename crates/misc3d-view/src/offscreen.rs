@@ -51,7 +51,7 @@ impl Headless {
         let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("misc3d headless"),
-            required_features: wgpu::Features::empty(),
+            required_features: adapter.features() & wgpu::Features::PRIMITIVE_INDEX,
             required_limits: limits,
             ..Default::default()
         }))

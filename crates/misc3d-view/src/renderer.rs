@@ -144,6 +144,8 @@ pub struct Renderer {
     bbox: wgpu::RenderPipeline,
     pt_opaque: wgpu::RenderPipeline,
     pt_blend: wgpu::RenderPipeline,
+    /// The indexed opaque path (devices with `PRIMITIVE_INDEX`).
+    fast: Option<wgpu::RenderPipeline>,
     /// Samples per pixel of the pipelines (4 where the adapter allows it).
     pub samples: u32,
 }
@@ -240,7 +242,60 @@ impl Renderer {
             })
         };
         use wgpu::PrimitiveTopology::{LineList, TriangleList};
+        let fast = device
+            .features()
+            .contains(wgpu::Features::PRIMITIVE_INDEX)
+            .then(|| {
+                let src = format!(
+                    "enable primitive_index;\n{}\n{}",
+                    include_str!("shaders/scene.wgsl"),
+                    include_str!("shaders/fast.wgsl")
+                );
+                let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("misc3d fast.wgsl"),
+                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                });
+                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("misc3d tri fast"),
+                    layout: Some(&pl),
+                    vertex: wgpu::VertexState {
+                        module: &m,
+                        entry_point: Some("vs_fast"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    primitive: wgpu::PrimitiveState {
+                        topology: TriangleList,
+                        cull_mode: None,
+                        ..Default::default()
+                    },
+                    depth_stencil: Some(wgpu::DepthStencilState {
+                        format: DEPTH_FORMAT,
+                        depth_write_enabled: Some(true),
+                        depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                        stencil: Default::default(),
+                        bias: Default::default(),
+                    }),
+                    multisample: wgpu::MultisampleState {
+                        count: samples,
+                        ..Default::default()
+                    },
+                    fragment: Some(wgpu::FragmentState {
+                        module: &m,
+                        entry_point: Some("fs_fast"),
+                        compilation_options: Default::default(),
+                        targets: &[Some(wgpu::ColorTargetState {
+                            format: COLOR_FORMAT,
+                            blend,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        })],
+                    }),
+                    multiview_mask: None,
+                    cache: None,
+                })
+            });
         Renderer {
+            fast,
             tri_opaque: make(
                 "misc3d tri opaque",
                 "vs_tri",
@@ -278,6 +333,11 @@ impl Renderer {
             layout,
             samples,
         }
+    }
+
+    /// Whether the indexed opaque path (`PRIMITIVE_INDEX`) is in use.
+    pub fn has_fast_path(&self) -> bool {
+        self.fast.is_some()
     }
 
     /// Encodes one frame of `scene` seen by `cam` into `target`.
@@ -344,9 +404,18 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &scene.bind_group, &[]);
-        if scene.n_opaque > 0 {
+        let mut first = 0;
+        if let (Some(fast), Some(ib)) = (&self.fast, &scene.fast_index) {
+            if scene.n_fast > 0 {
+                pass.set_pipeline(fast);
+                pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..3 * scene.n_fast, 0, 0..1);
+                first = scene.n_fast;
+            }
+        }
+        if scene.n_opaque > first {
             pass.set_pipeline(&self.tri_opaque);
-            pass.draw(0..3 * scene.n_opaque, 0..1);
+            pass.draw(3 * first..3 * scene.n_opaque, 0..1);
         }
         if scene.n_wire > 0 {
             pass.set_pipeline(&self.wire);
@@ -386,6 +455,8 @@ pub struct GpuScene {
     box_vertices: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     n_opaque: u32,
+    n_fast: u32,
+    fast_index: Option<wgpu::Buffer>,
     n_blend: u32,
     n_wire: u32,
     n_box: u32,
@@ -425,6 +496,9 @@ impl GpuScene {
         let mut tris: Vec<u32> = Vec::new();
         let mut params: Vec<MeshParams> = Vec::new();
         let mut opaque: Vec<u32> = Vec::new();
+        let mut opaque_slow: Vec<u32> = Vec::new();
+        let mut fast_faces: Vec<u32> = Vec::new();
+        let has_fast = renderer.fast.is_some();
         let mut wire: Vec<u32> = Vec::new();
         let mut blend_tris = Vec::new();
         let mut tri_id = 0u32;
@@ -458,8 +532,11 @@ impl GpuScene {
                             .iter()
                             .fold(Vec3::ZERO, |s, &k| s + Vec3::from(m.vertices[k as usize]));
                         blend_tris.push((((c / 3.0 - cam.mid) * inv_half).into(), tri_id));
-                    } else {
+                    } else if has_fast && m.smooth != 1 {
                         opaque.push(tri_id);
+                        fast_faces.extend(f.iter().map(|&k| k + base));
+                    } else {
+                        opaque_slow.push(tri_id);
                     }
                     if m.col_mesh.is_some() {
                         wire.push(tri_id);
@@ -470,6 +547,8 @@ impl GpuScene {
                 tri_id += 1;
             }
         }
+        let n_fast = opaque.len() as u32;
+        opaque.extend(opaque_slow);
         let n_opaque = opaque.len() as u32;
         let n_blend = blend_tris.len() as u32;
         let n_wire = wire.len() as u32;
@@ -541,6 +620,13 @@ impl GpuScene {
             bytemuck::cast_slice(&porder_host),
             true,
         );
+        let fast_index = (!fast_faces.is_empty()).then(|| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("misc3d fast index"),
+                contents: bytemuck::cast_slice(&fast_faces),
+                usage: wgpu::BufferUsages::INDEX,
+            })
+        });
         let box_vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("misc3d box"),
             contents: bytemuck::cast_slice(&box_v),
@@ -569,6 +655,8 @@ impl GpuScene {
             box_vertices,
             bind_group,
             n_opaque,
+            n_fast,
+            fast_index,
             n_blend,
             n_wire,
             n_box: box_v.len() as u32,

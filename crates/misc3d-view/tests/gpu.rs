@@ -42,6 +42,10 @@ fn adapter_is_vulkan_cpu() {
         "expected lavapipe (CPU), got {info:?}"
     );
     assert_eq!(gpu().renderer.samples, 4, "MSAA 4x expected");
+    assert!(
+        gpu().renderer.has_fast_path(),
+        "lavapipe has PRIMITIVE_INDEX: the indexed path is expected"
+    );
 }
 
 /// A unit square in the plane z = 0 facing +z (counter-clockwise seen from +z).

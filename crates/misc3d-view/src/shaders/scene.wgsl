@@ -122,7 +122,10 @@ fn fs_tri(in: TriOut) -> @location(0) vec4<f32> {
     } else {
         n = -n;
     }
-    let col = unpack4x8unorm(packed);
+    return shade(n, unpack4x8unorm(packed), m);
+}
+
+fn shade(n: vec3<f32>, col: vec4<f32>, m: MeshParams) -> vec4<f32> {
     let L = u.light.xyz;
     let V = vec3<f32>(0.0, 0.0, 1.0);
     let H = safe_normalize(L + V);

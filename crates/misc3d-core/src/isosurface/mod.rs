@@ -128,8 +128,16 @@ pub fn contour<T: Sample>(
     let mut perm = [0usize, 1, 2];
     perm.sort_by_key(|&a| (st[a].unsigned_abs(), a));
     let odd = (perm[0] > perm[1]) as u8 + (perm[0] > perm[2]) as u8 + (perm[1] > perm[2]) as u8;
+    let v = vol.permuted_axes(perm);
+    let fast = if v.strides().iter().all(|&s| s >= 0) {
+        let st = [v.strides()[0] as usize, v.strides()[1] as usize, v.strides()[2] as usize];
+        v.to_slice_memory_order().map(|d| (d, st))
+    } else {
+        None
+    };
     let ctx = Ctx {
-        v: vol.permuted_axes(perm),
+        v,
+        fast,
         mask: mask.map(|m| m.permuted_axes(perm)),
         g: perm.map(|a| grids[a]),
         perm,
@@ -145,6 +153,8 @@ const NONE: u32 = u32::MAX;
 
 struct Ctx<'a, T> {
     v: ArrayView3<'a, T>,
+    /// The volume's memory and (non-negative) strides, when it is one contiguous block.
+    fast: Option<(&'a [T], [usize; 3])>,
     mask: Option<ArrayView3<'a, bool>>,
     g: [&'a [f64]; 3],
     perm: [usize; 3],
@@ -164,8 +174,15 @@ struct ChunkOut {
     foreign: Vec<u64>,
 }
 
+/// Gradients of the grid points of two planes (slot = plane parity), stamped with the plane.
+struct GradCache {
+    val: [Vec<[f64; 3]>; 2],
+    stamp: [Vec<u32>; 2],
+}
+
 /// Per-worker scratch, reused across chunks.
 struct Scratch {
+    grad: GradCache,
     signs: [Vec<u8>; 2],
     uni: [Vec<u8>; 2],
     xi: [Vec<u32>; 2],
@@ -173,12 +190,17 @@ struct Scratch {
     zi: Vec<u32>,
     touched: [Vec<(u8, u32)>; 2],
     ztouched: Vec<u32>,
+    cells: Vec<(usize, u8)>,
 }
 
 impl Scratch {
     fn new(ni: usize, nj: usize) -> Self {
         let p = ni * nj;
         Scratch {
+            grad: GradCache {
+                val: [vec![[0.0; 3]; p], vec![[0.0; 3]; p]],
+                stamp: [vec![0; p], vec![0; p]],
+            },
             signs: [vec![0; p], vec![0; p]],
             uni: [vec![0; nj], vec![0; nj]],
             xi: [vec![NONE; p], vec![NONE; p]],
@@ -186,6 +208,7 @@ impl Scratch {
             zi: vec![NONE; p],
             touched: [vec![], vec![]],
             ztouched: vec![],
+            cells: vec![],
         }
     }
     fn reset_plane(&mut self, slot: usize) {
@@ -207,13 +230,29 @@ impl Scratch {
 }
 
 impl<T: Sample> Ctx<'_, T> {
-    #[inline]
+    #[inline(always)]
     fn r(&self, p: [usize; 3]) -> f64 {
-        self.v[p].to_f64() - self.level
+        match self.fast {
+            Some((d, st)) => d[p[0] * st[0] + p[1] * st[1] + p[2] * st[2]].to_f64() - self.level,
+            None => self.v[p].to_f64() - self.level,
+        }
     }
 
     fn grad(&self, p: [usize; 3]) -> [f64; 3] {
         let mut g = [0.0; 3];
+        // Fast path: central differences inside the grid.
+        if (0..3).all(|a| p[a] > 0 && p[a] + 1 < self.n[a]) {
+            for (a, ga) in g.iter_mut().enumerate() {
+                let (mut lo, mut hi) = (p, p);
+                lo[a] -= 1;
+                hi[a] += 1;
+                let x = self.g[a];
+                *ga = (self.r(hi) - self.r(lo)) / (x[p[a] + 1] - x[p[a] - 1]);
+            }
+            if g.iter().all(|v| v.is_finite()) {
+                return g;
+            }
+        }
         for (a, ga) in g.iter_mut().enumerate() {
             let (n, x, c) = (self.n[a], self.g[a], p[a]);
             let at = |q: usize| {
@@ -238,6 +277,35 @@ impl<T: Sample> Ctx<'_, T> {
     fn edge_vertex(&self, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
         let mut q = p;
         q[axis] += 1;
+        self.edge_vertex_with(axis, p, self.grad(p), self.grad(q))
+    }
+
+    /// [`Self::edge_vertex`] with the endpoint gradients from a per-plane cache.
+    fn edge_vertex_cached(&self, gc: &mut GradCache, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
+        let mut q = p;
+        q[axis] += 1;
+        let ni = self.n[0];
+        let mut get = |pt: [usize; 3]| {
+            let (slot, idx, stamp) = (pt[2] & 1, pt[1] * ni + pt[0], pt[2] as u32 + 1);
+            if gc.stamp[slot][idx] != stamp {
+                gc.val[slot][idx] = self.grad(pt);
+                gc.stamp[slot][idx] = stamp;
+            }
+            gc.val[slot][idx]
+        };
+        let (g0, g1) = (get(p), get(q));
+        self.edge_vertex_with(axis, p, g0, g1)
+    }
+
+    fn edge_vertex_with(
+        &self,
+        axis: usize,
+        p: [usize; 3],
+        g0: [f64; 3],
+        g1: [f64; 3],
+    ) -> ([f64; 3], [f64; 3]) {
+        let mut q = p;
+        q[axis] += 1;
         let (r0, r1) = (self.r(p), self.r(q));
         let s = r0 / (r0 - r1);
         let mut pos = [0.0; 3];
@@ -249,7 +317,6 @@ impl<T: Sample> Ctx<'_, T> {
                 x[p[a]]
             };
         }
-        let (g0, g1) = (self.grad(p), self.grad(q));
         let mut nrm = [0.0; 3];
         for a in 0..3 {
             nrm[self.perm[a]] = -(g0[a] + s * (g1[a] - g0[a]));
@@ -412,7 +479,8 @@ impl<T: Sample> Ctx<'_, T> {
                 let (a, b, c, d) = (row(lo, j), row(lo, j + 1), row(hi, j), row(hi, j + 1));
                 let q = |i: usize| a[i] | (b[i] << 2) | (c[i] << 4) | (d[i] << 6);
                 let mut q1 = q(0);
-                let mut cells: Vec<(usize, u8)> = Vec::new();
+                let mut cells = std::mem::take(&mut sc.cells);
+                cells.clear();
                 for i in 0..ni - 1 {
                     let q0 = q1;
                     q1 = q(i + 1);
@@ -428,9 +496,10 @@ impl<T: Sample> Ctx<'_, T> {
                     }
                     cells.push((i, case));
                 }
-                for (i, case) in cells {
+                for &(i, case) in &cells {
                     self.cell(tb, sc, &mut out, [i, j, k], case, k0, foreign_plane);
                 }
+                sc.cells = cells;
             }
             sc.reset_plane(lo);
             sc.reset_z();
@@ -474,9 +543,10 @@ impl<T: Sample> Ctx<'_, T> {
                 }
             }
         }
-        let cfg = &tb.cfg[case as usize * 64 + fb as usize];
-        let mut var = 0;
-        if !cfg.cands.is_empty() {
+        let key = case as usize * 64 + fb as usize;
+        let (mut v, test) = tb.hot[key];
+        if test {
+            let cfg = &tb.cfg[key];
             if am == 0 {
                 for (c, rc) in r.iter_mut().enumerate() {
                     *rc = self.r(corner(c));
@@ -487,12 +557,11 @@ impl<T: Sample> Ctx<'_, T> {
                 let slot = cd.positive as usize;
                 let cc = *comp[slot].get_or_insert_with(|| interior::components(&r, cd.positive));
                 if cc[cd.c1 as usize] == cc[cd.c2 as usize] {
-                    var = t + 1;
+                    v = cfg.variants[t + 1];
                     break;
                 }
             }
         }
-        let v = cfg.variants[var];
         let mut ext = [0u32; 32];
         for (x, m) in tb.extras[v.ext0 as usize..(v.ext0 + v.next) as usize]
             .iter()
@@ -555,7 +624,7 @@ impl<T: Sample> Ctx<'_, T> {
                     out.foreign.push(key);
                     FOREIGN | (out.foreign.len() - 1) as u32
                 } else {
-                    let (pp, nn) = self.edge_vertex(axis, q);
+                    let (pp, nn) = self.edge_vertex_cached(&mut sc.grad, axis, q);
                     out.verts.push(pp.map(|x| x as f32));
                     out.norms.push(nn.map(|x| x as f32));
                     let li = (out.verts.len() - 1) as u32;

@@ -162,6 +162,9 @@ pub(crate) struct Tables {
     pub amb: [u8; 256],
     /// The configurations (unused keys hold an empty default).
     pub cfg: Vec<Config>,
+    /// Per key: the capped variant and whether an interior test is needed (the hot loop reads
+    /// only this compact array for the common cells).
+    pub hot: Vec<(Variant, bool)>,
     /// Triangles: vertex ids `0..12` are edges, `12..` extra vertices of the variant.
     pub tris: Vec<[u8; 3]>,
     /// Extra vertices: the mask of the edges whose points they average.
@@ -519,9 +522,14 @@ fn build() -> Tables {
             cfg[signs as usize * 64 + fb as usize] = c;
         }
     }
+    let hot = cfg
+        .iter()
+        .map(|c| (c.variants.first().copied().unwrap_or_default(), !c.cands.is_empty()))
+        .collect();
     Tables {
         amb,
         cfg,
+        hot,
         tris,
         extras,
     }

@@ -191,6 +191,7 @@ struct Scratch {
     touched: [Vec<(u8, u32)>; 2],
     ztouched: Vec<u32>,
     cells: Vec<(usize, u8)>,
+    faces_per_slab: usize,
 }
 
 impl Scratch {
@@ -209,6 +210,7 @@ impl Scratch {
             touched: [vec![], vec![]],
             ztouched: vec![],
             cells: vec![],
+            faces_per_slab: 0,
         }
     }
     fn reset_plane(&mut self, slot: usize) {
@@ -452,6 +454,11 @@ impl<T: Sample> Ctx<'_, T> {
     fn chunk(&self, sc: &mut Scratch, k0: usize, k1: usize) -> ChunkOut {
         let [ni, nj, nk] = self.n;
         let mut out = ChunkOut::default();
+        // Reserve from what this worker's previous chunk produced per slab (avoids regrowth).
+        let est_f = sc.faces_per_slab * (k1 - k0) * 9 / 8;
+        out.faces.reserve(est_f);
+        out.verts.reserve(est_f / 2 + 16);
+        out.norms.reserve(est_f / 2 + 16);
         let foreign_plane = if k1 < nk - 1 { k1 } else { usize::MAX };
         {
             let (s0, u0) = (&mut sc.signs[k0 & 1], &mut sc.uni[k0 & 1]);
@@ -505,6 +512,7 @@ impl<T: Sample> Ctx<'_, T> {
             sc.reset_z();
         }
         sc.reset_plane(k1 & 1);
+        sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
         out.bottom.sort_unstable();
         out
     }
@@ -600,11 +608,17 @@ impl<T: Sample> Ctx<'_, T> {
             ext[x] = (out.verts.len() - 1) as u32;
         }
         let [ni, _, _] = self.n;
+        // This cell's edge vertices, each resolved once.
+        let mut local = [NONE; 12];
         for t in &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize] {
             let mut f = [0u32; 3];
             for (fv, &id) in f.iter_mut().zip(t) {
                 if id >= 12 {
                     *fv = ext[(id - 12) as usize];
+                    continue;
+                }
+                if local[id as usize] != NONE {
+                    *fv = local[id as usize];
                     continue;
                 }
                 let (axis, q) = edge_origin(id as usize, p);
@@ -617,6 +631,7 @@ impl<T: Sample> Ctx<'_, T> {
                 };
                 if cur != NONE {
                     *fv = cur;
+                    local[id as usize] = cur;
                     continue;
                 }
                 let key = (axis * self.n[0] * self.n[1] + flat) as u64;
@@ -644,6 +659,7 @@ impl<T: Sample> Ctx<'_, T> {
                     sc.touched[slot].push((axis as u8, flat as u32));
                 }
                 *fv = idx;
+                local[id as usize] = idx;
             }
             if self.flip {
                 f.swap(1, 2);

@@ -372,12 +372,19 @@ impl<T: Sample> Ctx<'_, T> {
         let threads = rayon::current_num_threads().max(1);
         let nchunks = nslab.min(8 * threads).max(1);
         let bounds: Vec<usize> = (0..=nchunks).map(|c| c * nslab / nchunks).collect();
+        // Scratch buffers (a few planes each) are pooled: one per worker, not one per job.
+        let pool: std::sync::Mutex<Vec<Scratch>> = std::sync::Mutex::new(Vec::new());
         let mut outs: Vec<ChunkOut> = (0..nchunks)
             .into_par_iter()
-            .map_init(
-                || Scratch::new(ni, nj),
-                |sc, c| self.chunk(sc, bounds[c], bounds[c + 1]),
-            )
+            .map(|c| {
+                let taken = pool.lock().map(|mut p| p.pop()).unwrap_or(None);
+                let mut sc = taken.unwrap_or_else(|| Scratch::new(ni, nj));
+                let out = self.chunk(&mut sc, bounds[c], bounds[c + 1]);
+                if let Ok(mut p) = pool.lock() {
+                    p.push(sc);
+                }
+                out
+            })
             .collect();
         // Resolve references to the next chunk's first plane.
         let mut res: Vec<Vec<(usize, u32)>> = Vec::with_capacity(nchunks);

@@ -221,7 +221,9 @@ fn joined_faces(r: &[f64; 8]) -> usize {
 fn mc33_configurations_on_single_cells() {
     // (base case, positive corners, expected (joined faces, components, loops) subcases).
     // Loops bound discs (Euler 1) or tubes (Euler 0, two loops): chi = 2 C - L.
-    let cases: &[(&str, &[usize], &[(usize, usize, usize)])] = &[
+    // (joined faces, components, loops)
+    type Subcase = (usize, usize, usize);
+    let cases: &[(&str, &[usize], &[Subcase])] = &[
         ("1", &[0], &[(0, 1, 1)]),
         ("2", &[0, 1], &[(0, 1, 1)]),
         ("3 (3.1, 3.2)", &[0, 3], &[(0, 2, 2), (1, 1, 1)]),

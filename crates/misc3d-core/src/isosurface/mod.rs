@@ -130,7 +130,11 @@ pub fn contour<T: Sample>(
     let odd = (perm[0] > perm[1]) as u8 + (perm[0] > perm[2]) as u8 + (perm[1] > perm[2]) as u8;
     let v = vol.permuted_axes(perm);
     let fast = if v.strides().iter().all(|&s| s >= 0) {
-        let st = [v.strides()[0] as usize, v.strides()[1] as usize, v.strides()[2] as usize];
+        let st = [
+            v.strides()[0] as usize,
+            v.strides()[1] as usize,
+            v.strides()[2] as usize,
+        ];
         v.to_slice_memory_order().map(|d| (d, st))
     } else {
         None
@@ -283,7 +287,12 @@ impl<T: Sample> Ctx<'_, T> {
     }
 
     /// [`Self::edge_vertex`] with the endpoint gradients from a per-plane cache.
-    fn edge_vertex_cached(&self, gc: &mut GradCache, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
+    fn edge_vertex_cached(
+        &self,
+        gc: &mut GradCache,
+        axis: usize,
+        p: [usize; 3],
+    ) -> ([f64; 3], [f64; 3]) {
         let mut q = p;
         q[axis] += 1;
         let ni = self.n[0];
@@ -338,7 +347,7 @@ impl<T: Sample> Ctx<'_, T> {
         let lev = self.level;
         let code = |v: T| {
             let r = v.to_f64() - lev;
-            (r > 0.0) as u8 | (((r == r) as u8) << 1)
+            (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
         };
         for j in 0..nj {
             let o = &mut out[j * ni..(j + 1) * ni];

@@ -379,7 +379,9 @@ fn ring_tube(a: &[u8], b: &[u8], tris: &mut Vec<[u8; 3]>, extras: &mut Vec<u16>,
     let b: Vec<u8> = b.iter().rev().copied().collect();
     let (na, nb) = (a.len(), b.len());
     // The shortest plain loft, starting on `a` and ending on `b`.
-    let mut best: Option<(f64, Vec<(bool, usize, usize)>)> = None;
+    // (cost, steps: advance along `a`?, rung (i, j) before the step)
+    type Loft = (f64, Vec<(bool, usize, usize)>);
+    let mut best: Option<Loft> = None;
     for i0 in 0..na {
         for j0 in 0..nb {
             let (mut i, mut j, mut cost, mut steps) = (0, 0, 0.0, vec![]);
@@ -524,7 +526,12 @@ fn build() -> Tables {
     }
     let hot = cfg
         .iter()
-        .map(|c| (c.variants.first().copied().unwrap_or_default(), !c.cands.is_empty()))
+        .map(|c| {
+            (
+                c.variants.first().copied().unwrap_or_default(),
+                !c.cands.is_empty(),
+            )
+        })
         .collect();
     Tables {
         amb,

@@ -698,3 +698,41 @@ fn exact_ties_do_not_depend_on_memory_order() {
         assert_eq!(signature(&a), signature(&b), "{v:?}");
     }
 }
+
+#[test]
+fn nan_and_masked_cells_leave_a_clean_mesh() {
+    // Invalid points across slab-chunk boundaries: vertices referenced by one chunk whose
+    // neighbour chunk skips the cells around them must still exist exactly once.
+    let mut rng = Rng(17);
+    for round in 0..200 {
+        let n = [5 + round % 4, 6, 20 + round % 7];
+        let mut v = random_field(&mut rng, n, round % 2 == 0);
+        let mask = Array3::from_shape_fn((n[0], n[1], n[2]), |_| rng.unif() > 0.1);
+        for _ in 0..3 {
+            let p = [
+                (rng.next() as usize) % n[0],
+                (rng.next() as usize) % n[1],
+                (rng.next() as usize) % n[2],
+            ];
+            v[p] = f64::NAN;
+        }
+        let (gx, gy, gz) = (index_grid(n[0]), index_grid(n[1]), index_grid(n[2]));
+        let m = contour(v.view(), 0.3, [&gx, &gy, &gz], Some(mask.view())).unwrap();
+        let c = edge_census(&m.faces);
+        assert_eq!(
+            (c.nonmanifold, c.inconsistent, c.duplicate_faces),
+            (0, 0, 0),
+            "round {round}"
+        );
+        let mut used = vec![false; m.vertices.len()];
+        m.faces
+            .iter()
+            .flatten()
+            .for_each(|&k| used[k as usize] = true);
+        assert!(used.iter().all(|&u| u), "round {round}: unused vertices");
+        assert!(m.vertices.iter().flatten().all(|c| c.is_finite()));
+        // The same cells without the mask give a superset of triangles.
+        let full = contour(v.view(), 0.3, [&gx, &gy, &gz], None).unwrap();
+        assert!(full.faces.len() >= m.faces.len());
+    }
+}

@@ -4,6 +4,9 @@
 //! Colours are straight RGBA in [0, 1]. Lighting returns one colour per triangle; the renderer
 //! quantises it to 8 bits, as misc3d's `rgb()` does.
 
+// Per-sample and per-channel loops index several arrays at once.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 use rayon::prelude::*;

@@ -399,6 +399,7 @@ impl Picture {
         PyArray1::from_vec(py, px).reshape([height as usize, width as usize, 4])
     }
     /// The SVG document of the picture.
+    #[allow(clippy::too_many_arguments)]
     fn svg(
         &self,
         py: Python<'_>,

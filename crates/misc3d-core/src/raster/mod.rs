@@ -12,6 +12,9 @@
 //!   composited back to front per sample (correct transparency);
 //! * horizontal bands rendered in parallel with rayon; no per-pixel allocations.
 
+// Per-sample and per-channel loops index several arrays at once.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 use crate::view::Framing;

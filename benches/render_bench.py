@@ -3,7 +3,7 @@
 Both draw the same meshes at 800x800 to a pixel buffer:
 
 * misc3d: ``draw_scene(scene, width=800, height=800).to_numpy()`` (default view and Phong
-  lighting, 8 coverage samples per pixel), warm: one warm-up call, then the median of N;
+  lighting, 4 coverage samples per pixel), warm: one warm-up call, then the median of N;
 * matplotlib: Agg, ``figsize=(8, 8), dpi=100``, ``plot_trisurf(..., shade=True)`` for each mesh
   (alpha for the translucent nmix3 levels), ``fig.canvas.draw()`` and ``buffer_rgba()`` into
   numpy; a new figure each time (artist creation included), median of N (1 for large meshes).

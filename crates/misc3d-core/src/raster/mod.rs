@@ -3,7 +3,7 @@
 //! A [`Picture`] holds what misc3d would paint: lit, depth-cued triangles in plot coordinates,
 //! wire lines and point splats. [`rasterize`] draws it with
 //!
-//! * 8 coverage samples per pixel (D3D's standard 8× pattern) for anti-aliased silhouettes, wire
+//! * 4 coverage samples per pixel (D3D's standard 4× rotated grid) for anti-aliased silhouettes, wire
 //!   lines and splats;
 //! * exact fixed-point edge functions (1/256 pixel) with a top-left rule, so adjacent triangles
 //!   share every sample exactly once: no seams, cracks or darker borders;
@@ -94,21 +94,12 @@ pub struct RasterOptions {
 /// The largest picture side accepted.
 pub const MAX_SIDE: u32 = 16384;
 
-const NS: usize = 8;
+const NS: usize = 4;
 const SUB: i64 = 256;
-/// D3D's standard 8× sample positions in 1/16 pixel from the centre.
-const PATTERN: [(i64, i64); NS] = [
-    (1, -3),
-    (-1, 3),
-    (5, 1),
-    (-3, -5),
-    (-5, 5),
-    (-7, -1),
-    (3, 7),
-    (7, -7),
-];
+/// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
+const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
 const BAND: usize = 16;
-const FULL: u8 = 0xFF;
+const FULL: u8 = (1 << NS) - 1;
 
 #[inline]
 fn sample_xy(s: usize) -> (i64, i64) {

@@ -55,6 +55,17 @@ def soup(name: str) -> np.ndarray:
     return a.reshape(-1, 3, 3)
 
 
+def terrain_w(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> list[str]:
+    """The colour function of contour3d's Example 1 (terrain colours of
+    sin x + cos 2y sin 5z at the triangle centroids)."""
+    v = np.sin(x) + np.cos(2 * y) * np.sin(5 * z)
+    lo, hi = v.min(), v.max()
+    n = 100
+    i = np.clip(np.ceil(n * (v - lo) / (hi - lo)), 1, n).astype(int)
+    pal = misc3d.terrain_colors(n)
+    return [pal[k - 1] for k in i]
+
+
 def binorm(material: str = "default") -> misc3d.Triangles3D:
     x = np.linspace(-2, 2, 30)
     return misc3d.surface_triangles(
@@ -74,6 +85,9 @@ def scene(name: str) -> tuple[Any, dict[str, Any]]:
     if name == "ball20_default":
         s = soup("a_ball_len20.csv")
         return misc3d.make_triangles(s[:, 0], s[:, 1], s[:, 2], color="white"), {}
+    if name == "ball20_colorfun":
+        s = soup("a_ball_len20.csv")
+        return misc3d.make_triangles(s[:, 0], s[:, 1], s[:, 2], color=terrain_w), {}
     if name == "ball20_corner_red_white":
         s = soup("c_ball_len20_corner_masked.csv")
         t = misc3d.make_triangles(s[:, 0], s[:, 1], s[:, 2], color="red", color2="white")
@@ -103,6 +117,7 @@ def scene(name: str) -> tuple[Any, dict[str, Any]]:
 
 SCENES = [
     "ball20_default",
+    "ball20_colorfun",
     "ball20_corner_red_white",
     "binorm_default_light.5.5.1",
     "binorm_dull_light.5.5.1",

@@ -300,9 +300,10 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             ((y1.max(0) as usize) / BAND).min(nb - 1),
         ))
     };
-    let tri_bins = Bins::new(nb, tris.len(), |i| tri_rows(&tris[i]));
-
-    let disc_bins = Bins::new(nb, discs.len(), |i| disc_rows(&discs[i]));
+    let tri_bins = Bins::new(nb, &tris, tri_rows);
+    let disc_bins = Bins::new(nb, &discs, disc_rows);
+    drop(tris);
+    drop(discs);
 
     let t2 = t0.elapsed();
     let mut out = vec![0u8; w * h * 4];
@@ -314,24 +315,22 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             let y0 = b * BAND;
             BAND_BUF.with_borrow_mut(|band| {
                 band.reset(w, rows, y0);
-                for i in tri_bins.band(b) {
-                    if tris[i as usize].color[3] == 255 {
-                        band.tri(&tris[i as usize], true);
+                for t in tri_bins.band(b) {
+                    if t.color[3] == 255 {
+                        band.tri(t, true);
                     }
                 }
-                for i in disc_bins.band(b) {
-                    let d = &discs[i as usize];
+                for d in disc_bins.band(b) {
                     if d.color[3] == 255 {
                         band.disc(d, true);
                     }
                 }
-                for i in tri_bins.band(b) {
-                    if tris[i as usize].color[3] != 255 {
-                        band.tri(&tris[i as usize], false);
+                for t in tri_bins.band(b) {
+                    if t.color[3] != 255 {
+                        band.tri(t, false);
                     }
                 }
-                for i in disc_bins.band(b) {
-                    let d = &discs[i as usize];
+                for d in disc_bins.band(b) {
                     if d.color[3] != 255 {
                         band.disc(d, false);
                     }
@@ -351,21 +350,20 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     Ok(out)
 }
 
-/// Bins in chunks: for each chunk of primitives, CSR offsets per band and primitive indices.
-/// Bands visit the chunks in order, so primitives keep their order within a band.
-struct Bins {
-    chunks: Vec<(Vec<u32>, Vec<u32>)>,
+/// Bins in chunks: for each chunk of primitives, CSR offsets per band and copies of the
+/// primitives, so a band reads its primitives from memory in order. Bands visit the chunks in
+/// order, so primitives keep their drawing order within a band.
+struct Bins<T> {
+    chunks: Vec<(Vec<u32>, Vec<T>)>,
 }
 
-impl Bins {
-    fn new(nb: usize, n: usize, rows: impl Fn(usize) -> Option<(usize, usize)> + Sync) -> Self {
-        const CHUNK: usize = 1 << 15;
-        let chunks = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let lo = c * CHUNK;
-                let hi = (lo + CHUNK).min(n);
-                let r: Vec<Option<(usize, usize)>> = (lo..hi).map(&rows).collect();
+impl<T: Copy + Send + Sync> Bins<T> {
+    fn new(nb: usize, items: &[T], rows: impl Fn(&T) -> Option<(usize, usize)> + Sync) -> Self {
+        const CHUNK: usize = 1 << 14;
+        let chunks = items
+            .par_chunks(CHUNK)
+            .map(|part| {
+                let r: Vec<Option<(usize, usize)>> = part.iter().map(&rows).collect();
                 let mut off = vec![0u32; nb + 1];
                 for (b0, b1) in r.iter().flatten() {
                     for o in &mut off[b0 + 1..=b1 + 1] {
@@ -376,25 +374,28 @@ impl Bins {
                     off[b + 1] += off[b];
                 }
                 let mut fill = off.clone();
-                let mut idx = vec![0u32; off[nb] as usize];
-                for (i, rr) in r.iter().enumerate() {
+                let mut out: Vec<T> = Vec::with_capacity(off[nb] as usize);
+                if let Some(first) = part.first() {
+                    out.resize(off[nb] as usize, *first);
+                }
+                for (t, rr) in part.iter().zip(&r) {
                     if let Some((b0, b1)) = rr {
                         for f in &mut fill[*b0..=*b1] {
-                            idx[*f as usize] = (lo + i) as u32;
+                            out[*f as usize] = *t;
                             *f += 1;
                         }
                     }
                 }
-                (off, idx)
+                (off, out)
             })
             .collect();
         Bins { chunks }
     }
 
-    fn band(&self, b: usize) -> impl Iterator<Item = u32> + '_ {
+    fn band(&self, b: usize) -> impl Iterator<Item = &T> + '_ {
         self.chunks
             .iter()
-            .flat_map(move |(off, idx)| idx[off[b] as usize..off[b + 1] as usize].iter().copied())
+            .flat_map(move |(off, v)| v[off[b] as usize..off[b + 1] as usize].iter())
     }
 }
 

@@ -98,14 +98,37 @@ pub fn scene_ranges(
         }
     };
     for m in meshes {
+        let nv = m.vertices.len();
+        if m.faces.par_iter().flatten().any(|&i| i as usize >= nv) {
+            return Err(Error::value("faces", "index out of range"));
+        }
+        // Only referenced vertices count (misc3d ranges over v1, v2, v3).
+        let mut used = vec![false; nv];
         for f in m.faces {
             for &i in f {
-                if i as usize >= m.vertices.len() {
-                    return Err(Error::value("faces", "index out of range"));
-                }
-                upd(m.vertices.get(i as usize));
+                used[i as usize] = true;
             }
         }
+        let r = (0..nv)
+            .into_par_iter()
+            .filter(|&i| used[i])
+            .map(|i| {
+                let v = m.vertices.get(i);
+                [[v[0], v[0]], [v[1], v[1]], [v[2], v[2]]]
+            })
+            .reduce(
+                || [[f64::INFINITY, f64::NEG_INFINITY]; 3],
+                |a, b| {
+                    let mut c = a;
+                    for k in 0..3 {
+                        c[k][0] = a[k][0].min(b[k][0]);
+                        c[k][1] = a[k][1].max(b[k][1]);
+                    }
+                    c
+                },
+            );
+        upd([r[0][0], r[1][0], r[2][0]]);
+        upd([r[0][1], r[1][1], r[2][1]]);
     }
     for p in points {
         for &v in p.positions {

@@ -74,13 +74,22 @@ def timed(fn, reps: int) -> dict[str, float]:
     t0 = time.perf_counter()
     fn()
     warm = (time.perf_counter() - t0) * 1e3
-    ts = []
+    ts, cs = [], []
     for _ in range(reps):
         gc.collect()
         t0 = time.perf_counter()
+        c0 = time.process_time()
         fn()
+        cs.append((time.process_time() - c0) * 1e3)
         ts.append((time.perf_counter() - t0) * 1e3)
-    return {"median_ms": statistics.median(ts), "min_ms": min(ts), "max_ms": max(ts), "warmup_ms": warm, "n": reps}
+    return {
+        "median_ms": statistics.median(ts),
+        "min_ms": min(ts),
+        "max_ms": max(ts),
+        "cpu_median_ms": statistics.median(cs),
+        "warmup_ms": warm,
+        "n": reps,
+    }
 
 
 def mpl_once(meshes: list[misc3d.Triangles3D]) -> None:
@@ -107,6 +116,7 @@ def mpl_once(meshes: list[misc3d.Triangles3D]) -> None:
 
 
 def main() -> None:
+    load = os.getloadavg()[0]
     cases: list[tuple[str, list[misc3d.Triangles3D]]] = [
         ("nmix3 5 levels (n=40, alpha)", nmix3_scene()),
         ("teapot", [misc3d.datasets.teapot("red", "green")]),
@@ -120,16 +130,19 @@ def main() -> None:
         ours = timed(lambda m=meshes: misc3d.draw_scene(m, width=800, height=800).to_numpy(), 7 if ntri < 300_000 else 5)
         mpl = timed(lambda m=meshes: mpl_once(m), 3 if ntri < 100_000 else 1)
         rows.append({"scene": name, "triangles": ntri, "misc3d": ours, "mpl_trisurf": mpl,
-                     "ratio": mpl["median_ms"] / ours["median_ms"]})
-        print(f"{name:32s} {ntri:9d} tri  misc3d {ours['median_ms']:8.1f} ms  "
-              f"matplotlib {mpl['median_ms']:9.1f} ms  x{rows[-1]['ratio']:.0f}", flush=True)
-        misc3d.draw_scene(meshes, width=800, height=800).save(OUT / f"render_{name.split()[0]}_{ntri}.png")
+                     "ratio": mpl["median_ms"] / ours["median_ms"],
+                     "cpu_ratio": mpl["cpu_median_ms"] / ours["cpu_median_ms"]})
+        print(f"{name:32s} {ntri:9d} tri  misc3d {ours['median_ms']:8.1f} ms (cpu {ours['cpu_median_ms']:.1f})  "
+              f"matplotlib {mpl['median_ms']:9.1f} ms (cpu {mpl['cpu_median_ms']:.1f})  "
+              f"x{rows[-1]['ratio']:.0f} wall, x{rows[-1]['cpu_ratio']:.0f} cpu", flush=True)
+        misc3d.draw_scene(meshes, width=400, height=400).save(OUT / f"render_{name.split()[0]}_{ntri}.png")
     info = {
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "python": sys.version.split()[0],
         "machine": platform.processor() or platform.machine(),
         "cpus": os.cpu_count(),
         "numpy": np.__version__,
+        "load": f"{load:.1f}",
     }
     import matplotlib
 
@@ -141,14 +154,19 @@ def main() -> None:
         f"Run {info['date']}, {info['cpus']} CPUs, python {info['python']}, numpy {info['numpy']}, "
         f"matplotlib {info['matplotlib']}. `python benches/render_bench.py` regenerates this file.",
         "",
-        "| scene | triangles | misc3d draw_scene → numpy (ms, median) | matplotlib plot_trisurf → buffer (ms) | speed-up |",
-        "|---|---:|---:|---:|---:|",
+        f"Load average at the start: {info['load']}. Wall time is what a user waits; CPU time "
+        "(process time, all threads) is the work done, less sensitive to other processes on a "
+        "shared machine.",
+        "",
+        "| scene | triangles | misc3d wall ms (min–max) | misc3d CPU ms | matplotlib wall ms | matplotlib CPU ms | speed-up wall | speed-up CPU |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(
             f"| {r['scene']} | {r['triangles']:,} | {r['misc3d']['median_ms']:.1f} "
-            f"({r['misc3d']['min_ms']:.1f}–{r['misc3d']['max_ms']:.1f}) | {r['mpl_trisurf']['median_ms']:.0f} | "
-            f"{r['ratio']:.0f}× |"
+            f"({r['misc3d']['min_ms']:.1f}–{r['misc3d']['max_ms']:.1f}) | {r['misc3d']['cpu_median_ms']:.1f} | "
+            f"{r['mpl_trisurf']['median_ms']:.0f} | {r['mpl_trisurf']['cpu_median_ms']:.0f} | "
+            f"{r['ratio']:.0f}× | {r['cpu_ratio']:.0f}× |"
         )
     lines += [
         "",

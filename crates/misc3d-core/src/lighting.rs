@@ -188,7 +188,7 @@ pub fn light(
             let mut rgb = [0.0; 3];
             match kind {
                 LightingKind::Phong => {
-                    let is = m.specular * dot(nn, h).abs().powf(m.exponent);
+                    let is = m.specular * spec_pow(dot(nn, h).abs(), m.exponent);
                     let id = m.diffuse * dot(nn, l).max(0.0);
                     for k in 0..3 {
                         let x = (li * ((m.ambient + id + m.sr * is) * c[k] + (1.0 - m.sr) * is))
@@ -209,6 +209,17 @@ pub fn light(
         })
         .collect();
     Ok(out)
+}
+
+/// `x^e`, by repeated multiplication for whole exponents up to 64 (misc3d's materials use 10,
+/// 20 and 25), else `powf`.
+#[inline]
+fn spec_pow(x: f64, e: f64) -> f64 {
+    if e.fract() == 0.0 && (0.0..=64.0).contains(&e) {
+        x.powi(e as i32)
+    } else {
+        x.powf(e)
+    }
 }
 
 /// R's `rgb()` quantisation of a value in [0, 1] to 8 bits.

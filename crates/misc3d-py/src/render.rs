@@ -302,7 +302,7 @@ impl Prepared {
     }
     /// Perspective, colours and depth cueing: the picture's content.
     fn compose(
-        &self,
+        &mut self,
         py: Python<'_>,
         fill: bool,
         col_mesh: [f64; 4],
@@ -315,7 +315,7 @@ impl Prepared {
             depth,
             col_bg,
         };
-        let inner = &self.inner;
+        let inner = &mut self.inner;
         let pic = run_released(py, || inner.compose(&opts))?;
         Ok(Picture { inner: pic })
     }

@@ -397,7 +397,8 @@ impl Prepared {
     }
 
     /// misc3d's perspective, `renderScene` colours and depth cueing: builds the [`Picture`].
-    pub fn compose(&self, opts: &ComposeOptions) -> Result<Picture> {
+    /// The faces move into the picture, so a prepared scene composes once.
+    pub fn compose(&mut self, opts: &ComposeOptions) -> Result<Picture> {
         if !(0.0..=1.0).contains(&opts.depth) {
             return Err(Error::value(
                 "depth",
@@ -458,9 +459,10 @@ impl Prepared {
             }
         };
         let mut pic = Picture::default();
-        for (m, zm) in self.meshes.iter().zip(&zmeans) {
+        for (m, zm) in self.meshes.iter_mut().zip(zmeans) {
             let verts: Vec<Vec3> = m.shaded.vertices.par_iter().map(|&v| project(v)).collect();
-            let faces = m.shaded.faces.clone();
+            let faces = std::mem::take(&mut m.shaded.faces);
+            let n = faces.len();
             let (fill, mesh) = if !opts.fill {
                 (None, Some(vec![quantize4(opts.col_mesh)]))
             } else if m.fill {
@@ -477,7 +479,7 @@ impl Prepared {
                     if cm.len() == 1 {
                         vec![quantize4(cm[0])]
                     } else {
-                        (0..m.len()).map(|i| quantize4(cm[m.src(i)])).collect()
+                        (0..n).map(|i| quantize4(cm[m.src(i)])).collect()
                     }
                 });
                 (Some(fill), mesh)
@@ -488,14 +490,14 @@ impl Prepared {
                 let mesh = if src.len() == 1 {
                     vec![quantize4(src[0])]
                 } else {
-                    (0..m.len()).map(|i| quantize4(src[m.src(i)])).collect()
+                    (0..n).map(|i| quantize4(src[m.src(i)])).collect()
                 };
                 (None, Some(mesh))
             };
             pic.tris.push(TriLayer {
                 verts,
                 faces,
-                zmean: zm.clone(),
+                zmean: zm,
                 fill,
                 mesh,
             });

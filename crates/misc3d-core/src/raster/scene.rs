@@ -99,14 +99,14 @@ pub fn scene_ranges(
     };
     for m in meshes {
         let nv = m.vertices.len();
-        if m.faces.par_iter().flatten().any(|&i| i as usize >= nv) {
-            return Err(Error::value("faces", "index out of range"));
-        }
         // Only referenced vertices count (misc3d ranges over v1, v2, v3).
         let mut used = vec![false; nv];
         for f in m.faces {
             for &i in f {
-                used[i as usize] = true;
+                match used.get_mut(i as usize) {
+                    Some(u) => *u = true,
+                    None => return Err(Error::value("faces", "index out of range")),
+                }
             }
         }
         let r = (0..nv)

@@ -378,3 +378,17 @@ def test_snapshot(name: str) -> None:
     scene, kw = SNAPSHOTS[name]()
     img = misc3d.draw_scene(scene, width=128, height=128, **kw)
     assert_image_close(img.to_numpy(), IMAGES / f"render_{name}.png", tol=24, max_frac=0.005)
+
+
+def test_parametric3d_standard_engine_returns_image() -> None:
+    """parametric3d(engine="standard") goes through draw_scene: a unit sphere gives a disc."""
+    img = misc3d.parametric3d(
+        lambda u, v: np.cos(u) * np.sin(v),
+        lambda u, v: np.sin(u) * np.sin(v),
+        lambda u, v: np.cos(v),
+        umin=0, umax=2 * np.pi, vmin=0, vmax=np.pi, n=60,
+        engine="standard", width=120, height=120,
+    )
+    assert isinstance(img, misc3d.Image)
+    r = frame_scale(img)
+    assert (img.to_numpy()[..., 3] / 255).sum() == pytest.approx(np.pi * r * r, rel=0.02)

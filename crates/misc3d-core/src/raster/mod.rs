@@ -301,6 +301,16 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         ))
     };
     let tri_bins = Bins::new(nb, &tris, tri_rows);
+    let (khi32, kscale) = if khi > klo {
+        let span = (khi - klo) + 2.0 * bias;
+        ((khi + bias) as f32, (NBUCKET as f64 / span) as f32)
+    } else {
+        (0.0, 0.0)
+    };
+    let bucket = |t: &Tri| -> usize {
+        let k = t.k[0].max(t.k[1]).max(t.k[2]);
+        (((khi32 - k) * kscale) as isize).clamp(0, NBUCKET as isize - 1) as usize
+    };
     let disc_bins = Bins::new(nb, &discs, disc_rows);
     drop(tris);
     drop(discs);
@@ -315,11 +325,38 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             let y0 = b * BAND;
             BAND_BUF.with_borrow_mut(|band| {
                 band.reset(w, rows, y0);
+                // Opaque triangles roughly front to back (a counting sort of the band's copies
+                // on their nearest depth), so hidden ones are rejected before their setup.
+                let mut sorted = std::mem::take(&mut band.sorted);
+                let mut counts = [0u32; NBUCKET + 1];
+                let mut n_opaque = 0usize;
                 for t in tri_bins.band(b) {
                     if t.color[3] == 255 {
+                        counts[bucket(t) + 1] += 1;
+                        n_opaque += 1;
+                    }
+                }
+                if n_opaque > 0 {
+                    for q in 0..NBUCKET {
+                        counts[q + 1] += counts[q];
+                    }
+                    sorted.clear();
+                    let first = tri_bins.band(b).find(|t| t.color[3] == 255).copied();
+                    if let Some(first) = first {
+                        sorted.resize(n_opaque, first);
+                    }
+                    for t in tri_bins.band(b) {
+                        if t.color[3] == 255 {
+                            let q = bucket(t);
+                            sorted[counts[q] as usize] = *t;
+                            counts[q] += 1;
+                        }
+                    }
+                    for t in &sorted {
                         band.tri(t, true);
                     }
                 }
+                band.sorted = sorted;
                 for d in disc_bins.band(b) {
                     if d.color[3] == 255 {
                         band.disc(d, true);
@@ -497,9 +534,11 @@ struct Band {
     color: Vec<[u8; 4]>,
     heads: Vec<u32>,
     frags: Vec<Frag>,
+    sorted: Vec<Tri>,
 }
 
 const NONE: u32 = u32::MAX;
+const NBUCKET: usize = 256;
 
 thread_local! {
     /// Each worker thread reuses one set of band buffers across bands and pictures.
@@ -512,6 +551,7 @@ thread_local! {
         color: Vec::new(),
         heads: Vec::new(),
         frags: Vec::new(),
+        sorted: Vec::new(),
     }) };
 }
 

@@ -98,7 +98,7 @@ const NS: usize = 4;
 const SUB: i64 = 256;
 /// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
 const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
-const BAND: usize = 16;
+const BAND: usize = 32;
 const FULL: u8 = (1 << NS) - 1;
 
 #[inline]

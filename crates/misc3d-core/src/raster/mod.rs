@@ -3,7 +3,7 @@
 //! A [`Picture`] holds what misc3d would paint: lit, depth-cued triangles in plot coordinates,
 //! wire lines and point splats. [`rasterize`] draws it with
 //!
-//! * 8 coverage samples per pixel (D3D's standard 8× pattern) for anti-aliased silhouettes, wire
+//! * 4 coverage samples per pixel (D3D's standard 4× rotated grid) for anti-aliased silhouettes, wire
 //!   lines and splats;
 //! * exact fixed-point edge functions (1/256 pixel) with a top-left rule, so adjacent triangles
 //!   share every sample exactly once: no seams, cracks or darker borders;
@@ -11,6 +11,9 @@
 //!   intersect) and a per-pixel fragment list for translucent ones, sorted by depth and
 //!   composited back to front per sample (correct transparency);
 //! * horizontal bands rendered in parallel with rayon; no per-pixel allocations.
+
+// Per-sample and per-channel loops index several arrays at once.
+#![allow(clippy::needless_range_loop)]
 
 use crate::error::{Error, Result};
 use crate::mesh::Vec3;
@@ -91,21 +94,12 @@ pub struct RasterOptions {
 /// The largest picture side accepted.
 pub const MAX_SIDE: u32 = 16384;
 
-const NS: usize = 8;
+const NS: usize = 4;
 const SUB: i64 = 256;
-/// D3D's standard 8× sample positions in 1/16 pixel from the centre.
-const PATTERN: [(i64, i64); NS] = [
-    (1, -3),
-    (-1, 3),
-    (5, 1),
-    (-3, -5),
-    (-5, 5),
-    (-7, -1),
-    (3, 7),
-    (7, -7),
-];
-const BAND: usize = 16;
-const FULL: u8 = 0xFF;
+/// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
+const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
+const BAND: usize = 32;
+const FULL: u8 = (1 << NS) - 1;
 
 #[inline]
 fn sample_xy(s: usize) -> (i64, i64) {
@@ -306,9 +300,20 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             ((y1.max(0) as usize) / BAND).min(nb - 1),
         ))
     };
-    let tri_bins = Bins::new(nb, tris.len(), |i| tri_rows(&tris[i]));
-
-    let disc_bins = Bins::new(nb, discs.len(), |i| disc_rows(&discs[i]));
+    let tri_bins = Bins::new(nb, &tris, tri_rows);
+    let (khi32, kscale) = if khi > klo {
+        let span = (khi - klo) + 2.0 * bias;
+        ((khi + bias) as f32, (NBUCKET as f64 / span) as f32)
+    } else {
+        (0.0, 0.0)
+    };
+    let bucket = |t: &Tri| -> usize {
+        let k = t.k[0].max(t.k[1]).max(t.k[2]);
+        (((khi32 - k) * kscale) as isize).clamp(0, NBUCKET as isize - 1) as usize
+    };
+    let disc_bins = Bins::new(nb, &discs, disc_rows);
+    drop(tris);
+    drop(discs);
 
     let t2 = t0.elapsed();
     let mut out = vec![0u8; w * h * 4];
@@ -320,24 +325,49 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             let y0 = b * BAND;
             BAND_BUF.with_borrow_mut(|band| {
                 band.reset(w, rows, y0);
-                for i in tri_bins.band(b) {
-                    if tris[i as usize].color[3] == 255 {
-                        band.tri(&tris[i as usize], true);
+                // Opaque triangles roughly front to back (a counting sort of the band's copies
+                // on their nearest depth), so hidden ones are rejected before their setup.
+                let mut sorted = std::mem::take(&mut band.sorted);
+                let mut counts = [0u32; NBUCKET + 1];
+                let mut n_opaque = 0usize;
+                for t in tri_bins.band(b) {
+                    if t.color[3] == 255 {
+                        counts[bucket(t) + 1] += 1;
+                        n_opaque += 1;
                     }
                 }
-                for i in disc_bins.band(b) {
-                    let d = &discs[i as usize];
+                if n_opaque > 0 {
+                    for q in 0..NBUCKET {
+                        counts[q + 1] += counts[q];
+                    }
+                    sorted.clear();
+                    let first = tri_bins.band(b).find(|t| t.color[3] == 255).copied();
+                    if let Some(first) = first {
+                        sorted.resize(n_opaque, first);
+                    }
+                    for t in tri_bins.band(b) {
+                        if t.color[3] == 255 {
+                            let q = bucket(t);
+                            sorted[counts[q] as usize] = *t;
+                            counts[q] += 1;
+                        }
+                    }
+                    for t in &sorted {
+                        band.tri(t, true);
+                    }
+                }
+                band.sorted = sorted;
+                for d in disc_bins.band(b) {
                     if d.color[3] == 255 {
                         band.disc(d, true);
                     }
                 }
-                for i in tri_bins.band(b) {
-                    if tris[i as usize].color[3] != 255 {
-                        band.tri(&tris[i as usize], false);
+                for t in tri_bins.band(b) {
+                    if t.color[3] != 255 {
+                        band.tri(t, false);
                     }
                 }
-                for i in disc_bins.band(b) {
-                    let d = &discs[i as usize];
+                for d in disc_bins.band(b) {
                     if d.color[3] != 255 {
                         band.disc(d, false);
                     }
@@ -357,21 +387,20 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     Ok(out)
 }
 
-/// Bins in chunks: for each chunk of primitives, CSR offsets per band and primitive indices.
-/// Bands visit the chunks in order, so primitives keep their order within a band.
-struct Bins {
-    chunks: Vec<(Vec<u32>, Vec<u32>)>,
+/// Bins in chunks: for each chunk of primitives, CSR offsets per band and copies of the
+/// primitives, so a band reads its primitives from memory in order. Bands visit the chunks in
+/// order, so primitives keep their drawing order within a band.
+struct Bins<T> {
+    chunks: Vec<(Vec<u32>, Vec<T>)>,
 }
 
-impl Bins {
-    fn new(nb: usize, n: usize, rows: impl Fn(usize) -> Option<(usize, usize)> + Sync) -> Self {
-        const CHUNK: usize = 1 << 15;
-        let chunks = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let lo = c * CHUNK;
-                let hi = (lo + CHUNK).min(n);
-                let r: Vec<Option<(usize, usize)>> = (lo..hi).map(&rows).collect();
+impl<T: Copy + Send + Sync> Bins<T> {
+    fn new(nb: usize, items: &[T], rows: impl Fn(&T) -> Option<(usize, usize)> + Sync) -> Self {
+        const CHUNK: usize = 1 << 14;
+        let chunks = items
+            .par_chunks(CHUNK)
+            .map(|part| {
+                let r: Vec<Option<(usize, usize)>> = part.iter().map(&rows).collect();
                 let mut off = vec![0u32; nb + 1];
                 for (b0, b1) in r.iter().flatten() {
                     for o in &mut off[b0 + 1..=b1 + 1] {
@@ -382,25 +411,28 @@ impl Bins {
                     off[b + 1] += off[b];
                 }
                 let mut fill = off.clone();
-                let mut idx = vec![0u32; off[nb] as usize];
-                for (i, rr) in r.iter().enumerate() {
+                let mut out: Vec<T> = Vec::with_capacity(off[nb] as usize);
+                if let Some(first) = part.first() {
+                    out.resize(off[nb] as usize, *first);
+                }
+                for (t, rr) in part.iter().zip(&r) {
                     if let Some((b0, b1)) = rr {
                         for f in &mut fill[*b0..=*b1] {
-                            idx[*f as usize] = (lo + i) as u32;
+                            out[*f as usize] = *t;
                             *f += 1;
                         }
                     }
                 }
-                (off, idx)
+                (off, out)
             })
             .collect();
         Bins { chunks }
     }
 
-    fn band(&self, b: usize) -> impl Iterator<Item = u32> + '_ {
+    fn band(&self, b: usize) -> impl Iterator<Item = &T> + '_ {
         self.chunks
             .iter()
-            .flat_map(move |(off, idx)| idx[off[b] as usize..off[b + 1] as usize].iter().copied())
+            .flat_map(move |(off, v)| v[off[b] as usize..off[b + 1] as usize].iter())
     }
 }
 
@@ -502,9 +534,11 @@ struct Band {
     color: Vec<[u8; 4]>,
     heads: Vec<u32>,
     frags: Vec<Frag>,
+    sorted: Vec<Tri>,
 }
 
 const NONE: u32 = u32::MAX;
+const NBUCKET: usize = 256;
 
 thread_local! {
     /// Each worker thread reuses one set of band buffers across bands and pictures.
@@ -517,6 +551,7 @@ thread_local! {
         color: Vec::new(),
         heads: Vec::new(),
         frags: Vec::new(),
+        sorted: Vec::new(),
     }) };
 }
 

@@ -27,8 +27,11 @@ def test_gallery_renders_every_example(tmp_path: Path) -> None:
         png = tmp_path / f"{name}.png"
         assert png.exists(), name
         a = np.asarray(Image.open(png))
-        # something was drawn: not a blank or single-colour picture (scenes are drawn at
-        # 600 x 600; slices3d's three-plane layout has its own size)
-        assert min(a.shape[:2]) >= 300 and len(np.unique(a.reshape(-1, a.shape[-1]), axis=0)) > 8, name
+        # something was drawn: at least 2 % of the pixels differ from the most common colour
+        # (scenes are drawn at 600 x 600; slices3d's three-plane layout has its own size)
+        assert min(a.shape[:2]) >= 300, name
+        px = a.reshape(-1, a.shape[-1])
+        colours, counts = np.unique(px, axis=0, return_counts=True)
+        assert counts.max() <= 0.98 * len(px), name
     html = (tmp_path / "index.html").read_text()
     assert html.count("<tr>") == len(names) + 1

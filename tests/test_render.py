@@ -392,3 +392,17 @@ def test_parametric3d_standard_engine_returns_image() -> None:
     assert isinstance(img, misc3d.Image)
     r = frame_scale(img)
     assert (img.to_numpy()[..., 3] / 255).sum() == pytest.approx(np.pi * r * r, rel=0.02)
+
+
+def test_filled_mesh_with_col_mesh_draws_borders() -> None:
+    """A filled mesh with col_mesh: the fill plus its edges as lines in col_mesh (drawn over
+    the fill, hidden behind nearer surfaces)."""
+    x = np.linspace(-1, 1, 5)
+    t = misc3d.surface_triangles(x, x, np.zeros((5, 5)), color="red", col_mesh="black")
+    px = misc3d.draw_scene(t, screen=[], lighting=flat, width=120, height=120).to_numpy()
+    inside = px[10:110, 10:110].reshape(-1, 4)
+    dark = (inside[:, 0] < 100).sum()
+    red = ((inside[:, 0] == 255) & (inside[:, 1] == 0)).sum()
+    assert dark > 500 and red > 5000
+    # The middle grid line x = 0 is a dark column through the picture.
+    assert (px[20:100, 59:61, 0] < 150).all(axis=0).any()

@@ -257,7 +257,8 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 } else {
                     l.radius[i]
                 };
-                (r * fr.s).max(min_r)
+                // Clamped to the picture's size (a larger splat covers it anyway).
+                (r * fr.s).max(min_r).min(2.0 * (w.max(h) as f64))
             } else {
                 1.5 * opts.line_width.max(1.0)
             };

@@ -98,7 +98,7 @@ const NS: usize = 4;
 const SUB: i64 = 256;
 /// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
 const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
-const BAND: usize = 32;
+const BAND: usize = 16;
 const FULL: u8 = (1 << NS) - 1;
 
 #[inline]
@@ -130,7 +130,8 @@ struct Frag {
     key: f32,
     color: [u8; 4],
     mask: u8,
-    next: u32,
+    /// Band-local pixel index.
+    pixel: u32,
 }
 
 const LIMIT: f64 = 1_048_576.0; // 2^20 px: beyond that a vertex is dropped (overflow guard)
@@ -535,10 +536,10 @@ struct Band {
     color: Vec<[u8; 4]>,
     heads: Vec<u32>,
     frags: Vec<Frag>,
+    grouped: Vec<Frag>,
     sorted: Vec<Tri>,
 }
 
-const NONE: u32 = u32::MAX;
 const NBUCKET: usize = 256;
 
 thread_local! {
@@ -552,6 +553,7 @@ thread_local! {
         color: Vec::new(),
         heads: Vec::new(),
         frags: Vec::new(),
+        grouped: Vec::new(),
         sorted: Vec::new(),
     }) };
 }
@@ -597,16 +599,11 @@ impl Band {
                 }
             }
             if m != 0 {
-                if self.heads.is_empty() {
-                    self.heads.resize(self.w * self.rows, NONE);
-                }
-                let next = self.heads[p];
-                self.heads[p] = self.frags.len() as u32;
                 self.frags.push(Frag {
                     key: kc,
                     color,
                     mask: m,
-                    next,
+                    pixel: p as u32,
                 });
             }
         }
@@ -823,6 +820,27 @@ impl Band {
 
     /// Composites the samples into straight RGBA8 pixels.
     fn resolve(&mut self, out: &mut [u8], bg: [u8; 4], under: Option<&[u8]>) {
+        // Fragments grouped by pixel, in drawing order (a counting sort): `heads[p]..heads[p+1]`.
+        let npx = self.w * self.rows;
+        let mut grouped = std::mem::take(&mut self.grouped);
+        grouped.clear();
+        if !self.frags.is_empty() {
+            self.heads.clear();
+            self.heads.resize(npx + 1, 0);
+            for f in &self.frags {
+                self.heads[f.pixel as usize + 1] += 1;
+            }
+            for p in 0..npx {
+                self.heads[p + 1] += self.heads[p];
+            }
+            grouped.resize(self.frags.len(), self.frags[0]);
+            let mut fill: Vec<u32> = self.heads[..npx].to_vec();
+            for f in &self.frags {
+                let slot = &mut fill[f.pixel as usize];
+                grouped[*slot as usize] = *f;
+                *slot += 1;
+            }
+        }
         let mut list: Vec<(f32, [f32; 4], u8)> = Vec::new();
         let inv = 1.0 / 255.0;
         for p in 0..self.w * self.rows {
@@ -841,14 +859,14 @@ impl Band {
             };
             let bgp = premul(base_bg);
             let mut acc = [0f32; 4];
-            let head = if self.heads.is_empty() {
-                NONE
+            let frs: &[Frag] = if self.frags.is_empty() {
+                &[]
             } else {
-                self.heads[p]
+                &grouped[self.heads[p] as usize..self.heads[p + 1] as usize]
             };
             let samples = &self.depth[p * NS..(p + 1) * NS];
             let colors = &self.color[p * NS..(p + 1) * NS];
-            if head == NONE {
+            if frs.is_empty() {
                 let covered = samples.iter().filter(|d| **d != f32::NEG_INFINITY).count();
                 if covered == 0 {
                     out[p * 4..p * 4 + 4].copy_from_slice(&base_bg);
@@ -888,16 +906,12 @@ impl Band {
                 }
             } else {
                 list.clear();
-                let mut i = head;
                 let mut all_full = true;
-                while i != NONE {
-                    let f = &self.frags[i as usize];
+                for f in frs {
                     all_full &= f.mask == FULL;
                     list.push((f.key, premul(f.color), f.mask));
-                    i = f.next;
                 }
-                // Far to near; ties keep drawing order (the list is newest first).
-                list.reverse();
+                // Far to near; the sort is stable, so ties keep drawing order.
                 if list.len() > 1 {
                     list.sort_by(|a, b| a.0.total_cmp(&b.0));
                 }
@@ -951,6 +965,7 @@ impl Band {
                 px[3] = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
             }
         }
+        self.grouped = grouped;
     }
 }
 

@@ -13,6 +13,8 @@ pub mod raster;
 pub mod surface;
 pub mod tetra;
 pub mod view;
+pub mod volume;
 
 pub use error::{Error, Result};
+pub use isosurface::{contour, IsoMesh, Sample};
 pub use mesh::{EdgeCensus, Vec3};

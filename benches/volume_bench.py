@@ -50,17 +50,27 @@ def main(argv):
     n3 = 512 if big else 256
     shape4 = (256, 256, 128, 100) if big else (128, 128, 64, 50)
     rng = np.random.default_rng(0)
+    bench_3d(rng, n3)
+    bench_4d(rng, shape4)
+    bench_image3d()
+
+
+def bench_3d(rng, n3):
     v = rng.standard_normal((n3, n3, n3), dtype=np.float32)
     print(f"slices3d standard, {n3}^3 float32 C order:",
           f"{median_ms(lambda r: misc3d.slices3d(v, engine='standard', rlim1=(-3, 3), index=(r * 37 % n3, r * 11 % n3, r * 5 % n3))):.1f} ms per picture")
     vf = np.asfortranarray(v[: n3 // 2])
     print(f"slices3d standard, {n3 // 2}x{n3}x{n3} float32 Fortran order:",
           f"{median_ms(lambda r: misc3d.slices3d(vf, engine='standard', rlim1=(-3, 3), index=(r * 7 % (n3 // 2), r * 11 % n3, r * 5 % n3))):.1f} ms per picture")
-    del v, vf
+
+
+def bench_4d(rng, shape4):
     v4 = rng.standard_normal(shape4, dtype=np.float32)
     print(f"slices3d standard, {shape4} float32 4D, moving t:",
           f"{median_ms(lambda r: misc3d.slices3d(v4, engine='standard', rlim1=(-3, 3), index=(10, 20, 30, r * 7 % shape4[3]))):.1f} ms per picture")
-    del v4
+
+
+def bench_image3d():
     v50 = nmix3(50)
     print(f"image3d nmix3 50^3: {median_ms(lambda r: misc3d.image3d(v50, engine='none')):.2f} ms,",
           f"{len(misc3d.image3d(v50, engine='none'))} points")
@@ -69,7 +79,7 @@ def main(argv):
     pts = misc3d.image3d(v256, vlim=(lo, float(v256.max())), engine="none")
     print(f"image3d 256^3, {len(pts)} points:",
           f"{median_ms(lambda r: misc3d.image3d(v256, vlim=(lo, float(v256.max())), engine='none'), reps=5):.1f} ms")
-    print(f"image3d 256^3 default vlim (quantiles of 16.8M values):",
+    print("image3d 256^3 default vlim (quantiles of 16.8M values):",
           f"{median_ms(lambda r: misc3d.image3d(v256, engine='none'), reps=3):.1f} ms")
 
 

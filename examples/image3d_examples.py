@@ -10,9 +10,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from _common import example, nmix3
 
 import misc3d
+from _common import example, nmix3
 
 R_SETUP = ("f <- function(x,y,z) nmix3(x,y,z,.5,.5); x <- seq(-2,2,len=50)\n"
            "g <- expand.grid(x = x, y = x, z = x)\n"

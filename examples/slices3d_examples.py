@@ -12,9 +12,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from _common import example, nmix3
 
 import misc3d
+from _common import example, nmix3
 
 
 @example("slices3d_ex1_nmix3",

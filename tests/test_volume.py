@@ -3,43 +3,17 @@ pictures against independent numpy paintings and reference PNGs, bad input."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import misc3d
+from imagecmp import assert_image_close  # the project's one picture-comparison helper
 from misc3d import _volume
 from misc3d._colors import to_rgba
 
 IMAGES = Path(__file__).resolve().parent / "images"
-
-try:  # the project's one picture-comparison helper (owned by the renderer)
-    from imagecmp import assert_image_close
-except ImportError:  # until it lands: the same contract, kept minimal
-
-    def assert_image_close(actual_rgba, ref_png_path, tol=2, max_frac=0.001):  # type: ignore[no-redef]
-        from PIL import Image as PILImage
-
-        ref_png_path = Path(ref_png_path)
-        actual = np.asarray(actual_rgba, dtype=np.uint8)
-        if os.environ.get("UPDATE_SNAPSHOTS") == "1" or not ref_png_path.exists():
-            if os.environ.get("UPDATE_SNAPSHOTS") != "1":
-                raise AssertionError(f"missing reference {ref_png_path}; run with UPDATE_SNAPSHOTS=1")
-            ref_png_path.parent.mkdir(parents=True, exist_ok=True)
-            PILImage.fromarray(actual, "RGBA").save(ref_png_path)
-            return
-        ref = np.asarray(PILImage.open(ref_png_path).convert("RGBA"))
-        assert ref.shape == actual.shape, f"shape {actual.shape} != reference {ref.shape}"
-        bad = (np.abs(ref.astype(int) - actual.astype(int)) > tol).any(axis=2)
-        if bad.mean() > max_frac:
-            PILImage.fromarray(actual, "RGBA").save(ref_png_path.with_suffix(".new.png"))
-            diff = np.zeros_like(actual)
-            diff[..., 0] = bad * 255
-            diff[..., 3] = 255
-            PILImage.fromarray(diff, "RGBA").save(ref_png_path.with_suffix(".diff.png"))
-            raise AssertionError(f"{bad.mean():.4%} of pixels differ from {ref_png_path}")
 
 
 def dnorm(x, m, s):
@@ -316,7 +290,7 @@ def test_slices3d_spacing_keeps_proportions():
     v[20:40, 20:40, 4:12] = 1
     lay = _volume.plane_layout(v.shape, spacing=(1, 1, 4), width=600, main="Three Planes View")
     rects = {a: r for a, r in lay["planes"]}
-    for axis, (x0, y0, w, h) in rects.items():
+    for axis, (_x0, _y0, w, h) in rects.items():
         a, b = PLANE_AXES[axis]
         phys = (v.shape[a] * (1, 1, 4)[a], v.shape[b] * (1, 1, 4)[b])
         assert w / h == pytest.approx(phys[0] / phys[1], rel=0.03)
@@ -403,18 +377,21 @@ def test_slices3d_reference_pictures(nmix40):
                        max_frac=0.002)
 
 
-def _renderer_ready() -> bool:
-    try:
-        misc3d.draw_scene(misc3d.Points3D(np.zeros((1, 3)), [[1, 0, 0, 1]]), width=8, height=8)
-    except NotImplementedError:
-        return False
-    return True
-
-
-@pytest.mark.skipif(not _renderer_ready(), reason="the software renderer (issue 4) has not landed")
 @pytest.mark.parametrize("jitter", [False, True])
 def test_image3d_reference_pictures(nmix50, jitter):
     x, v = nmix50
     img = misc3d.image3d(v, x, x, x, jitter=jitter, engine="standard", width=200, height=200)
     name = f"volume_image3d_nmix3{'_jitter' if jitter else ''}.png"
     assert_image_close(img.to_numpy(), IMAGES / name, tol=3, max_frac=0.01)
+
+
+def test_slices3d_view_without_a_window_falls_back_to_the_standard_picture(nmix40, monkeypatch):
+    x, v = nmix40
+    monkeypatch.setattr(_volume, "_WARNED", False)
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.warns(RuntimeWarning, match="slices3d: the viewer is unavailable"):
+        img = misc3d.slices3d(v, width=300)  # engine="view" by default
+    ref = misc3d.slices3d(v, width=300, engine="standard")
+    assert isinstance(img, misc3d.Image)
+    np.testing.assert_array_equal(img.to_numpy(), ref.to_numpy())

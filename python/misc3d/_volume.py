@@ -268,37 +268,9 @@ def _index(index: Any, shape: tuple[int, ...]) -> list[int]:
 
 def _make_image(rgba: NDArray[np.uint8]) -> Any:
     """The ``Image`` the standard engine returns (the software renderer's class)."""
-    from . import _render
+    from ._render import Image
 
-    try:
-        return _render.Image(rgba, None)  # type: ignore[call-arg]
-    except TypeError:  # the renderer's Image has not landed: a minimal stand-in
-        return _SlicesImage(rgba)
-
-
-class _SlicesImage:
-    """Minimal picture wrapper used until the renderer's ``Image`` is available."""
-
-    def __init__(self, rgba: NDArray[np.uint8]) -> None:
-        self.rgba = rgba
-        self.transform = None
-
-    def to_numpy(self) -> NDArray[np.uint8]:
-        return self.rgba
-
-    def save(self, path: str) -> None:
-        from PIL import Image as PILImage
-
-        PILImage.fromarray(self.rgba, "RGBA").save(path)
-
-    def _repr_png_(self) -> bytes:
-        import io
-
-        from PIL import Image as PILImage
-
-        buf = io.BytesIO()
-        PILImage.fromarray(self.rgba, "RGBA").save(buf, format="PNG")
-        return buf.getvalue()
+    return Image(rgba, None)
 
 
 def slices3d(
@@ -365,7 +337,9 @@ def slices3d(
 
     Returns
     -------
-    Viewer or Image
+    SlicesWindow or Image
+        The window's handle (``.wait()``, ``.close()``); where no window can be opened a warning
+        and the ``Image`` of the standard engine.
 
     Raises
     ------
@@ -453,22 +427,91 @@ def slices3d(
 _WARNED = False
 
 
+def _hex(rgba: NDArray[np.float64]) -> str:
+    c = np.round(np.clip(rgba, 0, 1) * 255).astype(int)
+    return ",".join("#{:02X}{:02X}{:02X}{:02X}".format(*tuple(r)) for r in c)
+
+
+class SlicesWindow:
+    """Handle of a slices3d viewer window (its own process, so the prompt stays free).
+
+    The window is ``misc3d-view --slices``; the volumes are handed over in temporary ``.npy``
+    files that the viewer deletes once it has read them.
+    """
+
+    def __init__(self, cmd: list[str]) -> None:
+        import subprocess
+        import tempfile
+
+        self._stderr = tempfile.TemporaryFile()
+        self._proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stderr=self._stderr)
+        self.offscreen = False
+
+    @property
+    def pid(self) -> int:
+        """Process id of the viewer."""
+        return self._proc.pid
+
+    def is_open(self) -> bool:
+        """Whether the window is still open."""
+        return self._proc.poll() is None
+
+    def wait(self) -> int:
+        """Blocks until the window is closed; returns the viewer's exit code."""
+        return self._proc.wait()
+
+    def close(self, timeout: float = 10.0) -> None:
+        """Closes the window."""
+        import subprocess
+
+        if self.is_open():
+            self._proc.terminate()
+            try:
+                self._proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self._proc.kill()
+                self._proc.wait()
+
+    def __repr__(self) -> str:
+        return f"SlicesWindow(pid={self.pid}, {'open' if self.is_open() else 'closed'})"
+
+
 def _open_viewer(
     a1: NDArray[Any], a2: NDArray[Any] | None, idx: list[int], opts: dict[str, Any]
 ) -> Any:
-    """Opens the viewer's slices panel, or returns None (after one warning) where the viewer
-    is unavailable, so the caller falls back to the standard engine."""
+    """Opens the viewer's slices panel, or returns None (after one warning) where no window can
+    be opened (no viewer built, no display, or ``MISC3D_VIEW=offscreen``: the panel has no
+    headless screenshots, the standard picture is the same layout), so the caller falls back
+    to the standard engine."""
     global _WARNED
-    from . import view
+    import os
+    import sys
+    import tempfile
 
-    opener = getattr(view, "slices3d_view", None)
-    if opener is not None and getattr(_native, "HAS_VIEWER", False):
-        try:
-            return opener(a1, a2, index=idx, **opts)
-        except RuntimeError as e:  # no display
-            reason = str(e)
-    else:
+    if not getattr(_native, "HAS_VIEWER", False):
         reason = "this build has no viewer"
+    elif os.environ.get("MISC3D_VIEW", "") == "offscreen":
+        reason = "MISC3D_VIEW=offscreen"
+    elif not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        reason = "no display"
+    else:
+        tmp = tempfile.mkdtemp(prefix="misc3d-slices-")
+        f1 = os.path.join(tmp, "vol1.npy")
+        np.save(f1, a1)
+        cmd = [sys.executable, "-m", "misc3d.view", "--slices", f1, "--unlink",
+               "--rlim1", "{!r},{!r}".format(*tuple(opts["rlim1"])), "--col1", _hex(opts["col1"]),
+               "--alpha", repr(opts["alpha"]), "--layout", opts["layout"],
+               "--spacing", ",".join(repr(s) for s in opts["spacing"]),
+               "--scale", repr(opts["width"] / 800), "--index", ",".join(str(i) for i in idx),
+               "--title", opts["main"], "--bg", _hex(np.asarray([opts["bg"]]))]  # fmt: skip
+        if not opts["cross"]:
+            cmd.append("--no-cross")
+        if a2 is not None:
+            f2 = os.path.join(tmp, "vol2.npy")
+            np.save(f2, a2)
+            cmd += ["--overlay", f2, "--rlim2", "{!r},{!r}".format(*tuple(opts["rlim2"])),
+                    "--col2", _hex(opts["col2"])]  # fmt: skip
+        return SlicesWindow(cmd)
     if not _WARNED:
         warnings.warn(
             f"slices3d: the viewer is unavailable ({reason}); drawing with engine='standard'",

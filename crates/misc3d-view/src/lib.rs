@@ -168,6 +168,9 @@ pub fn load_view(o: &Options) -> Result<Option<View>, String> {
 
 /// Runs the viewer with command line `args` (without the program name); returns the exit code.
 pub fn run(args: Vec<String>) -> i32 {
+    if args.first().is_some_and(|a| a == "--slices") {
+        return slices::run_cli(&args[1..]);
+    }
     let o = match parse_args(&args) {
         Ok(o) => o,
         Err(e) => {

@@ -412,7 +412,8 @@ impl SlicesPanel {
 // ---------------------------------------------------------------------------------------------
 
 /// Usage of `misc3d-view --slices`.
-pub const SLICES_USAGE: &str = "usage: misc3d-view --slices VOL.npy [--overlay VOL2.npy] [--rlim1 LO,HI]
+pub const SLICES_USAGE: &str =
+    "usage: misc3d-view --slices VOL.npy [--overlay VOL2.npy] [--rlim1 LO,HI]
          [--rlim2 LO,HI] [--col1 C,C,...] [--col2 C,C,...] [--alpha A] [--no-cross]
          [--layout counterclockwise|clockwise] [--spacing DX,DY,DZ] [--scale S]
          [--index I,J,K[,T]] [--title T] [--bg C] [--unlink]
@@ -495,9 +496,16 @@ pub fn panel_from_args(args: &[String]) -> Result<(SlicesPanel, String), String>
             "--index" => {
                 let i = numbers(it.next(), "--index", &[3, 4])?;
                 if i.iter().any(|x| *x < 0.0 || x.fract() != 0.0) {
-                    return Err(format!("--index: expected non-negative integers, got {i:?}"));
+                    return Err(format!(
+                        "--index: expected non-negative integers, got {i:?}"
+                    ));
                 }
-                o.index = Some([i[0] as usize, i[1] as usize, i[2] as usize, *i.get(3).unwrap_or(&0.0) as usize]);
+                o.index = Some([
+                    i[0] as usize,
+                    i[1] as usize,
+                    i[2] as usize,
+                    *i.get(3).unwrap_or(&0.0) as usize,
+                ]);
             }
             "--title" => o.style.main = it.next().ok_or("--title: missing value")?.clone(),
             "--bg" => o.style.bg = colours(it.next(), "col1")?[0],
@@ -506,7 +514,10 @@ pub fn panel_from_args(args: &[String]) -> Result<(SlicesPanel, String), String>
         }
     }
     let vol1 = load_npy(std::path::Path::new(file))?;
-    let vol2 = overlay.as_ref().map(|p| load_npy(std::path::Path::new(p))).transpose()?;
+    let vol2 = overlay
+        .as_ref()
+        .map(|p| load_npy(std::path::Path::new(p)))
+        .transpose()?;
     if unlink {
         // Python hands the volumes over in temporary files: they are in memory now
         let _ = std::fs::remove_file(file);
@@ -561,7 +572,11 @@ pub fn run_cli(args: &[String]) -> i32 {
         Ok(p) => p,
         Err(e) => {
             eprintln!("misc3d-view: {e}");
-            return if e == SLICES_USAGE { 0 } else { crate::EXIT_BAD_INPUT };
+            return if e == SLICES_USAGE {
+                0
+            } else {
+                crate::EXIT_BAD_INPUT
+            };
         }
     };
     let w = 800.0 * panel.opts.scale + 40.0;
@@ -571,7 +586,11 @@ pub fn run_cli(args: &[String]) -> i32 {
             .with_title(title.clone()),
         ..Default::default()
     };
-    match eframe::run_native(&title, options, Box::new(move |_cc| Ok(Box::new(SlicesApp { panel })))) {
+    match eframe::run_native(
+        &title,
+        options,
+        Box::new(move |_cc| Ok(Box::new(SlicesApp { panel }))),
+    ) {
         Ok(()) => 0,
         Err(e) => {
             eprintln!("misc3d-view: cannot open a window: {e}");
@@ -682,7 +701,7 @@ mod tests {
         // a (2, 3, 4) float32 C-order .npy: value = 12 i + 4 j + k
         let mut b = b"\x93NUMPY\x01\x00".to_vec();
         let mut hdr = "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 3, 4), }".to_string();
-        while (10 + hdr.len() + 1) % 64 != 0 {
+        while !(10 + hdr.len() + 1).is_multiple_of(64) {
             hdr.push(' ');
         }
         hdr.push('\n');
@@ -694,14 +713,32 @@ mod tests {
         std::fs::write(&f, &b).unwrap();
         let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
         let path = f.to_string_lossy().into_owned();
-        let (p, _) = panel_from_args(&s(&[&path, "--index", "1,2,3", "--layout", "cl", "--title", "T",
-            "--col1", "black,white", "--rlim1", "0,23", "--spacing", "1,1,2"])).unwrap();
+        let (p, _) = panel_from_args(&s(&[
+            &path,
+            "--index",
+            "1,2,3",
+            "--layout",
+            "cl",
+            "--title",
+            "T",
+            "--col1",
+            "black,white",
+            "--rlim1",
+            "0,23",
+            "--spacing",
+            "1,1,2",
+        ]))
+        .unwrap();
         assert_eq!(p.index(), [1, 2, 3, 0]);
         assert!(p.describe([1, 2, 3]).contains("vol1 = 23"));
         assert_eq!(p.opts.style.layout, Layout::Clockwise);
         assert_eq!(p.opts.style.scale1.colors.len(), 2);
-        assert!(panel_from_args(&s(&[&path, "--alpha", "2"])).unwrap_err().contains("--alpha"));
-        assert!(panel_from_args(&s(&[&path, "--index", "2,0,0"])).unwrap_err().contains("index"));
+        assert!(panel_from_args(&s(&[&path, "--alpha", "2"]))
+            .unwrap_err()
+            .contains("--alpha"));
+        assert!(panel_from_args(&s(&[&path, "--index", "2,0,0"]))
+            .unwrap_err()
+            .contains("index"));
         assert!(panel_from_args(&s(&[&path, "--bogus"])).is_err());
         let (_, _) = panel_from_args(&s(&[&path, "--unlink"])).unwrap();
         assert!(!f.exists(), "--unlink removes the handed-over file");

@@ -56,7 +56,14 @@ def main(argv):
 
 
 def bench_3d(rng, n3):
+    from misc3d import _misc3d
+
     v = rng.standard_normal((n3, n3, n3), dtype=np.float32)
+    for name, arr in (("C", v), ("Fortran", np.asfortranarray(v))):
+        for axis, plane in enumerate(("y-z", "x-z", "x-y")):
+            ms = median_ms(lambda r, a=arr, ax=axis: _misc3d.volume_slice(a, ax, r * 37 % n3))
+            print(f"one {plane} slice of {n3}^3 float32 {name} order (the panel's work per "
+                  f"slider move, before colouring): {ms:.2f} ms")
     print(f"slices3d standard, {n3}^3 float32 C order:",
           f"{median_ms(lambda r: misc3d.slices3d(v, engine='standard', rlim1=(-3, 3), index=(r * 37 % n3, r * 11 % n3, r * 5 % n3))):.1f} ms per picture")
     vf = np.asfortranarray(v[: n3 // 2])

@@ -395,3 +395,25 @@ def test_slices3d_view_without_a_window_falls_back_to_the_standard_picture(nmix4
     ref = misc3d.slices3d(v, width=300, engine="standard")
     assert isinstance(img, misc3d.Image)
     np.testing.assert_array_equal(img.to_numpy(), ref.to_numpy())
+
+
+@pytest.mark.parametrize("order", ["C", "F", "transposed", "strided", "4d"])
+def test_slice_extraction_matches_numpy_in_any_memory_order(order):
+    from misc3d import _misc3d
+
+    rng = np.random.default_rng(7)
+    base = rng.standard_normal((9, 7, 5, 3)).astype(np.float32)
+    v = {
+        "C": base[..., 0].copy(),
+        "F": np.asfortranarray(base[..., 1]),
+        "transposed": base[..., 2].copy().transpose(1, 2, 0).copy().transpose(2, 0, 1),
+        "strided": base[::1, ::-1, ::2, 0],
+        "4d": np.asfortranarray(base),
+    }[order]
+    t = 2 if v.ndim == 4 else 0
+    vt = v[..., t] if v.ndim == 4 else v
+    for axis in range(3):
+        for i in (0, vt.shape[axis] - 1):
+            got = _misc3d.volume_slice(v, axis, i, t)
+            # rows top to bottom = the up axis decreasing; columns = the across axis
+            np.testing.assert_array_equal(got, np.take(vt, i, axis=axis).T[::-1].astype(float))

@@ -568,17 +568,34 @@ pub fn extract_slice(v: &dyn Voxels, axis: Axis, index: usize, t: usize) -> Resu
     }
     let (a, b) = axis.plane_axes();
     let (w, h) = (d[a], d[b]);
+    let get = |c: usize, u: usize| match axis {
+        Axis::X => v.get(index, c, u, t),
+        Axis::Y => v.get(c, index, u, t),
+        Axis::Z => v.get(c, u, index, t),
+    };
+    let order = v.memory_order();
+    let rank = |ax: usize| order.iter().position(|&o| o == ax).unwrap_or(ax);
     let mut values = vec![0.0; w * h];
-    values.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
-        let u = h - 1 - row;
-        for (c, o) in out.iter_mut().enumerate() {
-            *o = match axis {
-                Axis::X => v.get(index, c, u, t),
-                Axis::Y => v.get(c, index, u, t),
-                Axis::Z => v.get(c, u, index, t),
-            };
+    if rank(b) > rank(a) {
+        // the up axis is the faster one in memory: read columns, so that consecutive reads
+        // are near each other (this matters for the plane across the fastest axis)
+        let cols: Vec<Vec<f64>> = (0..w)
+            .into_par_iter()
+            .map(|c| (0..h).map(|u| get(c, u)).collect())
+            .collect();
+        for (c, col) in cols.iter().enumerate() {
+            for (u, &x) in col.iter().enumerate() {
+                values[(h - 1 - u) * w + c] = x;
+            }
         }
-    });
+    } else {
+        values.par_chunks_mut(w).enumerate().for_each(|(row, out)| {
+            let u = h - 1 - row;
+            for (c, o) in out.iter_mut().enumerate() {
+                *o = get(c, u);
+            }
+        });
+    }
     Ok(Slice {
         width: w,
         height: h,

@@ -125,6 +125,26 @@ fn volume_quantiles(py: Python<'_>, v: &Bound<'_, PyAny>, probs: Vec<f64>) -> Py
     run_released(py, move || vol::quantiles(&*vox, &probs))
 }
 
+/// One plane of a volume, `(rows, cols)` float64 with row 0 at the top (the up axis grows
+/// upward): the y-z plane at `x = index` for `axis = 0` (y across, z up), x-z for 1, x-y for 2.
+#[pyfunction]
+#[pyo3(signature = (v, axis, index, t=0))]
+fn volume_slice<'py>(
+    py: Python<'py>,
+    v: &Bound<'py, PyAny>,
+    axis: usize,
+    index: usize,
+    t: usize,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let ax = *vol::Axis::ALL
+        .get(axis)
+        .ok_or_else(|| PyValueError::new_err(format!("axis: expected 0, 1 or 2, got {axis}")))?;
+    let v = Vol::extract(v, "v")?;
+    let vox = v.voxels()?;
+    let s = run_released(py, move || vol::extract_slice(&*vox, ax, index, t))?;
+    PyArray1::from_vec(py, s.values).reshape([s.height, s.width])
+}
+
 /// `rlim` with infinite ends replaced by the volume's finite range.
 #[pyfunction]
 fn volume_limits(
@@ -258,6 +278,7 @@ fn slices3d_render<'py>(
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(volume_quantiles, m)?)?;
     m.add_function(wrap_pyfunction!(volume_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(volume_slice, m)?)?;
     m.add_function(wrap_pyfunction!(image3d_points, m)?)?;
     m.add_function(wrap_pyfunction!(slices3d_layout, m)?)?;
     m.add_function(wrap_pyfunction!(slices3d_render, m)?)?;

@@ -439,10 +439,12 @@ class SlicesWindow:
     files that the viewer deletes once it has read them.
     """
 
-    def __init__(self, cmd: list[str]) -> None:
+    def __init__(self, cmd: list[str], files: list[str]) -> None:
         import subprocess
         import tempfile
 
+        #: The temporary ``.npy`` files handed to the viewer (it deletes them once read).
+        self.files = files
         self._stderr = tempfile.TemporaryFile()
         self._proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stderr=self._stderr)
         self.offscreen = False
@@ -506,12 +508,13 @@ def _open_viewer(
                "--title", opts["main"], "--bg", _hex(np.asarray([opts["bg"]]))]  # fmt: skip
         if not opts["cross"]:
             cmd.append("--no-cross")
+        f2 = ""
         if a2 is not None:
             f2 = os.path.join(tmp, "vol2.npy")
             np.save(f2, a2)
             cmd += ["--overlay", f2, "--rlim2", "{!r},{!r}".format(*tuple(opts["rlim2"])),
                     "--col2", _hex(opts["col2"])]  # fmt: skip
-        return SlicesWindow(cmd)
+        return SlicesWindow(cmd, [f1] + ([f2] if a2 is not None else []))
     if not _WARNED:
         warnings.warn(
             f"slices3d: the viewer is unavailable ({reason}); drawing with engine='standard'",

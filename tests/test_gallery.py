@@ -20,8 +20,9 @@ def test_gallery_renders_every_example(tmp_path: Path) -> None:
     finally:
         sys.path.remove(str(EXAMPLES))
     assert len(names) >= 30
-    import misc3d  # noqa: F401  (the package the gallery used)
     from PIL import Image
+
+    import misc3d  # noqa: F401  (the package the gallery used)
 
     for name in names:
         png = tmp_path / f"{name}.png"

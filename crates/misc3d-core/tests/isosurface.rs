@@ -273,9 +273,9 @@ fn mc33_configurations_on_single_cells() {
     let mut unresolved = vec![];
     for (name, posc, expected) in cases {
         let mut found: HashMap<(usize, usize, usize), usize> = HashMap::new();
-        for trial in 0..1000 {
+        for trial in 0..1000usize {
             // Magnitudes spread over two decades so that tunnels and joined faces occur.
-            let spread = if trial % 2 == 0 { 1.0 } else { 1.8 };
+            let spread = if trial.is_multiple_of(2) { 1.0 } else { 1.8 };
             let r: [f64; 8] = std::array::from_fn(|c| {
                 let mag = (spread * rng.normal()).exp();
                 if posc.contains(&c) {
@@ -704,9 +704,9 @@ fn nan_and_masked_cells_leave_a_clean_mesh() {
     // Invalid points across slab-chunk boundaries: vertices referenced by one chunk whose
     // neighbour chunk skips the cells around them must still exist exactly once.
     let mut rng = Rng(17);
-    for round in 0..200 {
+    for round in 0..200usize {
         let n = [5 + round % 4, 6, 20 + round % 7];
-        let mut v = random_field(&mut rng, n, round % 2 == 0);
+        let mut v = random_field(&mut rng, n, round.is_multiple_of(2));
         let mask = Array3::from_shape_fn((n[0], n[1], n[2]), |_| rng.unif() > 0.1);
         for _ in 0..3 {
             let p = [

@@ -147,7 +147,7 @@ pub fn contour<T: Sample>(
         perm,
         n: perm.map(|a| dims[a]),
         level,
-        flip: odd % 2 == 1,
+        flip: !odd.is_multiple_of(2),
     };
     Ok(ctx.run())
 }

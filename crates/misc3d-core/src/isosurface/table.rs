@@ -224,7 +224,7 @@ fn orient(ep: u8, eq: u8, c: u8, positive: bool, f: usize) -> (u8, u8) {
         (p[2] + q[2]) / 2.0,
     ];
     let mut n = [0.0; 3];
-    n[f / 2] = if f % 2 == 0 { -1.0 } else { 1.0 };
+    n[f / 2] = if f.is_multiple_of(2) { -1.0 } else { 1.0 };
     let side = dot(cross(sub(q, p), n), sub(corner_pos(c), m));
     debug_assert!(side != 0.0);
     if (side > 0.0) == positive {

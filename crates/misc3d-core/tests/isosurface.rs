@@ -221,7 +221,9 @@ fn joined_faces(r: &[f64; 8]) -> usize {
 fn mc33_configurations_on_single_cells() {
     // (base case, positive corners, expected (joined faces, components, loops) subcases).
     // Loops bound discs (Euler 1) or tubes (Euler 0, two loops): chi = 2 C - L.
-    let cases: &[(&str, &[usize], &[(usize, usize, usize)])] = &[
+    // (joined faces, components, loops)
+    type Subcase = (usize, usize, usize);
+    let cases: &[(&str, &[usize], &[Subcase])] = &[
         ("1", &[0], &[(0, 1, 1)]),
         ("2", &[0, 1], &[(0, 1, 1)]),
         ("3 (3.1, 3.2)", &[0, 3], &[(0, 2, 2), (1, 1, 1)]),
@@ -271,9 +273,9 @@ fn mc33_configurations_on_single_cells() {
     let mut unresolved = vec![];
     for (name, posc, expected) in cases {
         let mut found: HashMap<(usize, usize, usize), usize> = HashMap::new();
-        for trial in 0..1000 {
+        for trial in 0..1000usize {
             // Magnitudes spread over two decades so that tunnels and joined faces occur.
-            let spread = if trial % 2 == 0 { 1.0 } else { 1.8 };
+            let spread = if trial.is_multiple_of(2) { 1.0 } else { 1.8 };
             let r: [f64; 8] = std::array::from_fn(|c| {
                 let mag = (spread * rng.normal()).exp();
                 if posc.contains(&c) {
@@ -694,5 +696,43 @@ fn exact_ties_do_not_depend_on_memory_order() {
         let (a, b) = (run(v.view(), -1.0), run(f.view(), -1.0));
         assert_sound(&a, dims, true, "ties, C order");
         assert_eq!(signature(&a), signature(&b), "{v:?}");
+    }
+}
+
+#[test]
+fn nan_and_masked_cells_leave_a_clean_mesh() {
+    // Invalid points across slab-chunk boundaries: vertices referenced by one chunk whose
+    // neighbour chunk skips the cells around them must still exist exactly once.
+    let mut rng = Rng(17);
+    for round in 0..200usize {
+        let n = [5 + round % 4, 6, 20 + round % 7];
+        let mut v = random_field(&mut rng, n, round.is_multiple_of(2));
+        let mask = Array3::from_shape_fn((n[0], n[1], n[2]), |_| rng.unif() > 0.1);
+        for _ in 0..3 {
+            let p = [
+                (rng.next() as usize) % n[0],
+                (rng.next() as usize) % n[1],
+                (rng.next() as usize) % n[2],
+            ];
+            v[p] = f64::NAN;
+        }
+        let (gx, gy, gz) = (index_grid(n[0]), index_grid(n[1]), index_grid(n[2]));
+        let m = contour(v.view(), 0.3, [&gx, &gy, &gz], Some(mask.view())).unwrap();
+        let c = edge_census(&m.faces);
+        assert_eq!(
+            (c.nonmanifold, c.inconsistent, c.duplicate_faces),
+            (0, 0, 0),
+            "round {round}"
+        );
+        let mut used = vec![false; m.vertices.len()];
+        m.faces
+            .iter()
+            .flatten()
+            .for_each(|&k| used[k as usize] = true);
+        assert!(used.iter().all(|&u| u), "round {round}: unused vertices");
+        assert!(m.vertices.iter().flatten().all(|c| c.is_finite()));
+        // The same cells without the mask give a superset of triangles.
+        let full = contour(v.view(), 0.3, [&gx, &gy, &gz], None).unwrap();
+        assert!(full.faces.len() >= m.faces.len());
     }
 }

@@ -162,6 +162,9 @@ pub(crate) struct Tables {
     pub amb: [u8; 256],
     /// The configurations (unused keys hold an empty default).
     pub cfg: Vec<Config>,
+    /// Per key: the capped variant and whether an interior test is needed (the hot loop reads
+    /// only this compact array for the common cells).
+    pub hot: Vec<(Variant, bool)>,
     /// Triangles: vertex ids `0..12` are edges, `12..` extra vertices of the variant.
     pub tris: Vec<[u8; 3]>,
     /// Extra vertices: the mask of the edges whose points they average.
@@ -221,7 +224,7 @@ fn orient(ep: u8, eq: u8, c: u8, positive: bool, f: usize) -> (u8, u8) {
         (p[2] + q[2]) / 2.0,
     ];
     let mut n = [0.0; 3];
-    n[f / 2] = if f % 2 == 0 { -1.0 } else { 1.0 };
+    n[f / 2] = if f.is_multiple_of(2) { -1.0 } else { 1.0 };
     let side = dot(cross(sub(q, p), n), sub(corner_pos(c), m));
     debug_assert!(side != 0.0);
     if (side > 0.0) == positive {
@@ -376,7 +379,9 @@ fn ring_tube(a: &[u8], b: &[u8], tris: &mut Vec<[u8; 3]>, extras: &mut Vec<u16>,
     let b: Vec<u8> = b.iter().rev().copied().collect();
     let (na, nb) = (a.len(), b.len());
     // The shortest plain loft, starting on `a` and ending on `b`.
-    let mut best: Option<(f64, Vec<(bool, usize, usize)>)> = None;
+    // (cost, steps: advance along `a`?, rung (i, j) before the step)
+    type Loft = (f64, Vec<(bool, usize, usize)>);
+    let mut best: Option<Loft> = None;
     for i0 in 0..na {
         for j0 in 0..nb {
             let (mut i, mut j, mut cost, mut steps) = (0, 0, 0.0, vec![]);
@@ -519,9 +524,19 @@ fn build() -> Tables {
             cfg[signs as usize * 64 + fb as usize] = c;
         }
     }
+    let hot = cfg
+        .iter()
+        .map(|c| {
+            (
+                c.variants.first().copied().unwrap_or_default(),
+                !c.cands.is_empty(),
+            )
+        })
+        .collect();
     Tables {
         amb,
         cfg,
+        hot,
         tris,
         extras,
     }

@@ -98,14 +98,37 @@ pub fn scene_ranges(
         }
     };
     for m in meshes {
+        let nv = m.vertices.len();
+        // Only referenced vertices count (misc3d ranges over v1, v2, v3).
+        let mut used = vec![false; nv];
         for f in m.faces {
             for &i in f {
-                if i as usize >= m.vertices.len() {
-                    return Err(Error::value("faces", "index out of range"));
+                match used.get_mut(i as usize) {
+                    Some(u) => *u = true,
+                    None => return Err(Error::value("faces", "index out of range")),
                 }
-                upd(m.vertices.get(i as usize));
             }
         }
+        let r = (0..nv)
+            .into_par_iter()
+            .filter(|&i| used[i])
+            .map(|i| {
+                let v = m.vertices.get(i);
+                [[v[0], v[0]], [v[1], v[1]], [v[2], v[2]]]
+            })
+            .reduce(
+                || [[f64::INFINITY, f64::NEG_INFINITY]; 3],
+                |a, b| {
+                    let mut c = a;
+                    for k in 0..3 {
+                        c[k][0] = a[k][0].min(b[k][0]);
+                        c[k][1] = a[k][1].max(b[k][1]);
+                    }
+                    c
+                },
+            );
+        upd([r[0][0], r[1][0], r[2][0]]);
+        upd([r[0][1], r[1][1], r[2][1]]);
     }
     for p in points {
         for &v in p.positions {
@@ -374,7 +397,8 @@ impl Prepared {
     }
 
     /// misc3d's perspective, `renderScene` colours and depth cueing: builds the [`Picture`].
-    pub fn compose(&self, opts: &ComposeOptions) -> Result<Picture> {
+    /// The faces move into the picture, so a prepared scene composes once.
+    pub fn compose(&mut self, opts: &ComposeOptions) -> Result<Picture> {
         if !(0.0..=1.0).contains(&opts.depth) {
             return Err(Error::value(
                 "depth",
@@ -435,9 +459,10 @@ impl Prepared {
             }
         };
         let mut pic = Picture::default();
-        for (m, zm) in self.meshes.iter().zip(&zmeans) {
+        for (m, zm) in self.meshes.iter_mut().zip(zmeans) {
             let verts: Vec<Vec3> = m.shaded.vertices.par_iter().map(|&v| project(v)).collect();
-            let faces = m.shaded.faces.clone();
+            let faces = std::mem::take(&mut m.shaded.faces);
+            let n = faces.len();
             let (fill, mesh) = if !opts.fill {
                 (None, Some(vec![quantize4(opts.col_mesh)]))
             } else if m.fill {
@@ -454,7 +479,7 @@ impl Prepared {
                     if cm.len() == 1 {
                         vec![quantize4(cm[0])]
                     } else {
-                        (0..m.len()).map(|i| quantize4(cm[m.src(i)])).collect()
+                        (0..n).map(|i| quantize4(cm[m.src(i)])).collect()
                     }
                 });
                 (Some(fill), mesh)
@@ -465,14 +490,14 @@ impl Prepared {
                 let mesh = if src.len() == 1 {
                     vec![quantize4(src[0])]
                 } else {
-                    (0..m.len()).map(|i| quantize4(src[m.src(i)])).collect()
+                    (0..n).map(|i| quantize4(src[m.src(i)])).collect()
                 };
                 (None, Some(mesh))
             };
             pic.tris.push(TriLayer {
                 verts,
                 faces,
-                zmean: zm.clone(),
+                zmean: zm,
                 fill,
                 mesh,
             });

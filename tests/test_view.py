@@ -252,18 +252,32 @@ def test_real_window_under_xvfb(tmp_path: Path) -> None:
 
 
 def test_slices3d_panel_in_the_viewer(offscreen: None, tmp_path: Path) -> None:
+    from misc3d._colors import palette_colors
+
     g = np.linspace(-2, 2, 20)
     x, y, z = np.meshgrid(g, g, g[:15], indexing="ij")
     vol = np.exp(-(x**2 + 2 * y**2 + z**2))
-    v = misc3d.slices3d(vol, engine="view")
-    assert isinstance(v, mview.Viewer)
-    try:
-        shot = _rgb(v.screenshot(tmp_path / "s.png"))
-    finally:
-        pid = v.pid
-        v.close()
-    _no_zombie(pid)
-    # the panel's picture is slices3d's software picture at the same point
-    want = np.asarray(misc3d.slices3d(vol, engine="standard").to_numpy())[..., :3]
-    assert shot.shape == want.shape
-    assert np.abs(shot - want).max() <= 1
+    opts = {
+        "col1": palette_colors(misc3d.gray_colors(512), "col1"),
+        "rlim1": (float(vol.min()), float(vol.max())),
+        "width": 320,
+        "main": "",
+    }
+    shots = []
+    for index in ([10, 10, 7, 0], [2, 3, 1, 0]):
+        # the panel over the pipe protocol (SLICES); headless screenshots are its picture
+        v = mview.slices3d_view(vol, None, index=index, **opts)
+        assert isinstance(v, mview.Viewer)
+        try:
+            shots.append(_rgb(v.screenshot(tmp_path / "s.png")))
+        finally:
+            pid = v.pid
+            v.close()
+        _no_zombie(pid)
+    a, b = shots
+    assert a.shape[1] == 320 and a.shape == b.shape
+    # grey levels of the volume through the centre: bright (the blob's peak) and dark pixels
+    grey = (np.abs(a[..., 0] - a[..., 1]) < 3) & (np.abs(a[..., 1] - a[..., 2]) < 3)
+    assert grey.mean() > 0.3 and a[grey].max() - a[grey].min() > 100
+    # a point away from the peak gives other planes
+    assert np.abs(a - b).max() > 50

@@ -281,3 +281,24 @@ def test_slices3d_panel_in_the_viewer(offscreen: None, tmp_path: Path) -> None:
     assert grey.mean() > 0.3 and a[grey].max() - a[grey].min() > 100
     # a point away from the peak gives other planes
     assert np.abs(a - b).max() > 50
+
+
+@pytest.mark.parametrize("suffix", [".ply", ".off", ".obj", ".glb"])
+def test_console_script_opens_exported_meshes(suffix: str, tmp_path: Path) -> None:
+    """What ``export_scene`` writes, ``misc3d-view`` shows (headless screenshot)."""
+    tp = _teapot(color="red")
+    path = tmp_path / f"teapot{suffix}"
+    misc3d.export_scene(tp, path)
+    png = tmp_path / "shot.png"
+    r = subprocess.run(
+        [sys.executable, "-m", "misc3d.view", str(path), "--size", "120x120", "--screenshot", str(png)],
+        capture_output=True, text=True, timeout=120,
+        env={**os.environ, "MISC3D_VIEW": "offscreen"},
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    img = _rgb(png)
+    fg = np.abs(img - 255).max(axis=2) > 10
+    assert fg.mean() > 0.1, f"{suffix}: nothing drawn"
+    if suffix != ".off":  # OFF carries no colours: drawn grey
+        red = (img[..., 0] > 100) & (img[..., 1] < 60) & (img[..., 2] < 60)
+        assert red.sum() > 0.3 * fg.sum(), f"{suffix}: colours lost"

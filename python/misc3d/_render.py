@@ -364,7 +364,7 @@ def draw_scene(
             ).items()
             if v is not None
         }
-        return draw_scene_view(scene, add=add, **kw)
+        return draw_scene_view(scene, add=isinstance(add, Image) or bool(add), **kw)
     frame = "grid" if engine == "grid" else "standard"
 
     objects = scene_list(scene)

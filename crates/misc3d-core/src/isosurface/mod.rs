@@ -246,8 +246,29 @@ impl<T: Sample> Ctx<'_, T> {
 
     fn grad(&self, p: [usize; 3]) -> [f64; 3] {
         let mut g = [0.0; 3];
+        let inside = p[0] > 0
+            && p[0] + 1 < self.n[0]
+            && p[1] > 0
+            && p[1] + 1 < self.n[1]
+            && p[2] > 0
+            && p[2] + 1 < self.n[2];
+        // Fastest path: central differences inside a contiguous volume, read straight from
+        // memory (same arithmetic as the general path below, so the same bits).
+        if let (true, Some((d, st))) = (inside, self.fast) {
+            let b = p[0] * st[0] + p[1] * st[1] + p[2] * st[2];
+            let lev = self.level;
+            for (a, ga) in g.iter_mut().enumerate() {
+                let x = self.g[a];
+                let hi = d[b + st[a]].to_f64() - lev;
+                let lo = d[b - st[a]].to_f64() - lev;
+                *ga = (hi - lo) / (x[p[a] + 1] - x[p[a] - 1]);
+            }
+            if g.iter().all(|v| v.is_finite()) {
+                return g;
+            }
+        }
         // Fast path: central differences inside the grid.
-        if (0..3).all(|a| p[a] > 0 && p[a] + 1 < self.n[a]) {
+        if inside {
             for (a, ga) in g.iter_mut().enumerate() {
                 let (mut lo, mut hi) = (p, p);
                 lo[a] -= 1;
@@ -501,12 +522,33 @@ impl<T: Sample> Ctx<'_, T> {
                 let row = |sl: usize, jj: usize| &sc.signs[sl][jj * ni..(jj + 1) * ni];
                 let (a, b, c, d) = (row(lo, j), row(lo, j + 1), row(hi, j), row(hi, j + 1));
                 let q = |i: usize| a[i] | (b[i] << 2) | (c[i] << 4) | (d[i] << 6);
+                // Eight cells at once: all 36 corners equal and valid (2: below, 3: above).
+                let flat8 = |r: &[u8], i: usize, v: u8| {
+                    let w: [u8; 8] = r[i..i + 8].try_into().expect("8 bytes");
+                    u64::from_ne_bytes(w) == u64::from(v) * 0x0101_0101_0101_0101 && r[i + 8] == v
+                };
                 let mut q1 = q(0);
                 let mut cells = std::mem::take(&mut sc.cells);
                 cells.clear();
-                for i in 0..ni - 1 {
+                let mut i = 0;
+                while i + 1 < ni {
+                    if i + 9 <= ni {
+                        let v = a[i];
+                        if (v == 2 || v == 3)
+                            && flat8(a, i, v)
+                            && flat8(b, i, v)
+                            && flat8(c, i, v)
+                            && flat8(d, i, v)
+                        {
+                            i += 8;
+                            q1 = q(i);
+                            continue;
+                        }
+                    }
                     let q0 = q1;
                     q1 = q(i + 1);
+                    i += 1;
+                    let i = i - 1;
                     if q0 == q1 && (q0 == 0xAA || q0 == 0xFF) {
                         continue;
                     }

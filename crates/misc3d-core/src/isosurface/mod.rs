@@ -179,9 +179,9 @@ struct ChunkOut {
 }
 
 /// Gradients of the grid points of two planes (slot = plane parity), stamped with the plane.
+/// (Value and stamp side by side: one cache line per look-up.)
 struct GradCache {
-    val: [Vec<[f64; 3]>; 2],
-    stamp: [Vec<u32>; 2],
+    val: [Vec<([f64; 3], u32)>; 2],
 }
 
 /// Per-worker scratch, reused across chunks.
@@ -189,11 +189,10 @@ struct Scratch {
     grad: GradCache,
     signs: [Vec<u8>; 2],
     uni: [Vec<u8>; 2],
-    xi: [Vec<u32>; 2],
-    yi: [Vec<u32>; 2],
-    zi: Vec<u32>,
+    /// Vertex of the x, y and z edge from each grid point, by plane parity (z edges: the
+    /// plane they start from), side by side for locality.
+    edges: [Vec<[u32; 3]>; 2],
     touched: [Vec<(u8, u32)>; 2],
-    ztouched: Vec<u32>,
     cells: Vec<(usize, u8)>,
     faces_per_slab: usize,
 }
@@ -203,35 +202,21 @@ impl Scratch {
         let p = ni * nj;
         Scratch {
             grad: GradCache {
-                val: [vec![[0.0; 3]; p], vec![[0.0; 3]; p]],
-                stamp: [vec![0; p], vec![0; p]],
+                val: [vec![([0.0; 3], 0); p], vec![([0.0; 3], 0); p]],
             },
             signs: [vec![0; p], vec![0; p]],
             uni: [vec![0; nj], vec![0; nj]],
-            xi: [vec![NONE; p], vec![NONE; p]],
-            yi: [vec![NONE; p], vec![NONE; p]],
-            zi: vec![NONE; p],
+            edges: [vec![[NONE; 3]; p], vec![[NONE; 3]; p]],
             touched: [vec![], vec![]],
-            ztouched: vec![],
             cells: vec![],
             faces_per_slab: 0,
         }
     }
     fn reset_plane(&mut self, slot: usize) {
         for &(axis, idx) in &self.touched[slot] {
-            if axis == 0 {
-                self.xi[slot][idx as usize] = NONE;
-            } else {
-                self.yi[slot][idx as usize] = NONE;
-            }
+            self.edges[slot][idx as usize][axis as usize] = NONE;
         }
         self.touched[slot].clear();
-    }
-    fn reset_z(&mut self) {
-        for &idx in &self.ztouched {
-            self.zi[idx as usize] = NONE;
-        }
-        self.ztouched.clear();
     }
 }
 
@@ -319,11 +304,11 @@ impl<T: Sample> Ctx<'_, T> {
         let ni = self.n[0];
         let mut get = |pt: [usize; 3]| {
             let (slot, idx, stamp) = (pt[2] & 1, pt[1] * ni + pt[0], pt[2] as u32 + 1);
-            if gc.stamp[slot][idx] != stamp {
-                gc.val[slot][idx] = self.grad(pt);
-                gc.stamp[slot][idx] = stamp;
+            let e = &mut gc.val[slot][idx];
+            if e.1 != stamp {
+                *e = (self.grad(pt), stamp);
             }
-            gc.val[slot][idx]
+            e.0
         };
         let (g0, g1) = (get(p), get(q));
         self.edge_vertex_with(axis, p, g0, g1)
@@ -567,7 +552,6 @@ impl<T: Sample> Ctx<'_, T> {
                 sc.cells = cells;
             }
             sc.reset_plane(lo);
-            sc.reset_z();
         }
         sc.reset_plane(k1 & 1);
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
@@ -681,12 +665,8 @@ impl<T: Sample> Ctx<'_, T> {
                 }
                 let (axis, q) = edge_origin(id as usize, p);
                 let flat = q[1] * ni + q[0];
-                let slot = if axis == 2 { 0 } else { q[2] & 1 };
-                let cur = match axis {
-                    0 => sc.xi[slot][flat],
-                    1 => sc.yi[slot][flat],
-                    _ => sc.zi[flat],
-                };
+                let slot = q[2] & 1;
+                let cur = sc.edges[slot][flat][axis];
                 if cur != NONE {
                     *fv = cur;
                     local[id as usize] = cur;
@@ -706,16 +686,8 @@ impl<T: Sample> Ctx<'_, T> {
                     }
                     li
                 };
-                match axis {
-                    0 => sc.xi[slot][flat] = idx,
-                    1 => sc.yi[slot][flat] = idx,
-                    _ => sc.zi[flat] = idx,
-                }
-                if axis == 2 {
-                    sc.ztouched.push(flat as u32);
-                } else {
-                    sc.touched[slot].push((axis as u8, flat as u32));
-                }
+                sc.edges[slot][flat][axis] = idx;
+                sc.touched[slot].push((axis as u8, flat as u32));
                 *fv = idx;
                 local[id as usize] = idx;
             }

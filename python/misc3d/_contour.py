@@ -152,14 +152,7 @@ def _fast_mesh(
 ) -> Triangles3D:
     """A Triangles3D from the kernel's output, which needs no validation (finite vertices,
     in-range indices by construction): skips two passes over large meshes."""
-    t = object.__new__(Triangles3D)
-    for a in (vertices, normals, faces):
-        a.setflags(write=False)
-    t._vertices = vertices
-    t._faces = faces
-    t._normals = normals
-    t._set_props(**props)
-    return t
+    return Triangles3D._trusted(vertices, faces, normals, **props)
 
 
 def _split_components(

@@ -201,6 +201,31 @@ class Triangles3D:
             material=material,
         )
 
+    @classmethod
+    def _trusted(
+        cls,
+        vertices: NDArray[Any],
+        faces: NDArray[np.int32],
+        normals: NDArray[Any] | None,
+        **props: Any,
+    ) -> Triangles3D:
+        """Builds a mesh from native output that is valid by construction (C-contiguous
+        ``(V, 3)`` finite vertices, in-range int32 faces): skips the validation passes, which
+        matter for isosurfaces of millions of triangles. Not for user input."""
+        t = object.__new__(cls)
+        for a in (vertices, faces, normals):
+            if a is not None:
+                a.setflags(write=False)
+        t._vertices = vertices
+        t._faces = faces
+        t._normals = normals
+        defaults: dict[str, Any] = {
+            "color": "red", "color2": None, "alpha": 1.0, "fill": True,
+            "col_mesh": None, "smooth": 0, "material": "default",
+        }
+        t._set_props(**{**defaults, **props})
+        return t
+
     # -- properties ---------------------------------------------------------------------------
 
     def _set_props(self, **props: Any) -> None:

@@ -23,20 +23,17 @@ impl Default for Material {
 }
 
 impl Material {
-    /// misc3d's `materials.database`; an unknown name falls back to `default`.
+    /// misc3d's `materials.database` (the core's table, in GPU precision); an unknown name
+    /// falls back to `default`.
     pub fn named(name: &str) -> Self {
-        let (ambient, diffuse, specular, exponent, sr) = match name {
-            "dull" => (0.3, 0.8, 0.0, 10.0, 0.0),
-            "shiny" => (0.36, 0.72, 1.08, 20.0, 0.0),
-            "metal" => (0.45, 0.45, 1.5, 25.0, 0.5),
-            _ => (0.3, 0.7, 0.1, 10.0, 0.0),
-        };
+        let m = misc3d_core::lighting::Material::named(name)
+            .unwrap_or(misc3d_core::lighting::Material::DEFAULT);
         Material {
-            ambient,
-            diffuse,
-            specular,
-            exponent,
-            sr,
+            ambient: m.ambient as f32,
+            diffuse: m.diffuse as f32,
+            specular: m.specular as f32,
+            exponent: m.exponent as f32,
+            sr: m.sr as f32,
         }
     }
 }

@@ -417,3 +417,19 @@ def test_slice_extraction_matches_numpy_in_any_memory_order(order):
             got = _misc3d.volume_slice(v, axis, i, t)
             # rows top to bottom = the up axis decreasing; columns = the across axis
             np.testing.assert_array_equal(got, np.take(vt, i, axis=axis).T[::-1].astype(float))
+
+
+def test_show_waits_for_slices_windows() -> None:
+    """misc3d.show() blocks until a slices3d window (its own process) has closed."""
+    import sys
+    import time
+
+    from misc3d import view
+    from misc3d._volume import SlicesWindow
+
+    t0 = time.perf_counter()
+    w = SlicesWindow([sys.executable, "-c", "import time; time.sleep(1.0)"], [])
+    assert w in view._OTHER_WINDOWS and w.is_open()
+    misc3d.show()
+    assert not w.is_open() and time.perf_counter() - t0 >= 1.0
+    assert w not in view._OTHER_WINDOWS

@@ -448,6 +448,9 @@ class SlicesWindow:
         self._stderr = tempfile.TemporaryFile()
         self._proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stderr=self._stderr)
         self.offscreen = False
+        from .view import register_window
+
+        register_window(self)  # misc3d.show() waits for it
 
     @property
     def pid(self) -> int:

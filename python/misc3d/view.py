@@ -487,12 +487,24 @@ def _as_wire(scene: Any, col_mesh: Any) -> list[Any]:
     ]
 
 
+#: Other windows ``show()`` waits for (slices3d's windows register themselves here).
+_OTHER_WINDOWS: list[Any] = []
+
+
+def register_window(window: Any) -> None:
+    """Makes :func:`show` wait for ``window`` too (anything with ``wait()`` and ``close()``)."""
+    _OTHER_WINDOWS.append(window)
+
+
 def show() -> None:
-    """Blocks until every viewer window is closed (returns at once for offscreen viewers)."""
+    """Blocks until every viewer window is closed, slices3d's windows included (returns at
+    once for offscreen viewers)."""
     for v in list(_OPEN):
         if v.offscreen:
             continue
         v.wait()
+    while _OTHER_WINDOWS:
+        _OTHER_WINDOWS.pop(0).wait()
 
 
 @atexit.register
@@ -500,6 +512,8 @@ def _close_all() -> None:
     # windows close with Python (like rgl's): `show()` keeps a script alive until they are closed
     for v in list(_OPEN):
         v.close()
+    for w in list(_OTHER_WINDOWS):
+        w.close()
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -62,6 +62,9 @@ MATERIALS: dict[str, Material] = {
 
 MaterialSpec = Union[str, Material, Mapping[str, float]]
 
+#: The rendering properties every Triangles3D carries.
+_PROPERTIES = frozenset({"color", "color2", "alpha", "fill", "col_mesh", "smooth", "material"})
+
 
 def resolve_material(material: MaterialSpec, arg: str = "material") -> Material:
     """Turns a material name, mapping or :class:`Material` into a :class:`Material`.
@@ -211,7 +214,11 @@ class Triangles3D:
     ) -> Triangles3D:
         """Builds a mesh from native output that is valid by construction (C-contiguous
         ``(V, 3)`` finite vertices, in-range int32 faces): skips the validation passes, which
-        matter for isosurfaces of millions of triangles. Not for user input."""
+        matter for isosurfaces of millions of triangles. Not for user input. ``props`` must give
+        every property (``color, color2, alpha, fill, col_mesh, smooth, material``)."""
+        missing = _PROPERTIES - set(props)
+        if missing:
+            raise TypeError(f"_trusted: missing properties {sorted(missing)}")
         t = object.__new__(cls)
         for a in (vertices, faces, normals):
             if a is not None:
@@ -219,11 +226,7 @@ class Triangles3D:
         t._vertices = vertices
         t._faces = faces
         t._normals = normals
-        defaults: dict[str, Any] = {
-            "color": "red", "color2": None, "alpha": 1.0, "fill": True,
-            "col_mesh": None, "smooth": 0, "material": "default",
-        }
-        t._set_props(**{**defaults, **props})
+        t._set_props(**props)
         return t
 
     # -- properties ---------------------------------------------------------------------------
@@ -419,10 +422,11 @@ class Triangles3D:
 
     def update(self, **props: Any) -> Triangles3D:
         """A copy with some properties replaced (see :func:`update_triangles`)."""
-        allowed = {"color", "color2", "alpha", "fill", "col_mesh", "smooth", "material"}
-        unknown = set(props) - allowed
+        unknown = set(props) - _PROPERTIES
         if unknown:
-            raise TypeError(f"update: unknown properties {sorted(unknown)}; allowed {sorted(allowed)}")
+            raise TypeError(
+                f"update: unknown properties {sorted(unknown)}; allowed {sorted(_PROPERTIES)}"
+            )
         return self._with(**props)
 
     def transform(self, matrix: ArrayLike) -> Triangles3D:

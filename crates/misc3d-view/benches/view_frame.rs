@@ -37,6 +37,34 @@ fn wait(h: &Headless) {
     h.device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
 }
 
+/// CPU time of the whole process (all threads: lavapipe's rasteriser threads included) in ms,
+/// from /proc/self/stat (Linux; NaN elsewhere). Unlike wall time it barely moves with the load
+/// other processes put on the machine, so it compares shader variants on a busy box.
+fn cpu_ms() -> f64 {
+    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else {
+        return f64::NAN;
+    };
+    // fields after the parenthesised command name; utime and stime are fields 14 and 15
+    let rest = s.rsplit_once(')').map_or("", |r| r.1);
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    if f.len() < 2 {
+        return f64::NAN;
+    }
+    (f[0] + f[1]) * 10.0 // USER_HZ = 100
+}
+
+/// Runs `f` and returns (wall ms, process CPU ms).
+fn timed(f: impl FnOnce() -> f64) -> (f64, f64) {
+    let c0 = cpu_ms();
+    let w = f();
+    (w, cpu_ms() - c0)
+}
+
 fn median(mut t: Vec<f64>) -> f64 {
     t.sort_by(f64::total_cmp);
     t[t.len() / 2]
@@ -55,7 +83,22 @@ struct O { @builtin(position) p: vec4<f32>, @location(0) n: vec3<f32> };
 }
 "#;
 
-fn raw_frame_ms(h: &Headless, m: &Mesh, frames: usize) -> f64 {
+/// The minimal raw-wgpu peer: one indexed vertex buffer (position + normal), one trivial
+/// pipeline, the viewer's MSAA colour + depth target.
+struct Raw {
+    pipe: wgpu::RenderPipeline,
+    bg: wgpu::BindGroup,
+    vb: wgpu::Buffer,
+    ib: wgpu::Buffer,
+    ub: wgpu::Buffer,
+    msaa: wgpu::TextureView,
+    resolve: wgpu::TextureView,
+    depth: wgpu::TextureView,
+    n: u32,
+    cam: Camera,
+}
+
+fn raw_peer(h: &Headless, m: &Mesh) -> Raw {
     let d = &h.device;
     let normals = m.vertex_normals();
     let verts: Vec<f32> = m
@@ -168,29 +211,45 @@ fn raw_frame_ms(h: &Headless, m: &Mesh, frames: usize) -> f64 {
     let resolve = tex(misc3d_view::renderer::COLOR_FORMAT, 1);
     let depth = tex(misc3d_view::renderer::DEPTH_FORMAT, samples);
     let cam = Camera::default_for(Scene::from_mesh(m.clone()).ranges());
-    let mut times = Vec::new();
-    for i in 0..frames + 1 {
-        let mut c = cam.clone();
+    Raw {
+        pipe,
+        bg,
+        vb,
+        ib,
+        ub,
+        msaa,
+        resolve,
+        depth,
+        n: 3 * m.faces.len() as u32,
+        cam,
+    }
+}
+
+impl Raw {
+    /// One frame with rotation `i`: submit and wait, milliseconds.
+    fn frame(&self, h: &Headless, i: usize) -> f64 {
+        let d = &h.device;
+        let mut c = self.cam.clone();
         c.orbit(i as f32, 0.0);
         let mvp = c.projection(1024, 1024) * c.view_matrix();
         h.queue
-            .write_buffer(&ub, 0, bytemuck::cast_slice(&mvp.to_cols_array()));
+            .write_buffer(&self.ub, 0, bytemuck::cast_slice(&mvp.to_cols_array()));
         let t0 = Instant::now();
         let mut enc = d.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: None,
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &msaa,
+                    view: &self.msaa,
                     depth_slice: None,
-                    resolve_target: Some(&resolve),
+                    resolve_target: Some(&self.resolve),
                     ops: wgpu::Operations {
                         load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
                         store: wgpu::StoreOp::Store,
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth,
+                    view: &self.depth,
                     depth_ops: Some(wgpu::Operations {
                         load: wgpu::LoadOp::Clear(1.0),
                         store: wgpu::StoreOp::Discard,
@@ -201,52 +260,64 @@ fn raw_frame_ms(h: &Headless, m: &Mesh, frames: usize) -> f64 {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&pipe);
-            pass.set_bind_group(0, &bg, &[]);
-            pass.set_vertex_buffer(0, vb.slice(..));
-            pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..3 * m.faces.len() as u32, 0, 0..1);
+            pass.set_pipeline(&self.pipe);
+            pass.set_bind_group(0, &self.bg, &[]);
+            pass.set_vertex_buffer(0, self.vb.slice(..));
+            pass.set_index_buffer(self.ib.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..self.n, 0, 0..1);
         }
         h.queue.submit([enc.finish()]);
         wait(h);
-        if i > 0 {
-            times.push(t0.elapsed().as_secs_f64() * 1e3);
-        }
+        t0.elapsed().as_secs_f64() * 1e3
     }
-    median(times)
 }
 
-fn viewer_frame_ms(h: &Headless, m: &Mesh, frames: usize, alpha: f32) -> (f64, f64) {
+/// The viewer's renderer on one uploaded scene.
+struct Viewer {
+    gpu: GpuScene,
+    target: Target,
+    cam: Camera,
+    /// Upload time, milliseconds.
+    upload: f64,
+}
+
+fn viewer(h: &Headless, m: &Mesh, alpha: f32) -> Viewer {
     let mut m = m.clone();
     m.alpha = vec![alpha];
     let scene = Scene::from_mesh(m);
     let cam = Camera::default_for(scene.ranges());
     let t0 = Instant::now();
-    let mut gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
+    let gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
     wait(h);
     let upload = t0.elapsed().as_secs_f64() * 1e3;
     let target = Target::new(&h.device, [1024, 1024], h.renderer.samples);
-    let mut times = Vec::new();
-    for i in 0..frames + 1 {
-        let mut c = cam.clone();
+    Viewer {
+        gpu,
+        target,
+        cam,
+        upload,
+    }
+}
+
+impl Viewer {
+    /// One frame with rotation `i`: submit and wait, milliseconds.
+    fn frame(&mut self, h: &Headless, i: usize) -> f64 {
+        let mut c = self.cam.clone();
         c.orbit(i as f32, 0.0);
         let t0 = Instant::now();
         let mut enc = h.device.create_command_encoder(&Default::default());
         h.renderer.render(
             &h.queue,
             &mut enc,
-            &target,
-            &mut gpu,
+            &self.target,
+            &mut self.gpu,
             &c,
             &Settings::default(),
         );
         h.queue.submit([enc.finish()]);
         wait(h);
-        if i > 0 {
-            times.push(t0.elapsed().as_secs_f64() * 1e3);
-        }
+        t0.elapsed().as_secs_f64() * 1e3
     }
-    (median(times), upload)
 }
 
 /// misc3d's nmix3(x, y, z, .5, .5) on an n³ grid over [-2, 2]³ (x = 1..n in the viewer).
@@ -281,6 +352,9 @@ fn recontour(h: &Headless) {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(256);
+    if n == 0 {
+        return;
+    }
     let vol = nmix3(n);
     println!("\nre-contour latency, nmix3 {n}³ (contour with misc3d-core MC33 + GPU upload), level moved each time:");
     println!("| level | triangles | contour ms | upload ms | total ms |");
@@ -313,20 +387,46 @@ fn main() {
         .ok()
         .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
         .unwrap_or_else(|| vec![200_000, 1_000_000, 5_000_000]);
-    println!("| triangles | raw wgpu ms | viewer ms | ratio | viewer fps | upload ms | viewer alpha 0.5 ms (sorted) |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| triangles | raw wgpu ms | viewer ms | ratio | ratio of fastest frames | CPU time ratio | viewer fps | upload ms | viewer alpha 0.5 ms (sorted) |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     if std::env::var("MISC3D_BENCH_SKIP_FRAMES").is_ok() {
         recontour(&h);
         return;
     }
     for n in sizes {
         let m = sphere(n);
-        let frames = if n > 2_000_000 { 3 } else { 5 };
-        let raw = raw_frame_ms(&h, &m, frames);
-        let (view, upload) = viewer_frame_ms(&h, &m, frames, 1.0);
-        let (blend, _) = viewer_frame_ms(&h, &m, frames.min(3), 0.5);
+        let frames = if n > 2_000_000 {
+            3
+        } else if n > 500_000 {
+            7
+        } else {
+            11
+        };
+        // raw and viewer frames alternate, so both see the same machine load
+        let raw = raw_peer(&h, &m);
+        let mut v = viewer(&h, &m, 1.0);
+        let mut vb = viewer(&h, &m, 0.5);
+        let (mut tr, mut tv, mut tb) = (vec![], vec![], vec![]);
+        let (mut cr, mut cv) = (0.0, 0.0);
+        for i in 0..frames + 1 {
+            let (r, rc) = timed(|| raw.frame(&h, i));
+            let (a, ac) = timed(|| v.frame(&h, i));
+            let b = vb.frame(&h, i);
+            if i > 0 {
+                tr.push(r);
+                tv.push(a);
+                tb.push(b);
+                cr += rc;
+                cv += ac;
+            }
+        }
+        let best = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
+        let min_ratio = best(&tv) / best(&tr);
+        let cpu_ratio = cv / cr;
+        let (raw, view, blend, upload) = (median(tr), median(tv), median(tb), v.upload);
+        drop((v, vb));
         println!(
-            "| {} | {raw:.1} | {view:.1} | {:.2} | {:.1} | {upload:.0} | {blend:.1} |",
+            "| {} | {raw:.1} | {view:.1} | {:.2} | {min_ratio:.2} | {cpu_ratio:.2} | {:.1} | {upload:.0} | {blend:.1} |",
             m.faces.len(),
             view / raw,
             1000.0 / view

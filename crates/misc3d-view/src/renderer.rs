@@ -51,6 +51,20 @@ struct Uniforms {
     light: [f32; 4],
     viewport: [f32; 4],
     counts: [u32; 4],
+    half: [f32; 4],
+}
+
+/// Colours and material of one uniform-mesh draw (`uniform.wgsl`'s `MeshDraw`).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct MeshDraw {
+    /// Front and back colours (alpha 1).
+    front: [f32; 4],
+    back: [f32; 4],
+    /// ambient, diffuse, specular, exponent
+    mat: [f32; 4],
+    /// sr, smooth, 0, 0
+    extra: [f32; 4],
 }
 
 #[repr(C)]
@@ -138,6 +152,11 @@ impl Target {
 /// Pipelines shared by every view on one device.
 pub struct Renderer {
     layout: wgpu::BindGroupLayout,
+    /// Group 1 of the uniform-mesh path: one `MeshDraw` at a dynamic offset.
+    draw_layout: wgpu::BindGroupLayout,
+    /// Uniform-mesh pipelines: flat (smooth = 0) and interpolated normals (smooth >= 2).
+    uni_flat: wgpu::RenderPipeline,
+    uni_smooth: wgpu::RenderPipeline,
     tri_opaque: wgpu::RenderPipeline,
     tri_blend: wgpu::RenderPipeline,
     wire: wgpu::RenderPipeline,
@@ -189,6 +208,87 @@ impl Renderer {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("misc3d mesh draw layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<MeshDraw>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let uni_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("misc3d uniform-mesh pipeline layout"),
+            bind_group_layouts: &[Some(&layout), Some(&draw_layout)],
+            immediate_size: 0,
+        });
+        let uni_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("misc3d uniform.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(
+                format!(
+                    "{}\n{}",
+                    include_str!("shaders/scene.wgsl"),
+                    include_str!("shaders/uniform.wgsl")
+                )
+                .into(),
+            ),
+        });
+        let pos_attr = wgpu::vertex_attr_array![0 => Float32x3];
+        let nrm_attr = wgpu::vertex_attr_array![1 => Float32x3];
+        let vb = |attributes| wgpu::VertexBufferLayout {
+            array_stride: 12,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes,
+        };
+        let uni = |vs: &str, fs: &str, buffers: &[Option<wgpu::VertexBufferLayout>]| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(vs),
+                layout: Some(&uni_pl),
+                vertex: wgpu::VertexState {
+                    module: &uni_module,
+                    entry_point: Some(vs),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &uni_module,
+                    entry_point: Some(fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: COLOR_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let uni_flat = uni("vs_uni_flat", "fs_uni_flat", &[Some(vb(&pos_attr))]);
+        let uni_smooth = uni(
+            "vs_uni_smooth",
+            "fs_uni_smooth",
+            &[Some(vb(&pos_attr)), Some(vb(&nrm_attr))],
+        );
         let blend = Some(wgpu::BlendState::ALPHA_BLENDING);
         let box_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
         let box_layout = wgpu::VertexBufferLayout {
@@ -201,6 +301,7 @@ impl Renderer {
                     fs: &str,
                     topology: wgpu::PrimitiveTopology,
                     depth_write: bool,
+                    blend: Option<wgpu::BlendState>,
                     buffers: &[Option<wgpu::VertexBufferLayout>]| {
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(label),
@@ -286,7 +387,7 @@ impl Renderer {
                         compilation_options: Default::default(),
                         targets: &[Some(wgpu::ColorTargetState {
                             format: COLOR_FORMAT,
-                            blend,
+                            blend: None,
                             write_mask: wgpu::ColorWrites::ALL,
                         })],
                     }),
@@ -302,6 +403,7 @@ impl Renderer {
                 "fs_tri",
                 TriangleList,
                 true,
+                None,
                 &[],
             ),
             tri_blend: make(
@@ -310,27 +412,49 @@ impl Renderer {
                 "fs_tri",
                 TriangleList,
                 false,
+                blend,
                 &[],
             ),
-            wire: make("misc3d wire", "vs_wire", "fs_color", LineList, true, &[]),
+            wire: make(
+                "misc3d wire",
+                "vs_wire",
+                "fs_color",
+                LineList,
+                true,
+                blend,
+                &[],
+            ),
             bbox: make(
                 "misc3d box",
                 "vs_box",
                 "fs_color",
                 LineList,
                 true,
+                blend,
                 &[Some(box_layout)],
             ),
-            pt_opaque: make("misc3d points", "vs_pt", "fs_pt", TriangleList, true, &[]),
+            pt_opaque: make(
+                "misc3d points",
+                "vs_pt",
+                "fs_pt",
+                TriangleList,
+                true,
+                None,
+                &[],
+            ),
             pt_blend: make(
                 "misc3d points blend",
                 "vs_pt",
                 "fs_pt",
                 TriangleList,
                 false,
+                blend,
                 &[],
             ),
             layout,
+            draw_layout,
+            uni_flat,
+            uni_smooth,
             samples,
         }
     }
@@ -368,6 +492,10 @@ impl Renderer {
                 2e-4,
             ],
             counts: [scene.n_opaque + scene.n_blend, 0, 0, 0],
+            half: {
+                let h = (l + Vec3::Z).normalize_or_zero();
+                [h.x, h.y, h.z, 0.0]
+            },
         };
         queue.write_buffer(&scene.uniforms, 0, bytemuck::bytes_of(&u));
         let bg = settings.background.map(f64::from);
@@ -404,6 +532,20 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &scene.bind_group, &[]);
+        if !scene.draws.is_empty() {
+            pass.set_vertex_buffer(0, scene.pos.slice(..));
+            pass.set_vertex_buffer(1, scene.nrm.slice(..));
+            pass.set_index_buffer(scene.faces.slice(..), wgpu::IndexFormat::Uint32);
+            for d in &scene.draws {
+                pass.set_pipeline(if d.smooth {
+                    &self.uni_smooth
+                } else {
+                    &self.uni_flat
+                });
+                pass.set_bind_group(1, &scene.draw_group, &[d.offset]);
+                pass.draw_indexed(3 * d.first..3 * (d.first + d.count), 0, 0..1);
+            }
+        }
         let mut first = 0;
         if let (Some(fast), Some(ib)) = (&self.fast, &scene.fast_index) {
             if scene.n_fast > 0 {
@@ -447,8 +589,22 @@ impl Renderer {
     }
 }
 
+/// One indexed draw of a uniform mesh: its triangles `first..first + count` of the face buffer.
+struct UniformDraw {
+    first: u32,
+    count: u32,
+    /// Byte offset of its `MeshDraw` in the draw buffer.
+    offset: u32,
+    smooth: bool,
+}
+
 /// A scene uploaded to the GPU, with the depth-sorted draw order of its translucent parts.
 pub struct GpuScene {
+    pos: wgpu::Buffer,
+    nrm: wgpu::Buffer,
+    faces: wgpu::Buffer,
+    draws: Vec<UniformDraw>,
+    draw_group: wgpu::BindGroup,
     uniforms: wgpu::Buffer,
     order: wgpu::Buffer,
     porder: wgpu::Buffer,
@@ -472,11 +628,13 @@ pub struct GpuScene {
     pub n_triangles: usize,
 }
 
-fn storage(device: &wgpu::Device, label: &str, data: &[u8], copy_dst: bool) -> wgpu::Buffer {
-    let mut usage = wgpu::BufferUsages::STORAGE;
-    if copy_dst {
-        usage |= wgpu::BufferUsages::COPY_DST;
-    }
+fn storage(
+    device: &wgpu::Device,
+    label: &str,
+    data: &[u8],
+    extra: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    let usage = wgpu::BufferUsages::STORAGE | extra;
     // zero-sized bindings are not allowed
     let pad = [0u8; 16];
     let contents = if data.is_empty() { &pad[..] } else { data };
@@ -503,6 +661,10 @@ impl GpuScene {
         let mut blend_tris = Vec::new();
         let mut tri_id = 0u32;
         let inv_half = cam.half.recip();
+        let stride = (std::mem::size_of::<MeshDraw>() as u32)
+            .next_multiple_of(device.limits().min_uniform_buffer_offset_alignment);
+        let mut draws = Vec::new();
+        let mut draw_host: Vec<u8> = Vec::new();
         for (mi, m) in scene.meshes.iter().enumerate() {
             let base = (pos.len() / 3) as u32;
             pos.extend(m.vertices.iter().flatten());
@@ -522,11 +684,40 @@ impl GpuScene {
                 ],
                 col_mesh: m.col_mesh.unwrap_or([0.0, 0.0, 0.0, 1.0]),
             });
+            // one front colour, one back colour, one opacity, opaque: one indexed draw with
+            // its colours in a uniform block (contour3d's output)
+            let uniform = m.fill
+                && m.smooth != 1
+                && m.color.len() == 1
+                && m.color2.len() <= 1
+                && m.alpha.len() == 1
+                && !m.translucent()
+                && !m.faces.is_empty();
+            if uniform {
+                draws.push(UniformDraw {
+                    first: tri_id,
+                    count: m.faces.len() as u32,
+                    offset: draw_host.len() as u32,
+                    smooth: m.smooth >= 2,
+                });
+                let d = MeshDraw {
+                    front: m.front(0),
+                    back: m.back(0),
+                    mat: [mat.ambient, mat.diffuse, mat.specular, mat.exponent],
+                    extra: [mat.sr, m.smooth as f32, 0.0, 0.0],
+                };
+                draw_host.extend_from_slice(bytemuck::bytes_of(&d));
+                draw_host.resize(draw_host.len().next_multiple_of(stride as usize), 0);
+            }
             for (i, f) in m.faces.iter().enumerate() {
                 faces.extend(f.iter().map(|&k| k + base));
                 let (front, back) = (m.front(i), m.back(i));
                 tris.extend([pack(front), pack(back), mi as u32]);
-                if m.fill {
+                if uniform {
+                    if m.col_mesh.is_some() {
+                        wire.push(tri_id);
+                    }
+                } else if m.fill {
                     if front[3] < 1.0 || back[3] < 1.0 {
                         let c = f
                             .iter()
@@ -591,34 +782,49 @@ impl GpuScene {
             device,
             "misc3d positions",
             bytemuck::cast_slice(&pos),
-            false,
+            wgpu::BufferUsages::VERTEX,
         );
-        let b_nrm = storage(device, "misc3d normals", bytemuck::cast_slice(&nrm), false);
-        let b_faces = storage(device, "misc3d faces", bytemuck::cast_slice(&faces), false);
+        let b_nrm = storage(
+            device,
+            "misc3d normals",
+            bytemuck::cast_slice(&nrm),
+            wgpu::BufferUsages::VERTEX,
+        );
+        let b_faces = storage(
+            device,
+            "misc3d faces",
+            bytemuck::cast_slice(&faces),
+            wgpu::BufferUsages::INDEX,
+        );
         let b_tris = storage(
             device,
             "misc3d triangles",
             bytemuck::cast_slice(&tris),
-            false,
+            wgpu::BufferUsages::empty(),
         );
         let b_params = storage(
             device,
             "misc3d meshes",
             bytemuck::cast_slice(&params),
-            false,
+            wgpu::BufferUsages::empty(),
         );
         let order = storage(
             device,
             "misc3d order",
             bytemuck::cast_slice(&order_host),
-            true,
+            wgpu::BufferUsages::COPY_DST,
         );
-        let b_pts = storage(device, "misc3d points", bytemuck::cast_slice(&pts), false);
+        let b_pts = storage(
+            device,
+            "misc3d points",
+            bytemuck::cast_slice(&pts),
+            wgpu::BufferUsages::empty(),
+        );
         let porder = storage(
             device,
             "misc3d point order",
             bytemuck::cast_slice(&porder_host),
-            true,
+            wgpu::BufferUsages::COPY_DST,
         );
         let fast_index = (!fast_faces.is_empty()).then(|| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -648,7 +854,32 @@ impl GpuScene {
             layout: &renderer.layout,
             entries: &entries,
         });
+        if draw_host.is_empty() {
+            draw_host.resize(stride as usize, 0);
+        }
+        let b_draws = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("misc3d mesh draws"),
+            contents: &draw_host,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("misc3d mesh draw group"),
+            layout: &renderer.draw_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &b_draws,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<MeshDraw>() as u64),
+                }),
+            }],
+        });
         GpuScene {
+            pos: b_pos.clone(),
+            nrm: b_nrm.clone(),
+            faces: b_faces.clone(),
+            draws,
+            draw_group,
             uniforms,
             order,
             porder,

@@ -15,6 +15,7 @@ struct Uniforms {
     light: vec4<f32>,      // unit direction in view coordinates, intensity
     viewport: vec4<f32>,   // width, height, point size (px), depth bias of lines
     counts: vec4<u32>,     // first wire triangle in `order`, 0, 0, 0
+    half: vec4<f32>,       // H = (L + V)/|L + V| in view coordinates, 0
 };
 
 struct MeshParams {

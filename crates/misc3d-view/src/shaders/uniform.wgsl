@@ -1,0 +1,98 @@
+// The uniform-mesh opaque path (appended to scene.wgsl): meshes with one front colour, one back
+// colour and one opacity (contour3d's output, most parametric surfaces) drawn one indexed draw
+// per mesh from ordinary vertex buffers, with the mesh's colours and material in a uniform
+// block (group 1, dynamic offset), so a fragment reads no storage buffer. The flat face normal
+// comes from screen derivatives of the view position and the side from front_facing
+// (counter-clockwise in view coordinates = (b - a) x (c - b) towards the viewer), as in
+// fast.wgsl. Works on every device (no PRIMITIVE_INDEX needed).
+
+struct MeshDraw {
+    front: vec4<f32>,
+    back: vec4<f32>,
+    mat: vec4<f32>,        // ambient, diffuse, specular, exponent
+    extra: vec4<f32>,      // sr, smooth, 0, 0
+};
+
+@group(1) @binding(0) var<uniform> md: MeshDraw;
+
+struct UniFlatOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) vp: vec3<f32>,
+};
+
+@vertex
+fn vs_uni_flat(@location(0) p: vec3<f32>) -> UniFlatOut {
+    var out: UniFlatOut;
+    let v = (u.view * vec4<f32>(p, 1.0)).xyz;
+    out.clip = u.proj * vec4<f32>(v, 1.0);
+    out.vp = v;
+    return out;
+}
+
+// x^exponent: by squaring for whole exponents below 64 (misc3d's materials use 10, 20 and 25;
+// llvmpipe's pow is an exp2(log2) pair of polynomials), else pow.
+fn spec_pow(x: f32) -> f32 {
+    let e = md.mat.w;
+    if (e != floor(e) || e >= 64.0 || e < 0.0) {
+        return pow(x, e);
+    }
+    var k = u32(e);
+    var b = x;
+    var r = 1.0;
+    for (var i = 0u; i < 6u; i++) {
+        r = select(r, r * b, (k & 1u) != 0u);
+        b = b * b;
+        k = k >> 1u;
+    }
+    return r;
+}
+
+// misc3d's phong lighting with the material of the draw; the specular power is skipped where the
+// material has no specular term.
+fn shade_uni(n: vec3<f32>, col: vec4<f32>) -> vec4<f32> {
+    let L = u.light.xyz;
+    let Id = md.mat.y * max(dot(n, L), 0.0);
+    var Is = 0.0;
+    if (md.mat.z > 0.0) {
+        Is = md.mat.z * spec_pow(abs(dot(n, u.half.xyz)));
+    }
+    let sr = md.extra.x;
+    // the 8-bit target clamps to [0, 1] (misc3d's min(·, 1))
+    return vec4<f32>(u.light.w * ((md.mat.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), col.a);
+}
+
+@fragment
+fn fs_uni_flat(in: UniFlatOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
+    var n = safe_normalize(cross(dpdx(in.vp), dpdy(in.vp)));
+    // the normal towards the viewer; the front colour where the face is front-facing
+    n = select(n, -n, n.z < 0.0);
+    return shade_uni(n, select(md.back, md.front, ff));
+}
+
+struct UniSmoothOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) vnorm: vec3<f32>,
+};
+
+@vertex
+fn vs_uni_smooth(@location(0) p: vec3<f32>, @location(1) nv: vec3<f32>) -> UniSmoothOut {
+    var out: UniSmoothOut;
+    out.clip = u.proj * (u.view * vec4<f32>(p, 1.0));
+    let m = (u.nmat * vec4<f32>(nv, 0.0)).xyz;
+    let l = length(m);
+    out.vnorm = vec3<f32>(1.0, 0.0, 0.0);
+    if (l > 0.0) {
+        out.vnorm = m / l;
+    }
+    return out;
+}
+
+@fragment
+fn fs_uni_smooth(in: UniSmoothOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
+    var n = safe_normalize(in.vnorm);
+    // keep the interpolated normal on the side of the face it belongs to
+    if ((n.z > 0.0) != ff) {
+        n = vec3<f32>(n.x, n.y, -n.z);
+    }
+    return shade_uni(select(-n, n, ff), select(md.back, md.front, ff));
+}

@@ -1,6 +1,9 @@
 //! Frame time of the viewer's renderer against a minimal raw-wgpu peer (indexed vertex buffer,
 //! one pipeline, the same MSAA 4x target) at 1024x1024, for 200k, 1M and 5M triangles.
-//! `cargo bench -p misc3d-view --bench view_frame` (keep it short: `MISC3D_BENCH_SIZES=200000`).
+//! Also: re-contour latency (nmix3 256³), image3d sprite frame times and the slices panel's
+//! redraw after a slider move.
+//! `cargo bench -p misc3d-view --bench view_frame` (keep it short: `MISC3D_BENCH_SIZES=200000`,
+//! `MISC3D_BENCH_ONLY=frames,recontour,image3d,slices`, `MISC3D_BENCH_N=128`).
 
 use egui_wgpu::wgpu;
 use misc3d_view::camera::Camera;
@@ -375,6 +378,11 @@ fn recontour(h: &Headless) {
     }
 }
 
+/// Whether a section runs: `MISC3D_BENCH_ONLY=frames,recontour,image3d,slices` picks some.
+fn section(name: &str) -> bool {
+    std::env::var("MISC3D_BENCH_ONLY").map_or(true, |s| s.split(',').any(|x| x == name))
+}
+
 fn main() {
     let h = Headless::new().expect("GPU");
     println!("adapter: {}", describe(&h.adapter.get_info()));
@@ -382,6 +390,21 @@ fn main() {
         "indexed opaque path (PRIMITIVE_INDEX): {}",
         h.renderer.has_fast_path()
     );
+    if section("frames") {
+        frames(&h);
+    }
+    if section("recontour") {
+        recontour(&h);
+    }
+    if section("image3d") {
+        image3d(&h);
+    }
+    if section("slices") {
+        slices(&h);
+    }
+}
+
+fn frames(h: &Headless) {
     println!("target 1024x1024, MSAA {}x; median of the frames after a warm-up frame, each with a new rotation", h.renderer.samples);
     let sizes: Vec<usize> = std::env::var("MISC3D_BENCH_SIZES")
         .ok()
@@ -389,10 +412,6 @@ fn main() {
         .unwrap_or_else(|| vec![200_000, 1_000_000, 5_000_000]);
     println!("| triangles | raw wgpu ms | viewer ms | ratio | ratio of fastest frames | CPU time ratio | viewer fps | upload ms | viewer alpha 0.5 ms (sorted) |");
     println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    if std::env::var("MISC3D_BENCH_SKIP_FRAMES").is_ok() {
-        recontour(&h);
-        return;
-    }
     for n in sizes {
         let m = sphere(n);
         let frames = if n > 2_000_000 {
@@ -403,15 +422,15 @@ fn main() {
             11
         };
         // raw and viewer frames alternate, so both see the same machine load
-        let raw = raw_peer(&h, &m);
-        let mut v = viewer(&h, &m, 1.0);
-        let mut vb = viewer(&h, &m, 0.5);
+        let raw = raw_peer(h, &m);
+        let mut v = viewer(h, &m, 1.0);
+        let mut vb = viewer(h, &m, 0.5);
         let (mut tr, mut tv, mut tb) = (vec![], vec![], vec![]);
         let (mut cr, mut cv) = (0.0, 0.0);
         for i in 0..frames + 1 {
-            let (r, rc) = timed(|| raw.frame(&h, i));
-            let (a, ac) = timed(|| v.frame(&h, i));
-            let b = vb.frame(&h, i);
+            let (r, rc) = timed(|| raw.frame(h, i));
+            let (a, ac) = timed(|| v.frame(h, i));
+            let b = vb.frame(h, i);
             if i > 0 {
                 tr.push(r);
                 tv.push(a);
@@ -432,5 +451,210 @@ fn main() {
             1000.0 / view
         );
     }
-    recontour(&h);
+}
+
+/// image3d's points: the grid points of nmix3 on an n³ grid (x = 1..n) with the `keep` largest
+/// values, coloured by bin like misc3d's defaults (heat colours, alpha (bin / nc)²), round
+/// sprites of radius 1 (the grid step).
+fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
+    let vol = nmix3(n);
+    let mut sorted = vol.data.clone();
+    let k = sorted.len() - keep.min(sorted.len());
+    let (_, lo, _) = sorted.select_nth_unstable_by(k, f32::total_cmp);
+    let lo = *lo;
+    let hi = vol.data.iter().copied().fold(f32::MIN, f32::max);
+    let nc = 256usize;
+    let (mut positions, mut colors) = (Vec::new(), Vec::new());
+    for i in 0..n {
+        for j in 0..n {
+            for l in 0..n {
+                let v = vol.data[(i * n + j) * n + l];
+                if v < lo {
+                    continue;
+                }
+                let b = (((v - lo) / (hi - lo) * nc as f32) as usize).min(nc - 1);
+                let t = (b + 1) as f32 / nc as f32;
+                positions.push([(i + 1) as f32, (j + 1) as f32, (l + 1) as f32]);
+                colors.push([1.0, t, 0.5 * t, t * t]);
+            }
+        }
+    }
+    misc3d_view::scene::Points {
+        positions,
+        colors,
+        alphas: vec![1.0],
+        radius: 1.0,
+        sprites: true,
+    }
+}
+
+/// Frame time of image3d's sprites (blended, depth tested, re-sorted back to front every
+/// frame since every frame turns the view).
+fn image3d(h: &Headless) {
+    println!("\nimage3d sprites (nmix3, blended, depth-sorted each frame), 1024x1024 MSAA:");
+    println!("| grid | points | upload ms | frame ms | fps |");
+    println!("|---|---:|---:|---:|---:|");
+    for (n, keep) in [(50usize, 12_501usize), (256, 1_000_000)] {
+        let p = image3d_points(n, keep);
+        let np = p.positions.len();
+        let scene = Scene {
+            meshes: vec![],
+            points: vec![p],
+        };
+        let cam = Camera::default_for(scene.ranges());
+        let t0 = Instant::now();
+        let mut gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
+        wait(h);
+        let upload = t0.elapsed().as_secs_f64() * 1e3;
+        let mut v = Viewer {
+            gpu: GpuScene::new(&h.device, &h.renderer, &Scene::default(), &cam),
+            target: Target::new(&h.device, [1024, 1024], h.renderer.samples),
+            cam,
+            upload,
+        };
+        std::mem::swap(&mut v.gpu, &mut gpu);
+        drop(gpu);
+        let frames = if np > 100_000 { 5 } else { 11 };
+        let t: Vec<f64> = (0..frames + 1).map(|i| v.frame(h, i)).skip(1).collect();
+        let ms = median(t);
+        println!(
+            "| {n}³ | {np} | {upload:.0} | {ms:.1} | {:.1} |",
+            1000.0 / ms
+        );
+    }
+}
+
+/// The slices panel drawn by egui-wgpu into a 1024x800 texture: one frame = the egui pass,
+/// tessellation, uploading the changed plane textures and drawing; timed after moving one
+/// slider (one plane changes) or the fourth index (all three change).
+fn slices(h: &Headless) {
+    use misc3d_view::slices::{SlicesOptions, SlicesPanel, VolumeData};
+    println!("\nslices3d panel redraw after a slider move (egui-wgpu, 1024x800, texture upload included):");
+    println!("| volume | slider | planes re-uploaded | redraw ms (median) | slice extraction + colouring ms |");
+    println!("|---|---|---:|---:|---:|");
+    let size = [1024u32, 800];
+    let tex = h.device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size: wgpu::Extent3d {
+            width: size[0],
+            height: size[1],
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: misc3d_view::renderer::COLOR_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let view = tex.create_view(&Default::default());
+    let cases: [(&str, [usize; 3], usize); 2] = [
+        ("512³ float32", [512, 512, 512], 1),
+        ("256×256×128×100", [256, 256, 128], 100),
+    ];
+    for (name, dims, frames) in cases {
+        let n = dims.iter().product::<usize>() * frames;
+        let data: Vec<f32> = (0..n)
+            .map(|i| ((i % 9973) as f32 * 0.37).sin() + (i / 65536) as f32 * 1e-3)
+            .collect();
+        let vol = VolumeData::new(data, dims, frames, frames > 1).expect("volume");
+        let opts = SlicesOptions::defaults(&vol, name).expect("options");
+        let mut panel = SlicesPanel::new(vol, None, opts).expect("panel");
+        let ctx = egui::Context::default();
+        let mut er = egui_wgpu::Renderer::new(
+            &h.device,
+            misc3d_view::renderer::COLOR_FORMAT,
+            egui_wgpu::RendererOptions { dithering: std::env::var("MISC3D_BENCH_NODITHER").is_err(), ..Default::default() },
+        );
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size,
+            pixels_per_point: 1.0,
+        };
+        let mut frame = |panel: &mut SlicesPanel| {
+            let t0 = Instant::now();
+            let input = egui::RawInput {
+                screen_rect: Some(egui::Rect::from_min_size(
+                    egui::Pos2::ZERO,
+                    egui::vec2(size[0] as f32, size[1] as f32),
+                )),
+                ..Default::default()
+            };
+            let out = ctx.run_ui(input, |ui| panel.ui(ui));
+            let jobs = ctx.tessellate(out.shapes, 1.0);
+            let cpu = t0.elapsed().as_secs_f64() * 1e3;
+            if std::env::var("MISC3D_BENCH_DEBUG").is_ok() {
+                eprintln!("ui + tessellate {cpu:.1} ms, {} jobs", jobs.len());
+                for j in &jobs {
+                    if let egui::epaint::Primitive::Mesh(m) = &j.primitive {
+                        let r = m.calc_bounds();
+                        eprintln!("  {:?} {} idx, {:?} clip {:?}", m.texture_id, m.indices.len(), r, j.clip_rect);
+                    }
+                }
+            }
+            for (id, deltas) in &out.textures_delta.set {
+                for delta in deltas {
+                    er.update_texture(&h.device, &h.queue, *id, delta);
+                }
+            }
+            let mut enc = h.device.create_command_encoder(&Default::default());
+            let extra = er.update_buffers(&h.device, &h.queue, &mut enc, &jobs, &screen);
+            {
+                let mut pass = enc
+                    .begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: None,
+                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                            view: &view,
+                            depth_slice: None,
+                            resolve_target: None,
+                            ops: wgpu::Operations {
+                                load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                                store: wgpu::StoreOp::Store,
+                            },
+                        })],
+                        depth_stencil_attachment: None,
+                        timestamp_writes: None,
+                        occlusion_query_set: None,
+                        multiview_mask: None,
+                    })
+                    .forget_lifetime();
+                if std::env::var("MISC3D_BENCH_EMPTY").is_err() {
+                    er.render(&mut pass, &jobs, &screen);
+                }
+            }
+            h.queue
+                .submit(extra.into_iter().chain(std::iter::once(enc.finish())));
+            wait(h);
+            for id in &out.textures_delta.free {
+                er.free_texture(id);
+            }
+            t0.elapsed().as_secs_f64() * 1e3
+        };
+        frame(&mut panel);
+        frame(&mut panel);
+        let idle = median((0..5).map(|_| frame(&mut panel)).collect());
+        println!("| {name} | none (idle frame) | 0 | {idle:.1} | 0 |");
+        let sliders: &[(&str, usize)] = if frames > 1 {
+            &[("x", 0), ("t", 3)]
+        } else {
+            &[("x", 0), ("z", 2)]
+        };
+        for &(sname, axis) in sliders {
+            let mut t = Vec::new();
+            let mut prep = Vec::new();
+            let before = panel.uploads();
+            for _ in 0..7 {
+                let mut idx = panel.index();
+                idx[axis] = (idx[axis] + 1) % [dims[0], dims[1], dims[2], frames][axis];
+                panel.set_index(idx);
+                t.push(frame(&mut panel));
+                prep.push(panel.last_update().as_secs_f64() * 1e3);
+            }
+            let per = (panel.uploads() - before) / 7;
+            println!(
+                "| {name} | {sname} | {per} | {:.1} | {:.1} |",
+                median(t),
+                median(prep)
+            );
+        }
+    }
 }

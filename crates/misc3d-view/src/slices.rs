@@ -274,6 +274,11 @@ impl SlicesPanel {
             }
             let img = ColorImage::from_rgba_unmultiplied([slice.width, slice.height], &rgba);
             match &mut self.textures[a] {
+                // same size: overwrite in place (egui-wgpu then writes into the existing
+                // texture instead of creating a new one and its bind group)
+                Some(t) if t.size() == img.size => {
+                    t.set_partial([0, 0], img, TextureOptions::NEAREST);
+                }
                 Some(t) => t.set(img, TextureOptions::NEAREST),
                 None => {
                     self.textures[a] = Some(ctx.load_texture(

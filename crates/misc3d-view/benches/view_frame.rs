@@ -293,7 +293,7 @@ fn viewer(h: &Headless, m: &Mesh, alpha: f32) -> Viewer {
     let gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
     wait(h);
     let upload = t0.elapsed().as_secs_f64() * 1e3;
-    let target = Target::new(&h.device, [1024, 1024], h.renderer.samples);
+    let target = Target::new(&h.device, [1024, 1024], gpu.samples());
     Viewer {
         gpu,
         target,
@@ -475,7 +475,7 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
                 let b = (((v - lo) / (hi - lo) * nc as f32) as usize).min(nc - 1);
                 let t = (b + 1) as f32 / nc as f32;
                 positions.push([(i + 1) as f32, (j + 1) as f32, (l + 1) as f32]);
-                colors.push([1.0, t, 0.5 * t, t * t]);
+                colors.push([1.0, t, 0.5 * t, if std::env::var("MISC3D_BENCH_OPAQUE").is_ok() { 1.0 } else { t * t }]);
             }
         }
     }
@@ -483,7 +483,7 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
         positions,
         colors,
         alphas: vec![1.0],
-        radius: 1.0,
+        radius: std::env::var("MISC3D_BENCH_RADIUS").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0),
         sprites: true,
     }
 }
@@ -491,10 +491,15 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
 /// Frame time of image3d's sprites (blended, depth tested, re-sorted back to front every
 /// frame since every frame turns the view).
 fn image3d(h: &Headless) {
-    println!("\nimage3d sprites (nmix3, blended, depth-sorted each frame), 1024x1024 MSAA:");
-    println!("| grid | points | upload ms | frame ms | fps |");
-    println!("|---|---:|---:|---:|---:|");
-    for (n, keep) in [(50usize, 12_501usize), (256, 1_000_000)] {
+    println!("\nimage3d sprites (nmix3, blended, depth-sorted each frame), 1024x1024:");
+    println!("| grid | points | samples | upload ms | frame ms | fps |");
+    println!("|---|---:|---:|---:|---:|---:|");
+    let cases: Vec<(usize, usize)> = match std::env::var("MISC3D_BENCH_POINTS") {
+        Ok(s) if s == "small" => vec![(50, 12_501)],
+        Ok(s) if s == "large" => vec![(256, 1_000_000)],
+        _ => vec![(50, 12_501), (256, 1_000_000)],
+    };
+    for (n, keep) in cases {
         let p = image3d_points(n, keep);
         let np = p.positions.len();
         let scene = Scene {
@@ -503,22 +508,21 @@ fn image3d(h: &Headless) {
         };
         let cam = Camera::default_for(scene.ranges());
         let t0 = Instant::now();
-        let mut gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
+        let gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
         wait(h);
         let upload = t0.elapsed().as_secs_f64() * 1e3;
+        let samples = gpu.samples();
         let mut v = Viewer {
-            gpu: GpuScene::new(&h.device, &h.renderer, &Scene::default(), &cam),
-            target: Target::new(&h.device, [1024, 1024], h.renderer.samples),
+            gpu,
+            target: Target::new(&h.device, [1024, 1024], samples),
             cam,
             upload,
         };
-        std::mem::swap(&mut v.gpu, &mut gpu);
-        drop(gpu);
-        let frames = if np > 100_000 { 5 } else { 11 };
+        let frames = if np > 100_000 { 3 } else { 11 };
         let t: Vec<f64> = (0..frames + 1).map(|i| v.frame(h, i)).skip(1).collect();
         let ms = median(t);
         println!(
-            "| {n}³ | {np} | {upload:.0} | {ms:.1} | {:.1} |",
+            "| {n}³ | {np} | {samples} | {upload:.0} | {ms:.1} | {:.1} |",
             1000.0 / ms
         );
     }

@@ -316,7 +316,7 @@ impl App {
         };
         let view = self.views.get(self.active).ok_or("screenshot: no scene")?;
         let mut gpu = GpuScene::new(&rs.device, r, &view.scene, &view.camera);
-        let target = Target::new(&rs.device, [width, height], r.samples);
+        let target = Target::new(&rs.device, [width, height], gpu.samples());
         let mut enc = rs.device.create_command_encoder(&Default::default());
         r.render(
             &rs.queue,
@@ -670,7 +670,7 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
                 Some(v) if v.revision == self.revision => v.scene,
                 _ => GpuScene::new(device, &res.renderer, &self.scene, &self.camera),
             };
-            let target = Target::new(device, size, res.renderer.samples);
+            let target = Target::new(device, size, scene.samples());
             let blit_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("misc3d blit group"),
                 layout: &res.blit_layout,

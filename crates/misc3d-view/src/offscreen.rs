@@ -87,7 +87,7 @@ impl Headless {
         width: u32,
         height: u32,
     ) -> Result<image::RgbaImage, String> {
-        let target = Target::new(&self.device, [width, height], self.renderer.samples);
+        let target = Target::new(&self.device, [width, height], gpu.samples());
         let mut enc = self.device.create_command_encoder(&Default::default());
         self.renderer
             .render(&self.queue, &mut enc, &target, gpu, cam, settings);

@@ -167,6 +167,10 @@ pub struct Renderer {
     fast: Option<wgpu::RenderPipeline>,
     /// Samples per pixel of the pipelines (4 where the adapter allows it).
     pub samples: u32,
+    /// Single-sampled pipelines for scenes of points only (made on first use): round sprites
+    /// are cut out by `discard`, which MSAA does not smooth, while 4 samples make lavapipe blend
+    /// each sprite fragment four times (image3d's 1M points: 4x the frame time).
+    single: std::sync::OnceLock<Box<Renderer>>,
 }
 
 impl Renderer {
@@ -187,7 +191,7 @@ impl Renderer {
             },
             count: None,
         }];
-        for b in 1..=8 {
+        for b in 1..=6 {
             entries.push(wgpu::BindGroupLayoutEntry {
                 binding: b,
                 visibility: vis,
@@ -291,6 +295,12 @@ impl Renderer {
         );
         let blend = Some(wgpu::BlendState::ALPHA_BLENDING);
         let box_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
+        let pt_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
+        let pt_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<[f32; 8]>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &pt_attrs,
+        };
         let box_layout = wgpu::VertexBufferLayout {
             array_stride: std::mem::size_of::<BoxVertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -342,7 +352,7 @@ impl Renderer {
                 cache: None,
             })
         };
-        use wgpu::PrimitiveTopology::{LineList, TriangleList};
+        use wgpu::PrimitiveTopology::{LineList, TriangleList, TriangleStrip};
         let fast = device
             .features()
             .contains(wgpu::Features::PRIMITIVE_INDEX)
@@ -437,25 +447,26 @@ impl Renderer {
                 "misc3d points",
                 "vs_pt",
                 "fs_pt",
-                TriangleList,
+                TriangleStrip,
                 true,
                 None,
-                &[],
+                &[Some(pt_layout.clone())],
             ),
             pt_blend: make(
                 "misc3d points blend",
                 "vs_pt",
                 "fs_pt",
-                TriangleList,
+                TriangleStrip,
                 false,
                 blend,
-                &[],
+                &[Some(pt_layout)],
             ),
             layout,
             draw_layout,
             uni_flat,
             uni_smooth,
             samples,
+            single: std::sync::OnceLock::new(),
         }
     }
 
@@ -464,7 +475,28 @@ impl Renderer {
         self.fast.is_some()
     }
 
-    /// Encodes one frame of `scene` seen by `cam` into `target`.
+    /// Samples per pixel a scene is drawn with: 1 for scenes of points only (see `single`),
+    /// else the renderer's.
+    pub fn samples_for(&self, scene: &Scene) -> u32 {
+        if scene.n_triangles() == 0 && !scene.points.is_empty() {
+            1
+        } else {
+            self.samples
+        }
+    }
+
+    /// The pipelines for `samples` samples per pixel.
+    fn with_samples(&self, device: &wgpu::Device, samples: u32) -> &Renderer {
+        if samples == self.samples {
+            self
+        } else {
+            self.single
+                .get_or_init(|| Box::new(Renderer::new(device, samples)))
+        }
+    }
+
+    /// Encodes one frame of `scene` seen by `cam` into `target` (made with `scene.samples()`
+    /// samples).
     pub fn render(
         &self,
         queue: &wgpu::Queue,
@@ -474,6 +506,24 @@ impl Renderer {
         cam: &Camera,
         settings: &Settings,
     ) {
+        match self.single.get() {
+            Some(r) if scene.samples == r.samples && scene.samples != self.samples => {
+                r.draw(queue, encoder, target, scene, cam, settings);
+            }
+            _ => self.draw(queue, encoder, target, scene, cam, settings),
+        }
+    }
+
+    fn draw(
+        &self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &Target,
+        scene: &mut GpuScene,
+        cam: &Camera,
+        settings: &Settings,
+    ) {
+        debug_assert_eq!(target.samples, self.samples, "target of another sample count");
         scene.sort_for(queue, cam);
         let view = cam.view_matrix();
         let proj = cam.projection(target.size[0], target.size[1]);
@@ -570,7 +620,8 @@ impl Renderer {
         }
         if scene.n_pt_opaque > 0 {
             pass.set_pipeline(&self.pt_opaque);
-            pass.draw(0..6 * scene.n_pt_opaque, 0..1);
+            pass.set_vertex_buffer(0, scene.inst.slice(..));
+            pass.draw(0..4, 0..scene.n_pt_opaque);
         }
         if scene.n_blend > 0 {
             pass.set_pipeline(&self.tri_blend);
@@ -581,9 +632,10 @@ impl Renderer {
         }
         if scene.n_pt_blend > 0 {
             pass.set_pipeline(&self.pt_blend);
+            pass.set_vertex_buffer(0, scene.inst.slice(..));
             pass.draw(
-                6 * scene.n_pt_opaque..6 * (scene.n_pt_opaque + scene.n_pt_blend),
-                0..1,
+                0..4,
+                scene.n_pt_opaque..scene.n_pt_opaque + scene.n_pt_blend,
             );
         }
     }
@@ -600,6 +652,8 @@ struct UniformDraw {
 
 /// A scene uploaded to the GPU, with the depth-sorted draw order of its translucent parts.
 pub struct GpuScene {
+    /// Samples per pixel its target must have (`Renderer::samples_for`).
+    samples: u32,
     pos: wgpu::Buffer,
     nrm: wgpu::Buffer,
     faces: wgpu::Buffer,
@@ -607,7 +661,10 @@ pub struct GpuScene {
     draw_group: wgpu::BindGroup,
     uniforms: wgpu::Buffer,
     order: wgpu::Buffer,
-    porder: wgpu::Buffer,
+    /// Point instances (xyz, radius; rgba) in draw order.
+    inst: wgpu::Buffer,
+    /// The instances by point id.
+    inst_host: Vec<[f32; 8]>,
     box_vertices: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     n_opaque: u32,
@@ -622,7 +679,6 @@ pub struct GpuScene {
     blend_tris: Vec<([f32; 3], u32)>,
     blend_pts: Vec<([f32; 3], u32)>,
     order_host: Vec<u32>,
-    porder_host: Vec<u32>,
     sorted_for: Option<Mat3>,
     /// Number of triangles uploaded.
     pub n_triangles: usize,
@@ -648,6 +704,8 @@ fn storage(
 impl GpuScene {
     /// Uploads `scene` for drawing with `renderer`; `cam` fixes the scaling (sprite radii).
     pub fn new(device: &wgpu::Device, renderer: &Renderer, scene: &Scene, cam: &Camera) -> Self {
+        let samples = renderer.samples_for(scene);
+        let renderer = renderer.with_samples(device, samples);
         let mut pos: Vec<f32> = Vec::new();
         let mut nrm: Vec<f32> = Vec::new();
         let mut faces: Vec<u32> = Vec::new();
@@ -748,17 +806,16 @@ impl GpuScene {
         order_host.extend(wire);
 
         // points: (xyz, radius in view units), rgba
-        let mut pts: Vec<[f32; 4]> = Vec::new();
+        let mut pts: Vec<[f32; 8]> = Vec::new();
         let mut opaque_pts = Vec::new();
         let mut blend_pts = Vec::new();
         let gmean = (cam.half.x * cam.half.y * cam.half.z).cbrt();
         for p in &scene.points {
             let r = if p.sprites { p.radius / gmean } else { 0.0 };
             for (i, q) in p.positions.iter().enumerate() {
-                let id = (pts.len() / 2) as u32;
+                let id = pts.len() as u32;
                 let c = p.rgba(i);
-                pts.push([q[0], q[1], q[2], r]);
-                pts.push(c);
+                pts.push([q[0], q[1], q[2], r, c[0], c[1], c[2], c[3]]);
                 if c[3] < 1.0 {
                     blend_pts.push((((Vec3::from(*q) - cam.mid) * inv_half).into(), id));
                 } else {
@@ -768,8 +825,11 @@ impl GpuScene {
         }
         let n_pt_opaque = opaque_pts.len() as u32;
         let n_pt_blend = blend_pts.len() as u32;
-        let mut porder_host = opaque_pts;
-        porder_host.extend(blend_pts.iter().map(|t| t.1));
+        let inst_order: Vec<[f32; 8]> = opaque_pts
+            .iter()
+            .chain(blend_pts.iter().map(|t| &t.1))
+            .map(|&i| pts[i as usize])
+            .collect();
 
         let box_v = bbox_lines(scene.ranges());
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
@@ -814,18 +874,15 @@ impl GpuScene {
             bytemuck::cast_slice(&order_host),
             wgpu::BufferUsages::COPY_DST,
         );
-        let b_pts = storage(
-            device,
-            "misc3d points",
-            bytemuck::cast_slice(&pts),
-            wgpu::BufferUsages::empty(),
-        );
-        let porder = storage(
-            device,
-            "misc3d point order",
-            bytemuck::cast_slice(&porder_host),
-            wgpu::BufferUsages::COPY_DST,
-        );
+        let inst = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("misc3d point instances"),
+            contents: if inst_order.is_empty() {
+                &[0u8; 32]
+            } else {
+                bytemuck::cast_slice(&inst_order)
+            },
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        });
         let fast_index = (!fast_faces.is_empty()).then(|| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("misc3d fast index"),
@@ -839,7 +896,7 @@ impl GpuScene {
             usage: wgpu::BufferUsages::VERTEX,
         });
         let bufs = [
-            &uniforms, &b_pos, &b_nrm, &b_faces, &b_tris, &b_params, &order, &b_pts, &porder,
+            &uniforms, &b_pos, &b_nrm, &b_faces, &b_tris, &b_params, &order,
         ];
         let entries: Vec<_> = bufs
             .iter()
@@ -875,6 +932,7 @@ impl GpuScene {
             }],
         });
         GpuScene {
+            samples,
             pos: b_pos.clone(),
             nrm: b_nrm.clone(),
             faces: b_faces.clone(),
@@ -882,7 +940,8 @@ impl GpuScene {
             draw_group,
             uniforms,
             order,
-            porder,
+            inst,
+            inst_host: pts,
             box_vertices,
             bind_group,
             n_opaque,
@@ -896,10 +955,14 @@ impl GpuScene {
             blend_tris,
             blend_pts,
             order_host,
-            porder_host,
             sorted_for: None,
             n_triangles: tri_id as usize,
         }
+    }
+
+    /// Samples per pixel of the target to draw it into.
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
     /// Re-sorts the translucent triangles and points back to front when the rotation changed.
@@ -929,14 +992,15 @@ impl GpuScene {
         if self.n_pt_blend > 1 {
             self.blend_pts
                 .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
-            let o = self.n_pt_opaque as usize;
-            for (dst, t) in self.porder_host[o..].iter_mut().zip(&self.blend_pts) {
-                *dst = t.1;
-            }
+            let sorted: Vec<[f32; 8]> = self
+                .blend_pts
+                .par_iter()
+                .map(|t| self.inst_host[t.1 as usize])
+                .collect();
             queue.write_buffer(
-                &self.porder,
-                4 * o as u64,
-                bytemuck::cast_slice(&self.porder_host[o..]),
+                &self.inst,
+                32 * u64::from(self.n_pt_opaque),
+                bytemuck::cast_slice(&sorted),
             );
         }
     }

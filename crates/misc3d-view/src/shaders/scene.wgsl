@@ -1,5 +1,5 @@
 // misc3d's scene: triangles (flat / averaged / interpolated normals), wire frames, point
-// sprites and the bounding box. Vertices are pulled from storage buffers by vertex_index so
+// sprites (instanced) and the bounding box. Vertices are pulled from storage buffers by vertex_index so
 // per-triangle colours need no de-indexing; `order` lists the triangles of each pass (opaque,
 // then translucent sorted back to front, then wire-frame triangles).
 //
@@ -31,8 +31,6 @@ struct MeshParams {
 @group(0) @binding(4) var<storage, read> tris: array<u32>;      // front, back, mesh per triangle
 @group(0) @binding(5) var<storage, read> meshes: array<MeshParams>;
 @group(0) @binding(6) var<storage, read> order: array<u32>;
-@group(0) @binding(7) var<storage, read> pts: array<vec4<f32>>; // (xyz, radius), rgba per point
-@group(0) @binding(8) var<storage, read> porder: array<u32>;
 
 fn vpos(i: u32) -> vec3<f32> {
     let p = vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
@@ -184,25 +182,20 @@ struct PtOut {
     @location(1) color: vec4<f32>,
 };
 
+// One instance per point (xyz, radius in view units; rgba), in draw order (opaque points, then
+// the translucent ones back to front); a 4-vertex strip per quad, its corner from vertex_index.
 @vertex
-fn vs_pt(@builtin(vertex_index) vi: u32) -> PtOut {
-    let k = porder[vi / 6u];
-    let c = vi % 6u;
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
-    );
-    let corner = corners[c];
-    let pr = pts[2u * k];
+fn vs_pt(@builtin(vertex_index) vi: u32, @location(0) pr: vec4<f32>, @location(1) color: vec4<f32>) -> PtOut {
+    let corner = vec2<f32>(f32(vi & 1u) * 2.0 - 1.0, f32(vi >> 1u) * 2.0 - 1.0);
     var out: PtOut;
-    out.clip = u.proj * u.view * vec4<f32>(pr.xyz, 1.0);
+    out.clip = u.proj * (u.view * vec4<f32>(pr.xyz, 1.0));
     if (pr.w > 0.0) {
         out.clip = vec4<f32>(out.clip.xy + corner * pr.w * vec2<f32>(u.proj[0][0], u.proj[1][1]), out.clip.zw);
     } else {
         out.clip = vec4<f32>(out.clip.xy + corner * u.viewport.z / u.viewport.xy, out.clip.zw);
     }
     out.uv = corner;
-    out.color = pts[2u * k + 1u];
+    out.color = color;
     return out;
 }
 

@@ -475,7 +475,16 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
                 let b = (((v - lo) / (hi - lo) * nc as f32) as usize).min(nc - 1);
                 let t = (b + 1) as f32 / nc as f32;
                 positions.push([(i + 1) as f32, (j + 1) as f32, (l + 1) as f32]);
-                colors.push([1.0, t, 0.5 * t, if std::env::var("MISC3D_BENCH_OPAQUE").is_ok() { 1.0 } else { t * t }]);
+                colors.push([
+                    1.0,
+                    t,
+                    0.5 * t,
+                    if std::env::var("MISC3D_BENCH_OPAQUE").is_ok() {
+                        1.0
+                    } else {
+                        t * t
+                    },
+                ]);
             }
         }
     }
@@ -483,7 +492,10 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
         positions,
         colors,
         alphas: vec![1.0],
-        radius: std::env::var("MISC3D_BENCH_RADIUS").ok().and_then(|s| s.parse().ok()).unwrap_or(1.0),
+        radius: std::env::var("MISC3D_BENCH_RADIUS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1.0),
         sprites: true,
     }
 }
@@ -568,7 +580,10 @@ fn slices(h: &Headless) {
         let mut er = egui_wgpu::Renderer::new(
             &h.device,
             misc3d_view::renderer::COLOR_FORMAT,
-            egui_wgpu::RendererOptions { dithering: std::env::var("MISC3D_BENCH_NODITHER").is_err(), ..Default::default() },
+            egui_wgpu::RendererOptions {
+                dithering: std::env::var("MISC3D_BENCH_NODITHER").is_err(),
+                ..Default::default()
+            },
         );
         let screen = egui_wgpu::ScreenDescriptor {
             size_in_pixels: size,
@@ -591,7 +606,13 @@ fn slices(h: &Headless) {
                 for j in &jobs {
                     if let egui::epaint::Primitive::Mesh(m) = &j.primitive {
                         let r = m.calc_bounds();
-                        eprintln!("  {:?} {} idx, {:?} clip {:?}", m.texture_id, m.indices.len(), r, j.clip_rect);
+                        eprintln!(
+                            "  {:?} {} idx, {:?} clip {:?}",
+                            m.texture_id,
+                            m.indices.len(),
+                            r,
+                            j.clip_rect
+                        );
                     }
                 }
             }

@@ -352,7 +352,7 @@ impl Renderer {
                 cache: None,
             })
         };
-        use wgpu::PrimitiveTopology::{LineList, TriangleList, TriangleStrip};
+        use wgpu::PrimitiveTopology::{LineList, TriangleList};
         let fast = device
             .features()
             .contains(wgpu::Features::PRIMITIVE_INDEX)
@@ -447,7 +447,7 @@ impl Renderer {
                 "misc3d points",
                 "vs_pt",
                 "fs_pt",
-                TriangleStrip,
+                TriangleList,
                 true,
                 None,
                 &[Some(pt_layout.clone())],
@@ -456,7 +456,7 @@ impl Renderer {
                 "misc3d points blend",
                 "vs_pt",
                 "fs_pt",
-                TriangleStrip,
+                TriangleList,
                 false,
                 blend,
                 &[Some(pt_layout)],
@@ -523,7 +523,10 @@ impl Renderer {
         cam: &Camera,
         settings: &Settings,
     ) {
-        debug_assert_eq!(target.samples, self.samples, "target of another sample count");
+        debug_assert_eq!(
+            target.samples, self.samples,
+            "target of another sample count"
+        );
         scene.sort_for(queue, cam);
         let view = cam.view_matrix();
         let proj = cam.projection(target.size[0], target.size[1]);
@@ -621,7 +624,7 @@ impl Renderer {
         if scene.n_pt_opaque > 0 {
             pass.set_pipeline(&self.pt_opaque);
             pass.set_vertex_buffer(0, scene.inst.slice(..));
-            pass.draw(0..4, 0..scene.n_pt_opaque);
+            pass.draw(0..3, 0..scene.n_pt_opaque);
         }
         if scene.n_blend > 0 {
             pass.set_pipeline(&self.tri_blend);
@@ -634,7 +637,7 @@ impl Renderer {
             pass.set_pipeline(&self.pt_blend);
             pass.set_vertex_buffer(0, scene.inst.slice(..));
             pass.draw(
-                0..4,
+                0..3,
                 scene.n_pt_opaque..scene.n_pt_opaque + scene.n_pt_blend,
             );
         }

@@ -183,10 +183,12 @@ struct PtOut {
 };
 
 // One instance per point (xyz, radius in view units; rgba), in draw order (opaque points, then
-// the translucent ones back to front); a 4-vertex strip per quad, its corner from vertex_index.
+// the translucent ones back to front); one triangle around the sprite's circle, its corner from vertex_index.
 @vertex
 fn vs_pt(@builtin(vertex_index) vi: u32, @location(0) pr: vec4<f32>, @location(1) color: vec4<f32>) -> PtOut {
-    let corner = vec2<f32>(f32(vi & 1u) * 2.0 - 1.0, f32(vi >> 1u) * 2.0 - 1.0);
+    // one triangle around the unit circle (inradius 1): (0, 2), (-sqrt 3, -1), (sqrt 3, -1)
+    let sx = select(select(1.7320508, -1.7320508, vi == 1u), 0.0, vi == 0u);
+    let corner = vec2<f32>(sx, select(-1.0, 2.0, vi == 0u));
     var out: PtOut;
     out.clip = u.proj * (u.view * vec4<f32>(pr.xyz, 1.0));
     if (pr.w > 0.0) {

@@ -164,3 +164,41 @@ def test_viewer_agrees_with_the_software_renderer(
         Image.fromarray(got.astype(np.uint8)).save(tmp_path / "viewer.png")
     assert iou >= 0.97, f"{name}: silhouette IoU {iou:.4f} (pictures in {tmp_path})"
     assert mean_diff.max() <= 8, f"{name}: mean colour difference {mean_diff} (in {tmp_path})"
+
+
+def test_viewer_perspective_matches_misc3d_silhouette(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """drawScene's example 4 (the volcano with ``perspective = TRUE``): the viewer's perspective
+    camera (eye at ``1 / distance``, ``x / (1/d - z)``, the plot range refitted to the projected
+    box) puts the surface where misc3d's polygons are (IoU >= 0.96). Depth cueing is not drawn by
+    the viewer, so colours are not compared."""
+    monkeypatch.setenv("MISC3D_VIEW", "offscreen")
+    name = "volcano_persp_depth0.4"
+    want = _misc3d_picture(name)
+    z = 2 * misc3d.datasets.volcano()
+    x = 10.0 * np.arange(1, z.shape[0] + 1)
+    y = 10.0 * np.arange(1, z.shape[1] + 1)
+    vtri = misc3d.surface_triangles(x, y, z, color="green3")
+    screen = [("x", 40), ("y", -40), ("z", -135)]
+    v = mview.draw_scene_view(vtri, screen=screen, scale=False, perspective=True, col_bg="#808080")
+    try:
+        got = np.asarray(Image.open(v.screenshot(tmp_path / "v.png", S, S)).convert("RGB"))
+    finally:
+        v.close()
+    got = got.astype(np.int16)
+    fg_w = np.abs(want - BG).max(axis=2) > 10
+    fg_g = np.abs(got - BG).max(axis=2) > 10
+    iou = (fg_w & fg_g).sum() / (fg_w | fg_g).sum()
+    if iou < 0.96:
+        Image.fromarray(want.astype(np.uint8)).save(tmp_path / "misc3d.png")
+        Image.fromarray(got.astype(np.uint8)).save(tmp_path / "viewer.png")
+    assert iou >= 0.96, f"{name}: silhouette IoU {iou:.4f} (pictures in {tmp_path})"
+    # and without perspective the silhouette differs: the test can tell the two apart
+    v = mview.draw_scene_view(vtri, screen=screen, scale=False, col_bg="#808080")
+    try:
+        flat = np.asarray(Image.open(v.screenshot(tmp_path / "o.png", S, S)).convert("RGB"))
+    finally:
+        v.close()
+    fg_o = np.abs(flat.astype(np.int16) - BG).max(axis=2) > 10
+    assert (fg_w & fg_o).sum() / (fg_w | fg_o).sum() < iou - 0.02

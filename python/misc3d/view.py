@@ -56,6 +56,7 @@ def _encode_scene(
     bbox: bool,
     screen: list[tuple[str, float]],
     scale: bool,
+    distance: float = 0.0,
 ) -> bytes:
     from ._points import Points3D
     from ._triangles import Triangles3D, scene_list
@@ -70,6 +71,7 @@ def _encode_scene(
     ]
     for axis, angle in screen:
         out.append(struct.pack("<Bf", "xyz".index(axis), angle))
+    out.append(struct.pack("<f", distance))
     out.append(struct.pack("<I", len(meshes)))
     for m in meshes:
         v = np.asarray(m.vertices)
@@ -255,11 +257,12 @@ class Viewer:
         bbox: bool = False,
         screen: Any = None,
         scale: bool = True,
+        distance: float = 0.0,
     ) -> Viewer:
         """Shows ``scene`` (replacing the current one, or added to it with ``add=True``).
 
-        ``screen`` and ``scale`` set the first camera as in ``draw_scene`` (default
-        ``{"z": 40, "x": -60}``, ``True``)."""
+        ``screen``, ``scale`` and ``distance`` (perspective, 0 = orthographic) set the first
+        camera as in ``draw_scene`` (default ``{"z": 40, "x": -60}``, ``True``, 0)."""
         from ._colors import to_rgba
 
         bg = to_rgba("white" if col_bg in (None, "transparent") else col_bg, "col_bg")[0]
@@ -276,6 +279,7 @@ class Viewer:
             bool(bbox),
             _screen_list(screen),
             bool(scale),
+            _distance(False, distance),
         )
         self._request(payload)
         return self
@@ -363,8 +367,23 @@ def _last_open() -> Viewer | None:
     return None
 
 
+def _distance(perspective: Any, distance: Any) -> float:
+    """draw_scene's perspective ``distance``: given, else 0.2 with ``perspective``, else 0."""
+    if not isinstance(perspective, (bool, np.bool_)):
+        raise TypeError(f"perspective: expected True or False, got {perspective!r}")
+    if distance is None:
+        return 0.2 if perspective else 0.0
+    try:
+        d = float(distance)
+    except (TypeError, ValueError):
+        raise TypeError(f"distance: expected a number in [0, 1], got {distance!r}") from None
+    if not 0 <= d <= 1:
+        raise ValueError(f"distance: must lie in [0, 1], got {distance}")
+    return d
+
+
 _IGNORED = {
-    "r_mat", "perspective", "distance", "xlim", "ylim", "zlim", "aspect",
+    "r_mat", "xlim", "ylim", "zlim", "aspect",
     "polynum", "lighting", "depth", "width", "height", "file", "newpage", "engine",
 }  # fmt: skip
 
@@ -379,6 +398,8 @@ def draw_scene_view(
     bbox: bool = False,
     screen: Any = None,
     scale: bool = True,
+    perspective: bool = False,
+    distance: float | None = None,
     **kwargs: Any,
 ) -> Any:
     """``draw_scene(..., engine="view")``: shows ``scene`` in a viewer window.
@@ -403,6 +424,10 @@ def draw_scene_view(
         misc3d's rotations of the first camera (default ``{"z": 40, "x": -60}``).
     scale : bool
         Scale each axis to the same length (True) or keep the aspect ratios.
+    perspective : bool
+        Perspective view; ``distance`` then defaults to 0.2.
+    distance : float in [0, 1], optional
+        Amount of perspective (misc3d's: the eye sits at ``1 / distance``; 0 = orthographic).
     **kwargs
         Other ``draw_scene`` arguments are accepted; the viewer's camera starts at
         ``draw_scene``'s default view.
@@ -433,6 +458,7 @@ def draw_scene_view(
         from ._render import draw_scene
 
         extra = {k: v for k, v in kwargs.items() if k != "engine"}
+        extra.update(perspective=perspective, distance=distance)
         if screen is not None:
             extra["screen"] = screen
         return draw_scene(
@@ -441,7 +467,10 @@ def draw_scene_view(
         )  # fmt: skip
     if not fill:
         scene = _as_wire(scene, "black" if col_mesh is None else col_mesh)
-    opts: dict[str, Any] = dict(col_bg=col_bg, light=light, bbox=bbox, screen=screen, scale=scale)
+    dist = _distance(perspective, distance)
+    opts: dict[str, Any] = dict(
+        col_bg=col_bg, light=light, bbox=bbox, screen=screen, scale=scale, distance=dist
+    )
     if isinstance(add, Viewer):
         return add.show_scene(scene, add=True, **opts)
     if add:

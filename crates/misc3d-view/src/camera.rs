@@ -64,6 +64,12 @@ pub struct Camera {
     pub zoom: f32,
     /// Pan offset in normalised device coordinates.
     pub pan: Vec2,
+    /// misc3d's perspective `distance` (0 = orthographic): the eye sits at `z = 1 / distance`
+    /// in view coordinates, `x' = x / (1/d - z)`, `y' = y / (1/d - z)` (after lighting).
+    pub distance: f32,
+    /// The data box, for refitting the plot range.
+    lo: Vec3,
+    hi: Vec3,
     initial: Option<Box<Camera>>,
 }
 
@@ -89,9 +95,43 @@ impl Camera {
             rr_half: 1.0,
             zoom: 1.0,
             pan: Vec2::ZERO,
+            distance: 0.0,
+            lo,
+            hi,
             initial: None,
         };
-        // rr = range over x, y and z of the 8 transformed box corners
+        cam.fit();
+        cam
+    }
+
+    /// The same first view in perspective with misc3d's `distance` in [0, 1] (0 keeps it
+    /// orthographic); the plot range is refitted to the projected box, as misc3d does.
+    pub fn with_perspective(mut self, distance: f32) -> Self {
+        self.distance = if distance.is_finite() {
+            distance.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        self.fit();
+        self
+    }
+
+    /// View coordinates through misc3d's perspective `rot.mat` (the homogeneous row
+    /// `(0, 0, -1, 1/d)`: x, y **and** z divided by `1/d - z`), as its plot range `rr` sees the
+    /// box corners; triangles keep their z for depth.
+    pub fn project(&self, v: Vec3) -> Vec3 {
+        if self.distance > 0.0 {
+            v / (1.0 / self.distance - v.z)
+        } else {
+            v
+        }
+    }
+
+    /// Sets `rr` and the initial camera: the range over x, y and z of the 8 transformed (and
+    /// projected) corners of the data box.
+    fn fit(&mut self) {
+        let (lo, hi) = (self.lo, self.hi);
+        let cam = self;
         let (mut a, mut b) = (f32::INFINITY, f32::NEG_INFINITY);
         for k in 0..8 {
             let c = Vec3::new(
@@ -99,7 +139,7 @@ impl Camera {
                 if k & 2 == 0 { lo.y } else { hi.y },
                 if k & 4 == 0 { lo.z } else { hi.z },
             );
-            let v = cam.to_view(c);
+            let v = cam.project(cam.to_view(c));
             a = a.min(v.min_element());
             b = b.max(v.max_element());
         }
@@ -108,8 +148,8 @@ impl Camera {
         if cam.rr_half <= 0.0 || !cam.rr_half.is_finite() {
             cam.rr_half = 1.0;
         }
+        cam.initial = None;
         cam.initial = Some(Box::new(cam.clone()));
-        cam
     }
 
     /// `draw_scene`'s default camera for these ranges.
@@ -146,6 +186,25 @@ impl Camera {
             (s, s * w / h)
         };
         let r = self.depth_radius();
+        if self.distance > 0.0 {
+            // misc3d's perspective: w = 1/d - z, ndc.xy = s (xy / w - rr_mid) + pan, and a
+            // depth a + b / w that maps z = +r (near, clamped in front of the eye) to 0 and
+            // z = -r to 1
+            let e = 1.0 / self.distance;
+            let near = r.min(0.98 * e);
+            let b = -(e + r) * (e - near) / (r + near);
+            let a = -b / (e - near);
+            let (cx, cy) = (
+                -sx * self.rr_mid + self.pan.x,
+                -sy * self.rr_mid + self.pan.y,
+            );
+            return Mat4::from_cols(
+                Vec4::new(sx, 0.0, 0.0, 0.0),
+                Vec4::new(0.0, sy, 0.0, 0.0),
+                Vec4::new(-cx, -cy, -a, -1.0),
+                Vec4::new(cx * e, cy * e, a * e + b, e),
+            );
+        }
         // depth: z = +r (nearest) -> 0, z = -r -> 1
         Mat4::from_cols(
             Vec4::new(sx, 0.0, 0.0, 0.0),

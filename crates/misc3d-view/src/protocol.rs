@@ -7,6 +7,7 @@
 //! ```text
 //! u8 add; f32x4 background; f32x4 light; u8 bbox; u8 scale; u32 n_screen, n_screen x (u8 axis
 //!   0/1/2 = x/y/z, f32 degrees)   -- misc3d's `screen` and `scale` for the first camera
+//! f32 distance                    -- misc3d's perspective `distance` (0 = orthographic)
 //! u32 n_meshes, then per mesh:
 //!   u32 nv, u32 nf, u8 has_normals, u32 n_color, u32 n_color2, u32 n_alpha, u8 has_col_mesh,
 //!   u8 fill, u32 smooth, f32x5 material (ambient, diffuse, specular, exponent, sr)
@@ -47,8 +48,9 @@ pub enum Command {
         scene: Scene,
         /// Drawing options.
         settings: Option<Settings>,
-        /// misc3d's `screen` rotations and `scale` for the first camera (ignored with `add`).
-        view: Option<(Vec<(Axis, f32)>, bool)>,
+        /// misc3d's `screen` rotations, `scale` and perspective `distance` for the first
+        /// camera (ignored with `add`).
+        view: Option<(Vec<(Axis, f32)>, bool, f32)>,
     },
     /// Save a PNG of the current view.
     Screenshot {
@@ -209,6 +211,10 @@ pub fn decode(frame: &[u8]) -> Result<Command, String> {
                 }
                 screen.push((axis, deg));
             }
+            let distance = c.f32s(1, "distance")?[0];
+            if !(0.0..=1.0).contains(&distance) {
+                return Err(format!("distance: must lie in [0, 1], got {distance}"));
+            }
             let settings = Settings {
                 background: [bg[0], bg[1], bg[2], bg[3]],
                 light: [light[0], light[1], light[2], light[3]],
@@ -281,7 +287,7 @@ pub fn decode(frame: &[u8]) -> Result<Command, String> {
                 add,
                 scene,
                 settings: Some(settings),
-                view: Some((screen, scale)),
+                view: Some((screen, scale, distance)),
             })
         }
         2 => {
@@ -382,16 +388,17 @@ fn decode_slices(c: &mut Cursor<'_>) -> Result<SlicesRequest, String> {
 
 /// Encodes a scene request (Rust senders: tests and benchmarks).
 pub fn encode_scene(add: bool, scene: &Scene, s: &Settings) -> Vec<u8> {
-    encode_scene_view(add, scene, s, &crate::camera::DEFAULT_SCREEN, true)
+    encode_scene_view(add, scene, s, &crate::camera::DEFAULT_SCREEN, true, 0.0)
 }
 
-/// Encodes a scene request with misc3d's `screen` and `scale`.
+/// Encodes a scene request with misc3d's `screen`, `scale` and perspective `distance`.
 pub fn encode_scene_view(
     add: bool,
     scene: &Scene,
     s: &Settings,
     screen: &[(Axis, f32)],
     scale: bool,
+    distance: f32,
 ) -> Vec<u8> {
     let mut b = vec![1u8, u8::from(add)];
     let f = |b: &mut Vec<u8>, v: &[f32]| v.iter().for_each(|x| b.extend(x.to_le_bytes()));
@@ -409,6 +416,7 @@ pub fn encode_scene_view(
         });
         f(&mut b, &[d]);
     }
+    f(&mut b, &[distance]);
     u(&mut b, scene.meshes.len() as u32);
     for m in &scene.meshes {
         u(&mut b, m.vertices.len() as u32);
@@ -484,6 +492,13 @@ mod tests {
             }
             c => panic!("{c:?}"),
         }
+        let persp = encode_scene_view(false, &scene, &Settings::default(), &[], true, 0.2);
+        match decode(&persp).unwrap() {
+            Command::Scene { view, .. } => assert_eq!(view.map(|v| v.2), Some(0.2)),
+            c => panic!("{c:?}"),
+        }
+        let far = encode_scene_view(false, &scene, &Settings::default(), &[], true, 1.5);
+        assert!(decode(&far).unwrap_err().contains("distance"));
         for cut in [1, 10, bytes.len() / 2, bytes.len() - 1] {
             assert!(decode(&bytes[..cut]).is_err(), "cut at {cut}");
         }

@@ -189,6 +189,39 @@ fn ball_silhouette_is_the_analytic_disc() {
 }
 
 #[test]
+fn ball_in_perspective_is_the_projected_disc() {
+    let _g = gpu_lock();
+    let scene = ball();
+    let cam = Camera::default_for(scene.ranges()).with_perspective(0.2);
+    let (w, h) = (200u32, 200u32);
+    let img = gpu()
+        .screenshot(&scene, &cam, &Settings::default(), w, h)
+        .unwrap();
+    let fg = foreground(&img, [255, 255, 255]);
+    // misc3d's x' = x / (1/d - z): seen from the eye at z = 1/d, a sphere of radius rho at the
+    // origin has the silhouette radius rho / sqrt(1/d^2 - rho^2)
+    let [lo, hi] = scene.ranges();
+    let rho = (0..3).map(|k| (hi[k] - lo[k]) / 2.0).fold(0.0, f32::max) / cam.half.max_element();
+    let e = 1.0 / 0.2f32;
+    let r_proj = rho / (e * e - rho * rho).sqrt();
+    let r_px = r_proj / cam.rr_half * w as f32 / 2.0;
+    let disc = std::f32::consts::PI * r_px * r_px;
+    let area = fg.len() as f32;
+    assert!(
+        (area / disc - 1.0).abs() < 0.05,
+        "area {area} vs disc {disc}"
+    );
+    // the plot range was refitted to the projected box: the picture is not the orthographic one
+    let ortho = Camera::default_for(scene.ranges());
+    assert!(
+        cam.rr_half < ortho.rr_half,
+        "{} vs {}",
+        cam.rr_half,
+        ortho.rr_half
+    );
+}
+
+#[test]
 fn sprites_are_round_and_occluded() {
     let _g = gpu_lock();
     use misc3d_view::scene::Points;

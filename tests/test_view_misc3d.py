@@ -166,13 +166,13 @@ def test_viewer_agrees_with_the_software_renderer(
     assert mean_diff.max() <= 8, f"{name}: mean colour difference {mean_diff} (in {tmp_path})"
 
 
-def test_viewer_perspective_matches_misc3d_silhouette(
+def test_viewer_perspective_and_depth_cueing_match_misc3d(
     monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
     """drawScene's example 4 (the volcano with ``perspective = TRUE``): the viewer's perspective
     camera (eye at ``1 / distance``, ``x / (1/d - z)``, the plot range refitted to the projected
-    box) puts the surface where misc3d's polygons are (IoU >= 0.96). Depth cueing is not drawn by
-    the viewer, so colours are not compared."""
+    box) puts the surface where misc3d's polygons are (IoU >= 0.96), and its ``depth = 0.4``
+    cueing gives misc3d's colours (mean difference <= 8/255 per channel inside)."""
     monkeypatch.setenv("MISC3D_VIEW", "offscreen")
     name = "volcano_persp_depth0.4"
     want = _misc3d_picture(name)
@@ -194,6 +194,23 @@ def test_viewer_perspective_matches_misc3d_silhouette(
         Image.fromarray(want.astype(np.uint8)).save(tmp_path / "misc3d.png")
         Image.fromarray(got.astype(np.uint8)).save(tmp_path / "viewer.png")
     assert iou >= 0.96, f"{name}: silhouette IoU {iou:.4f} (pictures in {tmp_path})"
+    # depth = 0.4 blends towards col.bg (misc3d's "transparent" = white): compare the colours
+    # inside both silhouettes, away from edges
+    v = mview.draw_scene_view(
+        vtri, screen=screen, scale=False, perspective=True, depth=0.4, col_bg="white"
+    )
+    try:
+        cued = np.asarray(Image.open(v.screenshot(tmp_path / "c.png", S, S)).convert("RGB"))
+    finally:
+        v.close()
+    inner = fg_w & fg_g
+    for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+        inner &= np.roll(fg_w & fg_g, (dy, dx), axis=(0, 1))
+    diff = np.abs(want[inner] - cued.astype(np.int16)[inner]).mean(axis=0)
+    if diff.max() > 8:
+        Image.fromarray(cued).save(tmp_path / "viewer_depth.png")
+        Image.fromarray(want.astype(np.uint8)).save(tmp_path / "misc3d.png")
+    assert diff.max() <= 8, f"depth cueing: mean colour difference {diff} (in {tmp_path})"
     # and without perspective the silhouette differs: the test can tell the two apart
     v = mview.draw_scene_view(vtri, screen=screen, scale=False, col_bg="#808080")
     try:

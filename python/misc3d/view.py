@@ -57,6 +57,7 @@ def _encode_scene(
     screen: list[tuple[str, float]],
     scale: bool,
     distance: float = 0.0,
+    depth: float = 0.0,
 ) -> bytes:
     from ._points import Points3D
     from ._triangles import Triangles3D, scene_list
@@ -71,7 +72,7 @@ def _encode_scene(
     ]
     for axis, angle in screen:
         out.append(struct.pack("<Bf", "xyz".index(axis), angle))
-    out.append(struct.pack("<f", distance))
+    out.append(struct.pack("<2f", distance, depth))
     out.append(struct.pack("<I", len(meshes)))
     for m in meshes:
         v = np.asarray(m.vertices)
@@ -258,11 +259,13 @@ class Viewer:
         screen: Any = None,
         scale: bool = True,
         distance: float = 0.0,
+        depth: float = 0.0,
     ) -> Viewer:
         """Shows ``scene`` (replacing the current one, or added to it with ``add=True``).
 
         ``screen``, ``scale`` and ``distance`` (perspective, 0 = orthographic) set the first
-        camera as in ``draw_scene`` (default ``{"z": 40, "x": -60}``, ``True``, 0)."""
+        camera as in ``draw_scene`` (default ``{"z": 40, "x": -60}``, ``True``, 0); ``depth``
+        is draw_scene's depth cueing (0 = off)."""
         from ._colors import to_rgba
 
         bg = to_rgba("white" if col_bg in (None, "transparent") else col_bg, "col_bg")[0]
@@ -280,6 +283,7 @@ class Viewer:
             _screen_list(screen),
             bool(scale),
             _distance(False, distance),
+            _unit("depth", depth),
         )
         self._request(payload)
         return self
@@ -367,24 +371,29 @@ def _last_open() -> Viewer | None:
     return None
 
 
+def _unit(name: str, x: Any) -> float:
+    """A number in [0, 1] for argument ``name``."""
+    try:
+        d = float(x)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a number in [0, 1], got {x!r}") from None
+    if not 0 <= d <= 1:
+        raise ValueError(f"{name}: must lie in [0, 1], got {x}")
+    return d
+
+
 def _distance(perspective: Any, distance: Any) -> float:
     """draw_scene's perspective ``distance``: given, else 0.2 with ``perspective``, else 0."""
     if not isinstance(perspective, (bool, np.bool_)):
         raise TypeError(f"perspective: expected True or False, got {perspective!r}")
     if distance is None:
         return 0.2 if perspective else 0.0
-    try:
-        d = float(distance)
-    except (TypeError, ValueError):
-        raise TypeError(f"distance: expected a number in [0, 1], got {distance!r}") from None
-    if not 0 <= d <= 1:
-        raise ValueError(f"distance: must lie in [0, 1], got {distance}")
-    return d
+    return _unit("distance", distance)
 
 
 _IGNORED = {
     "r_mat", "xlim", "ylim", "zlim", "aspect",
-    "polynum", "lighting", "depth", "width", "height", "file", "newpage", "engine",
+    "polynum", "lighting", "width", "height", "file", "newpage", "engine",
 }  # fmt: skip
 
 
@@ -400,6 +409,7 @@ def draw_scene_view(
     scale: bool = True,
     perspective: bool = False,
     distance: float | None = None,
+    depth: float = 0,
     **kwargs: Any,
 ) -> Any:
     """``draw_scene(..., engine="view")``: shows ``scene`` in a viewer window.
@@ -428,6 +438,8 @@ def draw_scene_view(
         Perspective view; ``distance`` then defaults to 0.2.
     distance : float in [0, 1], optional
         Amount of perspective (misc3d's: the eye sits at ``1 / distance``; 0 = orthographic).
+    depth : float in [0, 1]
+        Depth cueing: triangles fade towards the background with depth (0 = off).
     **kwargs
         Other ``draw_scene`` arguments are accepted; the viewer's camera starts at
         ``draw_scene``'s default view.
@@ -458,7 +470,7 @@ def draw_scene_view(
         from ._render import draw_scene
 
         extra = {k: v for k, v in kwargs.items() if k != "engine"}
-        extra.update(perspective=perspective, distance=distance)
+        extra.update(perspective=perspective, distance=distance, depth=depth)
         if screen is not None:
             extra["screen"] = screen
         return draw_scene(
@@ -469,8 +481,9 @@ def draw_scene_view(
         scene = _as_wire(scene, "black" if col_mesh is None else col_mesh)
     dist = _distance(perspective, distance)
     opts: dict[str, Any] = dict(
-        col_bg=col_bg, light=light, bbox=bbox, screen=screen, scale=scale, distance=dist
-    )
+        col_bg=col_bg, light=light, bbox=bbox, screen=screen, scale=scale, distance=dist,
+        depth=_unit("depth", depth),
+    )  # fmt: skip
     if isinstance(add, Viewer):
         return add.show_scene(scene, add=True, **opts)
     if add:

@@ -8,6 +8,7 @@
 //! u8 add; f32x4 background; f32x4 light; u8 bbox; u8 scale; u32 n_screen, n_screen x (u8 axis
 //!   0/1/2 = x/y/z, f32 degrees)   -- misc3d's `screen` and `scale` for the first camera
 //! f32 distance                    -- misc3d's perspective `distance` (0 = orthographic)
+//! f32 depth                       -- misc3d's depth cueing (0 = off)
 //! u32 n_meshes, then per mesh:
 //!   u32 nv, u32 nf, u8 has_normals, u32 n_color, u32 n_color2, u32 n_alpha, u8 has_col_mesh,
 //!   u8 fill, u32 smooth, f32x5 material (ambient, diffuse, specular, exponent, sr)
@@ -215,10 +216,15 @@ pub fn decode(frame: &[u8]) -> Result<Command, String> {
             if !(0.0..=1.0).contains(&distance) {
                 return Err(format!("distance: must lie in [0, 1], got {distance}"));
             }
+            let depth = c.f32s(1, "depth")?[0];
+            if !(0.0..=1.0).contains(&depth) {
+                return Err(format!("depth: must lie in [0, 1], got {depth}"));
+            }
             let settings = Settings {
                 background: [bg[0], bg[1], bg[2], bg[3]],
                 light: [light[0], light[1], light[2], light[3]],
                 bbox,
+                depth,
                 ..Default::default()
             };
             let mut scene = Scene::default();
@@ -416,7 +422,7 @@ pub fn encode_scene_view(
         });
         f(&mut b, &[d]);
     }
-    f(&mut b, &[distance]);
+    f(&mut b, &[distance, s.depth]);
     u(&mut b, scene.meshes.len() as u32);
     for m in &scene.meshes {
         u(&mut b, m.vertices.len() as u32);

@@ -29,6 +29,9 @@ pub struct Settings {
     pub bbox: bool,
     /// Size of non-sprite points in pixels.
     pub point_px: f32,
+    /// misc3d's depth cueing (`depth` in [0, 1], 0 = off): triangles fade towards the
+    /// background with depth.
+    pub depth: f32,
 }
 
 impl Default for Settings {
@@ -38,6 +41,7 @@ impl Default for Settings {
             light: [0.0, 0.0, 1.0, 1.0],
             bbox: false,
             point_px: 3.0,
+            depth: 0.0,
         }
     }
 }
@@ -52,6 +56,8 @@ struct Uniforms {
     viewport: [f32; 4],
     counts: [u32; 4],
     half: [f32; 4],
+    cue: [f32; 4],
+    cue_bg: [f32; 4],
 }
 
 /// Colours and material of one uniform-mesh draw (`uniform.wgsl`'s `MeshDraw`).
@@ -528,6 +534,11 @@ impl Renderer {
             "target of another sample count"
         );
         scene.sort_for(queue, cam);
+        let zmax = if settings.depth > 0.0 {
+            scene.max_depth(cam)
+        } else {
+            0.0
+        };
         let view = cam.view_matrix();
         let proj = cam.projection(target.size[0], target.size[1]);
         // normals: inverse transpose of R·diag(1/half) = R·diag(half)
@@ -549,6 +560,12 @@ impl Renderer {
                 let h = (l + Vec3::Z).normalize_or_zero();
                 [h.x, h.y, h.z, 0.0]
             },
+            cue: if settings.depth > 0.0 {
+                [settings.depth, zmax, 0.0, 0.0]
+            } else {
+                [0.0; 4]
+            },
+            cue_bg: settings.background,
         };
         queue.write_buffer(&scene.uniforms, 0, bytemuck::bytes_of(&u));
         let bg = settings.background.map(f64::from);
@@ -683,6 +700,10 @@ pub struct GpuScene {
     blend_pts: Vec<([f32; 3], u32)>,
     order_host: Vec<u32>,
     sorted_for: Option<Mat3>,
+    /// Normalised centroids of the filled triangles (depth cueing's max z).
+    centroids: Vec<Vec3>,
+    /// The max z of `centroids` for a rotation.
+    max_z: Option<(Mat3, f32)>,
     /// Number of triangles uploaded.
     pub n_triangles: usize,
 }
@@ -799,6 +820,19 @@ impl GpuScene {
                 tri_id += 1;
             }
         }
+        let centroids: Vec<Vec3> = scene
+            .meshes
+            .par_iter()
+            .filter(|m| m.fill)
+            .flat_map_iter(|m| {
+                m.faces.iter().map(|f| {
+                    let c = f
+                        .iter()
+                        .fold(Vec3::ZERO, |s, &k| s + Vec3::from(m.vertices[k as usize]));
+                    (c / 3.0 - cam.mid) * inv_half
+                })
+            })
+            .collect();
         let n_fast = opaque.len() as u32;
         opaque.extend(opaque_slow);
         let n_opaque = opaque.len() as u32;
@@ -959,8 +993,29 @@ impl GpuScene {
             blend_pts,
             order_host,
             sorted_for: None,
+            centroids,
+            max_z: None,
             n_triangles: tri_id as usize,
         }
+    }
+
+    /// misc3d's max z for depth cueing: the largest view depth of a filled triangle's
+    /// centroid (cached per rotation).
+    fn max_depth(&mut self, cam: &Camera) -> f32 {
+        if let Some((r, z)) = self.max_z {
+            if r == cam.rotation {
+                return z;
+            }
+        }
+        let row = cam.rotation.row(2);
+        let z = self
+            .centroids
+            .par_iter()
+            .map(|c| row.dot(*c))
+            .reduce(|| f32::NEG_INFINITY, f32::max);
+        let z = if z.is_finite() { z } else { 0.0 };
+        self.max_z = Some((cam.rotation, z));
+        z
     }
 
     /// Samples per pixel of the target to draw it into.

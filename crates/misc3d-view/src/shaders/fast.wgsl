@@ -41,5 +41,5 @@ fn fs_fast(in: FastOut, @builtin(primitive_index) pid: u32, @builtin(front_facin
     } else {
         n = -n;
     }
-    return shade(n, unpack4x8unorm(packed), m);
+    return depth_cue(shade(n, unpack4x8unorm(packed), m), in.vp.z);
 }

@@ -16,7 +16,19 @@ struct Uniforms {
     viewport: vec4<f32>,   // width, height, point size (px), depth bias of lines
     counts: vec4<u32>,     // first wire triangle in `order`, 0, 0, 0
     half: vec4<f32>,       // H = (L + V)/|L + V| in view coordinates, 0
+    cue: vec4<f32>,        // misc3d's depth cueing: depth (0 = off), max triangle z, 0, 0
+    cue_bg: vec4<f32>,     // the colour it blends towards (the background's rgb)
 };
+
+// misc3d's depth cueing of a triangle's lit colour at view depth z:
+// s = (1 + depth z) / (1 + depth max z), rgb = s rgb + (1 - s) bg (alpha kept).
+fn depth_cue(c: vec4<f32>, z: f32) -> vec4<f32> {
+    if (u.cue.x > 0.0) {
+        let s = (1.0 + u.cue.x * z) / (1.0 + u.cue.x * u.cue.y);
+        return vec4<f32>(s * min(c.rgb, vec3<f32>(1.0)) + (1.0 - s) * u.cue_bg.rgb, c.a);
+    }
+    return c;
+}
 
 struct MeshParams {
     mat: vec4<f32>,        // ambient, diffuse, specular, exponent
@@ -61,6 +73,7 @@ struct TriOut {
     @location(1) @interpolate(flat) fnorm: vec3<f32>,
     @location(2) vnorm: vec3<f32>,
     @location(3) @interpolate(flat) facez: f32,
+    @location(4) @interpolate(flat) meanz: f32,
 };
 
 @vertex
@@ -93,6 +106,7 @@ fn vs_tri(@builtin(vertex_index) vi: u32) -> TriOut {
     out.tri = t;
     out.fnorm = flatn;
     out.facez = face.z;
+    out.meanz = (a.z + b.z + cc.z) / 3.0;
     if (m.extra.y > 1.5) {
         out.vnorm = vnrm(idx);
     } else {
@@ -121,7 +135,7 @@ fn fs_tri(in: TriOut) -> @location(0) vec4<f32> {
     } else {
         n = -n;
     }
-    return shade(n, unpack4x8unorm(packed), m);
+    return depth_cue(shade(n, unpack4x8unorm(packed), m), in.meanz);
 }
 
 fn shade(n: vec3<f32>, col: vec4<f32>, m: MeshParams) -> vec4<f32> {

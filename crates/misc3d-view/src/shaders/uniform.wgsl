@@ -66,18 +66,21 @@ fn fs_uni_flat(in: UniFlatOut, @builtin(front_facing) ff: bool) -> @location(0) 
     var n = safe_normalize(cross(dpdx(in.vp), dpdy(in.vp)));
     // the normal towards the viewer; the front colour where the face is front-facing
     n = select(n, -n, n.z < 0.0);
-    return shade_uni(n, select(md.back, md.front, ff));
+    return depth_cue(shade_uni(n, select(md.back, md.front, ff)), in.vp.z);
 }
 
 struct UniSmoothOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) vnorm: vec3<f32>,
+    @location(1) vz: f32,
 };
 
 @vertex
 fn vs_uni_smooth(@location(0) p: vec3<f32>, @location(1) nv: vec3<f32>) -> UniSmoothOut {
     var out: UniSmoothOut;
-    out.clip = u.proj * (u.view * vec4<f32>(p, 1.0));
+    let v = u.view * vec4<f32>(p, 1.0);
+    out.clip = u.proj * v;
+    out.vz = v.z;
     let m = (u.nmat * vec4<f32>(nv, 0.0)).xyz;
     let l = length(m);
     out.vnorm = vec3<f32>(1.0, 0.0, 0.0);
@@ -94,5 +97,5 @@ fn fs_uni_smooth(in: UniSmoothOut, @builtin(front_facing) ff: bool) -> @location
     if ((n.z > 0.0) != ff) {
         n = vec3<f32>(n.x, n.y, -n.z);
     }
-    return shade_uni(select(-n, n, ff), select(md.back, md.front, ff));
+    return depth_cue(shade_uni(select(-n, n, ff), select(md.back, md.front, ff)), in.vz);
 }

@@ -497,7 +497,7 @@ pub fn apply_scene(
     add: bool,
     scene: Scene,
     settings: Option<Settings>,
-    view: Option<(Vec<(crate::camera::Axis, f32)>, bool, f32)>,
+    view: Option<crate::protocol::FirstView>,
 ) {
     let fresh = !add || views.is_empty();
     match views.last_mut() {
@@ -507,8 +507,9 @@ pub fn apply_scene(
     }
     let Some(v) = views.last_mut() else { return };
     if fresh {
-        if let Some((screen, scale, distance)) = view {
-            v.camera = Camera::misc3d(v.scene.ranges(), &screen, scale).with_perspective(distance);
+        if let Some(f) = view {
+            v.camera =
+                Camera::misc3d(v.scene.ranges(), &f.screen, f.scale).with_perspective(f.distance);
         }
     }
     if let Some(s) = settings {

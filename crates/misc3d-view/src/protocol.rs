@@ -38,6 +38,17 @@ use crate::renderer::Settings;
 use crate::scene::{Material, Mesh, Points, Scene};
 use std::io::{Read, Write};
 
+/// misc3d's camera arguments for a new scene's first view.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FirstView {
+    /// `screen` rotations, in order.
+    pub screen: Vec<(Axis, f32)>,
+    /// `scale`: each axis to the same length.
+    pub scale: bool,
+    /// Perspective `distance` (0 = orthographic).
+    pub distance: f32,
+}
+
 /// A request from Python.
 #[derive(Debug)]
 pub enum Command {
@@ -51,7 +62,7 @@ pub enum Command {
         settings: Option<Settings>,
         /// misc3d's `screen` rotations, `scale` and perspective `distance` for the first
         /// camera (ignored with `add`).
-        view: Option<(Vec<(Axis, f32)>, bool, f32)>,
+        view: Option<FirstView>,
     },
     /// Save a PNG of the current view.
     Screenshot {
@@ -293,7 +304,11 @@ pub fn decode(frame: &[u8]) -> Result<Command, String> {
                 add,
                 scene,
                 settings: Some(settings),
-                view: Some((screen, scale, distance)),
+                view: Some(FirstView {
+                    screen,
+                    scale,
+                    distance,
+                }),
             })
         }
         2 => {
@@ -500,7 +515,7 @@ mod tests {
         }
         let persp = encode_scene_view(false, &scene, &Settings::default(), &[], true, 0.2);
         match decode(&persp).unwrap() {
-            Command::Scene { view, .. } => assert_eq!(view.map(|v| v.2), Some(0.2)),
+            Command::Scene { view, .. } => assert_eq!(view.map(|v| v.distance), Some(0.2)),
             c => panic!("{c:?}"),
         }
         let far = encode_scene_view(false, &scene, &Settings::default(), &[], true, 1.5);

@@ -160,9 +160,10 @@ pub struct Renderer {
     layout: wgpu::BindGroupLayout,
     /// Group 1 of the uniform-mesh path: one `MeshDraw` at a dynamic offset.
     draw_layout: wgpu::BindGroupLayout,
-    /// Uniform-mesh pipelines: flat (smooth = 0) and interpolated normals (smooth >= 2).
-    uni_flat: wgpu::RenderPipeline,
-    uni_smooth: wgpu::RenderPipeline,
+    /// Uniform-mesh pipelines: flat (smooth = 0) and interpolated normals (smooth >= 2),
+    /// each without and with depth cueing.
+    uni_flat: [wgpu::RenderPipeline; 2],
+    uni_smooth: [wgpu::RenderPipeline; 2],
     tri_opaque: wgpu::RenderPipeline,
     tri_blend: wgpu::RenderPipeline,
     wire: wgpu::RenderPipeline,
@@ -254,14 +255,19 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes,
         };
-        let uni = |vs: &str, fs: &str, buffers: &[Option<wgpu::VertexBufferLayout>]| {
+        let uni = |vs: &str, fs: &str, cue: bool, buffers: &[Option<wgpu::VertexBufferLayout>]| {
+            let constants = [("depth_cueing", if cue { 1.0 } else { 0.0 })];
+            let options = wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            };
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some(vs),
                 layout: Some(&uni_pl),
                 vertex: wgpu::VertexState {
                     module: &uni_module,
                     entry_point: Some(vs),
-                    compilation_options: Default::default(),
+                    compilation_options: options.clone(),
                     buffers,
                 },
                 primitive: wgpu::PrimitiveState {
@@ -282,7 +288,7 @@ impl Renderer {
                 fragment: Some(wgpu::FragmentState {
                     module: &uni_module,
                     entry_point: Some(fs),
-                    compilation_options: Default::default(),
+                    compilation_options: options,
                     targets: &[Some(wgpu::ColorTargetState {
                         format: COLOR_FORMAT,
                         blend: None,
@@ -293,12 +299,11 @@ impl Renderer {
                 cache: None,
             })
         };
-        let uni_flat = uni("vs_uni_flat", "fs_uni_flat", &[Some(vb(&pos_attr))]);
-        let uni_smooth = uni(
-            "vs_uni_smooth",
-            "fs_uni_smooth",
-            &[Some(vb(&pos_attr)), Some(vb(&nrm_attr))],
-        );
+        let flat_vb = [Some(vb(&pos_attr))];
+        let smooth_vb = [Some(vb(&pos_attr)), Some(vb(&nrm_attr))];
+        let uni_flat = [false, true].map(|c| uni("vs_uni_flat", "fs_uni_flat", c, &flat_vb));
+        let uni_smooth =
+            [false, true].map(|c| uni("vs_uni_smooth", "fs_uni_smooth", c, &smooth_vb));
         let blend = Some(wgpu::BlendState::ALPHA_BLENDING);
         let box_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
         let pt_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
@@ -607,10 +612,11 @@ impl Renderer {
             pass.set_vertex_buffer(1, scene.nrm.slice(..));
             pass.set_index_buffer(scene.faces.slice(..), wgpu::IndexFormat::Uint32);
             for d in &scene.draws {
+                let cue = usize::from(settings.depth > 0.0);
                 pass.set_pipeline(if d.smooth {
-                    &self.uni_smooth
+                    &self.uni_smooth[cue]
                 } else {
-                    &self.uni_flat
+                    &self.uni_flat[cue]
                 });
                 pass.set_bind_group(1, &scene.draw_group, &[d.offset]);
                 pass.draw_indexed(3 * d.first..3 * (d.first + d.count), 0, 0..1);

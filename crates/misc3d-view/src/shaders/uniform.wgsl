@@ -15,6 +15,17 @@ struct MeshDraw {
 
 @group(1) @binding(0) var<uniform> md: MeshDraw;
 
+// Pipelines with and without depth cueing (a pipeline constant, so that the common case pays
+// nothing for it).
+override depth_cueing: bool = false;
+
+fn cue_uni(c: vec4<f32>, z: f32) -> vec4<f32> {
+    if (depth_cueing) {
+        return depth_cue(c, z);
+    }
+    return c;
+}
+
 struct UniFlatOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) vp: vec3<f32>,
@@ -66,7 +77,7 @@ fn fs_uni_flat(in: UniFlatOut, @builtin(front_facing) ff: bool) -> @location(0) 
     var n = safe_normalize(cross(dpdx(in.vp), dpdy(in.vp)));
     // the normal towards the viewer; the front colour where the face is front-facing
     n = select(n, -n, n.z < 0.0);
-    return depth_cue(shade_uni(n, select(md.back, md.front, ff)), in.vp.z);
+    return cue_uni(shade_uni(n, select(md.back, md.front, ff)), in.vp.z);
 }
 
 struct UniSmoothOut {
@@ -97,5 +108,5 @@ fn fs_uni_smooth(in: UniSmoothOut, @builtin(front_facing) ff: bool) -> @location
     if ((n.z > 0.0) != ff) {
         n = vec3<f32>(n.x, n.y, -n.z);
     }
-    return depth_cue(shade_uni(select(-n, n, ff), select(md.back, md.front, ff)), in.vz);
+    return cue_uni(shade_uni(select(-n, n, ff), select(md.back, md.front, ff)), in.vz);
 }

@@ -540,6 +540,9 @@ struct Resources {
     blit_layout: wgpu::BindGroupLayout,
     sampler: wgpu::Sampler,
     srgb: wgpu::Buffer,
+    /// The window's format is sRGB: the blit reads the picture through an sRGB view (decoded
+    /// by the sampler hardware, or lavapipe's table) so the target re-encodes the same bytes.
+    srgb_target: bool,
     views: HashMap<u64, ViewGpu>,
 }
 
@@ -635,6 +638,7 @@ impl Resources {
             blit_layout,
             sampler,
             srgb,
+            srgb_target: target_format.is_srgb(),
             views: HashMap::new(),
         }
     }
@@ -672,13 +676,21 @@ impl egui_wgpu::CallbackTrait for SceneCallback {
                 _ => GpuScene::new(device, &res.renderer, &self.scene, &self.camera),
             };
             let target = Target::new(device, size, scene.samples());
+            let srgb_view = res.srgb_target.then(|| {
+                target.resolved.create_view(&wgpu::TextureViewDescriptor {
+                    format: Some(crate::renderer::COLOR_FORMAT.add_srgb_suffix()),
+                    ..Default::default()
+                })
+            });
             let blit_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("misc3d blit group"),
                 layout: &res.blit_layout,
                 entries: &[
                     wgpu::BindGroupEntry {
                         binding: 0,
-                        resource: wgpu::BindingResource::TextureView(&target.resolved_view),
+                        resource: wgpu::BindingResource::TextureView(
+                            srgb_view.as_ref().unwrap_or(&target.resolved_view),
+                        ),
                     },
                     wgpu::BindGroupEntry {
                         binding: 1,

@@ -119,6 +119,7 @@ impl Target {
             height: size[1],
             depth_or_array_layers: 1,
         };
+        let srgb = [COLOR_FORMAT.add_srgb_suffix()];
         let tex = |label, format, samples, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -128,7 +129,12 @@ impl Target {
                 dimension: wgpu::TextureDimension::D2,
                 format,
                 usage,
-                view_formats: &[],
+                // the resolved picture is also read through an sRGB view (the window's blit)
+                view_formats: if samples == 1 && format == COLOR_FORMAT {
+                    &srgb
+                } else {
+                    &[]
+                },
             })
         };
         let att = wgpu::TextureUsages::RENDER_ATTACHMENT;

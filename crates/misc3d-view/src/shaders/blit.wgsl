@@ -1,7 +1,8 @@
-// Composites the resolved offscreen picture into egui's render pass (the callback's viewport).
+// Composites the resolved offscreen picture into egui's render pass (the callback's viewport,
+// the same size in pixels as the picture): one texel per pixel, no filtering. Where the window
+// is sRGB the texture is bound through an sRGB view, so the hardware decodes what the target
+// re-encodes (no pow per pixel).
 @group(0) @binding(0) var tex: texture_2d<f32>;
-@group(0) @binding(1) var samp: sampler;
-@group(0) @binding(2) var<uniform> srgb_target: vec4<u32>;
 
 struct Out {
     @builtin(position) clip: vec4<f32>,
@@ -18,17 +19,9 @@ fn vs(@builtin(vertex_index) vi: u32) -> Out {
     return o;
 }
 
-fn to_linear(c: vec3<f32>) -> vec3<f32> {
-    let lo = c / 12.92;
-    let hi = pow((c + 0.055) / 1.055, vec3<f32>(2.4));
-    return select(hi, lo, c <= vec3<f32>(0.04045));
-}
-
 @fragment
 fn fs(in: Out) -> @location(0) vec4<f32> {
-    let c = textureSample(tex, samp, in.uv);
-    if (srgb_target.x == 1u) {
-        return vec4<f32>(to_linear(c.rgb), c.a);
-    }
-    return c;
+    let size = vec2<i32>(textureDimensions(tex));
+    let p = clamp(vec2<i32>(floor(in.uv * vec2<f32>(size))), vec2<i32>(0), size - vec2<i32>(1));
+    return textureLoad(tex, p, 0);
 }

@@ -306,3 +306,93 @@ fn reference_scenes_match_snapshots() {
         assert_image_close(&img, &format!("view_{name}"), 8, 0.015);
     }
 }
+
+/// A UV sphere of radius 1 with `k` x `k` quads, outward (misc3d's front side outside), with its
+/// exact normals.
+fn uv_sphere(k: usize) -> Mesh {
+    let mut v = Vec::new();
+    for i in 0..=k {
+        let th = std::f32::consts::PI * i as f32 / k as f32;
+        for j in 0..=k {
+            let ph = 2.0 * std::f32::consts::PI * j as f32 / k as f32;
+            v.push([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]);
+        }
+    }
+    let id = |i: usize, j: usize| (i * (k + 1) + j) as u32;
+    let mut f = Vec::new();
+    for i in 0..k {
+        for j in 0..k {
+            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let mut m = Mesh::new(v.clone(), f, [0.9, 0.3, 0.1, 1.0]);
+    m.normals = v;
+    m
+}
+
+#[test]
+fn uniform_and_per_triangle_colour_paths_agree_flat_and_smooth() {
+    let _g = gpu_lock();
+    // one colour per mesh takes the uniform-block path; the same colour repeated per
+    // triangle takes the PRIMITIVE_INDEX path: the pictures must be the same, flat and smooth
+    for smooth in [0u32, 2] {
+        let mut a = uv_sphere(40);
+        a.smooth = smooth;
+        a.material = Material::named("shiny");
+        a.color2 = vec![[0.2, 0.4, 0.9, 1.0]];
+        let mut b = a.clone();
+        b.color = vec![a.color[0]; a.faces.len()];
+        let (ia, ib) = (
+            shot(&Scene::from_mesh(a.clone()), 160, 160),
+            shot(&Scene::from_mesh(b), 160, 160),
+        );
+        let n = ia.pixels().count();
+        let off = ia
+            .pixels()
+            .zip(ib.pixels())
+            .filter(|(p, q)| !close(&p.0[..3], &q.0[..3], 2))
+            .count();
+        assert!(
+            off * 1000 <= n,
+            "smooth = {smooth}: {off} of {n} pixels differ between the two paths"
+        );
+        // the centre of the sphere faces the viewer: misc3d's formula with N = V
+        let c = ia.get_pixel(80, 80).0;
+        let want = phong_facing(a.material, [0.9, 0.3, 0.1]);
+        let tol = if smooth == 0 { 12 } else { 4 };
+        assert!(
+            close(&c[..3], &want, tol),
+            "smooth = {smooth}: {c:?} vs {want:?}"
+        );
+    }
+    // smooth = 2 interpolates the normals: inside the disc neighbouring pixels differ little,
+    // where flat shading shows facet edges
+    let mut s = uv_sphere(12);
+    s.smooth = 2;
+    let flat = shot(&Scene::from_mesh(uv_sphere(12)), 160, 160);
+    let smooth = shot(&Scene::from_mesh(s), 160, 160);
+    let jumps = |img: &image::RgbaImage| {
+        let mut k = 0;
+        for y in 64..96 {
+            for x in 64..96 {
+                let (p, q) = (img.get_pixel(x, y).0, img.get_pixel(x + 1, y).0);
+                if p[0].abs_diff(q[0]) > 6 {
+                    k += 1;
+                }
+            }
+        }
+        k
+    };
+    eprintln!(
+        "colour jumps: smooth {}, flat {}",
+        jumps(&smooth),
+        jumps(&flat)
+    );
+    assert!(
+        jumps(&smooth) * 4 < jumps(&flat),
+        "smooth {} vs flat {} colour jumps",
+        jumps(&smooth),
+        jumps(&flat)
+    );
+}

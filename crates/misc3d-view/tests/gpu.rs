@@ -396,3 +396,40 @@ fn uniform_and_per_triangle_colour_paths_agree_flat_and_smooth() {
         jumps(&flat)
     );
 }
+
+#[test]
+fn translucent_sprites_blend_back_to_front() {
+    let _g = gpu_lock();
+    use misc3d_view::scene::Points;
+    // the nearer blue sprite comes first in the data: drawn unsorted, red would end on top
+    let p = Points {
+        positions: vec![[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]],
+        colors: vec![[0.0, 0.0, 1.0, 1.0], [1.0, 0.0, 0.0, 1.0]],
+        alphas: vec![0.5],
+        radius: 0.3,
+        sprites: true,
+    };
+    let r = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]];
+    let cam = Camera::misc3d(r, &[], true);
+    // blue over (red over white) = (0.5, 0.25, 0.75)
+    let want = [128u8, 64, 191];
+    let points_only = Scene {
+        meshes: vec![],
+        points: vec![p.clone()],
+    };
+    // with a mesh in the scene the sprites take the multisampled path
+    let mut tiny = square(-0.9, [0.0, 1.0, 0.0, 1.0]);
+    for v in &mut tiny.vertices {
+        v[0] = 0.8 + 0.05 * v[0];
+        v[1] = 0.8 + 0.05 * v[1];
+    }
+    let mut with_mesh = Scene::from_mesh(tiny);
+    with_mesh.points.push(p);
+    for (what, scene) in [("points only", points_only), ("with a mesh", with_mesh)] {
+        let img = gpu()
+            .screenshot(&scene, &cam, &Settings::default(), 100, 100)
+            .unwrap();
+        let c = img.get_pixel(50, 50).0;
+        assert!(close(&c[..3], &want, 3), "{what}: {c:?} vs {want:?}");
+    }
+}

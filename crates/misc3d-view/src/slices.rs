@@ -351,17 +351,27 @@ impl SlicesPanel {
             .style
             .bg
             .map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
-        painter.rect_filled(
-            resp.rect,
-            0.0,
-            Color32::from_rgba_unmultiplied(bg[0], bg[1], bg[2], bg[3]),
-        );
         let to_rect = |r: vol::Rect| {
             Rect::from_min_size(
                 pos2(o.x + r.x as f32, o.y + r.y as f32),
                 vec2(r.w as f32, r.h as f32),
             )
         };
+        let bg = Color32::from_rgba_unmultiplied(bg[0], bg[1], bg[2], bg[3]);
+        if bg.is_opaque() {
+            // the background only around the (then opaque) planes: on lavapipe each pixel egui
+            // paints costs, and the planes cover 40 % of the panel. One unfeathered mesh, so
+            // the pieces show no seams.
+            let planes: Vec<Rect> = lay
+                .planes
+                .iter()
+                .filter(|p| self.textures[p.axis.index()].is_some())
+                .map(|p| to_rect(p.rect))
+                .collect();
+            painter.add(background_around(resp.rect, &planes, bg));
+        } else {
+            painter.rect_filled(resp.rect, 0.0, bg);
+        }
         let uv = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
         for p in &lay.planes {
             let r = to_rect(p.rect);
@@ -410,6 +420,38 @@ impl SlicesPanel {
             ui.label(format!("cursor {}", self.describe(h)));
         }
     }
+}
+
+/// `area` minus the `holes`, filled with `color`, as one mesh of the cells of the grid the
+/// rectangles' edges make (no feathering, so adjacent cells leave no seam).
+fn background_around(area: Rect, holes: &[Rect], color: Color32) -> egui::Shape {
+    let clip = |v: f32, lo: f32, hi: f32| v.clamp(lo, hi);
+    let mut xs = vec![area.left(), area.right()];
+    let mut ys = vec![area.top(), area.bottom()];
+    for h in holes {
+        xs.extend([
+            clip(h.left(), area.left(), area.right()),
+            clip(h.right(), area.left(), area.right()),
+        ]);
+        ys.extend([
+            clip(h.top(), area.top(), area.bottom()),
+            clip(h.bottom(), area.top(), area.bottom()),
+        ]);
+    }
+    xs.sort_by(f32::total_cmp);
+    xs.dedup();
+    ys.sort_by(f32::total_cmp);
+    ys.dedup();
+    let mut mesh = egui::Mesh::default();
+    for y in ys.windows(2) {
+        for x in xs.windows(2) {
+            let cell = Rect::from_min_max(pos2(x[0], y[0]), pos2(x[1], y[1]));
+            if !holes.iter().any(|h| h.contains_rect(cell)) {
+                mesh.add_colored_rect(cell, color);
+            }
+        }
+    }
+    egui::Shape::mesh(mesh)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -748,6 +790,34 @@ mod tests {
         let (_, _) = panel_from_args(&s(&[&path, "--unlink"])).unwrap();
         assert!(!f.exists(), "--unlink removes the handed-over file");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn background_leaves_the_planes_out() {
+        let area = Rect::from_min_max(pos2(0.0, 0.0), pos2(100.0, 80.0));
+        let holes = [
+            Rect::from_min_max(pos2(2.0, 2.0), pos2(48.0, 38.0)),
+            Rect::from_min_max(pos2(52.0, 2.0), pos2(98.0, 38.0)),
+            Rect::from_min_max(pos2(2.0, 42.0), pos2(48.0, 78.0)),
+        ];
+        let egui::Shape::Mesh(m) = background_around(area, &holes, Color32::WHITE) else {
+            panic!("expected a mesh");
+        };
+        // each quad is 4 vertices: sum the quads' areas
+        let quad = |q: &[egui::epaint::Vertex]| {
+            Rect::from_points(&q.iter().map(|v| v.pos).collect::<Vec<_>>())
+        };
+        let covered: f32 = m.vertices.chunks(4).map(|q| quad(q).area()).sum();
+        let holes_area: f32 = holes.iter().map(|h| h.area()).sum();
+        assert!(
+            (covered - (area.area() - holes_area)).abs() < 1e-3,
+            "{covered}"
+        );
+        // no quad inside a plane
+        for q in m.vertices.chunks(4) {
+            let c = quad(q).center();
+            assert!(!holes.iter().any(|h| h.contains(c)), "{c:?}");
+        }
     }
 
     #[test]

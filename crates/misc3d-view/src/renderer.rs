@@ -166,10 +166,12 @@ pub struct Renderer {
     layout: wgpu::BindGroupLayout,
     /// Group 1 of the uniform-mesh path: one `MeshDraw` at a dynamic offset.
     draw_layout: wgpu::BindGroupLayout,
-    /// Uniform-mesh pipelines: flat (smooth = 0) and interpolated normals (smooth >= 2),
-    /// each without and with depth cueing.
-    uni_flat: [wgpu::RenderPipeline; 2],
-    uni_smooth: [wgpu::RenderPipeline; 2],
+    /// Uniform-mesh pipelines by (interpolated normals, depth cueing, specular exponent bits):
+    /// both are pipeline constants, so the common case pays nothing for cueing and `x^e` folds
+    /// into a few multiplications.
+    uni_cache: std::sync::Mutex<std::collections::HashMap<(bool, bool, u32), wgpu::RenderPipeline>>,
+    uni_pl: wgpu::PipelineLayout,
+    uni_module: wgpu::ShaderModule,
     tri_opaque: wgpu::RenderPipeline,
     tri_blend: wgpu::RenderPipeline,
     wire: wgpu::RenderPipeline,
@@ -254,62 +256,24 @@ impl Renderer {
                 .into(),
             ),
         });
-        let pos_attr = wgpu::vertex_attr_array![0 => Float32x3];
-        let nrm_attr = wgpu::vertex_attr_array![1 => Float32x3];
-        let vb = |attributes| wgpu::VertexBufferLayout {
-            array_stride: 12,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes,
-        };
-        let uni = |vs: &str, fs: &str, cue: bool, buffers: &[Option<wgpu::VertexBufferLayout>]| {
-            let constants = [("depth_cueing", if cue { 1.0 } else { 0.0 })];
-            let options = wgpu::PipelineCompilationOptions {
-                constants: &constants,
-                ..Default::default()
-            };
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(vs),
-                layout: Some(&uni_pl),
-                vertex: wgpu::VertexState {
-                    module: &uni_module,
-                    entry_point: Some(vs),
-                    compilation_options: options.clone(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(true),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: samples,
-                    ..Default::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &uni_module,
-                    entry_point: Some(fs),
-                    compilation_options: options,
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let flat_vb = [Some(vb(&pos_attr))];
-        let smooth_vb = [Some(vb(&pos_attr)), Some(vb(&nrm_attr))];
-        let uni_flat = [false, true].map(|c| uni("vs_uni_flat", "fs_uni_flat", c, &flat_vb));
-        let uni_smooth =
-            [false, true].map(|c| uni("vs_uni_smooth", "fs_uni_smooth", c, &smooth_vb));
+        // the default material's pipelines now, others on first use
+        let default_exp = crate::scene::Material::default().exponent;
+        let mut cache = std::collections::HashMap::new();
+        for smooth in [false, true] {
+            for cue in [false, true] {
+                let p = uni_pipeline(
+                    device,
+                    &uni_pl,
+                    &uni_module,
+                    samples,
+                    smooth,
+                    cue,
+                    default_exp,
+                );
+                cache.insert((smooth, cue, default_exp.to_bits()), p);
+            }
+        }
+        let uni_cache = std::sync::Mutex::new(cache);
         let blend = Some(wgpu::BlendState::ALPHA_BLENDING);
         let box_attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
         let pt_attrs = wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
@@ -480,8 +444,9 @@ impl Renderer {
             ),
             layout,
             draw_layout,
-            uni_flat,
-            uni_smooth,
+            uni_cache,
+            uni_pl,
+            uni_module,
             samples,
             single: std::sync::OnceLock::new(),
         }
@@ -490,6 +455,38 @@ impl Renderer {
     /// Whether the indexed opaque path (`PRIMITIVE_INDEX`) is in use.
     pub fn has_fast_path(&self) -> bool {
         self.fast.is_some()
+    }
+
+    /// The uniform-mesh pipelines (without, with depth cueing) for `smooth` and `exponent`.
+    fn uni_pipelines(
+        &self,
+        device: &wgpu::Device,
+        smooth: bool,
+        exponent: f32,
+    ) -> [wgpu::RenderPipeline; 2] {
+        [false, true].map(|cue| {
+            let key = (smooth, cue, exponent.to_bits());
+            let cached = self
+                .uni_cache
+                .lock()
+                .ok()
+                .and_then(|c| c.get(&key).cloned());
+            cached.unwrap_or_else(|| {
+                let p = uni_pipeline(
+                    device,
+                    &self.uni_pl,
+                    &self.uni_module,
+                    self.samples,
+                    smooth,
+                    cue,
+                    exponent,
+                );
+                if let Ok(mut c) = self.uni_cache.lock() {
+                    c.insert(key, p.clone());
+                }
+                p
+            })
+        })
     }
 
     /// Samples per pixel a scene is drawn with: 1 for scenes of points only (see `single`),
@@ -618,12 +615,7 @@ impl Renderer {
             pass.set_vertex_buffer(1, scene.nrm.slice(..));
             pass.set_index_buffer(scene.faces.slice(..), wgpu::IndexFormat::Uint32);
             for d in &scene.draws {
-                let cue = usize::from(settings.depth > 0.0);
-                pass.set_pipeline(if d.smooth {
-                    &self.uni_smooth[cue]
-                } else {
-                    &self.uni_flat[cue]
-                });
+                pass.set_pipeline(&d.pipelines[usize::from(settings.depth > 0.0)]);
                 pass.set_bind_group(1, &scene.draw_group, &[d.offset]);
                 pass.draw_indexed(3 * d.first..3 * (d.first + d.count), 0, 0..1);
             }
@@ -673,13 +665,86 @@ impl Renderer {
     }
 }
 
+/// A uniform-mesh pipeline: flat or interpolated normals, with or without depth cueing, for
+/// one specular exponent (pipeline constants of `uniform.wgsl`).
+fn uni_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    samples: u32,
+    smooth: bool,
+    cue: bool,
+    exponent: f32,
+) -> wgpu::RenderPipeline {
+    let constants = [
+        ("depth_cueing", if cue { 1.0 } else { 0.0 }),
+        ("spec_exponent", f64::from(exponent)),
+    ];
+    let options = wgpu::PipelineCompilationOptions {
+        constants: &constants,
+        ..Default::default()
+    };
+    let pos_attr = wgpu::vertex_attr_array![0 => Float32x3];
+    let nrm_attr = wgpu::vertex_attr_array![1 => Float32x3];
+    let vb = |attributes| wgpu::VertexBufferLayout {
+        array_stride: 12,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes,
+    };
+    let flat_vb = [Some(vb(&pos_attr))];
+    let smooth_vb = [Some(vb(&pos_attr)), Some(vb(&nrm_attr))];
+    let (vs, fs, buffers): (_, _, &[Option<wgpu::VertexBufferLayout>]) = if smooth {
+        ("vs_uni_smooth", "fs_uni_smooth", &smooth_vb)
+    } else {
+        ("vs_uni_flat", "fs_uni_flat", &flat_vb)
+    };
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(vs),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(vs),
+            compilation_options: options.clone(),
+            buffers,
+        },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: samples,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(fs),
+            compilation_options: options,
+            targets: &[Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
 /// One indexed draw of a uniform mesh: its triangles `first..first + count` of the face buffer.
 struct UniformDraw {
     first: u32,
     count: u32,
     /// Byte offset of its `MeshDraw` in the draw buffer.
     offset: u32,
-    smooth: bool,
+    /// Without and with depth cueing.
+    pipelines: [wgpu::RenderPipeline; 2],
 }
 
 /// A scene uploaded to the GPU, with the depth-sorted draw order of its translucent parts.
@@ -792,7 +857,7 @@ impl GpuScene {
                     first: tri_id,
                     count: m.faces.len() as u32,
                     offset: draw_host.len() as u32,
-                    smooth: m.smooth >= 2,
+                    pipelines: renderer.uni_pipelines(device, m.smooth >= 2, mat.exponent),
                 });
                 let d = MeshDraw {
                     front: m.front(0),

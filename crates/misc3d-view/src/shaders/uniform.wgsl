@@ -18,6 +18,8 @@ struct MeshDraw {
 // Pipelines with and without depth cueing (a pipeline constant, so that the common case pays
 // nothing for it).
 override depth_cueing: bool = false;
+// The draw's specular exponent (also in md.mat.w), so that x^e by squaring folds.
+override spec_exponent: f32 = 10.0;
 
 fn cue_uni(c: vec4<f32>, z: f32) -> vec4<f32> {
     if (depth_cueing) {
@@ -43,7 +45,7 @@ fn vs_uni_flat(@location(0) p: vec3<f32>) -> UniFlatOut {
 // x^exponent: by squaring for whole exponents below 64 (misc3d's materials use 10, 20 and 25;
 // llvmpipe's pow is an exp2(log2) pair of polynomials), else pow.
 fn spec_pow(x: f32) -> f32 {
-    let e = md.mat.w;
+    let e = spec_exponent;
     if (e != floor(e) || e >= 64.0 || e < 0.0) {
         return pow(x, e);
     }

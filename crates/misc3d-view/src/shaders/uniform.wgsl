@@ -76,7 +76,9 @@ fn shade_uni(n: vec3<f32>, col: vec4<f32>) -> vec4<f32> {
 
 @fragment
 fn fs_uni_flat(in: UniFlatOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
-    var n = safe_normalize(cross(dpdx(in.vp), dpdy(in.vp)));
+    let c = cross(dpdx(in.vp), dpdy(in.vp));
+    // (a zero cross product only on degenerate triangles: n = 0 there, as safe_normalize gives)
+    var n = c * inverseSqrt(max(dot(c, c), 1e-30));
     // the normal towards the viewer; the front colour where the face is front-facing
     n = select(n, -n, n.z < 0.0);
     return cue_uni(shade_uni(n, select(md.back, md.front, ff)), in.vp.z);

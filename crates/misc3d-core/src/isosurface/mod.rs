@@ -144,6 +144,7 @@ pub fn contour<T: Sample>(
         fast,
         mask: mask.map(|m| m.permuted_axes(perm)),
         g: perm.map(|a| grids[a]),
+        inv2: perm.map(|a| central_reciprocals(grids[a])),
         perm,
         n: perm.map(|a| dims[a]),
         level,
@@ -161,6 +162,8 @@ struct Ctx<'a, T> {
     fast: Option<(&'a [T], [usize; 3])>,
     mask: Option<ArrayView3<'a, bool>>,
     g: [&'a [f64]; 3],
+    /// `1 / (g[i + 1] - g[i - 1])` per internal axis (0 at the ends): central differences.
+    inv2: [Vec<f64>; 3],
     perm: [usize; 3],
     n: [usize; 3],
     level: f64,
@@ -178,17 +181,12 @@ struct ChunkOut {
     foreign: Vec<u64>,
 }
 
-/// Gradients of the grid points of two planes (slot = plane parity), stamped with the plane.
-/// (Value and stamp side by side: one cache line per look-up.)
-struct GradCache {
-    val: [Vec<([f64; 3], u32)>; 2],
-}
-
 /// Per-worker scratch, reused across chunks.
 struct Scratch {
-    grad: GradCache,
-    signs: [Vec<u8>; 2],
-    uni: [Vec<u8>; 2],
+    /// Sign codes of three planes (slot = plane % 3: the slab's two and the next one, read
+    /// ahead so that the gradients' reads of plane k + 2 find it in cache).
+    signs: [Vec<u8>; 3],
+    uni: [Vec<u8>; 3],
     /// Vertex of the x, y and z edge from each grid point, by plane parity (z edges: the
     /// plane they start from), side by side for locality.
     edges: [Vec<[u32; 3]>; 2],
@@ -201,11 +199,8 @@ impl Scratch {
     fn new(ni: usize, nj: usize) -> Self {
         let p = ni * nj;
         Scratch {
-            grad: GradCache {
-                val: [vec![([0.0; 3], 0); p], vec![([0.0; 3], 0); p]],
-            },
-            signs: [vec![0; p], vec![0; p]],
-            uni: [vec![0; nj], vec![0; nj]],
+            signs: [vec![0; p], vec![0; p], vec![0; p]],
+            uni: [vec![0; nj], vec![0; nj], vec![0; nj]],
             edges: [vec![[NONE; 3]; p], vec![[NONE; 3]; p]],
             touched: [vec![], vec![]],
             cells: vec![],
@@ -243,10 +238,9 @@ impl<T: Sample> Ctx<'_, T> {
             let b = p[0] * st[0] + p[1] * st[1] + p[2] * st[2];
             let lev = self.level;
             for (a, ga) in g.iter_mut().enumerate() {
-                let x = self.g[a];
                 let hi = d[b + st[a]].to_f64() - lev;
                 let lo = d[b - st[a]].to_f64() - lev;
-                *ga = (hi - lo) / (x[p[a] + 1] - x[p[a] - 1]);
+                *ga = (hi - lo) * self.inv2[a][p[a]];
             }
             if g.iter().all(|v| v.is_finite()) {
                 return g;
@@ -258,8 +252,7 @@ impl<T: Sample> Ctx<'_, T> {
                 let (mut lo, mut hi) = (p, p);
                 lo[a] -= 1;
                 hi[a] += 1;
-                let x = self.g[a];
-                *ga = (self.r(hi) - self.r(lo)) / (x[p[a] + 1] - x[p[a] - 1]);
+                *ga = (self.r(hi) - self.r(lo)) * self.inv2[a][p[a]];
             }
             if g.iter().all(|v| v.is_finite()) {
                 return g;
@@ -290,28 +283,6 @@ impl<T: Sample> Ctx<'_, T> {
         let mut q = p;
         q[axis] += 1;
         self.edge_vertex_with(axis, p, self.grad(p), self.grad(q))
-    }
-
-    /// [`Self::edge_vertex`] with the endpoint gradients from a per-plane cache.
-    fn edge_vertex_cached(
-        &self,
-        gc: &mut GradCache,
-        axis: usize,
-        p: [usize; 3],
-    ) -> ([f64; 3], [f64; 3]) {
-        let mut q = p;
-        q[axis] += 1;
-        let ni = self.n[0];
-        let mut get = |pt: [usize; 3]| {
-            let (slot, idx, stamp) = (pt[2] & 1, pt[1] * ni + pt[0], pt[2] as u32 + 1);
-            let e = &mut gc.val[slot][idx];
-            if e.1 != stamp {
-                *e = (self.grad(pt), stamp);
-            }
-            e.0
-        };
-        let (g0, g1) = (get(p), get(q));
-        self.edge_vertex_with(axis, p, g0, g1)
     }
 
     fn edge_vertex_with(
@@ -459,15 +430,17 @@ impl<T: Sample> Ctx<'_, T> {
                 v.copy_from_slice(&o.verts);
                 n.copy_from_slice(&o.norms);
                 let base = voff[c] as u32;
+                let r = &res[c];
+                let remap = |x: u32| {
+                    if x & FOREIGN != 0 {
+                        let (cc, li) = r[(x & !FOREIGN) as usize];
+                        voff[cc] as u32 + li
+                    } else {
+                        base + x
+                    }
+                };
                 for (d, s) in f.iter_mut().zip(&o.faces) {
-                    *d = s.map(|x| {
-                        if x & FOREIGN != 0 {
-                            let (cc, li) = res[c][(x & !FOREIGN) as usize];
-                            voff[cc] as u32 + li
-                        } else {
-                            base + x
-                        }
-                    });
+                    *d = [remap(s[0]), remap(s[1]), remap(s[2])];
                 }
             });
         mesh
@@ -482,18 +455,18 @@ impl<T: Sample> Ctx<'_, T> {
         out.verts.reserve(est_f / 2 + 16);
         out.norms.reserve(est_f / 2 + 16);
         let foreign_plane = if k1 < nk - 1 { k1 } else { usize::MAX };
-        {
-            let (s0, u0) = (&mut sc.signs[k0 & 1], &mut sc.uni[k0 & 1]);
-            self.sign_plane(k0, s0, u0);
+        for kk in k0..(k0 + 2).min(nk) {
+            let (s0, u0) = (&mut sc.signs[kk % 3], &mut sc.uni[kk % 3]);
+            self.sign_plane(kk, s0, u0);
         }
         let tb = table::tables();
         for k in k0..k1 {
-            {
-                let sl = (k + 1) & 1;
-                let (s1, u1) = (&mut sc.signs[sl], &mut sc.uni[sl]);
-                self.sign_plane(k + 1, s1, u1);
+            if k + 2 < nk {
+                let sl = (k + 2) % 3;
+                let (s2, u2) = (&mut sc.signs[sl], &mut sc.uni[sl]);
+                self.sign_plane(k + 2, s2, u2);
             }
-            let (lo, hi) = (k & 1, (k + 1) & 1);
+            let (lo, hi) = (k % 3, (k + 1) % 3);
             for j in 0..nj - 1 {
                 let u = [
                     sc.uni[lo][j],
@@ -551,7 +524,7 @@ impl<T: Sample> Ctx<'_, T> {
                 }
                 sc.cells = cells;
             }
-            sc.reset_plane(lo);
+            sc.reset_plane(k & 1);
         }
         sc.reset_plane(k1 & 1);
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
@@ -652,50 +625,56 @@ impl<T: Sample> Ctx<'_, T> {
         let [ni, _, _] = self.n;
         // This cell's edge vertices, each resolved once.
         let mut local = [NONE; 12];
-        for t in &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize] {
-            let mut f = [0u32; 3];
-            for (fv, &id) in f.iter_mut().zip(t) {
-                if id >= 12 {
-                    *fv = ext[(id - 12) as usize];
-                    continue;
-                }
-                if local[id as usize] != NONE {
-                    *fv = local[id as usize];
-                    continue;
-                }
-                let (axis, q) = edge_origin(id as usize, p);
-                let flat = q[1] * ni + q[0];
-                let slot = q[2] & 1;
-                let cur = sc.edges[slot][flat][axis];
-                if cur != NONE {
-                    *fv = cur;
-                    local[id as usize] = cur;
-                    continue;
-                }
-                let key = (axis * self.n[0] * self.n[1] + flat) as u64;
-                let idx = if axis < 2 && q[2] == foreign_plane {
-                    out.foreign.push(key);
-                    FOREIGN | (out.foreign.len() - 1) as u32
-                } else {
-                    let (pp, nn) = self.edge_vertex_cached(&mut sc.grad, axis, q);
-                    out.verts.push(pp.map(|x| x as f32));
-                    out.norms.push(nn.map(|x| x as f32));
-                    let li = (out.verts.len() - 1) as u32;
-                    if axis < 2 && q[2] == k0 && k0 > 0 {
-                        out.bottom.push((key, li));
-                    }
-                    li
-                };
-                sc.edges[slot][flat][axis] = idx;
-                sc.touched[slot].push((axis as u8, flat as u32));
-                *fv = idx;
-                local[id as usize] = idx;
+        let mut vertex = |id: u8| {
+            if id >= 12 || local[id as usize] != NONE {
+                return;
             }
-            if self.flip {
-                f.swap(1, 2);
+            let (axis, q) = edge_origin(id as usize, p);
+            let flat = q[1] * ni + q[0];
+            let slot = q[2] & 1;
+            let cur = sc.edges[slot][flat][axis];
+            if cur != NONE {
+                local[id as usize] = cur;
+                return;
             }
-            out.faces.push(f);
+            let key = (axis * self.n[0] * self.n[1] + flat) as u64;
+            let idx = if axis < 2 && q[2] == foreign_plane {
+                out.foreign.push(key);
+                FOREIGN | (out.foreign.len() - 1) as u32
+            } else {
+                let (pp, nn) = self.edge_vertex(axis, q);
+                out.verts.push(pp.map(|x| x as f32));
+                out.norms.push(nn.map(|x| x as f32));
+                let li = (out.verts.len() - 1) as u32;
+                if axis < 2 && q[2] == k0 && k0 > 0 {
+                    out.bottom.push((key, li));
+                }
+                li
+            };
+            sc.edges[slot][flat][axis] = idx;
+            sc.touched[slot].push((axis as u8, flat as u32));
+            local[id as usize] = idx;
+        };
+        let ts = &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize];
+        for &id in ts.as_flattened() {
+            vertex(id);
         }
+        let id = |i: u8| {
+            if i >= 12 {
+                ext[(i - 12) as usize]
+            } else {
+                local[i as usize]
+            }
+        };
+        let flip = self.flip;
+        out.faces.extend(ts.iter().map(|t| {
+            let (a, b, c) = (id(t[0]), id(t[1]), id(t[2]));
+            if flip {
+                [a, c, b]
+            } else {
+                [a, b, c]
+            }
+        }));
     }
 }
 
@@ -711,6 +690,20 @@ fn edge_origin(e: usize, p: [usize; 3]) -> (usize, [usize; 3]) {
         _ => [i + b0, j + b1, k],
     };
     (axis, q)
+}
+
+/// `1 / (g[i + 1] - g[i - 1])` for the inner points of a grid, 0 at its two ends.
+fn central_reciprocals(g: &[f64]) -> Vec<f64> {
+    let n = g.len();
+    (0..n)
+        .map(|i| {
+            if i > 0 && i + 1 < n {
+                1.0 / (g[i + 1] - g[i - 1])
+            } else {
+                0.0
+            }
+        })
+        .collect()
 }
 
 fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {

@@ -145,7 +145,7 @@ pub fn contour<T: Sample>(
         mask: mask.map(|m| m.permuted_axes(perm)),
         g: perm.map(|a| grids[a]),
         inv2: perm.map(|a| central_reciprocals(grids[a])),
-        perm,
+        inv_perm: [0, 1, 2].map(|b| perm.iter().position(|&a| a == b).unwrap_or(b)),
         n: perm.map(|a| dims[a]),
         level,
         flip: !odd.is_multiple_of(2),
@@ -164,7 +164,8 @@ struct Ctx<'a, T> {
     g: [&'a [f64]; 3],
     /// `1 / (g[i + 1] - g[i - 1])` per internal axis (0 at the ends): central differences.
     inv2: [Vec<f64>; 3],
-    perm: [usize; 3],
+    /// Output axis -> internal axis (internal axis `a` is the volume's axis `perm[a]`).
+    inv_perm: [usize; 3],
     n: [usize; 3],
     level: f64,
     flip: bool,
@@ -181,16 +182,63 @@ struct ChunkOut {
     foreign: Vec<u64>,
 }
 
+impl ChunkOut {
+    fn bytes(&self) -> usize {
+        self.verts.capacity() * 12
+            + self.norms.capacity() * 12
+            + self.faces.capacity() * 12
+            + (self.bottom.capacity() + self.foreign.capacity()) * 16
+    }
+    /// A cleared output with capacity from earlier calls, when one is pooled.
+    fn pooled() -> ChunkOut {
+        OUT_POOL
+            .lock()
+            .ok()
+            .and_then(|mut p| p.pop())
+            .unwrap_or_default()
+    }
+    /// Returns cleared outputs to the pool, keeping at most [`POOL_BYTES`] of them.
+    fn recycle(outs: Vec<ChunkOut>) {
+        let Ok(mut pool) = OUT_POOL.lock() else {
+            return;
+        };
+        let mut total: usize = pool.iter().map(ChunkOut::bytes).sum();
+        for mut o in outs {
+            let b = o.bytes();
+            if total + b > POOL_BYTES {
+                continue;
+            }
+            total += b;
+            o.verts.clear();
+            o.norms.clear();
+            o.faces.clear();
+            o.bottom.clear();
+            o.foreign.clear();
+            pool.push(o);
+        }
+    }
+}
+
+/// Chunk outputs kept between calls with their capacity, so that repeated contouring (a
+/// level slider, one level after another) writes into memory that is already mapped instead
+/// of page-faulting its way through fresh allocations, and chunks grow without copies.
+static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::new());
+/// The most memory [`OUT_POOL`] keeps.
+const POOL_BYTES: usize = 96 << 20;
+
 /// Per-worker scratch, reused across chunks.
 struct Scratch {
     /// Sign codes of three planes (slot = plane % 3: the slab's two and the next one, read
     /// ahead so that the gradients' reads of plane k + 2 find it in cache).
     signs: [Vec<u8>; 3],
     uni: [Vec<u8>; 3],
-    /// Vertex of the x, y and z edge from each grid point, by plane parity (z edges: the
-    /// plane they start from), side by side for locality.
-    edges: [Vec<[u32; 3]>; 2],
+    /// Vertex of the x and y edge from each grid point, by plane parity, side by side.
+    edges: [Vec<[u32; 2]>; 2],
     touched: [Vec<(u8, u32)>; 2],
+    /// Vertex of the z edge from each point of the slab's bottom plane, for two point rows
+    /// (slot = row parity: a cell row uses its two), so the hot set stays small.
+    zedges: [Vec<u32>; 2],
+    ztouched: [Vec<u32>; 2],
     cells: Vec<(usize, u8)>,
     faces_per_slab: usize,
 }
@@ -201,8 +249,10 @@ impl Scratch {
         Scratch {
             signs: [vec![0; p], vec![0; p], vec![0; p]],
             uni: [vec![0; nj], vec![0; nj], vec![0; nj]],
-            edges: [vec![[NONE; 3]; p], vec![[NONE; 3]; p]],
+            edges: [vec![[NONE; 2]; p], vec![[NONE; 2]; p]],
             touched: [vec![], vec![]],
+            zedges: [vec![NONE; ni], vec![NONE; ni]],
+            ztouched: [vec![], vec![]],
             cells: vec![],
             faces_per_slab: 0,
         }
@@ -212,6 +262,12 @@ impl Scratch {
             self.edges[slot][idx as usize][axis as usize] = NONE;
         }
         self.touched[slot].clear();
+    }
+    fn reset_zrow(&mut self, slot: usize) {
+        for &i in &self.ztouched[slot] {
+            self.zedges[slot][i as usize] = NONE;
+        }
+        self.ztouched[slot].clear();
     }
 }
 
@@ -224,35 +280,42 @@ impl<T: Sample> Ctx<'_, T> {
         }
     }
 
+    /// The field's gradient at grid point `p`: central differences inside the grid, one-sided
+    /// (or 0) at the walls and next to NaNs.
+    #[inline(always)]
     fn grad(&self, p: [usize; 3]) -> [f64; 3] {
-        let mut g = [0.0; 3];
         let inside = p[0] > 0
             && p[0] + 1 < self.n[0]
             && p[1] > 0
             && p[1] + 1 < self.n[1]
             && p[2] > 0
             && p[2] + 1 < self.n[2];
-        // Fastest path: central differences inside a contiguous volume, read straight from
-        // memory (same arithmetic as the general path below, so the same bits).
+        // Fast path: central differences inside a contiguous volume, read straight from
+        // memory (the same arithmetic as `grad_slow`'s central differences, so the same bits).
         if let (true, Some((d, st))) = (inside, self.fast) {
             let b = p[0] * st[0] + p[1] * st[1] + p[2] * st[2];
-            let lev = self.level;
-            for (a, ga) in g.iter_mut().enumerate() {
-                let hi = d[b + st[a]].to_f64() - lev;
-                let lo = d[b - st[a]].to_f64() - lev;
-                *ga = (hi - lo) * self.inv2[a][p[a]];
-            }
-            if g.iter().all(|v| v.is_finite()) {
-                return g;
+            let c = |a: usize| (d[b + st[a]].to_f64() - d[b - st[a]].to_f64()) * self.inv2[a][p[a]];
+            let (gx, gy, gz) = (c(0), c(1), c(2));
+            if gx.is_finite() && gy.is_finite() && gz.is_finite() {
+                return [gx, gy, gz];
             }
         }
-        // Fast path: central differences inside the grid.
+        self.grad_slow(p, inside)
+    }
+
+    #[inline(never)]
+    fn grad_slow(&self, p: [usize; 3], inside: bool) -> [f64; 3] {
+        let mut g = [0.0; 3];
         if inside {
+            let raw = |q: [usize; 3]| match self.fast {
+                Some((d, st)) => d[q[0] * st[0] + q[1] * st[1] + q[2] * st[2]].to_f64(),
+                None => self.v[q].to_f64(),
+            };
             for (a, ga) in g.iter_mut().enumerate() {
                 let (mut lo, mut hi) = (p, p);
                 lo[a] -= 1;
                 hi[a] += 1;
-                *ga = (self.r(hi) - self.r(lo)) * self.inv2[a][p[a]];
+                *ga = (raw(hi) - raw(lo)) * self.inv2[a][p[a]];
             }
             if g.iter().all(|v| v.is_finite()) {
                 return g;
@@ -278,45 +341,49 @@ impl<T: Sample> Ctx<'_, T> {
         g
     }
 
-    /// Position and normal (output axis order) of the point on the edge from `p` along `axis`.
-    fn edge_vertex(&self, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
+    /// Position and unit normal of the point on the edge from `p` along `axis`, in the
+    /// internal axis order (kept in registers: no permuted stores in the hot path).
+    #[inline(always)]
+    fn edge_point(&self, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
         let mut q = p;
         q[axis] += 1;
-        self.edge_vertex_with(axis, p, self.grad(p), self.grad(q))
-    }
-
-    fn edge_vertex_with(
-        &self,
-        axis: usize,
-        p: [usize; 3],
-        g0: [f64; 3],
-        g1: [f64; 3],
-    ) -> ([f64; 3], [f64; 3]) {
-        let mut q = p;
-        q[axis] += 1;
+        let (g0, g1) = (self.grad(p), self.grad(q));
         let (r0, r1) = (self.r(p), self.r(q));
         let s = r0 / (r0 - r1);
-        let mut pos = [0.0; 3];
-        for a in 0..3 {
+        let at = |a: usize| {
             let x = self.g[a];
-            pos[self.perm[a]] = if a == axis {
+            if a == axis {
                 x[p[a]] + s * (x[p[a] + 1] - x[p[a]])
             } else {
                 x[p[a]]
-            };
-        }
-        let mut nrm = [0.0; 3];
-        for a in 0..3 {
-            nrm[self.perm[a]] = -(g0[a] + s * (g1[a] - g0[a]));
-        }
-        let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
-        if len > 0.0 && len.is_finite() {
-            nrm = nrm.map(|c| c / len);
+            }
+        };
+        let pos = [at(0), at(1), at(2)];
+        let n = |a: usize| -(g0[a] + s * (g1[a] - g0[a]));
+        let (n0, n1, n2) = (n(0), n(1), n(2));
+        let len = (n0 * n0 + n1 * n1 + n2 * n2).sqrt();
+        let nrm = if len > 0.0 && len.is_finite() {
+            let inv = 1.0 / len;
+            [n0 * inv, n1 * inv, n2 * inv]
         } else {
-            nrm = [0.0; 3];
-            nrm[self.perm[axis]] = if r0 > r1 { 1.0 } else { -1.0 };
-        }
+            let d = if r0 > r1 { 1.0 } else { -1.0 };
+            [0, 1, 2].map(|a| if a == axis { d } else { 0.0 })
+        };
         (pos, nrm)
+    }
+
+    /// An internal-order vector in the output axis order, as `f32`.
+    #[inline(always)]
+    fn out(&self, v: [f64; 3]) -> [f32; 3] {
+        let inv = self.inv_perm;
+        [v[inv[0]] as f32, v[inv[1]] as f32, v[inv[2]] as f32]
+    }
+
+    /// Position and normal (output axis order) of the point on the edge from `p` along `axis`.
+    #[inline(always)]
+    fn edge_vertex(&self, axis: usize, p: [usize; 3]) -> ([f32; 3], [f32; 3]) {
+        let (pos, nrm) = self.edge_point(axis, p);
+        (self.out(pos), self.out(nrm))
     }
 
     fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) {
@@ -391,8 +458,8 @@ impl<T: Sample> Ctx<'_, T> {
                         let p = [rem % ni, rem / ni, bounds[c + 1]];
                         let (pos, nrm) = self.edge_vertex(axis, p);
                         let o = &mut outs[c];
-                        o.verts.push(pos.map(|x| x as f32));
-                        o.norms.push(nrm.map(|x| x as f32));
+                        o.verts.push(pos);
+                        o.norms.push(nrm);
                         r.push((c, (o.verts.len() - 1) as u32));
                     }
                 }
@@ -443,12 +510,13 @@ impl<T: Sample> Ctx<'_, T> {
                     *d = [remap(s[0]), remap(s[1]), remap(s[2])];
                 }
             });
+        ChunkOut::recycle(outs);
         mesh
     }
 
     fn chunk(&self, sc: &mut Scratch, k0: usize, k1: usize) -> ChunkOut {
         let [ni, nj, nk] = self.n;
-        let mut out = ChunkOut::default();
+        let mut out = ChunkOut::pooled();
         // Reserve from what this worker's previous chunk produced per slab (avoids regrowth).
         let est_f = sc.faces_per_slab * (k1 - k0) * 9 / 8;
         out.faces.reserve(est_f);
@@ -468,6 +536,10 @@ impl<T: Sample> Ctx<'_, T> {
             }
             let (lo, hi) = (k % 3, (k + 1) % 3);
             for j in 0..nj - 1 {
+                if j == 0 {
+                    sc.reset_zrow(0);
+                }
+                sc.reset_zrow((j + 1) & 1);
                 let u = [
                     sc.uni[lo][j],
                     sc.uni[lo][j + 1],
@@ -595,7 +667,7 @@ impl<T: Sample> Ctx<'_, T> {
             for e in 0..12 {
                 if m & (1 << e) != 0 {
                     let (axis, q) = edge_origin(e, p);
-                    let (pp, nn) = self.edge_vertex(axis, q);
+                    let (pp, nn) = self.edge_point(axis, q);
                     first.get_or_insert(nn);
                     for a in 0..3 {
                         ps[a] += pp[a];
@@ -615,11 +687,11 @@ impl<T: Sample> Ctx<'_, T> {
                 for a in 0..3 {
                     let g = self.g[a];
                     let centre = 0.5 * (g[p[a]] + g[p[a] + 1]);
-                    pos[self.perm[a]] = 0.5 * pos[self.perm[a]] + 0.5 * centre;
+                    pos[a] = 0.5 * pos[a] + 0.5 * centre;
                 }
             }
-            out.verts.push(pos.map(|c| c as f32));
-            out.norms.push(ns.map(|c| (c / len) as f32));
+            out.verts.push(self.out(pos));
+            out.norms.push(self.out(ns.map(|c| c / len)));
             ext[x] = (out.verts.len() - 1) as u32;
         }
         let [ni, _, _] = self.n;
@@ -632,7 +704,11 @@ impl<T: Sample> Ctx<'_, T> {
             let (axis, q) = edge_origin(id as usize, p);
             let flat = q[1] * ni + q[0];
             let slot = q[2] & 1;
-            let cur = sc.edges[slot][flat][axis];
+            let cur = if axis == 2 {
+                sc.zedges[q[1] & 1][q[0]]
+            } else {
+                sc.edges[slot][flat][axis]
+            };
             if cur != NONE {
                 local[id as usize] = cur;
                 return;
@@ -643,16 +719,21 @@ impl<T: Sample> Ctx<'_, T> {
                 FOREIGN | (out.foreign.len() - 1) as u32
             } else {
                 let (pp, nn) = self.edge_vertex(axis, q);
-                out.verts.push(pp.map(|x| x as f32));
-                out.norms.push(nn.map(|x| x as f32));
+                out.verts.push(pp);
+                out.norms.push(nn);
                 let li = (out.verts.len() - 1) as u32;
                 if axis < 2 && q[2] == k0 && k0 > 0 {
                     out.bottom.push((key, li));
                 }
                 li
             };
-            sc.edges[slot][flat][axis] = idx;
-            sc.touched[slot].push((axis as u8, flat as u32));
+            if axis == 2 {
+                sc.zedges[q[1] & 1][q[0]] = idx;
+                sc.ztouched[q[1] & 1].push(q[0] as u32);
+            } else {
+                sc.edges[slot][flat][axis] = idx;
+                sc.touched[slot].push((axis as u8, flat as u32));
+            }
             local[id as usize] = idx;
         };
         let ts = &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize];

@@ -736,3 +736,37 @@ fn nan_and_masked_cells_leave_a_clean_mesh() {
         assert!(full.faces.len() >= m.faces.len());
     }
 }
+
+#[test]
+fn nan_and_masked_random_fields_have_no_unused_vertices() {
+    // Cells with a NaN or masked-out corner are skipped: the vertices on edges that only such
+    // cells touch must not be created, across chunk boundaries too (many slabs).
+    let mut rng = Rng(11);
+    for round in 0..400 {
+        let n = [3 + round % 5, 2 + round % 4, 6 + round % 7];
+        let mut v = random_field(&mut rng, n, round % 2 == 0);
+        let mask = Array3::from_shape_fn((n[0], n[1], n[2]), |_| !rng.next().is_multiple_of(9));
+        for x in v.iter_mut() {
+            if rng.next().is_multiple_of(13) {
+                *x = f64::NAN;
+            }
+        }
+        let g = [index_grid(n[0]), index_grid(n[1]), index_grid(n[2])];
+        for m in [
+            contour(v.view(), 0.0, [&g[0], &g[1], &g[2]], None).unwrap(),
+            contour(v.view(), 0.5, [&g[0], &g[1], &g[2]], Some(mask.view())).unwrap(),
+        ] {
+            let c = edge_census(&m.faces);
+            assert_eq!(c.nonmanifold, 0, "round {round}: {c:?}");
+            assert_eq!(c.inconsistent, 0, "round {round}: {c:?}");
+            assert_eq!(c.duplicate_faces, 0, "round {round}: {c:?}");
+            let mut used = vec![false; m.vertices.len()];
+            m.faces
+                .iter()
+                .flatten()
+                .for_each(|&k| used[k as usize] = true);
+            assert!(used.iter().all(|&u| u), "round {round}: unused vertices");
+            assert!(m.vertices.iter().flatten().all(|c| c.is_finite()));
+        }
+    }
+}

@@ -175,19 +175,14 @@ struct Ctx<'a, T> {
 struct ChunkOut {
     verts: Vec<[f32; 3]>,
     norms: Vec<[f32; 3]>,
+    /// Triangles; an index with [`FOREIGN`] set is a vertex of the next chunk's first plane
+    /// (its rank there: that chunk creates those vertices first, in rank order).
     faces: Vec<[u32; 3]>,
-    /// (key, local index) of the vertices on the chunk's first plane's x/y edges (sorted).
-    bottom: Vec<(u64, u32)>,
-    /// Keys of the next chunk's first-plane edges referenced here (`FOREIGN | position`).
-    foreign: Vec<u64>,
 }
 
 impl ChunkOut {
     fn bytes(&self) -> usize {
-        self.verts.capacity() * 12
-            + self.norms.capacity() * 12
-            + self.faces.capacity() * 12
-            + (self.bottom.capacity() + self.foreign.capacity()) * 16
+        self.verts.capacity() * 12 + self.norms.capacity() * 12 + self.faces.capacity() * 12
     }
     /// A cleared output with capacity from earlier calls, when one is pooled.
     fn pooled() -> ChunkOut {
@@ -212,8 +207,6 @@ impl ChunkOut {
             o.verts.clear();
             o.norms.clear();
             o.faces.clear();
-            o.bottom.clear();
-            o.foreign.clear();
             pool.push(o);
         }
     }
@@ -226,19 +219,59 @@ static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::ne
 /// The most memory [`OUT_POOL`] keeps.
 const POOL_BYTES: usize = 96 << 20;
 
+/// The vertex ids of one family of edges (the x or y edges of a plane, or the z edges of a
+/// slab): a bitmap of the edges that carry a vertex, row by row, with running counts, so that
+/// an edge's id is `base + rank` (its rank among the marked edges in row-major order). The
+/// owner creates the vertices in that order; cells find them in O(1) without a lookup table.
+#[derive(Default)]
+struct EdgeIds {
+    bits: Vec<u64>,
+    /// Marked edges before each word.
+    before: Vec<u32>,
+    /// Marked edges in all.
+    count: u32,
+}
+
+impl EdgeIds {
+    #[inline(always)]
+    fn rank(&self, w: usize, b: usize) -> u32 {
+        self.before[w] + (self.bits[w] & ((1u64 << b) - 1)).count_ones()
+    }
+    /// Sets the running counts from the bits.
+    fn finish(&mut self) {
+        self.before.clear();
+        let mut n = 0u32;
+        for &w in &self.bits {
+            self.before.push(n);
+            n += w.count_ones();
+        }
+        self.count = n;
+    }
+}
+
+/// The ids of a plane's x and y edge vertices.
+#[derive(Default)]
+struct PlaneIds {
+    x: EdgeIds,
+    y: EdgeIds,
+    /// The chunk-local id of the first x vertex (y vertices follow the x ones), or `FOREIGN`
+    /// when the plane belongs to the next chunk (ids are then `FOREIGN | rank`).
+    base: u32,
+}
+
 /// Per-worker scratch, reused across chunks.
 struct Scratch {
     /// Sign codes of three planes (slot = plane % 3: the slab's two and the next one, read
     /// ahead so that the gradients' reads of plane k + 2 find it in cache).
     signs: [Vec<u8>; 3],
     uni: [Vec<u8>; 3],
-    /// Vertex of the x and y edge from each grid point, by plane parity, side by side.
-    edges: [Vec<[u32; 2]>; 2],
-    touched: [Vec<(u8, u32)>; 2],
-    /// Vertex of the z edge from each point of the slab's bottom plane, for two point rows
-    /// (slot = row parity: a cell row uses its two), so the hot set stays small.
-    zedges: [Vec<u32>; 2],
-    ztouched: [Vec<u32>; 2],
+    /// Whether every point of the plane in that slot is valid (no NaN, not masked).
+    valid: [bool; 3],
+    /// Vertex ids of the x/y edges of the slab's two planes (slot = plane parity).
+    planes: [PlaneIds; 2],
+    /// Vertex ids of the slab's z edges.
+    z: EdgeIds,
+    z_base: u32,
     cells: Vec<(usize, u8)>,
     faces_per_slab: usize,
 }
@@ -249,26 +282,93 @@ impl Scratch {
         Scratch {
             signs: [vec![0; p], vec![0; p], vec![0; p]],
             uni: [vec![0; nj], vec![0; nj], vec![0; nj]],
-            edges: [vec![[NONE; 2]; p], vec![[NONE; 2]; p]],
-            touched: [vec![], vec![]],
-            zedges: [vec![NONE; ni], vec![NONE; ni]],
-            ztouched: [vec![], vec![]],
+            valid: [true; 3],
+            planes: [PlaneIds::default(), PlaneIds::default()],
+            z: EdgeIds::default(),
+            z_base: 0,
             cells: vec![],
             faces_per_slab: 0,
         }
     }
-    fn reset_plane(&mut self, slot: usize) {
-        for &(axis, idx) in &self.touched[slot] {
-            self.edges[slot][idx as usize][axis as usize] = NONE;
+}
+
+/// Whether the cell at `(i, j)` of the slab between sign planes `lo` and `hi` (rows of `ni`
+/// codes) has eight valid corners.
+#[inline]
+fn cell_valid(lo: &[u8], hi: &[u8], ni: usize, i: usize, j: usize) -> bool {
+    let at = |s: &[u8], ii: usize, jj: usize| s[jj * ni + ii] & 2 != 0;
+    [lo, hi]
+        .iter()
+        .all(|s| at(s, i, j) && at(s, i + 1, j) && at(s, i, j + 1) && at(s, i + 1, j + 1))
+}
+
+/// Bit 0 of each of the eight bytes of `v` (the others zero), gathered into the low byte.
+#[inline(always)]
+fn gather_bits(v: u64) -> u64 {
+    v.wrapping_mul(0x0102_0408_1020_4080) >> 56
+}
+
+/// Marks, row by row, the edges from point `(i, j)` of plane `a` to the point `off` codes
+/// further in plane `b` (x edges: `a == b`, `off == 1`; y edges: `off == ni`; z edges: the
+/// next plane, `off == 0`) whose ends are valid and on opposite sides of the level. Rows with
+/// `uniform(j)` have none. `used(i, j)` (only asked when `all_valid` is false) says whether a
+/// valid cell touches the edge: edges that no cell contours carry no vertex.
+#[allow(clippy::too_many_arguments)]
+fn mark_edges(
+    ids: &mut EdgeIds,
+    a: &[u8],
+    b: &[u8],
+    ni: usize,
+    rows: usize,
+    cols: usize,
+    off: usize,
+    all_valid: bool,
+    uniform: impl Fn(usize) -> bool,
+    used: impl Fn(usize, usize) -> bool,
+) {
+    const LOW: u64 = 0x0101_0101_0101_0101;
+    let wpr = ni.div_ceil(64);
+    ids.bits.clear();
+    ids.bits.resize(wpr * rows.max(1), 0);
+    for j in 0..rows {
+        if uniform(j) {
+            continue;
         }
-        self.touched[slot].clear();
-    }
-    fn reset_zrow(&mut self, slot: usize) {
-        for &i in &self.ztouched[slot] {
-            self.zedges[slot][i as usize] = NONE;
+        let (ra, rb) = (
+            &a[j * ni..j * ni + cols],
+            &b[j * ni + off..j * ni + off + cols],
+        );
+        let words = &mut ids.bits[j * wpr..(j + 1) * wpr];
+        for (word, (ca, cb)) in words.iter_mut().zip(ra.chunks(64).zip(rb.chunks(64))) {
+            let mut w = 0u64;
+            let (xa, ya) = (ca.chunks_exact(8), cb.chunks_exact(8));
+            let (ra8, rb8) = (xa.remainder(), ya.remainder());
+            for (t, (x8, y8)) in xa.zip(ya).enumerate() {
+                let x = u64::from_le_bytes(x8.try_into().expect("8 bytes"));
+                let y = u64::from_le_bytes(y8.try_into().expect("8 bytes"));
+                // Per byte: bit 0 differs and bit 1 (valid) set in both.
+                w |= gather_bits((x ^ y) & ((x & y) >> 1) & LOW) << (8 * t);
+            }
+            let t0 = ca.len() - ra8.len();
+            for (t, (&x, &y)) in ra8.iter().zip(rb8).enumerate() {
+                w |= u64::from((x ^ y) & ((x & y) >> 1) & 1) << (t0 + t);
+            }
+            *word = w;
         }
-        self.ztouched[slot].clear();
+        if !all_valid {
+            for (wi, word) in words.iter_mut().enumerate() {
+                let mut rest = *word;
+                while rest != 0 {
+                    let t = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    if !used(wi * 64 + t, j) {
+                        *word &= !(1u64 << t);
+                    }
+                }
+            }
+        }
     }
+    ids.finish();
 }
 
 impl<T: Sample> Ctx<'_, T> {
@@ -386,13 +486,16 @@ impl<T: Sample> Ctx<'_, T> {
         (self.out(pos), self.out(nrm))
     }
 
-    fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) {
+    /// The sign codes of plane `k` (bit 0: above the level, bit 1: valid) and per row its
+    /// uniform code (4: mixed); returns whether every point is valid.
+    fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) -> bool {
         let (ni, nj) = (self.n[0], self.n[1]);
         let lev = self.level;
         let code = |v: T| {
             let r = v.to_f64() - lev;
             (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
         };
+        let mut valid = true;
         for j in 0..nj {
             let o = &mut out[j * ni..(j + 1) * ni];
             let row = self.v.slice(s![.., j, k]);
@@ -410,13 +513,103 @@ impl<T: Sample> Ctx<'_, T> {
                     }
                 }
             }
-            let first = o[0];
-            uni[j] = if o.iter().all(|&x| x == first) {
-                first
-            } else {
-                4
-            };
+            // Branch-free summaries (they vectorise): all codes equal iff AND == OR.
+            let and = o.iter().fold(0xFF, |m, &x| m & x);
+            let or = o.iter().fold(0, |m, &x| m | x);
+            uni[j] = if and == or { and } else { 4 };
+            valid &= and & 2 != 0;
         }
+        valid
+    }
+
+    /// Marks the x and y edges of plane `kk` that carry a vertex (its sign codes and those of
+    /// the planes around it are in `sc.signs`).
+    fn mark_plane(&self, sc: &mut Scratch, kk: usize) {
+        let [ni, nj, nk] = self.n;
+        let near = kk.saturating_sub(1)..(kk + 2).min(nk);
+        let all_valid = near.clone().all(|q| sc.valid[q % 3]);
+        let signs = &sc.signs;
+        let plane = &signs[kk % 3];
+        // Cells (i, j, k') of the slabs beside the plane.
+        let slabs = kk.saturating_sub(1)..kk.min(nk - 2) + 1;
+        let cell = |i: usize, j: usize| {
+            slabs
+                .clone()
+                .any(|k| cell_valid(&signs[k % 3], &signs[(k + 1) % 3], ni, i, j))
+        };
+        let uni = &sc.uni[kk % 3];
+        let pl = &mut sc.planes[kk & 1];
+        let x_used =
+            |i: usize, j: usize| (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| cell(i, jj));
+        let x_uni = |j: usize| uni[j] != 4;
+        mark_edges(
+            &mut pl.x,
+            plane,
+            plane,
+            ni,
+            nj,
+            ni - 1,
+            1,
+            all_valid,
+            x_uni,
+            x_used,
+        );
+        let y_used =
+            |i: usize, j: usize| (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell(ii, j));
+        let y_uni = |j: usize| uni[j] != 4 && uni[j] == uni[j + 1];
+        mark_edges(
+            &mut pl.y,
+            plane,
+            plane,
+            ni,
+            nj - 1,
+            ni,
+            ni,
+            all_valid,
+            y_uni,
+            y_used,
+        );
+    }
+
+    /// Marks the z edges of slab `k` that carry a vertex.
+    fn mark_z(&self, sc: &mut Scratch, k: usize) {
+        let [ni, nj, _] = self.n;
+        let (lo, hi) = (&sc.signs[k % 3], &sc.signs[(k + 1) % 3]);
+        let all_valid = sc.valid[k % 3] && sc.valid[(k + 1) % 3];
+        let used = |i: usize, j: usize| {
+            (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| {
+                (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell_valid(lo, hi, ni, ii, jj))
+            })
+        };
+        let (ulo, uhi) = (&sc.uni[k % 3], &sc.uni[(k + 1) % 3]);
+        let uniform = |j: usize| ulo[j] != 4 && ulo[j] == uhi[j];
+        mark_edges(&mut sc.z, lo, hi, ni, nj, ni, 0, all_valid, uniform, used);
+    }
+
+    /// Creates the vertices of the marked edges of one family (`axis`, from plane `k`), in
+    /// rank order.
+    fn emit(&self, ids: &EdgeIds, out: &mut ChunkOut, axis: usize, k: usize) {
+        let wpr = self.n[0].div_ceil(64);
+        for (wi, &word) in ids.bits.iter().enumerate() {
+            let (j, i0) = (wi / wpr, (wi % wpr) * 64);
+            let mut w = word;
+            while w != 0 {
+                let t = w.trailing_zeros() as usize;
+                w &= w - 1;
+                let (pos, nrm) = self.edge_vertex(axis, [i0 + t, j, k]);
+                out.verts.push(pos);
+                out.norms.push(nrm);
+            }
+        }
+    }
+
+    /// Creates the vertices of plane `kk`'s marked x then y edges; returns the first's id.
+    fn emit_plane(&self, sc: &Scratch, out: &mut ChunkOut, kk: usize) -> u32 {
+        let base = out.verts.len() as u32;
+        let pl = &sc.planes[kk & 1];
+        self.emit(&pl.x, out, 0, kk);
+        self.emit(&pl.y, out, 1, kk);
+        base
     }
 
     fn run(&self) -> IsoMesh {
@@ -439,40 +632,13 @@ impl<T: Sample> Ctx<'_, T> {
                 out
             })
             .collect();
-        // Resolve references to the next chunk's first plane.
-        let mut res: Vec<Vec<(usize, u32)>> = Vec::with_capacity(nchunks);
-        for c in 0..nchunks {
-            let mut r = Vec::with_capacity(outs[c].foreign.len());
-            for fi in 0..outs[c].foreign.len() {
-                let key = outs[c].foreign[fi];
-                let hit = outs
-                    .get(c + 1)
-                    .and_then(|o| o.bottom.binary_search_by_key(&key, |&(k, _)| k).ok())
-                    .map(|pos| outs[c + 1].bottom[pos].1);
-                match hit {
-                    Some(li) => r.push((c + 1, li)),
-                    None => {
-                        let plane = (ni * nj) as u64;
-                        let axis = (key / plane) as usize;
-                        let rem = (key % plane) as usize;
-                        let p = [rem % ni, rem / ni, bounds[c + 1]];
-                        let (pos, nrm) = self.edge_vertex(axis, p);
-                        let o = &mut outs[c];
-                        o.verts.push(pos);
-                        o.norms.push(nrm);
-                        r.push((c, (o.verts.len() - 1) as u32));
-                    }
-                }
-            }
-            res.push(r);
-        }
         let mut voff = vec![0usize; nchunks + 1];
         let mut foff = vec![0usize; nchunks + 1];
         for c in 0..nchunks {
             voff[c + 1] = voff[c] + outs[c].verts.len();
             foff[c + 1] = foff[c] + outs[c].faces.len();
         }
-        if nchunks == 1 && res[0].is_empty() {
+        if nchunks == 1 {
             let o = outs.pop().expect("one chunk");
             return IsoMesh {
                 vertices: o.verts,
@@ -497,11 +663,10 @@ impl<T: Sample> Ctx<'_, T> {
                 v.copy_from_slice(&o.verts);
                 n.copy_from_slice(&o.norms);
                 let base = voff[c] as u32;
-                let r = &res[c];
+                let next = voff[c + 1] as u32;
                 let remap = |x: u32| {
                     if x & FOREIGN != 0 {
-                        let (cc, li) = r[(x & !FOREIGN) as usize];
-                        voff[cc] as u32 + li
+                        next + (x & !FOREIGN)
                     } else {
                         base + x
                     }
@@ -522,24 +687,31 @@ impl<T: Sample> Ctx<'_, T> {
         out.faces.reserve(est_f);
         out.verts.reserve(est_f / 2 + 16);
         out.norms.reserve(est_f / 2 + 16);
-        let foreign_plane = if k1 < nk - 1 { k1 } else { usize::MAX };
-        for kk in k0..(k0 + 2).min(nk) {
-            let (s0, u0) = (&mut sc.signs[kk % 3], &mut sc.uni[kk % 3]);
-            self.sign_plane(kk, s0, u0);
+        // Planes k0 - 1 (for the validity of plane k0's edges), k0 and k0 + 1.
+        for kk in k0.saturating_sub(1)..(k0 + 2).min(nk) {
+            let sl = kk % 3;
+            sc.valid[sl] = self.sign_plane(kk, &mut sc.signs[sl], &mut sc.uni[sl]);
         }
+        self.mark_plane(sc, k0);
+        sc.planes[k0 & 1].base = self.emit_plane(sc, &mut out, k0);
         let tb = table::tables();
         for k in k0..k1 {
             if k + 2 < nk {
                 let sl = (k + 2) % 3;
-                let (s2, u2) = (&mut sc.signs[sl], &mut sc.uni[sl]);
-                self.sign_plane(k + 2, s2, u2);
+                sc.valid[sl] = self.sign_plane(k + 2, &mut sc.signs[sl], &mut sc.uni[sl]);
             }
+            self.mark_z(sc, k);
+            sc.z_base = out.verts.len() as u32;
+            self.emit(&sc.z, &mut out, 2, k);
+            // The top plane: this chunk's, or the next chunk's first plane.
+            self.mark_plane(sc, k + 1);
+            sc.planes[(k + 1) & 1].base = if k + 1 < k1 || k1 == nk - 1 {
+                self.emit_plane(sc, &mut out, k + 1)
+            } else {
+                FOREIGN
+            };
             let (lo, hi) = (k % 3, (k + 1) % 3);
             for j in 0..nj - 1 {
-                if j == 0 {
-                    sc.reset_zrow(0);
-                }
-                sc.reset_zrow((j + 1) & 1);
                 let u = [
                     sc.uni[lo][j],
                     sc.uni[lo][j + 1],
@@ -592,15 +764,12 @@ impl<T: Sample> Ctx<'_, T> {
                     cells.push((i, case));
                 }
                 for &(i, case) in &cells {
-                    self.cell(tb, sc, &mut out, [i, j, k], case, k0, foreign_plane);
+                    self.cell(tb, sc, &mut out, [i, j, k], case);
                 }
                 sc.cells = cells;
             }
-            sc.reset_plane(k & 1);
         }
-        sc.reset_plane(k1 & 1);
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
-        out.bottom.sort_unstable();
         out
     }
 
@@ -612,8 +781,6 @@ impl<T: Sample> Ctx<'_, T> {
         out: &mut ChunkOut,
         p: [usize; 3],
         case: u8,
-        k0: usize,
-        foreign_plane: usize,
     ) {
         let [i, j, k] = p;
         let corner = |c: usize| [i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)];
@@ -694,47 +861,29 @@ impl<T: Sample> Ctx<'_, T> {
             out.norms.push(self.out(ns.map(|c| c / len)));
             ext[x] = (out.verts.len() - 1) as u32;
         }
-        let [ni, _, _] = self.n;
-        // This cell's edge vertices, each resolved once.
+        // This cell's edge vertices: base + rank among the marked edges of their family.
+        let wpr = self.n[0].div_ceil(64);
         let mut local = [NONE; 12];
         let mut vertex = |id: u8| {
             if id >= 12 || local[id as usize] != NONE {
                 return;
             }
             let (axis, q) = edge_origin(id as usize, p);
-            let flat = q[1] * ni + q[0];
-            let slot = q[2] & 1;
-            let cur = if axis == 2 {
-                sc.zedges[q[1] & 1][q[0]]
+            let (w, b) = (q[1] * wpr + q[0] / 64, q[0] % 64);
+            local[id as usize] = if axis == 2 {
+                debug_assert!(sc.z.bits[w] >> b & 1 == 1, "unmarked z edge {q:?}");
+                sc.z_base + sc.z.rank(w, b)
             } else {
-                sc.edges[slot][flat][axis]
-            };
-            if cur != NONE {
-                local[id as usize] = cur;
-                return;
-            }
-            let key = (axis * self.n[0] * self.n[1] + flat) as u64;
-            let idx = if axis < 2 && q[2] == foreign_plane {
-                out.foreign.push(key);
-                FOREIGN | (out.foreign.len() - 1) as u32
-            } else {
-                let (pp, nn) = self.edge_vertex(axis, q);
-                out.verts.push(pp);
-                out.norms.push(nn);
-                let li = (out.verts.len() - 1) as u32;
-                if axis < 2 && q[2] == k0 && k0 > 0 {
-                    out.bottom.push((key, li));
+                let pl = &sc.planes[q[2] & 1];
+                let fam = if axis == 0 { &pl.x } else { &pl.y };
+                debug_assert!(fam.bits[w] >> b & 1 == 1, "unmarked edge {axis} {q:?}");
+                let r = fam.rank(w, b) + if axis == 0 { 0 } else { pl.x.count };
+                if pl.base == FOREIGN {
+                    FOREIGN | r
+                } else {
+                    pl.base + r
                 }
-                li
             };
-            if axis == 2 {
-                sc.zedges[q[1] & 1][q[0]] = idx;
-                sc.ztouched[q[1] & 1].push(q[0] as u32);
-            } else {
-                sc.edges[slot][flat][axis] = idx;
-                sc.touched[slot].push((axis as u8, flat as u32));
-            }
-            local[id as usize] = idx;
         };
         let ts = &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize];
         for &id in ts.as_flattened() {

@@ -27,6 +27,16 @@ use crate::error::{Error, Result};
 pub trait Sample: Copy + Send + Sync {
     /// The value as `f64`.
     fn to_f64(self) -> f64;
+
+    /// The sign codes of a row: bit 0 set where the value is above `level`, bit 1 where it
+    /// is not NaN.
+    #[inline]
+    fn codes(row: &[Self], level: f64, out: &mut [u8]) {
+        for (o, &v) in out.iter_mut().zip(row) {
+            let r = v.to_f64() - level;
+            *o = (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1);
+        }
+    }
 }
 
 macro_rules! sample {
@@ -39,7 +49,27 @@ macro_rules! sample {
         }
     )*};
 }
-sample!(f32, f64, i8, i16, i32, i64, u8, u16, u32, u64);
+sample!(f64, i8, i16, i32, i64, u8, u16, u32, u64);
+
+impl Sample for f32 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+
+    /// Compares in `f32` (twice the lanes, no conversions): `v > level` exactly when `v` is
+    /// above the largest `f32` not above `level`.
+    #[inline]
+    fn codes(row: &[f32], level: f64, out: &mut [u8]) {
+        let mut a = level as f32;
+        if f64::from(a) > level {
+            a = a.next_down();
+        }
+        for (o, &v) in out.iter_mut().zip(row) {
+            *o = (v > a) as u8 | ((!v.is_nan() as u8) << 1);
+        }
+    }
+}
 
 impl Sample for bool {
     #[inline(always)]
@@ -243,7 +273,10 @@ impl EdgeIds {
         let mut n = 0u32;
         for &w in &self.bits {
             self.before.push(n);
-            n += w.count_ones();
+            // (Most words are empty; `count_ones` is a dozen instructions without POPCNT.)
+            if w != 0 {
+                n += w.count_ones();
+            }
         }
         self.count = n;
     }
@@ -500,7 +533,7 @@ impl<T: Sample> Ctx<'_, T> {
             let o = &mut out[j * ni..(j + 1) * ni];
             let row = self.v.slice(s![.., j, k]);
             match row.as_slice() {
-                Some(sl) => o.iter_mut().zip(sl).for_each(|(o, &v)| *o = code(v)),
+                Some(sl) => T::codes(sl, lev, o),
                 None => o
                     .iter_mut()
                     .zip(row.iter())

@@ -979,3 +979,49 @@ fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Sample;
+
+    /// The generic codes (the value widened to f64 and compared with the level).
+    fn wide(row: &[f32], level: f64) -> Vec<u8> {
+        row.iter()
+            .map(|&v| {
+                let r = f64::from(v) - level;
+                (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn f32_codes_match_the_f64_comparison() {
+        let mut row: Vec<f32> = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.0, -0.0];
+        let levels = [
+            0.1,
+            -0.1,
+            1.0 / 3.0,
+            0.0,
+            1e39,
+            -1e39,
+            1e-46,
+            0.5,
+            f64::from(0.1f32),
+        ];
+        for &l in &levels {
+            let a = l as f32;
+            for k in -3i32..=3 {
+                let mut v = a;
+                for _ in 0..k.unsigned_abs() {
+                    v = if k > 0 { v.next_up() } else { v.next_down() };
+                }
+                row.push(v);
+            }
+        }
+        for &l in &levels {
+            let mut out = vec![0u8; row.len()];
+            f32::codes(&row, l, &mut out);
+            assert_eq!(out, wide(&row, l), "level {l}");
+        }
+    }
+}

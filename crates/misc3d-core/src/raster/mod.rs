@@ -180,46 +180,32 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     }
     let bias = if khi > klo { 2e-3 * (khi - klo) } else { 1e-6 };
 
-    let mut tris: Vec<Tri> = Vec::with_capacity(pic.n_triangles());
+    // The triangles: each mesh layer's faces over its projected vertices (fixed point, looked
+    // up when binned and drawn, so no per-triangle copies are made), then its wire lines.
+    let mut srcs = Sources::default();
     for l in &pic.tris {
-        let pv: Vec<Option<([i32; 2], f32)>> = l
-            .verts
-            .par_iter()
-            .map(|v| {
-                let p = fr.px(v[0], v[1]);
-                match (fixed(p[0]), fixed(p[1])) {
-                    (Some(x), Some(y)) if v[2].is_finite() => Some(([x, y], v[2] as f32)),
-                    _ => None,
-                }
-            })
-            .collect();
         if let Some(fill) = &l.fill {
-            let part: Vec<Tri> = l
-                .faces
+            let pv: Vec<PxVert> = l
+                .verts
                 .par_iter()
-                .zip(fill.par_iter())
-                .filter_map(|(f, &c)| {
-                    if c[3] == 0 {
-                        return None;
+                .map(|v| {
+                    let p = fr.px(v[0], v[1]);
+                    match (fixed(p[0]), fixed(p[1])) {
+                        (Some(x), Some(y)) if v[2].is_finite() => {
+                            [x, y, (v[2] as f32).to_bits() as i32]
+                        }
+                        _ => [INVALID, 0, 0],
                     }
-                    let a = pv[f[0] as usize]?;
-                    let b = pv[f[1] as usize]?;
-                    let d = pv[f[2] as usize]?;
-                    Some(Tri {
-                        x: [a.0[0], b.0[0], d.0[0]],
-                        y: [a.0[1], b.0[1], d.0[1]],
-                        k: [a.1, b.1, d.1],
-                        color: c,
-                    })
                 })
                 .collect();
-            if tris.is_empty() {
-                tris = part;
-            } else {
-                tris.extend_from_slice(&part);
-            }
+            srcs.push(Source::Faces {
+                pv,
+                faces: &l.faces,
+                fill,
+            });
         }
         if let Some(mesh) = &l.mesh {
+            let mut tris = Vec::new();
             let mut seen: HashSet<(u32, u32)> = HashSet::new();
             for (i, f) in l.faces.iter().enumerate() {
                 let c = if mesh.len() == 1 { mesh[0] } else { mesh[i] };
@@ -234,6 +220,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                     line_quad(pa, pb, &fr, opts.line_width, bias, c, &mut tris);
                 }
             }
+            srcs.push(Source::Tris(tris));
         }
     }
     let mut discs: Vec<Disc> = Vec::new();
@@ -302,7 +289,10 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             ((y1.max(0) as usize) / BAND).min(nb - 1),
         ))
     };
-    let tri_bins = Bins::new(nb, &tris, tri_rows);
+    let tri_bins = Bins::new(nb, srcs.len(), |g| {
+        let t = srcs.get(g)?;
+        Some((t, tri_rows(&t)?))
+    });
     let (khi32, kscale) = if khi > klo {
         let span = (khi - klo) + 2.0 * bias;
         ((khi + bias) as f32, (NBUCKET as f64 / span) as f32)
@@ -313,9 +303,10 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         let k = t.k[0].max(t.k[1]).max(t.k[2]);
         (((khi32 - k) * kscale) as isize).clamp(0, NBUCKET as isize - 1) as usize
     };
-    let disc_bins = Bins::new(nb, &discs, disc_rows);
-    drop(tris);
-    drop(discs);
+    let disc_bins = Bins::new(nb, discs.len(), |i| {
+        let d = discs[i as usize];
+        Some((d, disc_rows(&d)?))
+    });
 
     let t2 = t0.elapsed();
     let mut out = vec![0u8; w * h * 4];
@@ -330,35 +321,32 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 // Opaque triangles roughly front to back (a counting sort of the band's copies
                 // on their nearest depth), so hidden ones are rejected before their setup.
                 let mut sorted = std::mem::take(&mut band.sorted);
+                let mut opaque = std::mem::take(&mut band.opaque);
                 let mut counts = [0u32; NBUCKET + 1];
-                let mut n_opaque = 0usize;
+                opaque.clear();
                 for t in tri_bins.band(b) {
                     if t.color[3] == 255 {
                         counts[bucket(t) + 1] += 1;
-                        n_opaque += 1;
+                        opaque.push(*t);
                     }
                 }
-                if n_opaque > 0 {
+                if let Some(&first) = opaque.first() {
                     for q in 0..NBUCKET {
                         counts[q + 1] += counts[q];
                     }
                     sorted.clear();
-                    let first = tri_bins.band(b).find(|t| t.color[3] == 255).copied();
-                    if let Some(first) = first {
-                        sorted.resize(n_opaque, first);
-                    }
-                    for t in tri_bins.band(b) {
-                        if t.color[3] == 255 {
-                            let q = bucket(t);
-                            sorted[counts[q] as usize] = *t;
-                            counts[q] += 1;
-                        }
+                    sorted.resize(opaque.len(), first);
+                    for t in &opaque {
+                        let q = bucket(t);
+                        sorted[counts[q] as usize] = *t;
+                        counts[q] += 1;
                     }
                     for t in &sorted {
                         band.tri(t, true);
                     }
                 }
                 band.sorted = sorted;
+                band.opaque = opaque;
                 for d in disc_bins.band(b) {
                     if d.color[3] == 255 {
                         band.disc(d, true);
@@ -389,22 +377,23 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     Ok(out)
 }
 
-/// Bins in chunks: for each chunk of primitives, CSR offsets per band and copies of the
-/// primitives, so a band reads its primitives from memory in order. Bands visit the chunks in
-/// order, so primitives keep their drawing order within a band.
+/// Bins in chunks: for each chunk of primitives (numbered `0..n`, made by `make`), CSR offsets
+/// per band and copies of the primitives, so a band reads its primitives from memory in order.
+/// Bands visit the chunks in order, so primitives keep their drawing order within a band.
 struct Bins<T> {
     chunks: Vec<(Vec<u32>, Vec<T>)>,
 }
 
 impl<T: Copy + Send + Sync> Bins<T> {
-    fn new(nb: usize, items: &[T], rows: impl Fn(&T) -> Option<(usize, usize)> + Sync) -> Self {
-        const CHUNK: usize = 1 << 14;
-        let chunks = items
-            .par_chunks(CHUNK)
-            .map(|part| {
-                let r: Vec<Option<(usize, usize)>> = part.iter().map(&rows).collect();
+    fn new(nb: usize, n: usize, make: impl Fn(u32) -> Option<(T, (usize, usize))> + Sync) -> Self {
+        const CHUNK: usize = 1 << 13;
+        let chunks = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let ids = (c * CHUNK) as u32..(n.min((c + 1) * CHUNK)) as u32;
+                let r: Vec<(T, (usize, usize))> = ids.filter_map(&make).collect();
                 let mut off = vec![0u32; nb + 1];
-                for (b0, b1) in r.iter().flatten() {
+                for &(_, (b0, b1)) in &r {
                     for o in &mut off[b0 + 1..=b1 + 1] {
                         *o += 1;
                     }
@@ -414,15 +403,13 @@ impl<T: Copy + Send + Sync> Bins<T> {
                 }
                 let mut fill = off.clone();
                 let mut out: Vec<T> = Vec::with_capacity(off[nb] as usize);
-                if let Some(first) = part.first() {
-                    out.resize(off[nb] as usize, *first);
+                if let Some(first) = r.first() {
+                    out.resize(off[nb] as usize, first.0);
                 }
-                for (t, rr) in part.iter().zip(&r) {
-                    if let Some((b0, b1)) = rr {
-                        for f in &mut fill[*b0..=*b1] {
-                            out[*f as usize] = *t;
-                            *f += 1;
-                        }
+                for &(t, (b0, b1)) in &r {
+                    for f in &mut fill[b0..=b1] {
+                        out[*f as usize] = t;
+                        *f += 1;
                     }
                 }
                 (off, out)
@@ -435,6 +422,82 @@ impl<T: Copy + Send + Sync> Bins<T> {
         self.chunks
             .iter()
             .flat_map(move |(off, v)| v[off[b] as usize..off[b + 1] as usize].iter())
+    }
+}
+
+/// A projected vertex: fixed-point x, y and the depth key's `f32` bits; x is [`INVALID`] for a
+/// vertex that is not drawn (not finite, too far out, behind the viewer).
+type PxVert = [i32; 3];
+const INVALID: i32 = i32::MIN;
+
+/// Where a picture's triangles come from.
+enum Source<'a> {
+    /// A mesh layer's faces over its projected vertices, with one fill colour per face.
+    Faces {
+        pv: Vec<PxVert>,
+        faces: &'a [[u32; 3]],
+        fill: &'a [[u8; 4]],
+    },
+    /// Ready triangles (wire lines).
+    Tris(Vec<Tri>),
+}
+
+/// The sources in drawing order; triangle `g` of the picture is found by its number.
+#[derive(Default)]
+struct Sources<'a> {
+    src: Vec<Source<'a>>,
+    /// `start[i]`: the number of the first triangle of source `i`; one more entry at the end.
+    start: Vec<u32>,
+}
+
+impl<'a> Sources<'a> {
+    fn push(&mut self, s: Source<'a>) {
+        if self.start.is_empty() {
+            self.start.push(0);
+        }
+        let n = match &s {
+            Source::Faces { faces, .. } => faces.len(),
+            Source::Tris(t) => t.len(),
+        };
+        let last = *self.start.last().unwrap();
+        self.start.push(last + n as u32);
+        self.src.push(s);
+    }
+
+    fn len(&self) -> usize {
+        self.start.last().map_or(0, |&n| n as usize)
+    }
+
+    /// Triangle `g`, or `None` when it is not drawn (transparent fill, a vertex not drawn).
+    #[inline]
+    fn get(&self, g: u32) -> Option<Tri> {
+        let i = if self.src.len() == 1 {
+            0
+        } else {
+            self.start.partition_point(|&s| s <= g) - 1
+        };
+        let l = (g - self.start[i]) as usize;
+        match &self.src[i] {
+            Source::Faces { pv, faces, fill } => {
+                let c = fill[l];
+                if c[3] == 0 {
+                    return None;
+                }
+                let f = faces[l];
+                let (a, b, d) = (pv[f[0] as usize], pv[f[1] as usize], pv[f[2] as usize]);
+                if a[0] == INVALID || b[0] == INVALID || d[0] == INVALID {
+                    return None;
+                }
+                let k = |v: PxVert| f32::from_bits(v[2] as u32);
+                Some(Tri {
+                    x: [a[0], b[0], d[0]],
+                    y: [a[1], b[1], d[1]],
+                    k: [k(a), k(b), k(d)],
+                    color: c,
+                })
+            }
+            Source::Tris(t) => Some(t[l]),
+        }
     }
 }
 
@@ -538,6 +601,7 @@ struct Band {
     frags: Vec<Frag>,
     grouped: Vec<Frag>,
     sorted: Vec<Tri>,
+    opaque: Vec<Tri>,
 }
 
 const NBUCKET: usize = 256;
@@ -555,6 +619,7 @@ thread_local! {
         frags: Vec::new(),
         grouped: Vec::new(),
         sorted: Vec::new(),
+        opaque: Vec::new(),
     }) };
 }
 
@@ -686,10 +751,10 @@ impl Band {
         let span = (xmax - xmin).max(ymax - ymin);
         let (nx, ny) = ((px1 - px0 + 1) as usize, (py1 - py0 + 1) as usize);
         let row0 = (py0 as usize - self.y0) * self.w + px0 as usize;
-        if span < (1 << 14) {
-            // Small triangles (< 64 px): exact in i32, vectorisable sample tests.
+        if span < 63 * SUB {
+            // Small triangles (< 63 px): exact in i32, branch-free sample tests.
             let e32 = |v: [i64; 3]| v.map(|q| q as i32);
-            self.scan::<i32>(
+            self.scan_small(
                 e32(ea),
                 e32(eb),
                 e32(ec),
@@ -702,6 +767,75 @@ impl Band {
             );
         } else {
             self.scan::<i64>(ea, eb, ec, plane, nx, ny, row0, t.color, opaque);
+        }
+    }
+
+    /// The scan of small triangles: the 4 samples × 3 edges of a pixel as three `[i32; 4]`
+    /// rows updated by one add per pixel, the coverage mask from their sign bits (branch-free;
+    /// the compiler keeps the rows in vector registers).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scan_small(
+        &mut self,
+        ea: [i32; 3],
+        eb: [i32; 3],
+        ec: [i32; 3],
+        plane: Plane,
+        nx: usize,
+        ny: usize,
+        row0: usize,
+        color: [u8; 4],
+        opaque: bool,
+    ) {
+        let mut off = [[0i32; NS]; 3];
+        for e in 0..3 {
+            for s in 0..NS {
+                let (sx, sy) = sample_xy(s);
+                off[e][s] = ea[e] * sx as i32 + eb[e] * sy as i32;
+            }
+        }
+        let mut koff = [0f32; NS];
+        for (s, ko) in koff.iter_mut().enumerate() {
+            let (sx, sy) = sample_xy(s);
+            *ko = plane.kx * (sx as f32 / SUB as f32) + plane.ky * (sy as f32 / SUB as f32);
+        }
+        let sub = SUB as i32;
+        let step = [ea[0] * sub, ea[1] * sub, ea[2] * sub];
+        let mut rowe = ec;
+        for j in 0..ny {
+            let row = row0 + j * self.w;
+            let mut e0 = off[0].map(|o| o + rowe[0]);
+            let mut e1 = off[1].map(|o| o + rowe[1]);
+            let mut e2 = off[2].map(|o| o + rowe[2]);
+            let krow = plane.k_o + plane.ky * j as f32;
+            let zrow = &self.zmin[row..row + nx];
+            let mut hits = 0u64;
+            let mut masks = [0u8; 64];
+            for i in 0..nx {
+                let mut m = 0u8;
+                for s in 0..NS {
+                    m |= (((e0[s] | e1[s] | e2[s]) >= 0) as u8) << s;
+                }
+                for s in 0..NS {
+                    e0[s] += step[0];
+                    e1[s] += step[1];
+                    e2[s] += step[2];
+                }
+                let vis = (m != 0) & (plane.kmax >= zrow[i]);
+                masks[i] = m;
+                hits |= (vis as u64) << i;
+            }
+            while hits != 0 {
+                let i = hits.trailing_zeros() as usize;
+                hits &= hits - 1;
+                let kp = krow + plane.kx * i as f32;
+                let keys = koff.map(|k| kp + k);
+                let kc = kp + 0.5 * (plane.kx + plane.ky);
+                self.put(row + i, masks[i], &keys, kc, color, opaque);
+            }
+            rowe[0] += eb[0] * sub;
+            rowe[1] += eb[1] * sub;
+            rowe[2] += eb[2] * sub;
         }
     }
 

@@ -159,56 +159,104 @@ pub fn light(
     alpha: &[f64],
     material: Material,
 ) -> Result<Vec<[f64; 4]>> {
-    let n = normals.len();
-    check_len(color, n, "color")?;
-    if let Some(c2) = color2 {
-        check_len(c2, n, "color2")?;
-    }
-    check_len(alpha, n, "alpha")?;
-    if dot(view, view) == 0.0 || view.iter().any(|x| !x.is_finite()) {
-        return Err(Error::value("view", "must be a finite, non-zero direction"));
-    }
-    let v = unit(view);
-    let l = unit(light.dir);
-    let h = unit([l[0] + v[0], l[1] + v[1], l[2] + v[2]]);
-    let li = light.intensity;
-    let m = material;
-    let out = (0..n)
+    let l = Lighter::new(kind, normals, view, light, color, color2, alpha, material)?;
+    Ok((0..normals.len())
         .into_par_iter()
-        .map(|i| {
-            let nn = normals[i];
-            let front = dot(nn, v) > 0.0;
-            let nn = if front { nn } else { [-nn[0], -nn[1], -nn[2]] };
-            let c = if front {
-                pick(color, i)
-            } else {
-                color2.map_or_else(|| pick(color, i), |c2| pick(c2, i))
-            };
-            let a = pick(alpha, i) * c[3];
-            let mut rgb = [0.0; 3];
-            match kind {
-                LightingKind::Phong => {
-                    let is = m.specular * spec_pow(dot(nn, h).abs(), m.exponent);
-                    let id = m.diffuse * dot(nn, l).max(0.0);
-                    for k in 0..3 {
-                        let x = (li * ((m.ambient + id + m.sr * is) * c[k] + (1.0 - m.sr) * is))
-                            .min(1.0);
-                        rgb[k] = if x.is_nan() { 0.0 } else { x };
-                    }
-                }
-                LightingKind::Persp => {
-                    let d = dot(nn, l);
-                    let int = ((1.0 + d).max(0.0) / 2.0).powf(m.exponent * 3.0 / 40.0);
-                    for k in 0..3 {
-                        let x = int * li * c[k];
-                        rgb[k] = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
-                    }
+        .map(|i| l.at(i))
+        .collect())
+}
+
+/// [`light`] one triangle at a time (the renderer lights, quantises and depth-cues each
+/// triangle in one pass).
+#[derive(Debug, Clone, Copy)]
+pub struct Lighter<'a> {
+    kind: LightingKind,
+    normals: &'a [Vec3],
+    color: &'a [[f64; 4]],
+    color2: Option<&'a [[f64; 4]]>,
+    alpha: &'a [f64],
+    m: Material,
+    v: Vec3,
+    l: Vec3,
+    h: Vec3,
+    li: f64,
+}
+
+impl<'a> Lighter<'a> {
+    /// Checks the arguments of [`light`] and precomputes the light's half vector.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        kind: LightingKind,
+        normals: &'a [Vec3],
+        view: Vec3,
+        light: Light,
+        color: &'a [[f64; 4]],
+        color2: Option<&'a [[f64; 4]]>,
+        alpha: &'a [f64],
+        material: Material,
+    ) -> Result<Self> {
+        let n = normals.len();
+        check_len(color, n, "color")?;
+        if let Some(c2) = color2 {
+            check_len(c2, n, "color2")?;
+        }
+        check_len(alpha, n, "alpha")?;
+        if dot(view, view) == 0.0 || view.iter().any(|x| !x.is_finite()) {
+            return Err(Error::value("view", "must be a finite, non-zero direction"));
+        }
+        let v = unit(view);
+        let l = unit(light.dir);
+        let h = unit([l[0] + v[0], l[1] + v[1], l[2] + v[2]]);
+        Ok(Lighter {
+            kind,
+            normals,
+            color,
+            color2,
+            alpha,
+            m: material,
+            v,
+            l,
+            h,
+            li: light.intensity,
+        })
+    }
+
+    /// The lit colour of triangle `i` (straight RGBA in [0, 1]).
+    #[inline]
+    pub fn at(&self, i: usize) -> [f64; 4] {
+        let (m, v, l, h, li) = (self.m, self.v, self.l, self.h, self.li);
+        let nn = self.normals[i];
+        let front = dot(nn, v) > 0.0;
+        let nn = if front { nn } else { [-nn[0], -nn[1], -nn[2]] };
+        let c = if front {
+            pick(self.color, i)
+        } else {
+            self.color2
+                .map_or_else(|| pick(self.color, i), |c2| pick(c2, i))
+        };
+        let a = pick(self.alpha, i) * c[3];
+        let mut rgb = [0.0; 3];
+        match self.kind {
+            LightingKind::Phong => {
+                let is = m.specular * spec_pow(dot(nn, h).abs(), m.exponent);
+                let id = m.diffuse * dot(nn, l).max(0.0);
+                for k in 0..3 {
+                    let x =
+                        (li * ((m.ambient + id + m.sr * is) * c[k] + (1.0 - m.sr) * is)).min(1.0);
+                    rgb[k] = if x.is_nan() { 0.0 } else { x };
                 }
             }
-            [rgb[0], rgb[1], rgb[2], a]
-        })
-        .collect();
-    Ok(out)
+            LightingKind::Persp => {
+                let d = dot(nn, l);
+                let int = ((1.0 + d).max(0.0) / 2.0).powf(m.exponent * 3.0 / 40.0);
+                for k in 0..3 {
+                    let x = int * li * c[k];
+                    rgb[k] = if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
+                }
+            }
+        }
+        [rgb[0], rgb[1], rgb[2], a]
+    }
 }
 
 /// `x^e`, by repeated multiplication for whole exponents up to 64 (misc3d's materials use 10,

@@ -99,6 +99,10 @@ const SUB: i64 = 256;
 /// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
 const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
 const BAND: usize = 16;
+/// A box `[lo, hi]` (1/256 px) contains samples of pixel columns `(lo + LO) / SUB ..= (hi - HI) /
+/// SUB` only: the samples lie at 32..=224 (1/256 px) within a pixel.
+const LO: i64 = SUB - 1 - 224;
+const HI: i64 = 32;
 const FULL: u8 = (1 << NS) - 1;
 
 #[inline]
@@ -263,17 +267,17 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     let t1 = t0.elapsed();
     // Binning into bands of BAND rows.
     let nb = h.div_ceil(BAND);
-    let band_of = |y: i64| -> i64 { y.div_euclid(SUB) / BAND as i64 };
     let tri_rows = |t: &Tri| -> Option<(usize, usize)> {
-        let y0 = *t.y.iter().min().unwrap() as i64;
-        let y1 = *t.y.iter().max().unwrap() as i64;
-        let x0 = *t.x.iter().min().unwrap() as i64;
-        let x1 = *t.x.iter().max().unwrap() as i64;
-        if y1 < 0 || y0 >= (h as i64) * SUB || x1 < 0 || x0 >= (w as i64) * SUB {
+        // The rows and columns of pixels with samples the box can contain.
+        let y0 = (*t.y.iter().min().unwrap() as i64 + LO).div_euclid(SUB);
+        let y1 = (*t.y.iter().max().unwrap() as i64 - HI).div_euclid(SUB);
+        let x0 = (*t.x.iter().min().unwrap() as i64 + LO).div_euclid(SUB);
+        let x1 = (*t.x.iter().max().unwrap() as i64 - HI).div_euclid(SUB);
+        if y1 < y0.max(0) || y0 >= h as i64 || x1 < x0.max(0) || x0 >= w as i64 {
             return None;
         }
-        let b0 = band_of(y0).max(0) as usize;
-        let b1 = (band_of(y1).max(0) as usize).min(nb - 1);
+        let b0 = y0.max(0) as usize / BAND;
+        let b1 = (y1 as usize / BAND).min(nb - 1);
         Some((b0, b1))
     };
     let disc_rows = |d: &Disc| -> Option<(usize, usize)> {
@@ -691,16 +695,19 @@ impl Band {
         }
         let (xmin, xmax) = (*x.iter().min().unwrap(), *x.iter().max().unwrap());
         let (ymin, ymax) = (*y.iter().min().unwrap(), *y.iter().max().unwrap());
-        let px0 = xmin.div_euclid(SUB).max(0);
-        let px1 = xmax.div_euclid(SUB).min(self.w as i64 - 1);
-        let py0 = ymin.div_euclid(SUB).max(self.y0 as i64);
-        let py1 = ymax.div_euclid(SUB).min((self.y0 + self.rows) as i64 - 1);
+        // The pixels whose samples (at 1/8..7/8 of a pixel) the box can contain.
+        let px0 = (xmin + LO).div_euclid(SUB).max(0);
+        let px1 = (xmax - HI).div_euclid(SUB).min(self.w as i64 - 1);
+        let py0 = (ymin + LO).div_euclid(SUB).max(self.y0 as i64);
+        let py1 = (ymax - HI)
+            .div_euclid(SUB)
+            .min((self.y0 + self.rows) as i64 - 1);
         if px0 > px1 || py0 > py1 {
             return;
         }
         // Early rejection: the whole box is already covered by nearer samples.
         let kmax = k[0].max(k[1]).max(k[2]) as f32;
-        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 16 {
+        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 {
             let mut hidden = true;
             'outer: for py in py0..=py1 {
                 let row = (py as usize - self.y0) * self.w;

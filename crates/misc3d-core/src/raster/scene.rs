@@ -8,7 +8,9 @@
 
 use super::{Picture, PointLayer, TriLayer};
 use crate::error::{Error, Result};
-use crate::lighting::{self, check_len, pick, quantize, quantize4, Light, LightingKind, Material};
+use crate::lighting::{
+    self, check_len, pick, quantize, quantize4, Light, Lighter, LightingKind, Material,
+};
 use crate::mesh::Vec3;
 use crate::view::{self, Axis, Mat4, Ranges, View};
 use rayon::prelude::*;
@@ -187,7 +189,18 @@ pub struct PreparedMesh {
     col_mesh: Option<Vec<[f64; 4]>>,
     /// Lighting constants.
     pub material: Material,
-    lit: Option<Vec<[f64; 4]>>,
+    lit: Lit,
+}
+
+/// How a mesh is lit.
+#[derive(Debug, Clone)]
+enum Lit {
+    /// Not yet.
+    No,
+    /// By a built-in function, evaluated while composing.
+    Builtin(LightingKind, Light),
+    /// Given colours, quantised.
+    Colors(Vec<[u8; 4]>),
 }
 
 impl PreparedMesh {
@@ -294,7 +307,7 @@ pub fn prepare(
             fill: m.fill,
             col_mesh: m.col_mesh.map(|c| c.to_vec()),
             material: m.material,
-            lit: None,
+            lit: Lit::No,
         });
     }
     let mut pts = Vec::with_capacity(points.len());
@@ -336,37 +349,13 @@ pub struct ComposeOptions {
 }
 
 impl Prepared {
-    /// Lights every mesh with a built-in lighting function.
+    /// Lights every mesh with a built-in lighting function (evaluated by [`Prepared::compose`],
+    /// one pass per mesh that lights, quantises and depth-cues).
     pub fn light_builtin(&mut self, kind: LightingKind, light: Light) -> Result<()> {
-        self.meshes.iter_mut().try_for_each(|m| {
-            let lit = if m.shaded.parent.is_none() {
-                // No subdivision: the object's own (1 or n) colours, no copies.
-                lighting::light(
-                    kind,
-                    &m.shaded.normals,
-                    [0.0, 0.0, 1.0],
-                    light,
-                    &m.color,
-                    m.color2.as_deref(),
-                    &m.alpha,
-                    m.material,
-                )?
-            } else {
-                let (c, c2, a) = m.lighting_inputs();
-                lighting::light(
-                    kind,
-                    &m.shaded.normals,
-                    [0.0, 0.0, 1.0],
-                    light,
-                    &c,
-                    Some(&c2),
-                    &a,
-                    m.material,
-                )?
-            };
-            m.lit = Some(lit);
-            Ok(())
-        })
+        for m in &mut self.meshes {
+            m.lit = Lit::Builtin(kind, light);
+        }
+        Ok(())
     }
 
     /// Sets the lit colours of mesh `i` (from a user's lighting function): one straight RGBA row
@@ -392,7 +381,7 @@ impl Prepared {
                 "the lighting function returned values outside [0, 1]",
             ));
         }
-        m.lit = Some(colors);
+        m.lit = Lit::Colors(colors.into_iter().map(quantize4).collect());
         Ok(())
     }
 
@@ -466,15 +455,47 @@ impl Prepared {
             let (fill, mesh) = if !opts.fill {
                 (None, Some(vec![quantize4(opts.col_mesh)]))
             } else if m.fill {
-                let lit = m
-                    .lit
-                    .as_ref()
-                    .ok_or_else(|| Error::value("lighting", "the scene has not been lit"))?;
-                let fill: Vec<[u8; 4]> = lit
-                    .par_iter()
-                    .zip(zm.par_iter())
-                    .map(|(&c, &z)| cue(quantize4(c), z))
-                    .collect();
+                let fill: Vec<[u8; 4]> = match &m.lit {
+                    Lit::No => return Err(Error::value("lighting", "the scene has not been lit")),
+                    Lit::Colors(lit) => lit
+                        .par_iter()
+                        .zip(zm.par_iter())
+                        .map(|(&c, &z)| cue(c, z))
+                        .collect(),
+                    Lit::Builtin(kind, light) => {
+                        let view = [0.0, 0.0, 1.0];
+                        let normals = &m.shaded.normals;
+                        // Subdivided meshes light the per-triangle inputs; others the object's
+                        // own (1 or n) colours, without copies.
+                        let inputs = m.shaded.parent.as_ref().map(|_| m.lighting_inputs());
+                        let l = match &inputs {
+                            None => Lighter::new(
+                                *kind,
+                                normals,
+                                view,
+                                *light,
+                                &m.color,
+                                m.color2.as_deref(),
+                                &m.alpha,
+                                m.material,
+                            )?,
+                            Some((c, c2, a)) => Lighter::new(
+                                *kind,
+                                normals,
+                                view,
+                                *light,
+                                c,
+                                Some(c2),
+                                a,
+                                m.material,
+                            )?,
+                        };
+                        zm.par_iter()
+                            .enumerate()
+                            .map(|(i, &z)| cue(quantize4(l.at(i)), z))
+                            .collect()
+                    }
+                };
                 let mesh = m.col_mesh.as_ref().map(|cm| {
                     if cm.len() == 1 {
                         vec![quantize4(cm[0])]

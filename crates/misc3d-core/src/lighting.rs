@@ -195,7 +195,33 @@ impl<'a> Lighter<'a> {
         alpha: &'a [f64],
         material: Material,
     ) -> Result<Self> {
-        let n = normals.len();
+        Self::with_count(
+            kind,
+            normals,
+            normals.len(),
+            view,
+            light,
+            color,
+            color2,
+            alpha,
+            material,
+        )
+    }
+
+    /// Like [`Lighter::new`] for `n` triangles whose normals are passed to
+    /// [`Lighter::at_normal`] (`normals` may then be empty).
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_count(
+        kind: LightingKind,
+        normals: &'a [Vec3],
+        n: usize,
+        view: Vec3,
+        light: Light,
+        color: &'a [[f64; 4]],
+        color2: Option<&'a [[f64; 4]]>,
+        alpha: &'a [f64],
+        material: Material,
+    ) -> Result<Self> {
         check_len(color, n, "color")?;
         if let Some(c2) = color2 {
             check_len(c2, n, "color2")?;
@@ -224,8 +250,13 @@ impl<'a> Lighter<'a> {
     /// The lit colour of triangle `i` (straight RGBA in [0, 1]).
     #[inline]
     pub fn at(&self, i: usize) -> [f64; 4] {
+        self.at_normal(i, self.normals[i])
+    }
+
+    /// The lit colour of triangle `i` with unit normal `nn`.
+    #[inline]
+    pub fn at_normal(&self, i: usize, nn: Vec3) -> [f64; 4] {
         let (m, v, l, h, li) = (self.m, self.v, self.l, self.h, self.li);
-        let nn = self.normals[i];
         let front = dot(nn, v) > 0.0;
         let nn = if front { nn } else { [-nn[0], -nn[1], -nn[2]] };
         let c = if front {
@@ -288,23 +319,30 @@ pub fn quantize4(c: [f64; 4]) -> [u8; 4] {
     ]
 }
 
+/// The normal `(b - a) × (c - b)` normalised (NaN for a degenerate triangle, as in misc3d).
+#[inline]
+pub fn face_normal_nan(a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
+    let x = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let y = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
+    let z = [
+        x[1] * y[2] - x[2] * y[1],
+        x[2] * y[0] - x[0] * y[2],
+        x[0] * y[1] - x[1] * y[0],
+    ];
+    let n = dot(z, z).sqrt();
+    [z[0] / n, z[1] / n, z[2] / n]
+}
+
 /// Face normals `(v2 - v1) × (v3 - v2)` normalised (NaN for degenerate triangles, as in misc3d).
 pub fn face_normals_nan(vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Vec3> {
     faces
         .par_iter()
         .map(|f| {
-            let a = vertices[f[0] as usize];
-            let b = vertices[f[1] as usize];
-            let c = vertices[f[2] as usize];
-            let x = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-            let y = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
-            let z = [
-                x[1] * y[2] - x[2] * y[1],
-                x[2] * y[0] - x[0] * y[2],
-                x[0] * y[1] - x[1] * y[0],
-            ];
-            let n = dot(z, z).sqrt();
-            [z[0] / n, z[1] / n, z[2] / n]
+            face_normal_nan(
+                vertices[f[0] as usize],
+                vertices[f[1] as usize],
+                vertices[f[2] as usize],
+            )
         })
         .collect()
 }

@@ -275,7 +275,7 @@ impl Prepared {
             .meshes
             .get(i)
             .ok_or_else(|| PyValueError::new_err(format!("no scene element {i}")))?;
-        let (n, (c, c2, a)) = py.detach(|| (m.shaded.normals.clone(), m.lighting_inputs()));
+        let (n, (c, c2, a)) = py.detach(|| (m.normals().into_owned(), m.lighting_inputs()));
         Ok((
             to_array3(py, n)?,
             to_rows(py, c)?,

@@ -653,10 +653,10 @@ impl Band {
             let c = &mut self.color[base..base + NS];
             let mut lo = f32::INFINITY;
             for s in 0..NS {
-                if mask & (1 << s) != 0 && keys[s] > d[s] {
-                    d[s] = keys[s];
-                    c[s] = color;
-                }
+                // Branch-free: which samples are covered is unpredictable.
+                let take = ((mask >> s) & 1 != 0) & (keys[s] > d[s]);
+                d[s] = if take { keys[s] } else { d[s] };
+                c[s] = if take { color } else { c[s] };
                 lo = lo.min(d[s]);
             }
             self.zmin[p] = lo;
@@ -708,17 +708,18 @@ impl Band {
         // Early rejection: the whole box is already covered by nearer samples.
         let kmax = k[0].max(k[1]).max(k[2]) as f32;
         if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 {
-            let mut hidden = true;
-            'outer: for py in py0..=py1 {
-                let row = (py as usize - self.y0) * self.w;
-                for px in px0..=px1 {
-                    if kmax >= self.zmin[row + px as usize] {
-                        hidden = false;
-                        break 'outer;
-                    }
+            let mut visible = false;
+            let (c0, c1) = (px0 as usize, px1 as usize + 1);
+            for py in py0 as usize..py1 as usize + 1 {
+                let row = (py - self.y0) * self.w;
+                for &z in &self.zmin[row + c0..row + c1] {
+                    visible |= kmax >= z;
+                }
+                if visible {
+                    break;
                 }
             }
-            if hidden {
+            if !visible {
                 return;
             }
         }

@@ -190,6 +190,8 @@ pub struct PreparedMesh {
     /// Lighting constants.
     pub material: Material,
     lit: Lit,
+    /// `smooth` 0: the lighting normals are the face normals, computed when needed.
+    flat: bool,
 }
 
 /// How a mesh is lit.
@@ -211,6 +213,18 @@ impl PreparedMesh {
     /// True without triangles.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// The unit normal of every triangle lit (NaN for degenerate ones).
+    pub fn normals(&self) -> std::borrow::Cow<'_, [Vec3]> {
+        if self.flat {
+            std::borrow::Cow::Owned(lighting::face_normals_nan(
+                &self.shaded.vertices,
+                &self.shaded.faces,
+            ))
+        } else {
+            std::borrow::Cow::Borrowed(&self.shaded.normals)
+        }
     }
 
     #[inline]
@@ -283,10 +297,10 @@ pub fn prepare(
         if let Some(cm) = m.col_mesh {
             check_len(cm, n, "col_mesh")?;
         }
+        let nv = m.vertices.len();
         if m.faces
-            .iter()
-            .flatten()
-            .any(|&i| i as usize >= m.vertices.len())
+            .par_iter()
+            .any(|f| f.iter().any(|&i| i as usize >= nv))
         {
             return Err(Error::value(
                 "faces",
@@ -298,7 +312,21 @@ pub fn prepare(
             .into_par_iter()
             .map(|i| view::apply(&mat, m.vertices.get(i)))
             .collect();
-        let shaded = lighting::shade(verts, m.faces.to_vec(), m.smooth, m.color, m.color2);
+        let faces: Vec<[u32; 3]> = m.faces.par_iter().copied().collect();
+        let flat = m.smooth == 0;
+        let shaded = if flat {
+            // Flat normals are computed when lighting (see `PreparedMesh::normals`).
+            lighting::Shaded {
+                vertices: verts,
+                faces,
+                normals: Vec::new(),
+                color: None,
+                color2: None,
+                parent: None,
+            }
+        } else {
+            lighting::shade(verts, faces, m.smooth, m.color, m.color2)
+        };
         out.push(PreparedMesh {
             shaded,
             color: m.color.to_vec(),
@@ -308,6 +336,7 @@ pub fn prepare(
             col_mesh: m.col_mesh.map(|c| c.to_vec()),
             material: m.material,
             lit: Lit::No,
+            flat,
         });
     }
     let mut pts = Vec::with_capacity(points.len());
@@ -421,9 +450,12 @@ impl Prepared {
             .collect();
         let mut zmax = zmeans
             .iter()
-            .flatten()
-            .copied()
-            .filter(|z| !z.is_nan())
+            .map(|zm| {
+                zm.par_iter()
+                    .copied()
+                    .filter(|z| !z.is_nan())
+                    .reduce(|| f64::NEG_INFINITY, f64::max)
+            })
             .fold(f64::NEG_INFINITY, f64::max);
         if !zmax.is_finite() {
             zmax = self
@@ -464,36 +496,65 @@ impl Prepared {
                         .collect(),
                     Lit::Builtin(kind, light) => {
                         let view = [0.0, 0.0, 1.0];
-                        let normals = &m.shaded.normals;
-                        // Subdivided meshes light the per-triangle inputs; others the object's
-                        // own (1 or n) colours, without copies.
-                        let inputs = m.shaded.parent.as_ref().map(|_| m.lighting_inputs());
-                        let l = match &inputs {
-                            None => Lighter::new(
+                        if m.flat {
+                            // One pass: face normal, lighting, quantising, depth cueing.
+                            let l = Lighter::with_count(
                                 *kind,
-                                normals,
+                                &[],
+                                n,
                                 view,
                                 *light,
                                 &m.color,
                                 m.color2.as_deref(),
                                 &m.alpha,
                                 m.material,
-                            )?,
-                            Some((c, c2, a)) => Lighter::new(
-                                *kind,
-                                normals,
-                                view,
-                                *light,
-                                c,
-                                Some(c2),
-                                a,
-                                m.material,
-                            )?,
-                        };
-                        zm.par_iter()
-                            .enumerate()
-                            .map(|(i, &z)| cue(quantize4(l.at(i)), z))
-                            .collect()
+                            )?;
+                            let v = &m.shaded.vertices;
+                            faces
+                                .par_iter()
+                                .zip(zm.par_iter())
+                                .enumerate()
+                                .map(|(i, (f, &z))| {
+                                    let nn = lighting::face_normal_nan(
+                                        v[f[0] as usize],
+                                        v[f[1] as usize],
+                                        v[f[2] as usize],
+                                    );
+                                    cue(quantize4(l.at_normal(i, nn)), z)
+                                })
+                                .collect()
+                        } else {
+                            // Subdivided meshes light the per-triangle inputs; others the
+                            // object's own (1 or n) colours, without copies.
+                            let normals = &m.shaded.normals;
+                            let inputs = m.shaded.parent.as_ref().map(|_| m.lighting_inputs());
+                            let l = match &inputs {
+                                None => Lighter::new(
+                                    *kind,
+                                    normals,
+                                    view,
+                                    *light,
+                                    &m.color,
+                                    m.color2.as_deref(),
+                                    &m.alpha,
+                                    m.material,
+                                )?,
+                                Some((c, c2, a)) => Lighter::new(
+                                    *kind,
+                                    normals,
+                                    view,
+                                    *light,
+                                    c,
+                                    Some(c2),
+                                    a,
+                                    m.material,
+                                )?,
+                            };
+                            zm.par_iter()
+                                .enumerate()
+                                .map(|(i, &z)| cue(quantize4(l.at(i)), z))
+                                .collect()
+                        }
                     }
                 };
                 let mesh = m.col_mesh.as_ref().map(|cm| {

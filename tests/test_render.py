@@ -272,6 +272,46 @@ def test_svg_file_matches_png(tmp_path: Path) -> None:
     assert image_diff(raster, img.to_numpy(), 48).mean() < 0.03
 
 
+def test_translucent_mesh_wire_lines_png_and_svg(tmp_path: Path) -> None:
+    """col_mesh on a translucent mesh: the wire lines are drawn (opaque, in the PNG) and every
+    translucent triangle is stroked in col_mesh in the SVG (without col_mesh, translucent
+    triangles are not stroked in their fill colour, which would show as a darker mesh)."""
+    cairosvg = pytest.importorskip("cairosvg")
+    x = np.linspace(-1, 1, 5)
+    t = misc3d.surface_triangles(x, x, lambda x, y: 0 * x, color="red", alpha=0.5,
+                                 col_mesh="blue")
+    img = misc3d.draw_scene(t, width=120, height=120, screen={"x": 0}, file=tmp_path / "w.svg")
+    px = img.to_numpy()
+    blue = (px[..., 2] > 200) & (px[..., 0] < 60) & (px[..., 3] > 200)
+    red = (px[..., 0] > 200) & (px[..., 2] < 60) & (np.abs(px[..., 3].astype(int) - 128) <= 2)
+    assert blue.sum() > 300 and red.sum() > 2000
+    text = (tmp_path / "w.svg").read_text()
+    paths = [ln for ln in text.splitlines() if ln.startswith("<path")]
+    assert len(paths) == len(t) and all('stroke="#0000ff"' in ln for ln in paths)
+    assert all('fill-opacity="0.5020"' in ln for ln in paths)
+    png = cairosvg.svg2png(bytestring=text.encode(), output_width=120, output_height=120)
+    raster = read_png_bytes(png)
+    rblue = (raster[..., 2] > 200) & (raster[..., 0] < 60) & (raster[..., 3] > 200)
+    assert abs(int(rblue.sum()) - int(blue.sum())) < 0.5 * blue.sum()
+    plain = misc3d.draw_scene(t.update(col_mesh=None), width=120, height=120, screen={"x": 0},
+                              file=tmp_path / "p.svg")
+    assert "stroke=" not in (tmp_path / "p.svg").read_text().split("<g", 1)[1].split(">", 1)[1]
+    assert (plain.to_numpy()[..., 2] < 60).all()
+
+
+@pytest.mark.parametrize("engine", ["standard", "grid"])
+def test_polynum_changes_nothing(engine: str) -> None:
+    """misc3d's polynum only batches grid.polygon calls: the picture is the same for any value."""
+    t = datasets.teapot("red", "green")
+    a = misc3d.draw_scene(t, width=64, height=64, engine=engine).to_numpy()
+    for n in (1, 7, 100000):
+        b = misc3d.draw_scene(t, width=64, height=64, engine=engine, polynum=n).to_numpy()
+        np.testing.assert_array_equal(a, b)
+    for bad in (0, -3, 2.5, True):
+        with pytest.raises(ValueError, match="polynum"):
+            misc3d.draw_scene(t, width=16, height=16, polynum=bad)
+
+
 # -- custom lighting ---------------------------------------------------------------------------
 
 

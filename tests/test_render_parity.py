@@ -222,3 +222,64 @@ def test_picture_matches_independent_painter(name: str) -> None:
 
 def test_smooth_levels_multiply_polygons() -> None:
     assert len(rendered("teapot_metal_heat_smooth2")._picture.polygons()["zmean"]) == 4 * 3751
+
+
+def nmix3(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """The seed's ``nmix3(x, y, z, .5, .5)``: a mixture of three normal densities."""
+
+    def dnorm(t: np.ndarray, m: float) -> np.ndarray:
+        return np.exp(-0.5 * ((t - m) / 0.5) ** 2) / (0.5 * np.sqrt(2 * np.pi))
+
+    m = 0.5
+    return (
+        0.4 * dnorm(x, m) * dnorm(y, m) * dnorm(z, m)
+        + 0.3 * dnorm(x, -m) * dnorm(y, -m) * dnorm(z, -m)
+        + 0.3 * dnorm(x, m) * dnorm(y, -1.5 * m) * dnorm(z, m)
+    )
+
+
+def test_nmix3_five_translucent_levels() -> None:
+    """The seed's Example 2 (five nested translucent contour3d levels, drawScene defaults)
+    against misc3d's polygons. contour3d's vertices are float32 and a few cells split their
+    quads along the other diagonal than misc3d's, so the matrix agrees to float32 precision and
+    depths to the size of those moves; counts, alphas and lit colours agree exactly or to
+    1/255 on average per level."""
+    name = "nmix3_5levels_alpha"
+    x = np.linspace(-2, 2, 40)
+    th = np.linspace(0.05, 0.2, 5)
+    al = np.linspace(0.1, 0.5, 5)
+    s = misc3d.contour3d(nmix3, th, x, x, x, color=misc3d.heat_colors(5)[::-1], alpha=list(al),
+                         engine="none")
+    size = 200
+    img = misc3d.draw_scene(s, width=size, height=size)
+    ref = ref_polygons(name)
+    assert img.transform is not None
+    np.testing.assert_allclose(img.transform, ref_json()[name]["returned_matrix_t_rot"], atol=5e-8)
+    ours = {k: np.asarray(v) for k, v in img._picture.polygons().items()}
+    assert len(ours["zmean"]) == len(ref["zmean"]) == ref_json()[name]["n_polygons"]
+    dz = np.abs(ours["zmean"] - ref["zmean"])  # both in painter's order (sorted)
+    assert dz.max() < 6e-3 and dz.mean() < 1e-3
+    for a in np.unique(ref["fill"][:, 3]):
+        mine = ours["fill"][ours["fill"][:, 3] == a].astype(np.float64)
+        theirs = ref["fill"][ref["fill"][:, 3] == a].astype(np.float64)
+        assert len(mine) == len(theirs)
+        np.testing.assert_allclose(mine.mean(axis=0), theirs.mean(axis=0), atol=0.1)
+    # The picture covers what misc3d's polygons cover (silhouette within 2 %), and every
+    # translucent layer shows through: the innermost (red) level tints the centre.
+    from PIL import Image as PILImage
+    from PIL import ImageDraw
+
+    usr = ref_json()[name]["par_usr"]
+    lo, hi = usr[0], usr[1]
+    k = size / (hi - lo)
+    mask = PILImage.new("L", (size, size), 0)
+    dr = ImageDraw.Draw(mask)
+    for xy in ref["xy"]:
+        dr.polygon([((xy[2 * j] - lo) * k, (hi - xy[2 * j + 1]) * k) for j in range(3)], fill=255)
+    cov_ref = (np.asarray(mask) > 0).sum()
+    px = img.to_numpy()
+    cov_ours = (px[..., 3] > 0).sum()
+    assert abs(cov_ours - cov_ref) / cov_ref < 0.02
+    flat = over_white(px)
+    redness = flat[..., 0] - flat[..., 1]
+    assert redness.max() > 100  # red over yellow: the inner levels are visible

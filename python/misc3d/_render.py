@@ -301,7 +301,11 @@ def draw_scene(
     col_mesh : colour
         Wire colour when ``fill`` is False (default black).
     polynum : int
-        misc3d's batch size for the grid engine; accepted for compatibility, unused.
+        misc3d's ``polynum`` (a positive integer, default 100). In misc3d it only sets how many
+        triangles go into each ``grid.polygon`` call of the grid engine (the base-graphics
+        engine draws all of them in one ``polygon`` call); the batches are drawn in the same
+        painter's order, so it changes nothing in the picture. Here it is checked and has no
+        effect: the picture is the same for every value, in both engines.
     lighting : callable
         :func:`phong_lighting` (default), :func:`persp_lighting` or any function with their
         signature ``(normals, view, light, color, color2, alpha, material)`` returning an

@@ -1080,16 +1080,20 @@ impl Band {
                         acc[d] = c[d] * NS as f32;
                     }
                 } else {
-                    for s in 0..NS {
-                        let mut c = base(s);
-                        for (_, fc, m) in &list {
-                            if m & (1 << s) != 0 {
-                                let t = 1.0 - fc[3];
-                                for d in 0..4 {
-                                    c[d] = fc[d] + c[d] * t;
-                                }
+                    // All samples at once, branch-free: a fragment that misses a sample adds
+                    // 0 and keeps 1 (exactly the sample's colour).
+                    let mut cs = [base(0), base(1), base(2), base(3)];
+                    for (_, fc, m) in &list {
+                        let t = 1.0 - fc[3];
+                        for (s, c) in cs.iter_mut().enumerate() {
+                            let on = (m >> s) & 1 != 0;
+                            let (add, keep) = if on { (*fc, t) } else { ([0.0; 4], 1.0) };
+                            for d in 0..4 {
+                                c[d] = add[d] + c[d] * keep;
                             }
                         }
+                    }
+                    for c in &cs {
                         for d in 0..4 {
                             acc[d] += c[d];
                         }

@@ -254,7 +254,7 @@ impl<'a> Lighter<'a> {
     }
 
     /// The lit colour of triangle `i` with unit normal `nn`.
-    #[inline]
+    #[inline(always)]
     pub fn at_normal(&self, i: usize, nn: Vec3) -> [f64; 4] {
         let (m, v, l, h, li) = (self.m, self.v, self.l, self.h, self.li);
         let front = dot(nn, v) > 0.0;

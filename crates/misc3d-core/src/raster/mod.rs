@@ -325,40 +325,52 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 // Opaque triangles roughly front to back (a counting sort of the band's copies
                 // on their nearest depth), so hidden ones are rejected before their setup.
                 let mut sorted = std::mem::take(&mut band.sorted);
-                let mut opaque = std::mem::take(&mut band.opaque);
+                let mut qs = std::mem::take(&mut band.buckets);
                 let mut counts = [0u32; NBUCKET + 1];
-                opaque.clear();
+                let mut first = None;
+                let mut n_translucent = 0usize;
+                qs.clear();
                 for t in tri_bins.band(b) {
                     if t.color[3] == 255 {
-                        counts[bucket(t) + 1] += 1;
-                        opaque.push(*t);
+                        let q = bucket(t);
+                        counts[q + 1] += 1;
+                        qs.push(q as u16);
+                        first.get_or_insert(*t);
+                    } else {
+                        n_translucent += 1;
                     }
                 }
-                if let Some(&first) = opaque.first() {
+                if let Some(first) = first {
                     for q in 0..NBUCKET {
                         counts[q + 1] += counts[q];
                     }
                     sorted.clear();
-                    sorted.resize(opaque.len(), first);
-                    for t in &opaque {
-                        let q = bucket(t);
-                        sorted[counts[q] as usize] = *t;
-                        counts[q] += 1;
+                    sorted.resize(qs.len(), first);
+                    let mut k = 0;
+                    for t in tri_bins.band(b) {
+                        if t.color[3] == 255 {
+                            let q = qs[k] as usize;
+                            k += 1;
+                            sorted[counts[q] as usize] = *t;
+                            counts[q] += 1;
+                        }
                     }
                     for t in &sorted {
                         band.tri(t, true);
                     }
                 }
                 band.sorted = sorted;
-                band.opaque = opaque;
+                band.buckets = qs;
                 for d in disc_bins.band(b) {
                     if d.color[3] == 255 {
                         band.disc(d, true);
                     }
                 }
-                for t in tri_bins.band(b) {
-                    if t.color[3] != 255 {
-                        band.tri(t, false);
+                if n_translucent > 0 {
+                    for t in tri_bins.band(b) {
+                        if t.color[3] != 255 {
+                            band.tri(t, false);
+                        }
                     }
                 }
                 for d in disc_bins.band(b) {
@@ -605,7 +617,7 @@ struct Band {
     frags: Vec<Frag>,
     grouped: Vec<Frag>,
     sorted: Vec<Tri>,
-    opaque: Vec<Tri>,
+    buckets: Vec<u16>,
 }
 
 const NBUCKET: usize = 256;
@@ -623,7 +635,7 @@ thread_local! {
         frags: Vec::new(),
         grouped: Vec::new(),
         sorted: Vec::new(),
-        opaque: Vec::new(),
+        buckets: Vec::new(),
     }) };
 }
 

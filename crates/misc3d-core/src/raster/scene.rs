@@ -433,24 +433,84 @@ impl Prepared {
             };
             [p[0], p[1], key]
         };
-        // Mean z per face, and the scene's largest (depth cueing).
-        let zmeans: Vec<Vec<f64>> = self
-            .meshes
+        // Per mesh, in one pass over the faces where possible: the mean z of each face and its
+        // lit, quantised colour (before depth cueing, which needs the scene's largest mean z).
+        let mut staged: Vec<(Vec<f64>, Option<Vec<[u8; 4]>>)> =
+            Vec::with_capacity(self.meshes.len());
+        for m in &mut self.meshes {
+            let v = &m.shaded.vertices;
+            let faces = &m.shaded.faces;
+            let n = faces.len();
+            let zmean = |f: &[u32; 3]| {
+                (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0
+            };
+            let zms = || -> Vec<f64> { faces.par_iter().map(zmean).collect() };
+            if !(opts.fill && m.fill) {
+                staged.push((zms(), None));
+                continue;
+            }
+            let view = [0.0, 0.0, 1.0];
+            match std::mem::replace(&mut m.lit, Lit::No) {
+                Lit::No => return Err(Error::value("lighting", "the scene has not been lit")),
+                Lit::Colors(lit) => staged.push((zms(), Some(lit))),
+                Lit::Builtin(kind, light) if m.flat => {
+                    // Face normal, lighting and quantising with the mean z.
+                    let l = Lighter::with_count(
+                        kind,
+                        &[],
+                        n,
+                        view,
+                        light,
+                        &m.color,
+                        m.color2.as_deref(),
+                        &m.alpha,
+                        m.material,
+                    )?;
+                    let mut zm = vec![0.0; n];
+                    let mut q = vec![[0u8; 4]; n];
+                    zm.par_iter_mut()
+                        .zip(q.par_iter_mut())
+                        .zip(faces.par_iter())
+                        .enumerate()
+                        .for_each(|(i, ((z, c), f))| {
+                            *z = zmean(f);
+                            let nn = lighting::face_normal_nan(
+                                v[f[0] as usize],
+                                v[f[1] as usize],
+                                v[f[2] as usize],
+                            );
+                            *c = quantize4(l.at_normal(i, nn));
+                        });
+                    staged.push((zm, Some(q)));
+                }
+                Lit::Builtin(kind, light) => {
+                    // Subdivided meshes light the per-triangle inputs; others the object's own
+                    // (1 or n) colours, without copies.
+                    let normals = &m.shaded.normals;
+                    let inputs = m.shaded.parent.as_ref().map(|_| m.lighting_inputs());
+                    let l = match &inputs {
+                        None => Lighter::new(
+                            kind,
+                            normals,
+                            view,
+                            light,
+                            &m.color,
+                            m.color2.as_deref(),
+                            &m.alpha,
+                            m.material,
+                        )?,
+                        Some((c, c2, a)) => {
+                            Lighter::new(kind, normals, view, light, c, Some(c2), a, m.material)?
+                        }
+                    };
+                    let q = (0..n).into_par_iter().map(|i| quantize4(l.at(i))).collect();
+                    staged.push((zms(), Some(q)));
+                }
+            }
+        }
+        let mut zmax = staged
             .iter()
-            .map(|m| {
-                let v = &m.shaded.vertices;
-                m.shaded
-                    .faces
-                    .par_iter()
-                    .map(|f| {
-                        (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0
-                    })
-                    .collect()
-            })
-            .collect();
-        let mut zmax = zmeans
-            .iter()
-            .map(|zm| {
+            .map(|(zm, _)| {
                 zm.par_iter()
                     .copied()
                     .filter(|z| !z.is_nan())
@@ -480,83 +540,23 @@ impl Prepared {
             }
         };
         let mut pic = Picture::default();
-        for (m, zm) in self.meshes.iter_mut().zip(zmeans) {
-            let verts: Vec<Vec3> = m.shaded.vertices.par_iter().map(|&v| project(v)).collect();
+        for (m, (zm, q)) in self.meshes.iter_mut().zip(staged) {
+            // The view coordinates become the picture's (in place; a no-op without
+            // perspective), the faces move into it.
+            let mut verts = std::mem::take(&mut m.shaded.vertices);
+            if d > 0.0 {
+                verts.par_iter_mut().for_each(|v| *v = project(*v));
+            }
             let faces = std::mem::take(&mut m.shaded.faces);
             let n = faces.len();
             let (fill, mesh) = if !opts.fill {
                 (None, Some(vec![quantize4(opts.col_mesh)]))
-            } else if m.fill {
-                let fill: Vec<[u8; 4]> = match &m.lit {
-                    Lit::No => return Err(Error::value("lighting", "the scene has not been lit")),
-                    Lit::Colors(lit) => lit
-                        .par_iter()
+            } else if let Some(mut fill) = q {
+                if depth > 0.0 {
+                    fill.par_iter_mut()
                         .zip(zm.par_iter())
-                        .map(|(&c, &z)| cue(c, z))
-                        .collect(),
-                    Lit::Builtin(kind, light) => {
-                        let view = [0.0, 0.0, 1.0];
-                        if m.flat {
-                            // One pass: face normal, lighting, quantising, depth cueing.
-                            let l = Lighter::with_count(
-                                *kind,
-                                &[],
-                                n,
-                                view,
-                                *light,
-                                &m.color,
-                                m.color2.as_deref(),
-                                &m.alpha,
-                                m.material,
-                            )?;
-                            let v = &m.shaded.vertices;
-                            faces
-                                .par_iter()
-                                .zip(zm.par_iter())
-                                .enumerate()
-                                .map(|(i, (f, &z))| {
-                                    let nn = lighting::face_normal_nan(
-                                        v[f[0] as usize],
-                                        v[f[1] as usize],
-                                        v[f[2] as usize],
-                                    );
-                                    cue(quantize4(l.at_normal(i, nn)), z)
-                                })
-                                .collect()
-                        } else {
-                            // Subdivided meshes light the per-triangle inputs; others the
-                            // object's own (1 or n) colours, without copies.
-                            let normals = &m.shaded.normals;
-                            let inputs = m.shaded.parent.as_ref().map(|_| m.lighting_inputs());
-                            let l = match &inputs {
-                                None => Lighter::new(
-                                    *kind,
-                                    normals,
-                                    view,
-                                    *light,
-                                    &m.color,
-                                    m.color2.as_deref(),
-                                    &m.alpha,
-                                    m.material,
-                                )?,
-                                Some((c, c2, a)) => Lighter::new(
-                                    *kind,
-                                    normals,
-                                    view,
-                                    *light,
-                                    c,
-                                    Some(c2),
-                                    a,
-                                    m.material,
-                                )?,
-                            };
-                            zm.par_iter()
-                                .enumerate()
-                                .map(|(i, &z)| cue(quantize4(l.at(i)), z))
-                                .collect()
-                        }
-                    }
-                };
+                        .for_each(|(c, &z)| *c = cue(*c, z));
+                }
                 let mesh = m.col_mesh.as_ref().map(|cm| {
                     if cm.len() == 1 {
                         vec![quantize4(cm[0])]

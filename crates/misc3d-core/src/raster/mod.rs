@@ -143,7 +143,11 @@ const LIMIT: f64 = 1_048_576.0; // 2^20 px: beyond that a vertex is dropped (ove
 #[inline]
 fn fixed(p: f64) -> Option<i32> {
     if p.is_finite() && p.abs() < LIMIT {
-        Some((p * SUB as f64).round() as i32)
+        // `round()` (half away from zero) without the libm call: `q - trunc(q)` is exact here.
+        let q = p * SUB as f64;
+        let t = q as i32;
+        let frac = q - t as f64;
+        Some(t + (frac >= 0.5) as i32 - (frac <= -0.5) as i32)
     } else {
         None
     }
@@ -269,11 +273,13 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     let nb = h.div_ceil(BAND);
     let tri_rows = |t: &Tri| -> Option<(usize, usize)> {
         // The rows and columns of pixels with samples the box can contain.
-        let y0 = (*t.y.iter().min().unwrap() as i64 + LO).div_euclid(SUB);
-        let y1 = (*t.y.iter().max().unwrap() as i64 - HI).div_euclid(SUB);
-        let x0 = (*t.x.iter().min().unwrap() as i64 + LO).div_euclid(SUB);
-        let x1 = (*t.x.iter().max().unwrap() as i64 - HI).div_euclid(SUB);
-        if y1 < y0.max(0) || y0 >= h as i64 || x1 < x0.max(0) || x0 >= w as i64 {
+        // (|coordinates| < 2^28: i32, and `>>` is floor division.)
+        let (lo, hi, sh) = (LO as i32, HI as i32, SUB.trailing_zeros());
+        let y0 = (t.y[0].min(t.y[1]).min(t.y[2]) + lo) >> sh;
+        let y1 = (t.y[0].max(t.y[1]).max(t.y[2]) - hi) >> sh;
+        let x0 = (t.x[0].min(t.x[1]).min(t.x[2]) + lo) >> sh;
+        let x1 = (t.x[0].max(t.x[1]).max(t.x[2]) - hi) >> sh;
+        if y1 < y0.max(0) || y0 >= h as i32 || x1 < x0.max(0) || x0 >= w as i32 {
             return None;
         }
         let b0 = y0.max(0) as usize / BAND;
@@ -407,9 +413,12 @@ impl<T: Copy + Send + Sync> Bins<T> {
             .into_par_iter()
             .map(|c| {
                 let ids = (c * CHUNK) as u32..(n.min((c + 1) * CHUNK)) as u32;
-                let r: Vec<(T, (usize, usize))> = ids.filter_map(&make).collect();
+                let r: Vec<(T, u32, u32)> = ids
+                    .filter_map(|g| make(g).map(|(t, (b0, b1))| (t, b0 as u32, b1 as u32)))
+                    .collect();
                 let mut off = vec![0u32; nb + 1];
-                for &(_, (b0, b1)) in &r {
+                for &(_, b0, b1) in &r {
+                    let (b0, b1) = (b0 as usize, b1 as usize);
                     for o in &mut off[b0 + 1..=b1 + 1] {
                         *o += 1;
                     }
@@ -422,8 +431,8 @@ impl<T: Copy + Send + Sync> Bins<T> {
                 if let Some(first) = r.first() {
                     out.resize(off[nb] as usize, first.0);
                 }
-                for &(t, (b0, b1)) in &r {
-                    for f in &mut fill[b0..=b1] {
+                for &(t, b0, b1) in &r {
+                    for f in &mut fill[b0 as usize..=b1 as usize] {
                         out[*f as usize] = t;
                         *f += 1;
                     }

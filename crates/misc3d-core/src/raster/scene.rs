@@ -364,6 +364,10 @@ pub fn prepare(
     })
 }
 
+/// A mesh while composing: the mean z of each face and, for filled meshes, the lit, quantised
+/// colour of each face (before depth cueing).
+type Staged = (Vec<f64>, Option<Vec<[u8; 4]>>);
+
 /// Options of [`Prepared::compose`].
 #[derive(Debug, Clone, Copy)]
 pub struct ComposeOptions {
@@ -435,8 +439,7 @@ impl Prepared {
         };
         // Per mesh, in one pass over the faces where possible: the mean z of each face and its
         // lit, quantised colour (before depth cueing, which needs the scene's largest mean z).
-        let mut staged: Vec<(Vec<f64>, Option<Vec<[u8; 4]>>)> =
-            Vec::with_capacity(self.meshes.len());
+        let mut staged: Vec<Staged> = Vec::with_capacity(self.meshes.len());
         for m in &mut self.meshes {
             let v = &m.shaded.vertices;
             let faces = &m.shaded.faces;

@@ -96,8 +96,8 @@ pub fn screen_matrix(screen: &[(Axis, f64)], p: &Mat4) -> Mat4 {
 /// Data ranges `[min, max]` per axis.
 pub type Ranges = [[f64; 2]; 3];
 
-/// misc3d's `makeViewTransform`: maps each axis' range to [−1, 1] (y to ±aspect[0], z to
-/// ±aspect[1]); with `scale = false` one common factor keeps the aspect ratios. Then
+/// misc3d's `makeViewTransform`: maps each axis' range to [−1, 1] (y to ±`aspect[0]`, z to
+/// ±`aspect[1]`); with `scale = false` one common factor keeps the aspect ratios. Then
 /// `trans3dMat(screen, r_mat · A)`.
 pub fn view_transform(
     ranges: &Ranges,

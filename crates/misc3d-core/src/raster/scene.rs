@@ -2,9 +2,11 @@
 //! function can run between them:
 //!
 //! 1. [`scene_ranges`] and [`make_view`]: data ranges and the view transform;
-//! 2. [`prepare`]: vertices to view coordinates, `smooth` normals (misc3d's `lightTriangles`);
-//! 3. [`Prepared::light_builtin`] or [`Prepared::set_lit`]: one lit colour per triangle;
-//! 4. [`Prepared::compose`]: perspective, depth cueing, wire colours → a [`Picture`].
+//! 2. [`prepare`]: vertices to view coordinates, `smooth` normals (misc3d's `lightTriangles`;
+//!    flat normals, `smooth` 0, are computed later where they are used);
+//! 3. [`Prepared::light_builtin`] (a built-in function, evaluated by `compose`) or
+//!    [`Prepared::set_lit`] (colours from a user's function): one lit colour per triangle;
+//! 4. [`Prepared::compose`]: lighting, perspective, depth cueing, wire colours → a [`Picture`].
 
 use super::{Picture, PointLayer, TriLayer};
 use crate::error::{Error, Result};
@@ -280,7 +282,8 @@ pub struct Prepared {
     pub points: Vec<PreparedPoints>,
 }
 
-/// Transforms every object into view coordinates and computes its lighting normals.
+/// Transforms every object into view coordinates and computes its lighting normals (for
+/// `smooth` > 0; flat normals are computed when lighting, see [`PreparedMesh::normals`]).
 pub fn prepare(
     meshes: &[MeshInput<'_>],
     points: &[PointsInput<'_>],

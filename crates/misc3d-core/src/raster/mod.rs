@@ -700,6 +700,35 @@ impl Band {
     }
 
     fn tri(&mut self, t: &Tri, opaque: bool) {
+        // Early rejection first (most triangles of a deep scene end here): the pixels whose
+        // samples (at 1/8..7/8 of a pixel) the box can contain are all covered by nearer samples.
+        // (|coordinates| < 2^28: i32, and `>>` is floor division.)
+        let (lo, hi, sh) = (LO as i32, HI as i32, SUB.trailing_zeros());
+        let px0 = ((t.x[0].min(t.x[1]).min(t.x[2]) + lo) >> sh).max(0);
+        let px1 = ((t.x[0].max(t.x[1]).max(t.x[2]) - hi) >> sh).min(self.w as i32 - 1);
+        let py0 = ((t.y[0].min(t.y[1]).min(t.y[2]) + lo) >> sh).max(self.y0 as i32);
+        let py1 =
+            ((t.y[0].max(t.y[1]).max(t.y[2]) - hi) >> sh).min((self.y0 + self.rows) as i32 - 1);
+        if px0 > px1 || py0 > py1 {
+            return;
+        }
+        let kmax = t.k[0].max(t.k[1]).max(t.k[2]);
+        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 {
+            let mut visible = false;
+            let (c0, c1) = (px0 as usize, px1 as usize + 1);
+            for py in py0 as usize..py1 as usize + 1 {
+                let row = (py - self.y0) * self.w;
+                for &z in &self.zmin[row + c0..row + c1] {
+                    visible |= kmax >= z;
+                }
+                if visible {
+                    break;
+                }
+            }
+            if !visible {
+                return;
+            }
+        }
         let (mut x, mut y, mut k) = (
             t.x.map(|v| v as i64),
             t.y.map(|v| v as i64),
@@ -716,7 +745,6 @@ impl Band {
         }
         let (xmin, xmax) = (*x.iter().min().unwrap(), *x.iter().max().unwrap());
         let (ymin, ymax) = (*y.iter().min().unwrap(), *y.iter().max().unwrap());
-        // The pixels whose samples (at 1/8..7/8 of a pixel) the box can contain.
         let px0 = (xmin + LO).div_euclid(SUB).max(0);
         let px1 = (xmax - HI).div_euclid(SUB).min(self.w as i64 - 1);
         let py0 = (ymin + LO).div_euclid(SUB).max(self.y0 as i64);
@@ -725,24 +753,6 @@ impl Band {
             .min((self.y0 + self.rows) as i64 - 1);
         if px0 > px1 || py0 > py1 {
             return;
-        }
-        // Early rejection: the whole box is already covered by nearer samples.
-        let kmax = k[0].max(k[1]).max(k[2]) as f32;
-        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 {
-            let mut visible = false;
-            let (c0, c1) = (px0 as usize, px1 as usize + 1);
-            for py in py0 as usize..py1 as usize + 1 {
-                let row = (py - self.y0) * self.w;
-                for &z in &self.zmin[row + c0..row + c1] {
-                    visible |= kmax >= z;
-                }
-                if visible {
-                    break;
-                }
-            }
-            if !visible {
-                return;
-            }
         }
         // Edge functions relative to the origin O of the clipped box, E(p) = A (p.x - O.x) +
         // B (p.y - O.y) + C, positive inside; the top-left rule is folded into C.

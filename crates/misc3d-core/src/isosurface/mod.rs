@@ -27,6 +27,16 @@ use crate::error::{Error, Result};
 pub trait Sample: Copy + Send + Sync {
     /// The value as `f64`.
     fn to_f64(self) -> f64;
+
+    /// The sign codes of a row: bit 0 set where the value is above `level`, bit 1 where it
+    /// is not NaN.
+    #[inline]
+    fn codes(row: &[Self], level: f64, out: &mut [u8]) {
+        for (o, &v) in out.iter_mut().zip(row) {
+            let r = v.to_f64() - level;
+            *o = (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1);
+        }
+    }
 }
 
 macro_rules! sample {
@@ -39,7 +49,27 @@ macro_rules! sample {
         }
     )*};
 }
-sample!(f32, f64, i8, i16, i32, i64, u8, u16, u32, u64);
+sample!(f64, i8, i16, i32, i64, u8, u16, u32, u64);
+
+impl Sample for f32 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+
+    /// Compares in `f32` (twice the lanes, no conversions): `v > level` exactly when `v` is
+    /// above the largest `f32` not above `level`.
+    #[inline]
+    fn codes(row: &[f32], level: f64, out: &mut [u8]) {
+        let mut a = level as f32;
+        if f64::from(a) > level {
+            a = a.next_down();
+        }
+        for (o, &v) in out.iter_mut().zip(row) {
+            *o = (v > a) as u8 | ((!v.is_nan() as u8) << 1);
+        }
+    }
+}
 
 impl Sample for bool {
     #[inline(always)]
@@ -144,7 +174,8 @@ pub fn contour<T: Sample>(
         fast,
         mask: mask.map(|m| m.permuted_axes(perm)),
         g: perm.map(|a| grids[a]),
-        perm,
+        inv2: perm.map(|a| central_reciprocals(grids[a])),
+        inv_perm: [0, 1, 2].map(|b| perm.iter().position(|&a| a == b).unwrap_or(b)),
         n: perm.map(|a| dims[a]),
         level,
         flip: !odd.is_multiple_of(2),
@@ -161,7 +192,10 @@ struct Ctx<'a, T> {
     fast: Option<(&'a [T], [usize; 3])>,
     mask: Option<ArrayView3<'a, bool>>,
     g: [&'a [f64]; 3],
-    perm: [usize; 3],
+    /// `1 / (g[i + 1] - g[i - 1])` per internal axis (0 at the ends): central differences.
+    inv2: [Vec<f64>; 3],
+    /// Output axis -> internal axis (internal axis `a` is the volume's axis `perm[a]`).
+    inv_perm: [usize; 3],
     n: [usize; 3],
     level: f64,
     flip: bool,
@@ -171,28 +205,106 @@ struct Ctx<'a, T> {
 struct ChunkOut {
     verts: Vec<[f32; 3]>,
     norms: Vec<[f32; 3]>,
+    /// Triangles; an index with [`FOREIGN`] set is a vertex of the next chunk's first plane
+    /// (its rank there: that chunk creates those vertices first, in rank order).
     faces: Vec<[u32; 3]>,
-    /// (key, local index) of the vertices on the chunk's first plane's x/y edges (sorted).
-    bottom: Vec<(u64, u32)>,
-    /// Keys of the next chunk's first-plane edges referenced here (`FOREIGN | position`).
-    foreign: Vec<u64>,
 }
 
-/// Gradients of the grid points of two planes (slot = plane parity), stamped with the plane.
-/// (Value and stamp side by side: one cache line per look-up.)
-struct GradCache {
-    val: [Vec<([f64; 3], u32)>; 2],
+impl ChunkOut {
+    fn bytes(&self) -> usize {
+        self.verts.capacity() * 12 + self.norms.capacity() * 12 + self.faces.capacity() * 12
+    }
+    /// A cleared output with capacity from earlier calls, when one is pooled.
+    fn pooled() -> ChunkOut {
+        OUT_POOL
+            .lock()
+            .ok()
+            .and_then(|mut p| p.pop())
+            .unwrap_or_default()
+    }
+    /// Returns cleared outputs to the pool, keeping at most [`POOL_BYTES`] of them.
+    fn recycle(outs: Vec<ChunkOut>) {
+        let Ok(mut pool) = OUT_POOL.lock() else {
+            return;
+        };
+        let mut total: usize = pool.iter().map(ChunkOut::bytes).sum();
+        for mut o in outs {
+            let b = o.bytes();
+            if total + b > POOL_BYTES {
+                continue;
+            }
+            total += b;
+            o.verts.clear();
+            o.norms.clear();
+            o.faces.clear();
+            pool.push(o);
+        }
+    }
+}
+
+/// Chunk outputs kept between calls with their capacity, so that repeated contouring (a
+/// level slider, one level after another) writes into memory that is already mapped instead
+/// of page-faulting its way through fresh allocations, and chunks grow without copies.
+static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::new());
+/// The most memory [`OUT_POOL`] keeps.
+const POOL_BYTES: usize = 96 << 20;
+
+/// The vertex ids of one family of edges (the x or y edges of a plane, or the z edges of a
+/// slab): a bitmap of the edges that carry a vertex, row by row, with running counts, so that
+/// an edge's id is `base + rank` (its rank among the marked edges in row-major order). The
+/// owner creates the vertices in that order; cells find them in O(1) without a lookup table.
+#[derive(Default)]
+struct EdgeIds {
+    bits: Vec<u64>,
+    /// Marked edges before each word.
+    before: Vec<u32>,
+    /// Marked edges in all.
+    count: u32,
+}
+
+impl EdgeIds {
+    #[inline(always)]
+    fn rank(&self, w: usize, b: usize) -> u32 {
+        self.before[w] + (self.bits[w] & ((1u64 << b) - 1)).count_ones()
+    }
+    /// Sets the running counts from the bits.
+    fn finish(&mut self) {
+        self.before.clear();
+        let mut n = 0u32;
+        for &w in &self.bits {
+            self.before.push(n);
+            // (Most words are empty; `count_ones` is a dozen instructions without POPCNT.)
+            if w != 0 {
+                n += w.count_ones();
+            }
+        }
+        self.count = n;
+    }
+}
+
+/// The ids of a plane's x and y edge vertices.
+#[derive(Default)]
+struct PlaneIds {
+    x: EdgeIds,
+    y: EdgeIds,
+    /// The chunk-local id of the first x vertex (y vertices follow the x ones), or `FOREIGN`
+    /// when the plane belongs to the next chunk (ids are then `FOREIGN | rank`).
+    base: u32,
 }
 
 /// Per-worker scratch, reused across chunks.
 struct Scratch {
-    grad: GradCache,
-    signs: [Vec<u8>; 2],
-    uni: [Vec<u8>; 2],
-    /// Vertex of the x, y and z edge from each grid point, by plane parity (z edges: the
-    /// plane they start from), side by side for locality.
-    edges: [Vec<[u32; 3]>; 2],
-    touched: [Vec<(u8, u32)>; 2],
+    /// Sign codes of three planes (slot = plane % 3: the slab's two and the next one, read
+    /// ahead so that the gradients' reads of plane k + 2 find it in cache).
+    signs: [Vec<u8>; 3],
+    uni: [Vec<u8>; 3],
+    /// Whether every point of the plane in that slot is valid (no NaN, not masked).
+    valid: [bool; 3],
+    /// Vertex ids of the x/y edges of the slab's two planes (slot = plane parity).
+    planes: [PlaneIds; 2],
+    /// Vertex ids of the slab's z edges.
+    z: EdgeIds,
+    z_base: u32,
     cells: Vec<(usize, u8)>,
     faces_per_slab: usize,
 }
@@ -201,23 +313,95 @@ impl Scratch {
     fn new(ni: usize, nj: usize) -> Self {
         let p = ni * nj;
         Scratch {
-            grad: GradCache {
-                val: [vec![([0.0; 3], 0); p], vec![([0.0; 3], 0); p]],
-            },
-            signs: [vec![0; p], vec![0; p]],
-            uni: [vec![0; nj], vec![0; nj]],
-            edges: [vec![[NONE; 3]; p], vec![[NONE; 3]; p]],
-            touched: [vec![], vec![]],
+            signs: [vec![0; p], vec![0; p], vec![0; p]],
+            uni: [vec![0; nj], vec![0; nj], vec![0; nj]],
+            valid: [true; 3],
+            planes: [PlaneIds::default(), PlaneIds::default()],
+            z: EdgeIds::default(),
+            z_base: 0,
             cells: vec![],
             faces_per_slab: 0,
         }
     }
-    fn reset_plane(&mut self, slot: usize) {
-        for &(axis, idx) in &self.touched[slot] {
-            self.edges[slot][idx as usize][axis as usize] = NONE;
+}
+
+/// Whether the cell at `(i, j)` of the slab between sign planes `lo` and `hi` (rows of `ni`
+/// codes) has eight valid corners.
+#[inline]
+fn cell_valid(lo: &[u8], hi: &[u8], ni: usize, i: usize, j: usize) -> bool {
+    let at = |s: &[u8], ii: usize, jj: usize| s[jj * ni + ii] & 2 != 0;
+    [lo, hi]
+        .iter()
+        .all(|s| at(s, i, j) && at(s, i + 1, j) && at(s, i, j + 1) && at(s, i + 1, j + 1))
+}
+
+/// Bit 0 of each of the eight bytes of `v` (the others zero), gathered into the low byte.
+#[inline(always)]
+fn gather_bits(v: u64) -> u64 {
+    v.wrapping_mul(0x0102_0408_1020_4080) >> 56
+}
+
+/// Marks, row by row, the edges from point `(i, j)` of plane `a` to the point `off` codes
+/// further in plane `b` (x edges: `a == b`, `off == 1`; y edges: `off == ni`; z edges: the
+/// next plane, `off == 0`) whose ends are valid and on opposite sides of the level. Rows with
+/// `uniform(j)` have none. `used(i, j)` (only asked when `all_valid` is false) says whether a
+/// valid cell touches the edge: edges that no cell contours carry no vertex.
+#[allow(clippy::too_many_arguments)]
+fn mark_edges(
+    ids: &mut EdgeIds,
+    a: &[u8],
+    b: &[u8],
+    ni: usize,
+    rows: usize,
+    cols: usize,
+    off: usize,
+    all_valid: bool,
+    uniform: impl Fn(usize) -> bool,
+    used: impl Fn(usize, usize) -> bool,
+) {
+    const LOW: u64 = 0x0101_0101_0101_0101;
+    let wpr = ni.div_ceil(64);
+    ids.bits.clear();
+    ids.bits.resize(wpr * rows.max(1), 0);
+    for j in 0..rows {
+        if uniform(j) {
+            continue;
         }
-        self.touched[slot].clear();
+        let (ra, rb) = (
+            &a[j * ni..j * ni + cols],
+            &b[j * ni + off..j * ni + off + cols],
+        );
+        let words = &mut ids.bits[j * wpr..(j + 1) * wpr];
+        for (word, (ca, cb)) in words.iter_mut().zip(ra.chunks(64).zip(rb.chunks(64))) {
+            let mut w = 0u64;
+            let (xa, ya) = (ca.chunks_exact(8), cb.chunks_exact(8));
+            let (ra8, rb8) = (xa.remainder(), ya.remainder());
+            for (t, (x8, y8)) in xa.zip(ya).enumerate() {
+                let x = u64::from_le_bytes(x8.try_into().expect("8 bytes"));
+                let y = u64::from_le_bytes(y8.try_into().expect("8 bytes"));
+                // Per byte: bit 0 differs and bit 1 (valid) set in both.
+                w |= gather_bits((x ^ y) & ((x & y) >> 1) & LOW) << (8 * t);
+            }
+            let t0 = ca.len() - ra8.len();
+            for (t, (&x, &y)) in ra8.iter().zip(rb8).enumerate() {
+                w |= u64::from((x ^ y) & ((x & y) >> 1) & 1) << (t0 + t);
+            }
+            *word = w;
+        }
+        if !all_valid {
+            for (wi, word) in words.iter_mut().enumerate() {
+                let mut rest = *word;
+                while rest != 0 {
+                    let t = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    if !used(wi * 64 + t, j) {
+                        *word &= !(1u64 << t);
+                    }
+                }
+            }
+        }
     }
+    ids.finish();
 }
 
 impl<T: Sample> Ctx<'_, T> {
@@ -229,37 +413,42 @@ impl<T: Sample> Ctx<'_, T> {
         }
     }
 
+    /// The field's gradient at grid point `p`: central differences inside the grid, one-sided
+    /// (or 0) at the walls and next to NaNs.
+    #[inline(always)]
     fn grad(&self, p: [usize; 3]) -> [f64; 3] {
-        let mut g = [0.0; 3];
         let inside = p[0] > 0
             && p[0] + 1 < self.n[0]
             && p[1] > 0
             && p[1] + 1 < self.n[1]
             && p[2] > 0
             && p[2] + 1 < self.n[2];
-        // Fastest path: central differences inside a contiguous volume, read straight from
-        // memory (same arithmetic as the general path below, so the same bits).
+        // Fast path: central differences inside a contiguous volume, read straight from
+        // memory (the same arithmetic as `grad_slow`'s central differences, so the same bits).
         if let (true, Some((d, st))) = (inside, self.fast) {
             let b = p[0] * st[0] + p[1] * st[1] + p[2] * st[2];
-            let lev = self.level;
-            for (a, ga) in g.iter_mut().enumerate() {
-                let x = self.g[a];
-                let hi = d[b + st[a]].to_f64() - lev;
-                let lo = d[b - st[a]].to_f64() - lev;
-                *ga = (hi - lo) / (x[p[a] + 1] - x[p[a] - 1]);
-            }
-            if g.iter().all(|v| v.is_finite()) {
-                return g;
+            let c = |a: usize| (d[b + st[a]].to_f64() - d[b - st[a]].to_f64()) * self.inv2[a][p[a]];
+            let (gx, gy, gz) = (c(0), c(1), c(2));
+            if gx.is_finite() && gy.is_finite() && gz.is_finite() {
+                return [gx, gy, gz];
             }
         }
-        // Fast path: central differences inside the grid.
+        self.grad_slow(p, inside)
+    }
+
+    #[inline(never)]
+    fn grad_slow(&self, p: [usize; 3], inside: bool) -> [f64; 3] {
+        let mut g = [0.0; 3];
         if inside {
+            let raw = |q: [usize; 3]| match self.fast {
+                Some((d, st)) => d[q[0] * st[0] + q[1] * st[1] + q[2] * st[2]].to_f64(),
+                None => self.v[q].to_f64(),
+            };
             for (a, ga) in g.iter_mut().enumerate() {
                 let (mut lo, mut hi) = (p, p);
                 lo[a] -= 1;
                 hi[a] += 1;
-                let x = self.g[a];
-                *ga = (self.r(hi) - self.r(lo)) / (x[p[a] + 1] - x[p[a] - 1]);
+                *ga = (raw(hi) - raw(lo)) * self.inv2[a][p[a]];
             }
             if g.iter().all(|v| v.is_finite()) {
                 return g;
@@ -285,81 +474,66 @@ impl<T: Sample> Ctx<'_, T> {
         g
     }
 
-    /// Position and normal (output axis order) of the point on the edge from `p` along `axis`.
-    fn edge_vertex(&self, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
+    /// Position and unit normal of the point on the edge from `p` along `axis`, in the
+    /// internal axis order (kept in registers: no permuted stores in the hot path).
+    #[inline(always)]
+    fn edge_point(&self, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
         let mut q = p;
         q[axis] += 1;
-        self.edge_vertex_with(axis, p, self.grad(p), self.grad(q))
-    }
-
-    /// [`Self::edge_vertex`] with the endpoint gradients from a per-plane cache.
-    fn edge_vertex_cached(
-        &self,
-        gc: &mut GradCache,
-        axis: usize,
-        p: [usize; 3],
-    ) -> ([f64; 3], [f64; 3]) {
-        let mut q = p;
-        q[axis] += 1;
-        let ni = self.n[0];
-        let mut get = |pt: [usize; 3]| {
-            let (slot, idx, stamp) = (pt[2] & 1, pt[1] * ni + pt[0], pt[2] as u32 + 1);
-            let e = &mut gc.val[slot][idx];
-            if e.1 != stamp {
-                *e = (self.grad(pt), stamp);
-            }
-            e.0
-        };
-        let (g0, g1) = (get(p), get(q));
-        self.edge_vertex_with(axis, p, g0, g1)
-    }
-
-    fn edge_vertex_with(
-        &self,
-        axis: usize,
-        p: [usize; 3],
-        g0: [f64; 3],
-        g1: [f64; 3],
-    ) -> ([f64; 3], [f64; 3]) {
-        let mut q = p;
-        q[axis] += 1;
+        let (g0, g1) = (self.grad(p), self.grad(q));
         let (r0, r1) = (self.r(p), self.r(q));
         let s = r0 / (r0 - r1);
-        let mut pos = [0.0; 3];
-        for a in 0..3 {
+        let at = |a: usize| {
             let x = self.g[a];
-            pos[self.perm[a]] = if a == axis {
+            if a == axis {
                 x[p[a]] + s * (x[p[a] + 1] - x[p[a]])
             } else {
                 x[p[a]]
-            };
-        }
-        let mut nrm = [0.0; 3];
-        for a in 0..3 {
-            nrm[self.perm[a]] = -(g0[a] + s * (g1[a] - g0[a]));
-        }
-        let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
-        if len > 0.0 && len.is_finite() {
-            nrm = nrm.map(|c| c / len);
+            }
+        };
+        let pos = [at(0), at(1), at(2)];
+        let n = |a: usize| -(g0[a] + s * (g1[a] - g0[a]));
+        let (n0, n1, n2) = (n(0), n(1), n(2));
+        let len = (n0 * n0 + n1 * n1 + n2 * n2).sqrt();
+        let nrm = if len > 0.0 && len.is_finite() {
+            let inv = 1.0 / len;
+            [n0 * inv, n1 * inv, n2 * inv]
         } else {
-            nrm = [0.0; 3];
-            nrm[self.perm[axis]] = if r0 > r1 { 1.0 } else { -1.0 };
-        }
+            let d = if r0 > r1 { 1.0 } else { -1.0 };
+            [0, 1, 2].map(|a| if a == axis { d } else { 0.0 })
+        };
         (pos, nrm)
     }
 
-    fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) {
+    /// An internal-order vector in the output axis order, as `f32`.
+    #[inline(always)]
+    fn out(&self, v: [f64; 3]) -> [f32; 3] {
+        let inv = self.inv_perm;
+        [v[inv[0]] as f32, v[inv[1]] as f32, v[inv[2]] as f32]
+    }
+
+    /// Position and normal (output axis order) of the point on the edge from `p` along `axis`.
+    #[inline(always)]
+    fn edge_vertex(&self, axis: usize, p: [usize; 3]) -> ([f32; 3], [f32; 3]) {
+        let (pos, nrm) = self.edge_point(axis, p);
+        (self.out(pos), self.out(nrm))
+    }
+
+    /// The sign codes of plane `k` (bit 0: above the level, bit 1: valid) and per row its
+    /// uniform code (4: mixed); returns whether every point is valid.
+    fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) -> bool {
         let (ni, nj) = (self.n[0], self.n[1]);
         let lev = self.level;
         let code = |v: T| {
             let r = v.to_f64() - lev;
             (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
         };
+        let mut valid = true;
         for j in 0..nj {
             let o = &mut out[j * ni..(j + 1) * ni];
             let row = self.v.slice(s![.., j, k]);
             match row.as_slice() {
-                Some(sl) => o.iter_mut().zip(sl).for_each(|(o, &v)| *o = code(v)),
+                Some(sl) => T::codes(sl, lev, o),
                 None => o
                     .iter_mut()
                     .zip(row.iter())
@@ -372,13 +546,103 @@ impl<T: Sample> Ctx<'_, T> {
                     }
                 }
             }
-            let first = o[0];
-            uni[j] = if o.iter().all(|&x| x == first) {
-                first
-            } else {
-                4
-            };
+            // Branch-free summaries (they vectorise): all codes equal iff AND == OR.
+            let and = o.iter().fold(0xFF, |m, &x| m & x);
+            let or = o.iter().fold(0, |m, &x| m | x);
+            uni[j] = if and == or { and } else { 4 };
+            valid &= and & 2 != 0;
         }
+        valid
+    }
+
+    /// Marks the x and y edges of plane `kk` that carry a vertex (its sign codes and those of
+    /// the planes around it are in `sc.signs`).
+    fn mark_plane(&self, sc: &mut Scratch, kk: usize) {
+        let [ni, nj, nk] = self.n;
+        let near = kk.saturating_sub(1)..(kk + 2).min(nk);
+        let all_valid = near.clone().all(|q| sc.valid[q % 3]);
+        let signs = &sc.signs;
+        let plane = &signs[kk % 3];
+        // Cells (i, j, k') of the slabs beside the plane.
+        let slabs = kk.saturating_sub(1)..kk.min(nk - 2) + 1;
+        let cell = |i: usize, j: usize| {
+            slabs
+                .clone()
+                .any(|k| cell_valid(&signs[k % 3], &signs[(k + 1) % 3], ni, i, j))
+        };
+        let uni = &sc.uni[kk % 3];
+        let pl = &mut sc.planes[kk & 1];
+        let x_used =
+            |i: usize, j: usize| (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| cell(i, jj));
+        let x_uni = |j: usize| uni[j] != 4;
+        mark_edges(
+            &mut pl.x,
+            plane,
+            plane,
+            ni,
+            nj,
+            ni - 1,
+            1,
+            all_valid,
+            x_uni,
+            x_used,
+        );
+        let y_used =
+            |i: usize, j: usize| (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell(ii, j));
+        let y_uni = |j: usize| uni[j] != 4 && uni[j] == uni[j + 1];
+        mark_edges(
+            &mut pl.y,
+            plane,
+            plane,
+            ni,
+            nj - 1,
+            ni,
+            ni,
+            all_valid,
+            y_uni,
+            y_used,
+        );
+    }
+
+    /// Marks the z edges of slab `k` that carry a vertex.
+    fn mark_z(&self, sc: &mut Scratch, k: usize) {
+        let [ni, nj, _] = self.n;
+        let (lo, hi) = (&sc.signs[k % 3], &sc.signs[(k + 1) % 3]);
+        let all_valid = sc.valid[k % 3] && sc.valid[(k + 1) % 3];
+        let used = |i: usize, j: usize| {
+            (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| {
+                (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell_valid(lo, hi, ni, ii, jj))
+            })
+        };
+        let (ulo, uhi) = (&sc.uni[k % 3], &sc.uni[(k + 1) % 3]);
+        let uniform = |j: usize| ulo[j] != 4 && ulo[j] == uhi[j];
+        mark_edges(&mut sc.z, lo, hi, ni, nj, ni, 0, all_valid, uniform, used);
+    }
+
+    /// Creates the vertices of the marked edges of one family (`axis`, from plane `k`), in
+    /// rank order.
+    fn emit(&self, ids: &EdgeIds, out: &mut ChunkOut, axis: usize, k: usize) {
+        let wpr = self.n[0].div_ceil(64);
+        for (wi, &word) in ids.bits.iter().enumerate() {
+            let (j, i0) = (wi / wpr, (wi % wpr) * 64);
+            let mut w = word;
+            while w != 0 {
+                let t = w.trailing_zeros() as usize;
+                w &= w - 1;
+                let (pos, nrm) = self.edge_vertex(axis, [i0 + t, j, k]);
+                out.verts.push(pos);
+                out.norms.push(nrm);
+            }
+        }
+    }
+
+    /// Creates the vertices of plane `kk`'s marked x then y edges; returns the first's id.
+    fn emit_plane(&self, sc: &Scratch, out: &mut ChunkOut, kk: usize) -> u32 {
+        let base = out.verts.len() as u32;
+        let pl = &sc.planes[kk & 1];
+        self.emit(&pl.x, out, 0, kk);
+        self.emit(&pl.y, out, 1, kk);
+        base
     }
 
     fn run(&self) -> IsoMesh {
@@ -401,40 +665,13 @@ impl<T: Sample> Ctx<'_, T> {
                 out
             })
             .collect();
-        // Resolve references to the next chunk's first plane.
-        let mut res: Vec<Vec<(usize, u32)>> = Vec::with_capacity(nchunks);
-        for c in 0..nchunks {
-            let mut r = Vec::with_capacity(outs[c].foreign.len());
-            for fi in 0..outs[c].foreign.len() {
-                let key = outs[c].foreign[fi];
-                let hit = outs
-                    .get(c + 1)
-                    .and_then(|o| o.bottom.binary_search_by_key(&key, |&(k, _)| k).ok())
-                    .map(|pos| outs[c + 1].bottom[pos].1);
-                match hit {
-                    Some(li) => r.push((c + 1, li)),
-                    None => {
-                        let plane = (ni * nj) as u64;
-                        let axis = (key / plane) as usize;
-                        let rem = (key % plane) as usize;
-                        let p = [rem % ni, rem / ni, bounds[c + 1]];
-                        let (pos, nrm) = self.edge_vertex(axis, p);
-                        let o = &mut outs[c];
-                        o.verts.push(pos.map(|x| x as f32));
-                        o.norms.push(nrm.map(|x| x as f32));
-                        r.push((c, (o.verts.len() - 1) as u32));
-                    }
-                }
-            }
-            res.push(r);
-        }
         let mut voff = vec![0usize; nchunks + 1];
         let mut foff = vec![0usize; nchunks + 1];
         for c in 0..nchunks {
             voff[c + 1] = voff[c] + outs[c].verts.len();
             foff[c + 1] = foff[c] + outs[c].faces.len();
         }
-        if nchunks == 1 && res[0].is_empty() {
+        if nchunks == 1 {
             let o = outs.pop().expect("one chunk");
             return IsoMesh {
                 vertices: o.verts,
@@ -459,41 +696,54 @@ impl<T: Sample> Ctx<'_, T> {
                 v.copy_from_slice(&o.verts);
                 n.copy_from_slice(&o.norms);
                 let base = voff[c] as u32;
+                let next = voff[c + 1] as u32;
+                let remap = |x: u32| {
+                    if x & FOREIGN != 0 {
+                        next + (x & !FOREIGN)
+                    } else {
+                        base + x
+                    }
+                };
                 for (d, s) in f.iter_mut().zip(&o.faces) {
-                    *d = s.map(|x| {
-                        if x & FOREIGN != 0 {
-                            let (cc, li) = res[c][(x & !FOREIGN) as usize];
-                            voff[cc] as u32 + li
-                        } else {
-                            base + x
-                        }
-                    });
+                    *d = [remap(s[0]), remap(s[1]), remap(s[2])];
                 }
             });
+        ChunkOut::recycle(outs);
         mesh
     }
 
     fn chunk(&self, sc: &mut Scratch, k0: usize, k1: usize) -> ChunkOut {
         let [ni, nj, nk] = self.n;
-        let mut out = ChunkOut::default();
+        let mut out = ChunkOut::pooled();
         // Reserve from what this worker's previous chunk produced per slab (avoids regrowth).
         let est_f = sc.faces_per_slab * (k1 - k0) * 9 / 8;
         out.faces.reserve(est_f);
         out.verts.reserve(est_f / 2 + 16);
         out.norms.reserve(est_f / 2 + 16);
-        let foreign_plane = if k1 < nk - 1 { k1 } else { usize::MAX };
-        {
-            let (s0, u0) = (&mut sc.signs[k0 & 1], &mut sc.uni[k0 & 1]);
-            self.sign_plane(k0, s0, u0);
+        // Planes k0 - 1 (for the validity of plane k0's edges), k0 and k0 + 1.
+        for kk in k0.saturating_sub(1)..(k0 + 2).min(nk) {
+            let sl = kk % 3;
+            sc.valid[sl] = self.sign_plane(kk, &mut sc.signs[sl], &mut sc.uni[sl]);
         }
+        self.mark_plane(sc, k0);
+        sc.planes[k0 & 1].base = self.emit_plane(sc, &mut out, k0);
         let tb = table::tables();
         for k in k0..k1 {
-            {
-                let sl = (k + 1) & 1;
-                let (s1, u1) = (&mut sc.signs[sl], &mut sc.uni[sl]);
-                self.sign_plane(k + 1, s1, u1);
+            if k + 2 < nk {
+                let sl = (k + 2) % 3;
+                sc.valid[sl] = self.sign_plane(k + 2, &mut sc.signs[sl], &mut sc.uni[sl]);
             }
-            let (lo, hi) = (k & 1, (k + 1) & 1);
+            self.mark_z(sc, k);
+            sc.z_base = out.verts.len() as u32;
+            self.emit(&sc.z, &mut out, 2, k);
+            // The top plane: this chunk's, or the next chunk's first plane.
+            self.mark_plane(sc, k + 1);
+            sc.planes[(k + 1) & 1].base = if k + 1 < k1 || k1 == nk - 1 {
+                self.emit_plane(sc, &mut out, k + 1)
+            } else {
+                FOREIGN
+            };
+            let (lo, hi) = (k % 3, (k + 1) % 3);
             for j in 0..nj - 1 {
                 let u = [
                     sc.uni[lo][j],
@@ -547,15 +797,12 @@ impl<T: Sample> Ctx<'_, T> {
                     cells.push((i, case));
                 }
                 for &(i, case) in &cells {
-                    self.cell(tb, sc, &mut out, [i, j, k], case, k0, foreign_plane);
+                    self.cell(tb, sc, &mut out, [i, j, k], case);
                 }
                 sc.cells = cells;
             }
-            sc.reset_plane(lo);
         }
-        sc.reset_plane(k1 & 1);
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
-        out.bottom.sort_unstable();
         out
     }
 
@@ -567,8 +814,6 @@ impl<T: Sample> Ctx<'_, T> {
         out: &mut ChunkOut,
         p: [usize; 3],
         case: u8,
-        k0: usize,
-        foreign_plane: usize,
     ) {
         let [i, j, k] = p;
         let corner = |c: usize| [i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)];
@@ -622,7 +867,7 @@ impl<T: Sample> Ctx<'_, T> {
             for e in 0..12 {
                 if m & (1 << e) != 0 {
                     let (axis, q) = edge_origin(e, p);
-                    let (pp, nn) = self.edge_vertex(axis, q);
+                    let (pp, nn) = self.edge_point(axis, q);
                     first.get_or_insert(nn);
                     for a in 0..3 {
                         ps[a] += pp[a];
@@ -642,60 +887,57 @@ impl<T: Sample> Ctx<'_, T> {
                 for a in 0..3 {
                     let g = self.g[a];
                     let centre = 0.5 * (g[p[a]] + g[p[a] + 1]);
-                    pos[self.perm[a]] = 0.5 * pos[self.perm[a]] + 0.5 * centre;
+                    pos[a] = 0.5 * pos[a] + 0.5 * centre;
                 }
             }
-            out.verts.push(pos.map(|c| c as f32));
-            out.norms.push(ns.map(|c| (c / len) as f32));
+            out.verts.push(self.out(pos));
+            out.norms.push(self.out(ns.map(|c| c / len)));
             ext[x] = (out.verts.len() - 1) as u32;
         }
-        let [ni, _, _] = self.n;
-        // This cell's edge vertices, each resolved once.
+        // This cell's edge vertices: base + rank among the marked edges of their family.
+        let wpr = self.n[0].div_ceil(64);
         let mut local = [NONE; 12];
-        for t in &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize] {
-            let mut f = [0u32; 3];
-            for (fv, &id) in f.iter_mut().zip(t) {
-                if id >= 12 {
-                    *fv = ext[(id - 12) as usize];
-                    continue;
-                }
-                if local[id as usize] != NONE {
-                    *fv = local[id as usize];
-                    continue;
-                }
-                let (axis, q) = edge_origin(id as usize, p);
-                let flat = q[1] * ni + q[0];
-                let slot = q[2] & 1;
-                let cur = sc.edges[slot][flat][axis];
-                if cur != NONE {
-                    *fv = cur;
-                    local[id as usize] = cur;
-                    continue;
-                }
-                let key = (axis * self.n[0] * self.n[1] + flat) as u64;
-                let idx = if axis < 2 && q[2] == foreign_plane {
-                    out.foreign.push(key);
-                    FOREIGN | (out.foreign.len() - 1) as u32
+        let mut vertex = |id: u8| {
+            if id >= 12 || local[id as usize] != NONE {
+                return;
+            }
+            let (axis, q) = edge_origin(id as usize, p);
+            let (w, b) = (q[1] * wpr + q[0] / 64, q[0] % 64);
+            local[id as usize] = if axis == 2 {
+                debug_assert!(sc.z.bits[w] >> b & 1 == 1, "unmarked z edge {q:?}");
+                sc.z_base + sc.z.rank(w, b)
+            } else {
+                let pl = &sc.planes[q[2] & 1];
+                let fam = if axis == 0 { &pl.x } else { &pl.y };
+                debug_assert!(fam.bits[w] >> b & 1 == 1, "unmarked edge {axis} {q:?}");
+                let r = fam.rank(w, b) + if axis == 0 { 0 } else { pl.x.count };
+                if pl.base == FOREIGN {
+                    FOREIGN | r
                 } else {
-                    let (pp, nn) = self.edge_vertex_cached(&mut sc.grad, axis, q);
-                    out.verts.push(pp.map(|x| x as f32));
-                    out.norms.push(nn.map(|x| x as f32));
-                    let li = (out.verts.len() - 1) as u32;
-                    if axis < 2 && q[2] == k0 && k0 > 0 {
-                        out.bottom.push((key, li));
-                    }
-                    li
-                };
-                sc.edges[slot][flat][axis] = idx;
-                sc.touched[slot].push((axis as u8, flat as u32));
-                *fv = idx;
-                local[id as usize] = idx;
-            }
-            if self.flip {
-                f.swap(1, 2);
-            }
-            out.faces.push(f);
+                    pl.base + r
+                }
+            };
+        };
+        let ts = &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize];
+        for &id in ts.as_flattened() {
+            vertex(id);
         }
+        let id = |i: u8| {
+            if i >= 12 {
+                ext[(i - 12) as usize]
+            } else {
+                local[i as usize]
+            }
+        };
+        let flip = self.flip;
+        out.faces.extend(ts.iter().map(|t| {
+            let (a, b, c) = (id(t[0]), id(t[1]), id(t[2]));
+            if flip {
+                [a, c, b]
+            } else {
+                [a, b, c]
+            }
+        }));
     }
 }
 
@@ -713,6 +955,20 @@ fn edge_origin(e: usize, p: [usize; 3]) -> (usize, [usize; 3]) {
     (axis, q)
 }
 
+/// `1 / (g[i + 1] - g[i - 1])` for the inner points of a grid, 0 at its two ends.
+fn central_reciprocals(g: &[f64]) -> Vec<f64> {
+    let n = g.len();
+    (0..n)
+        .map(|i| {
+            if i > 0 && i + 1 < n {
+                1.0 / (g[i + 1] - g[i - 1])
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
 fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
     let mut out = Vec::with_capacity(off.len() - 1);
     let mut rest = v;
@@ -722,4 +978,50 @@ fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
         rest = b;
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Sample;
+
+    /// The generic codes (the value widened to f64 and compared with the level).
+    fn wide(row: &[f32], level: f64) -> Vec<u8> {
+        row.iter()
+            .map(|&v| {
+                let r = f64::from(v) - level;
+                (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn f32_codes_match_the_f64_comparison() {
+        let mut row: Vec<f32> = vec![f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.0, -0.0];
+        let levels = [
+            0.1,
+            -0.1,
+            1.0 / 3.0,
+            0.0,
+            1e39,
+            -1e39,
+            1e-46,
+            0.5,
+            f64::from(0.1f32),
+        ];
+        for &l in &levels {
+            let a = l as f32;
+            for k in -3i32..=3 {
+                let mut v = a;
+                for _ in 0..k.unsigned_abs() {
+                    v = if k > 0 { v.next_up() } else { v.next_down() };
+                }
+                row.push(v);
+            }
+        }
+        for &l in &levels {
+            let mut out = vec![0u8; row.len()];
+            f32::codes(&row, l, &mut out);
+            assert_eq!(out, wide(&row, l), "level {l}");
+        }
+    }
 }

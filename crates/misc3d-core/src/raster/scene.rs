@@ -2,13 +2,17 @@
 //! function can run between them:
 //!
 //! 1. [`scene_ranges`] and [`make_view`]: data ranges and the view transform;
-//! 2. [`prepare`]: vertices to view coordinates, `smooth` normals (misc3d's `lightTriangles`);
-//! 3. [`Prepared::light_builtin`] or [`Prepared::set_lit`]: one lit colour per triangle;
-//! 4. [`Prepared::compose`]: perspective, depth cueing, wire colours → a [`Picture`].
+//! 2. [`prepare`]: vertices to view coordinates, `smooth` normals (misc3d's `lightTriangles`;
+//!    flat normals, `smooth` 0, are computed later where they are used);
+//! 3. [`Prepared::light_builtin`] (a built-in function, evaluated by `compose`) or
+//!    [`Prepared::set_lit`] (colours from a user's function): one lit colour per triangle;
+//! 4. [`Prepared::compose`]: lighting, perspective, depth cueing, wire colours → a [`Picture`].
 
 use super::{Picture, PointLayer, TriLayer};
 use crate::error::{Error, Result};
-use crate::lighting::{self, check_len, pick, quantize, quantize4, Light, LightingKind, Material};
+use crate::lighting::{
+    self, check_len, pick, quantize, quantize4, Light, Lighter, LightingKind, Material,
+};
 use crate::mesh::Vec3;
 use crate::view::{self, Axis, Mat4, Ranges, View};
 use rayon::prelude::*;
@@ -187,7 +191,20 @@ pub struct PreparedMesh {
     col_mesh: Option<Vec<[f64; 4]>>,
     /// Lighting constants.
     pub material: Material,
-    lit: Option<Vec<[f64; 4]>>,
+    lit: Lit,
+    /// `smooth` 0: the lighting normals are the face normals, computed when needed.
+    flat: bool,
+}
+
+/// How a mesh is lit.
+#[derive(Debug, Clone)]
+enum Lit {
+    /// Not yet.
+    No,
+    /// By a built-in function, evaluated while composing.
+    Builtin(LightingKind, Light),
+    /// Given colours, quantised.
+    Colors(Vec<[u8; 4]>),
 }
 
 impl PreparedMesh {
@@ -198,6 +215,18 @@ impl PreparedMesh {
     /// True without triangles.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// The unit normal of every triangle lit (NaN for degenerate ones).
+    pub fn normals(&self) -> std::borrow::Cow<'_, [Vec3]> {
+        if self.flat {
+            std::borrow::Cow::Owned(lighting::face_normals_nan(
+                &self.shaded.vertices,
+                &self.shaded.faces,
+            ))
+        } else {
+            std::borrow::Cow::Borrowed(&self.shaded.normals)
+        }
     }
 
     #[inline]
@@ -253,7 +282,8 @@ pub struct Prepared {
     pub points: Vec<PreparedPoints>,
 }
 
-/// Transforms every object into view coordinates and computes its lighting normals.
+/// Transforms every object into view coordinates and computes its lighting normals (for
+/// `smooth` > 0; flat normals are computed when lighting, see [`PreparedMesh::normals`]).
 pub fn prepare(
     meshes: &[MeshInput<'_>],
     points: &[PointsInput<'_>],
@@ -270,10 +300,10 @@ pub fn prepare(
         if let Some(cm) = m.col_mesh {
             check_len(cm, n, "col_mesh")?;
         }
+        let nv = m.vertices.len();
         if m.faces
-            .iter()
-            .flatten()
-            .any(|&i| i as usize >= m.vertices.len())
+            .par_iter()
+            .any(|f| f.iter().any(|&i| i as usize >= nv))
         {
             return Err(Error::value(
                 "faces",
@@ -285,7 +315,21 @@ pub fn prepare(
             .into_par_iter()
             .map(|i| view::apply(&mat, m.vertices.get(i)))
             .collect();
-        let shaded = lighting::shade(verts, m.faces.to_vec(), m.smooth, m.color, m.color2);
+        let faces: Vec<[u32; 3]> = m.faces.par_iter().copied().collect();
+        let flat = m.smooth == 0;
+        let shaded = if flat {
+            // Flat normals are computed when lighting (see `PreparedMesh::normals`).
+            lighting::Shaded {
+                vertices: verts,
+                faces,
+                normals: Vec::new(),
+                color: None,
+                color2: None,
+                parent: None,
+            }
+        } else {
+            lighting::shade(verts, faces, m.smooth, m.color, m.color2)
+        };
         out.push(PreparedMesh {
             shaded,
             color: m.color.to_vec(),
@@ -294,7 +338,8 @@ pub fn prepare(
             fill: m.fill,
             col_mesh: m.col_mesh.map(|c| c.to_vec()),
             material: m.material,
-            lit: None,
+            lit: Lit::No,
+            flat,
         });
     }
     let mut pts = Vec::with_capacity(points.len());
@@ -322,6 +367,10 @@ pub fn prepare(
     })
 }
 
+/// A mesh while composing: the mean z of each face and, for filled meshes, the lit, quantised
+/// colour of each face (before depth cueing).
+type Staged = (Vec<f64>, Option<Vec<[u8; 4]>>);
+
 /// Options of [`Prepared::compose`].
 #[derive(Debug, Clone, Copy)]
 pub struct ComposeOptions {
@@ -336,37 +385,13 @@ pub struct ComposeOptions {
 }
 
 impl Prepared {
-    /// Lights every mesh with a built-in lighting function.
+    /// Lights every mesh with a built-in lighting function (evaluated by [`Prepared::compose`],
+    /// one pass per mesh that lights, quantises and depth-cues).
     pub fn light_builtin(&mut self, kind: LightingKind, light: Light) -> Result<()> {
-        self.meshes.iter_mut().try_for_each(|m| {
-            let lit = if m.shaded.parent.is_none() {
-                // No subdivision: the object's own (1 or n) colours, no copies.
-                lighting::light(
-                    kind,
-                    &m.shaded.normals,
-                    [0.0, 0.0, 1.0],
-                    light,
-                    &m.color,
-                    m.color2.as_deref(),
-                    &m.alpha,
-                    m.material,
-                )?
-            } else {
-                let (c, c2, a) = m.lighting_inputs();
-                lighting::light(
-                    kind,
-                    &m.shaded.normals,
-                    [0.0, 0.0, 1.0],
-                    light,
-                    &c,
-                    Some(&c2),
-                    &a,
-                    m.material,
-                )?
-            };
-            m.lit = Some(lit);
-            Ok(())
-        })
+        for m in &mut self.meshes {
+            m.lit = Lit::Builtin(kind, light);
+        }
+        Ok(())
     }
 
     /// Sets the lit colours of mesh `i` (from a user's lighting function): one straight RGBA row
@@ -392,7 +417,7 @@ impl Prepared {
                 "the lighting function returned values outside [0, 1]",
             ));
         }
-        m.lit = Some(colors);
+        m.lit = Lit::Colors(colors.into_iter().map(quantize4).collect());
         Ok(())
     }
 
@@ -415,26 +440,88 @@ impl Prepared {
             };
             [p[0], p[1], key]
         };
-        // Mean z per face, and the scene's largest (depth cueing).
-        let zmeans: Vec<Vec<f64>> = self
-            .meshes
+        // Per mesh, in one pass over the faces where possible: the mean z of each face and its
+        // lit, quantised colour (before depth cueing, which needs the scene's largest mean z).
+        let mut staged: Vec<Staged> = Vec::with_capacity(self.meshes.len());
+        for m in &mut self.meshes {
+            let v = &m.shaded.vertices;
+            let faces = &m.shaded.faces;
+            let n = faces.len();
+            let zmean = |f: &[u32; 3]| {
+                (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0
+            };
+            let zms = || -> Vec<f64> { faces.par_iter().map(zmean).collect() };
+            if !(opts.fill && m.fill) {
+                staged.push((zms(), None));
+                continue;
+            }
+            let view = [0.0, 0.0, 1.0];
+            match std::mem::replace(&mut m.lit, Lit::No) {
+                Lit::No => return Err(Error::value("lighting", "the scene has not been lit")),
+                Lit::Colors(lit) => staged.push((zms(), Some(lit))),
+                Lit::Builtin(kind, light) if m.flat => {
+                    // Face normal, lighting and quantising with the mean z.
+                    let l = Lighter::with_count(
+                        kind,
+                        &[],
+                        n,
+                        view,
+                        light,
+                        &m.color,
+                        m.color2.as_deref(),
+                        &m.alpha,
+                        m.material,
+                    )?;
+                    let mut zm = vec![0.0; n];
+                    let mut q = vec![[0u8; 4]; n];
+                    zm.par_iter_mut()
+                        .zip(q.par_iter_mut())
+                        .zip(faces.par_iter())
+                        .enumerate()
+                        .for_each(|(i, ((z, c), f))| {
+                            *z = zmean(f);
+                            let nn = lighting::face_normal_nan(
+                                v[f[0] as usize],
+                                v[f[1] as usize],
+                                v[f[2] as usize],
+                            );
+                            *c = quantize4(l.at_normal(i, nn));
+                        });
+                    staged.push((zm, Some(q)));
+                }
+                Lit::Builtin(kind, light) => {
+                    // Subdivided meshes light the per-triangle inputs; others the object's own
+                    // (1 or n) colours, without copies.
+                    let normals = &m.shaded.normals;
+                    let inputs = m.shaded.parent.as_ref().map(|_| m.lighting_inputs());
+                    let l = match &inputs {
+                        None => Lighter::new(
+                            kind,
+                            normals,
+                            view,
+                            light,
+                            &m.color,
+                            m.color2.as_deref(),
+                            &m.alpha,
+                            m.material,
+                        )?,
+                        Some((c, c2, a)) => {
+                            Lighter::new(kind, normals, view, light, c, Some(c2), a, m.material)?
+                        }
+                    };
+                    let q = (0..n).into_par_iter().map(|i| quantize4(l.at(i))).collect();
+                    staged.push((zms(), Some(q)));
+                }
+            }
+        }
+        let mut zmax = staged
             .iter()
-            .map(|m| {
-                let v = &m.shaded.vertices;
-                m.shaded
-                    .faces
-                    .par_iter()
-                    .map(|f| {
-                        (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0
-                    })
-                    .collect()
+            .map(|(zm, _)| {
+                zm.par_iter()
+                    .copied()
+                    .filter(|z| !z.is_nan())
+                    .reduce(|| f64::NEG_INFINITY, f64::max)
             })
-            .collect();
-        let mut zmax = zmeans
-            .iter()
-            .flatten()
-            .copied()
-            .filter(|z| !z.is_nan())
             .fold(f64::NEG_INFINITY, f64::max);
         if !zmax.is_finite() {
             zmax = self
@@ -459,22 +546,23 @@ impl Prepared {
             }
         };
         let mut pic = Picture::default();
-        for (m, zm) in self.meshes.iter_mut().zip(zmeans) {
-            let verts: Vec<Vec3> = m.shaded.vertices.par_iter().map(|&v| project(v)).collect();
+        for (m, (zm, q)) in self.meshes.iter_mut().zip(staged) {
+            // The view coordinates become the picture's (in place; a no-op without
+            // perspective), the faces move into it.
+            let mut verts = std::mem::take(&mut m.shaded.vertices);
+            if d > 0.0 {
+                verts.par_iter_mut().for_each(|v| *v = project(*v));
+            }
             let faces = std::mem::take(&mut m.shaded.faces);
             let n = faces.len();
             let (fill, mesh) = if !opts.fill {
                 (None, Some(vec![quantize4(opts.col_mesh)]))
-            } else if m.fill {
-                let lit = m
-                    .lit
-                    .as_ref()
-                    .ok_or_else(|| Error::value("lighting", "the scene has not been lit"))?;
-                let fill: Vec<[u8; 4]> = lit
-                    .par_iter()
-                    .zip(zm.par_iter())
-                    .map(|(&c, &z)| cue(quantize4(c), z))
-                    .collect();
+            } else if let Some(mut fill) = q {
+                if depth > 0.0 {
+                    fill.par_iter_mut()
+                        .zip(zm.par_iter())
+                        .for_each(|(c, &z)| *c = cue(*c, z));
+                }
                 let mesh = m.col_mesh.as_ref().map(|cm| {
                     if cm.len() == 1 {
                         vec![quantize4(cm[0])]

@@ -255,6 +255,11 @@ def contour3d(
     inside), also on face and interior saddles. Unlike misc3d, a level equal to the maximum
     therefore gives no triangles (misc3d switches to ``>=`` there and returns degenerate
     triangles at the maximum). Cells with a NaN corner are skipped.
+
+    Memory: besides the output, the kernel needs three planes of the volume's sign codes per
+    thread and, while it runs, one more copy of the mesh (each thread's part, joined at the
+    end). Those per-thread buffers are kept for the next call, up to 96 MiB, so that repeated
+    contouring (a level slider) does not pay for fresh memory each time.
     """
     eng = normalize_engine(engine)
     lv = _levels(level)

@@ -647,20 +647,16 @@ impl Renderer {
             pass.set_vertex_buffer(0, scene.inst.slice(..));
             pass.draw(0..3, 0..scene.n_pt_opaque);
         }
-        if scene.n_blend > 0 {
-            pass.set_pipeline(&self.tri_blend);
-            pass.draw(
-                3 * scene.n_opaque..3 * (scene.n_opaque + scene.n_blend),
-                0..1,
-            );
-        }
-        if scene.n_pt_blend > 0 {
-            pass.set_pipeline(&self.pt_blend);
-            pass.set_vertex_buffer(0, scene.inst.slice(..));
-            pass.draw(
-                0..3,
-                scene.n_pt_opaque..scene.n_pt_opaque + scene.n_pt_blend,
-            );
+        // Translucent triangles and sprites, back to front together.
+        for &(points, a, b) in &scene.blend_runs {
+            if points {
+                pass.set_pipeline(&self.pt_blend);
+                pass.set_vertex_buffer(0, scene.inst.slice(..));
+                pass.draw(0..3, scene.n_pt_opaque + a..scene.n_pt_opaque + b);
+            } else {
+                pass.set_pipeline(&self.tri_blend);
+                pass.draw(3 * (scene.n_opaque + a)..3 * (scene.n_opaque + b), 0..1);
+            }
         }
     }
 }
@@ -775,6 +771,9 @@ pub struct GpuScene {
     /// Normalised centroids (data / half-range) of the translucent triangles, with their ids.
     blend_tris: Vec<([f32; 3], u32)>,
     blend_pts: Vec<([f32; 3], u32)>,
+    /// Draw order of the translucent parts: runs `(points?, first, end)` of the sorted
+    /// triangles and points, back to front together (see `blend_runs`).
+    blend_runs: Vec<(bool, u32, u32)>,
     order_host: Vec<u32>,
     sorted_for: Option<Mat3>,
     /// Normalised centroids of the filled triangles (depth cueing's max z).
@@ -1068,6 +1067,7 @@ impl GpuScene {
             n_pt_blend,
             blend_tris,
             blend_pts,
+            blend_runs: vec![],
             order_host,
             sorted_for: None,
             centroids,
@@ -1138,7 +1138,60 @@ impl GpuScene {
                 bytemuck::cast_slice(&sorted),
             );
         }
+        let (nt, np) = (self.blend_tris.len() as u32, self.blend_pts.len() as u32);
+        self.blend_runs = if nt > 0 && np > 0 {
+            let dt: Vec<f32> = self.blend_tris.par_iter().map(|t| depth(&t.0)).collect();
+            let dp: Vec<f32> = self.blend_pts.par_iter().map(|t| depth(&t.0)).collect();
+            blend_runs(&dt, &dp)
+        } else if nt > 0 {
+            vec![(false, 0, nt)]
+        } else if np > 0 {
+            vec![(true, 0, np)]
+        } else {
+            vec![]
+        };
     }
+}
+
+/// The most draw calls the translucent parts take per frame (`blend_runs`).
+const MAX_BLEND_RUNS: usize = 512;
+
+/// Interleaves two back-to-front sorted depth lists (translucent triangles `dt`, sprites
+/// `dp`) into runs `(points?, first, end)` drawn in turn, so that sprites and triangles blend
+/// in one depth order. Depths are binned into `MAX_BLEND_RUNS / 2` slabs, within a slab the
+/// triangles first: at most `MAX_BLEND_RUNS` draws, exact whenever the two kinds do not share
+/// a slab.
+fn blend_runs(dt: &[f32], dp: &[f32]) -> Vec<(bool, u32, u32)> {
+    let (nt, np) = (dt.len(), dp.len());
+    if nt == 0 || np == 0 {
+        return match (nt, np) {
+            (0, 0) => vec![],
+            (_, 0) => vec![(false, 0, nt as u32)],
+            _ => vec![(true, 0, np as u32)],
+        };
+    }
+    let lo = dt[0].min(dp[0]);
+    let hi = dt[nt - 1].max(dp[np - 1]);
+    let slabs = (MAX_BLEND_RUNS / 2) as f32;
+    let scale = if hi > lo { slabs / (hi - lo) } else { 0.0 };
+    let bin = |d: f32| (((d - lo) * scale) as usize).min(MAX_BLEND_RUNS / 2 - 1);
+    let (mut i, mut j, mut runs) = (0, 0, vec![]);
+    while i < nt || j < np {
+        if j == np || (i < nt && bin(dt[i]) <= bin(dp[j])) {
+            let s = i;
+            while i < nt && (j == np || bin(dt[i]) <= bin(dp[j])) {
+                i += 1;
+            }
+            runs.push((false, s as u32, i as u32));
+        } else {
+            let s = j;
+            while j < np && (i == nt || bin(dp[j]) < bin(dt[i])) {
+                j += 1;
+            }
+            runs.push((true, s as u32, j as u32));
+        }
+    }
+    runs
 }
 
 /// R's `pretty()` in short: about `n` round tick values covering `[lo, hi]`.
@@ -1199,4 +1252,32 @@ pub fn bbox_lines(r: [[f32; 3]; 2]) -> Vec<BoxVertex> {
         }
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{blend_runs, MAX_BLEND_RUNS};
+
+    #[test]
+    fn blend_runs_interleave_in_depth_order_and_stay_bounded() {
+        assert!(blend_runs(&[], &[]).is_empty());
+        assert_eq!(blend_runs(&[0.0, 1.0], &[]), vec![(false, 0, 2)]);
+        assert_eq!(blend_runs(&[], &[0.5]), vec![(true, 0, 1)]);
+        // Sprites between triangles, well apart: exact order.
+        let runs = blend_runs(&[0.0, 0.1, 0.9, 1.0], &[0.5, 0.6]);
+        assert_eq!(runs, vec![(false, 0, 2), (true, 0, 2), (false, 2, 4)]);
+        // Finely interleaved: every item once, in order per kind, runs capped.
+        let dt: Vec<f32> = (0..10_000).map(|i| i as f32 * 2.0).collect();
+        let dp: Vec<f32> = (0..10_000).map(|i| i as f32 * 2.0 + 1.0).collect();
+        let runs = blend_runs(&dt, &dp);
+        assert!(runs.len() <= MAX_BLEND_RUNS, "{}", runs.len());
+        for kind in [false, true] {
+            let mut next = 0;
+            for &(k, a, b) in runs.iter().filter(|r| r.0 == kind) {
+                assert!(k == kind && a == next && b > a);
+                next = b;
+            }
+            assert_eq!(next, 10_000);
+        }
+    }
 }

@@ -433,3 +433,55 @@ fn translucent_sprites_blend_back_to_front() {
         assert!(close(&c[..3], &want, 3), "{what}: {c:?} vs {want:?}");
     }
 }
+
+#[test]
+fn translucent_sprites_and_triangles_blend_in_one_depth_order() {
+    let _g = gpu_lock();
+    use misc3d_view::scene::Points;
+    // A translucent red square at z = 0 between a blue sprite in front (z = 0.5) and a green
+    // one behind (z = -0.5), all alpha 0.5: seen from the front, white -> green -> red ->
+    // blue; from the back, white -> blue -> red -> green. (Drawing all sprites after all
+    // triangles would put the far sprite over the square.)
+    let mut sq = square(0.0, [1.0, 0.0, 0.0, 1.0]);
+    sq.alpha = vec![0.5];
+    sq.material = Material {
+        ambient: 1.0,
+        diffuse: 0.0,
+        specular: 0.0,
+        exponent: 1.0,
+        sr: 0.0,
+    };
+    let mut scene = Scene::from_mesh(sq);
+    scene.points.push(Points {
+        positions: vec![[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]],
+        colors: vec![[0.0, 0.0, 1.0, 1.0], [0.0, 1.0, 0.0, 1.0]],
+        alphas: vec![0.5],
+        radius: 0.3,
+        sprites: true,
+    });
+    let settings = Settings {
+        background: [1.0, 1.0, 1.0, 1.0],
+        ..Default::default()
+    };
+    let over = |dst: [f32; 3], src: [f32; 3]| [0, 1, 2].map(|k| 0.5 * src[k] + 0.5 * dst[k]);
+    let layers = |l: [[f32; 3]; 3]| {
+        l.iter()
+            .fold([1.0; 3], |d, &c| over(d, c))
+            .map(|x| (x * 255.0).round() as u8)
+    };
+    let (red, green, blue) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
+    let r = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]];
+    for (what, rot, want) in [
+        ("front", vec![], layers([green, red, blue])),
+        (
+            "back",
+            vec![(misc3d_view::camera::Axis::Y, 180.0)],
+            layers([blue, red, green]),
+        ),
+    ] {
+        let cam = Camera::misc3d(r, &rot, true);
+        let img = gpu().screenshot(&scene, &cam, &settings, 100, 100).unwrap();
+        let c = img.get_pixel(50, 50).0;
+        assert!(close(&c[..3], &want, 3), "{what}: {c:?} vs {want:?}");
+    }
+}

@@ -14,6 +14,12 @@
 //! Ties: a grid value equal to the level counts as below it (`value > level` is inside); a
 //! face saddle equal to the level joins the corners below it, and so does an interior saddle.
 //! Cells with a NaN corner, or a masked-out one, are skipped.
+//!
+//! Vertex ids follow Flying Edges: per plane (x and y edges) and per slab (z edges), the edges
+//! that carry a vertex are marked in bitmaps ([`EdgeIds`]); their owner creates the vertices
+//! in rank order and a cell finds an edge's id as base + rank. Each chunk of slabs writes its
+//! own output (pooled between calls), joined at the end; references into the next chunk's
+//! first plane are ranks there.
 
 mod interior;
 pub(crate) mod table;

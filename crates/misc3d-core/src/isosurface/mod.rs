@@ -16,7 +16,7 @@
 //! Cells with a NaN corner, or a masked-out one, are skipped.
 //!
 //! Vertex ids follow Flying Edges: per plane (x and y edges) and per slab (z edges), the edges
-//! that carry a vertex are marked in bitmaps ([`EdgeIds`]); their owner creates the vertices
+//! that carry a vertex are marked in bitmaps (`EdgeIds`); their owner creates the vertices
 //! in rank order and a cell finds an edge's id as base + rank. Each chunk of slabs writes its
 //! own output (pooled between calls), joined at the end; references into the next chunk's
 //! first plane are ranks there.

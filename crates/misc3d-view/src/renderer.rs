@@ -294,44 +294,15 @@ impl Renderer {
                     depth_write: bool,
                     blend: Option<wgpu::BlendState>,
                     buffers: &[Option<wgpu::VertexBufferLayout>]| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pl),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(vs),
-                    compilation_options: Default::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology,
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth_write),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: samples,
-                    ..Default::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(fs),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
-                        blend,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            let stage = PipelineStage {
+                label,
+                module: &module,
+                vs,
+                fs,
+                buffers,
+                constants: &[],
+            };
+            scene_pipeline(device, &pl, stage, topology, depth_write, blend, samples)
         };
         use wgpu::PrimitiveTopology::{LineList, TriangleList};
         let fast = device
@@ -347,44 +318,15 @@ impl Renderer {
                     label: Some("misc3d fast.wgsl"),
                     source: wgpu::ShaderSource::Wgsl(src.into()),
                 });
-                device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                    label: Some("misc3d tri fast"),
-                    layout: Some(&pl),
-                    vertex: wgpu::VertexState {
-                        module: &m,
-                        entry_point: Some("vs_fast"),
-                        compilation_options: Default::default(),
-                        buffers: &[],
-                    },
-                    primitive: wgpu::PrimitiveState {
-                        topology: TriangleList,
-                        cull_mode: None,
-                        ..Default::default()
-                    },
-                    depth_stencil: Some(wgpu::DepthStencilState {
-                        format: DEPTH_FORMAT,
-                        depth_write_enabled: Some(true),
-                        depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                        stencil: Default::default(),
-                        bias: Default::default(),
-                    }),
-                    multisample: wgpu::MultisampleState {
-                        count: samples,
-                        ..Default::default()
-                    },
-                    fragment: Some(wgpu::FragmentState {
-                        module: &m,
-                        entry_point: Some("fs_fast"),
-                        compilation_options: Default::default(),
-                        targets: &[Some(wgpu::ColorTargetState {
-                            format: COLOR_FORMAT,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
-                        })],
-                    }),
-                    multiview_mask: None,
-                    cache: None,
-                })
+                let stage = PipelineStage {
+                    label: "misc3d tri fast",
+                    module: &m,
+                    vs: "vs_fast",
+                    fs: "fs_fast",
+                    buffers: &[],
+                    constants: &[],
+                };
+                scene_pipeline(device, &pl, stage, TriangleList, true, None, samples)
             });
         Renderer {
             fast,
@@ -676,10 +618,6 @@ fn uni_pipeline(
         ("depth_cueing", if cue { 1.0 } else { 0.0 }),
         ("spec_exponent", f64::from(exponent)),
     ];
-    let options = wgpu::PipelineCompilationOptions {
-        constants: &constants,
-        ..Default::default()
-    };
     let pos_attr = wgpu::vertex_attr_array![0 => Float32x3];
     let nrm_attr = wgpu::vertex_attr_array![1 => Float32x3];
     let vb = |attributes| wgpu::VertexBufferLayout {
@@ -694,22 +632,61 @@ fn uni_pipeline(
     } else {
         ("vs_uni_flat", "fs_uni_flat", &flat_vb)
     };
+    let stage = PipelineStage {
+        label: vs,
+        module,
+        vs,
+        fs,
+        buffers,
+        constants: &constants,
+    };
+    let triangles = wgpu::PrimitiveTopology::TriangleList;
+    scene_pipeline(device, layout, stage, triangles, true, None, samples)
+}
+
+/// The shaders of a scene pipeline: entry points of `module`, vertex buffers, pipeline
+/// constants.
+struct PipelineStage<'a> {
+    label: &'a str,
+    module: &'a wgpu::ShaderModule,
+    vs: &'a str,
+    fs: &'a str,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    constants: &'a [(&'a str, f64)],
+}
+
+/// A pipeline of the scene pass: one `COLOR_FORMAT` target, `DEPTH_FORMAT` depth tested
+/// `LessEqual`, no culling, `samples` per pixel.
+fn scene_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    stage: PipelineStage<'_>,
+    topology: wgpu::PrimitiveTopology,
+    depth_write: bool,
+    blend: Option<wgpu::BlendState>,
+    samples: u32,
+) -> wgpu::RenderPipeline {
+    let options = wgpu::PipelineCompilationOptions {
+        constants: stage.constants,
+        ..Default::default()
+    };
     device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some(vs),
+        label: Some(stage.label),
         layout: Some(layout),
         vertex: wgpu::VertexState {
-            module,
-            entry_point: Some(vs),
+            module: stage.module,
+            entry_point: Some(stage.vs),
             compilation_options: options.clone(),
-            buffers,
+            buffers: stage.buffers,
         },
         primitive: wgpu::PrimitiveState {
+            topology,
             cull_mode: None,
             ..Default::default()
         },
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
+            depth_write_enabled: Some(depth_write),
             depth_compare: Some(wgpu::CompareFunction::LessEqual),
             stencil: Default::default(),
             bias: Default::default(),
@@ -719,12 +696,12 @@ fn uni_pipeline(
             ..Default::default()
         },
         fragment: Some(wgpu::FragmentState {
-            module,
-            entry_point: Some(fs),
+            module: stage.module,
+            entry_point: Some(stage.fs),
             compilation_options: options,
             targets: &[Some(wgpu::ColorTargetState {
                 format: COLOR_FORMAT,
-                blend: None,
+                blend,
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),

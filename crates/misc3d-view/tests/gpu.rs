@@ -69,6 +69,29 @@ fn phong_facing(m: Material, c: [f32; 3]) -> [u8; 3] {
     })
 }
 
+/// `square(z, ...)` in `rgb` at alpha 0.5, lit by ambient light only (its colour exactly).
+fn unlit_half_square(z: f32, rgb: [f32; 3]) -> Mesh {
+    let mut m = square(z, [rgb[0], rgb[1], rgb[2], 1.0]);
+    m.alpha = vec![0.5];
+    m.material = Material {
+        ambient: 1.0,
+        diffuse: 0.0,
+        specular: 0.0,
+        exponent: 1.0,
+        sr: 0.0,
+    };
+    m
+}
+
+/// White with `layers` composited on it in turn, each at alpha 0.5 (by hand).
+fn halves_over_white(layers: &[[f32; 3]]) -> [u8; 3] {
+    let over = |dst: [f32; 3], src: [f32; 3]| [0, 1, 2].map(|k| 0.5 * src[k] + 0.5 * dst[k]);
+    layers
+        .iter()
+        .fold([1.0; 3], |d, &c| over(d, c))
+        .map(|x| (x * 255.0).round() as u8)
+}
+
 fn close(a: &[u8], b: &[u8], tol: u8) -> bool {
     a.iter().zip(b).all(|(x, y)| x.abs_diff(*y) <= tol)
 }
@@ -114,20 +137,11 @@ fn lighting_matches_misc3d_formula_front_and_back() {
 fn translucent_layers_blend_back_to_front_from_both_sides() {
     let _g = gpu_lock();
     // red (alpha .5) at z = +0.5, blue (alpha .5) at z = -0.5, listed near first
-    let mut near = square(0.5, [1.0, 0.0, 0.0, 1.0]);
-    near.alpha = vec![0.5];
-    near.material = Material {
-        ambient: 1.0,
-        diffuse: 0.0,
-        specular: 0.0,
-        exponent: 1.0,
-        sr: 0.0,
-    };
-    let mut far = square(-0.5, [0.0, 0.0, 1.0, 1.0]);
-    far.alpha = vec![0.5];
-    far.material = near.material;
     let scene = Scene {
-        meshes: vec![near, far],
+        meshes: vec![
+            unlit_half_square(0.5, [1.0, 0.0, 0.0]),
+            unlit_half_square(-0.5, [0.0, 0.0, 1.0]),
+        ],
         points: vec![],
     };
     let r = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]];
@@ -135,11 +149,8 @@ fn translucent_layers_blend_back_to_front_from_both_sides() {
         background: [1.0, 1.0, 1.0, 1.0],
         ..Default::default()
     };
-    // white, then blue at .5, then red at .5 on top: (0.5·1 + 0.5·0.5·1...) by hand
-    let over = |dst: [f32; 3], src: [f32; 3]| [0, 1, 2].map(|k| 0.5 * src[k] + 0.5 * dst[k]);
-    let expect = |first: [f32; 3], second: [f32; 3]| {
-        over(over([1.0; 3], first), second).map(|x| (x * 255.0).round() as u8)
-    };
+    // white, then blue at .5, then red at .5 on top
+    let expect = |first: [f32; 3], second: [f32; 3]| halves_over_white(&[first, second]);
     let cam = Camera::misc3d(r, &[], true);
     let img = gpu().screenshot(&scene, &cam, &settings, 64, 64).unwrap();
     let want = expect([0.0, 0.0, 1.0], [1.0, 0.0, 0.0]);
@@ -442,16 +453,7 @@ fn translucent_sprites_and_triangles_blend_in_one_depth_order() {
     // one behind (z = -0.5), all alpha 0.5: seen from the front, white -> green -> red ->
     // blue; from the back, white -> blue -> red -> green. (Drawing all sprites after all
     // triangles would put the far sprite over the square.)
-    let mut sq = square(0.0, [1.0, 0.0, 0.0, 1.0]);
-    sq.alpha = vec![0.5];
-    sq.material = Material {
-        ambient: 1.0,
-        diffuse: 0.0,
-        specular: 0.0,
-        exponent: 1.0,
-        sr: 0.0,
-    };
-    let mut scene = Scene::from_mesh(sq);
+    let mut scene = Scene::from_mesh(unlit_half_square(0.0, [1.0, 0.0, 0.0]));
     scene.points.push(Points {
         positions: vec![[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]],
         colors: vec![[0.0, 0.0, 1.0, 1.0], [0.0, 1.0, 0.0, 1.0]],
@@ -463,20 +465,14 @@ fn translucent_sprites_and_triangles_blend_in_one_depth_order() {
         background: [1.0, 1.0, 1.0, 1.0],
         ..Default::default()
     };
-    let over = |dst: [f32; 3], src: [f32; 3]| [0, 1, 2].map(|k| 0.5 * src[k] + 0.5 * dst[k]);
-    let layers = |l: [[f32; 3]; 3]| {
-        l.iter()
-            .fold([1.0; 3], |d, &c| over(d, c))
-            .map(|x| (x * 255.0).round() as u8)
-    };
     let (red, green, blue) = ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]);
     let r = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]];
     for (what, rot, want) in [
-        ("front", vec![], layers([green, red, blue])),
+        ("front", vec![], halves_over_white(&[green, red, blue])),
         (
             "back",
             vec![(misc3d_view::camera::Axis::Y, 180.0)],
-            layers([blue, red, green]),
+            halves_over_white(&[blue, red, green]),
         ),
     ] {
         let cam = Camera::misc3d(r, &rot, true);

@@ -585,6 +585,17 @@ struct Plane {
     kmax: f32,
 }
 
+impl Plane {
+    /// The depth key's change from a pixel's corner to each of its samples.
+    #[inline(always)]
+    fn sample_offsets(&self) -> [f32; NS] {
+        std::array::from_fn(|s| {
+            let (sx, sy) = sample_xy(s);
+            self.kx * (sx as f32 / SUB as f32) + self.ky * (sy as f32 / SUB as f32)
+        })
+    }
+}
+
 /// The integer type of the edge functions (i32 for small triangles, i64 otherwise).
 trait EdgeInt: Copy + PartialOrd + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self> {
     const ZERO: Self;
@@ -833,11 +844,7 @@ impl Band {
                 off[e][s] = ea[e] * sx as i32 + eb[e] * sy as i32;
             }
         }
-        let mut koff = [0f32; NS];
-        for (s, ko) in koff.iter_mut().enumerate() {
-            let (sx, sy) = sample_xy(s);
-            *ko = plane.kx * (sx as f32 / SUB as f32) + plane.ky * (sy as f32 / SUB as f32);
-        }
+        let koff = plane.sample_offsets();
         let sub = SUB as i32;
         let step = [ea[0] * sub, ea[1] * sub, ea[2] * sub];
         let mut rowe = ec;
@@ -908,11 +915,7 @@ impl Band {
                 }
             }
         }
-        let mut koff = [0f32; NS];
-        for (s, ko) in koff.iter_mut().enumerate() {
-            let (sx, sy) = sample_xy(s);
-            *ko = plane.kx * (sx as f32 / SUB as f32) + plane.ky * (sy as f32 / SUB as f32);
-        }
+        let koff = plane.sample_offsets();
         let sub = T::from_i64(SUB);
         let step = [ea[0] * sub, ea[1] * sub, ea[2] * sub];
         let mut rowe = ec;

@@ -65,10 +65,7 @@ fn inner_boundary(m: &misc3d_core::IsoMesh, dims: [usize; 3]) -> usize {
 
 /// The guarantees of API.md for a mesh of a field on an index grid.
 fn assert_sound(m: &misc3d_core::IsoMesh, dims: [usize; 3], exact_ties: bool, what: &str) {
-    let c = edge_census(&m.faces);
-    assert_eq!(c.nonmanifold, 0, "{what}: non-manifold edges {c:?}");
-    assert_eq!(c.inconsistent, 0, "{what}: inconsistent winding {c:?}");
-    assert_eq!(c.duplicate_faces, 0, "{what}: duplicate faces {c:?}");
+    assert_clean(m, what);
     assert_eq!(
         inner_boundary(m, dims),
         0,
@@ -86,13 +83,27 @@ fn assert_sound(m: &misc3d_core::IsoMesh, dims: [usize; 3], exact_ties: bool, wh
             assert!(a > 0.0, "{what}: zero-area triangle {f:?} without ties");
         }
     }
-    // Every vertex is used.
+}
+
+/// What holds for any mesh, NaNs and masks included: no non-manifold, inconsistently wound or
+/// duplicate edges, every vertex used by a triangle, finite coordinates.
+fn assert_clean(m: &misc3d_core::IsoMesh, what: &str) {
+    let c = edge_census(&m.faces);
+    assert_eq!(
+        (c.nonmanifold, c.inconsistent, c.duplicate_faces),
+        (0, 0, 0),
+        "{what}: {c:?}"
+    );
     let mut used = vec![false; m.vertices.len()];
     m.faces
         .iter()
         .flatten()
         .for_each(|&k| used[k as usize] = true);
     assert!(used.iter().all(|&u| u), "{what}: unused vertices");
+    assert!(
+        m.vertices.iter().flatten().all(|c| c.is_finite()),
+        "{what}: non-finite vertex"
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -718,19 +729,7 @@ fn nan_and_masked_cells_leave_a_clean_mesh() {
         }
         let (gx, gy, gz) = (index_grid(n[0]), index_grid(n[1]), index_grid(n[2]));
         let m = contour(v.view(), 0.3, [&gx, &gy, &gz], Some(mask.view())).unwrap();
-        let c = edge_census(&m.faces);
-        assert_eq!(
-            (c.nonmanifold, c.inconsistent, c.duplicate_faces),
-            (0, 0, 0),
-            "round {round}"
-        );
-        let mut used = vec![false; m.vertices.len()];
-        m.faces
-            .iter()
-            .flatten()
-            .for_each(|&k| used[k as usize] = true);
-        assert!(used.iter().all(|&u| u), "round {round}: unused vertices");
-        assert!(m.vertices.iter().flatten().all(|c| c.is_finite()));
+        assert_clean(&m, &format!("round {round}"));
         // The same cells without the mask give a superset of triangles.
         let full = contour(v.view(), 0.3, [&gx, &gy, &gz], None).unwrap();
         assert!(full.faces.len() >= m.faces.len());
@@ -756,17 +755,7 @@ fn nan_and_masked_random_fields_have_no_unused_vertices() {
             contour(v.view(), 0.0, [&g[0], &g[1], &g[2]], None).unwrap(),
             contour(v.view(), 0.5, [&g[0], &g[1], &g[2]], Some(mask.view())).unwrap(),
         ] {
-            let c = edge_census(&m.faces);
-            assert_eq!(c.nonmanifold, 0, "round {round}: {c:?}");
-            assert_eq!(c.inconsistent, 0, "round {round}: {c:?}");
-            assert_eq!(c.duplicate_faces, 0, "round {round}: {c:?}");
-            let mut used = vec![false; m.vertices.len()];
-            m.faces
-                .iter()
-                .flatten()
-                .for_each(|&k| used[k as usize] = true);
-            assert!(used.iter().all(|&u| u), "round {round}: unused vertices");
-            assert!(m.vertices.iter().flatten().all(|c| c.is_finite()));
+            assert_clean(&m, &format!("round {round}"));
         }
     }
 }

@@ -39,10 +39,16 @@ pub trait Sample: Copy + Send + Sync {
     #[inline]
     fn codes(row: &[Self], level: f64, out: &mut [u8]) {
         for (o, &v) in out.iter_mut().zip(row) {
-            let r = v.to_f64() - level;
-            *o = (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1);
+            *o = sign_code(v, level);
         }
     }
+}
+
+/// The sign code of one value (see [`Sample::codes`]).
+#[inline(always)]
+fn sign_code<T: Sample>(v: T, level: f64) -> u8 {
+    let r = v.to_f64() - level;
+    (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
 }
 
 macro_rules! sample {
@@ -530,10 +536,6 @@ impl<T: Sample> Ctx<'_, T> {
     fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) -> bool {
         let (ni, nj) = (self.n[0], self.n[1]);
         let lev = self.level;
-        let code = |v: T| {
-            let r = v.to_f64() - lev;
-            (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
-        };
         let mut valid = true;
         for j in 0..nj {
             let o = &mut out[j * ni..(j + 1) * ni];
@@ -543,7 +545,7 @@ impl<T: Sample> Ctx<'_, T> {
                 None => o
                     .iter_mut()
                     .zip(row.iter())
-                    .for_each(|(o, &v)| *o = code(v)),
+                    .for_each(|(o, &v)| *o = sign_code(v, lev)),
             }
             if let Some(m) = &self.mask {
                 for (o, &b) in o.iter_mut().zip(m.slice(s![.., j, k]).iter()) {

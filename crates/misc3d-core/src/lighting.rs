@@ -295,7 +295,19 @@ impl<'a> Lighter<'a> {
 #[inline]
 fn spec_pow(x: f64, e: f64) -> f64 {
     if e.fract() == 0.0 && (0.0..=64.0).contains(&e) {
-        x.powi(e as i32)
+        // Square-and-multiply inline: the same products in the same order as `powi`'s
+        // runtime routine (`__powidf2`), without the call.
+        let (mut b, mut r, mut k) = (x, 1.0, e as u32);
+        loop {
+            if k & 1 != 0 {
+                r *= b;
+            }
+            k >>= 1;
+            if k == 0 {
+                break r;
+            }
+            b *= b;
+        }
     } else {
         x.powf(e)
     }

@@ -19,6 +19,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 use crate::view::Framing;
 use rayon::prelude::*;
+use wide::i32x4;
 
 pub mod scene;
 pub mod svg;
@@ -177,15 +178,25 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     let fr = opts.framing;
     let t0 = std::time::Instant::now();
     // Depth range for the line bias.
-    let (mut klo, mut khi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for l in &pic.tris {
-        for v in &l.verts {
-            if v[2].is_finite() {
-                klo = klo.min(v[2]);
-                khi = khi.max(v[2]);
-            }
-        }
-    }
+    let (klo, khi) = pic
+        .tris
+        .iter()
+        .map(|l| {
+            l.verts
+                .par_iter()
+                .filter(|v| v[2].is_finite())
+                .fold(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |(lo, hi), v| (lo.min(v[2]), hi.max(v[2])),
+                )
+                .reduce(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |a, b| (a.0.min(b.0), a.1.max(b.1)),
+                )
+        })
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+            (a.0.min(b.0), a.1.max(b.1))
+        });
     let bias = if khi > klo { 2e-3 * (khi - klo) } else { 1e-6 };
 
     // The triangles: each mesh layer's faces over its projected vertices (fixed point, looked
@@ -820,9 +831,10 @@ impl Band {
         }
     }
 
-    /// The scan of small triangles: the 4 samples × 3 edges of a pixel as three `[i32; 4]`
-    /// rows updated by one add per pixel, the coverage mask from their sign bits (branch-free;
-    /// the compiler keeps the rows in vector registers).
+    /// The scan of small triangles: the 4 samples × 3 edges of a pixel as three `i32x4` rows
+    /// advanced by one add each per pixel, the coverage mask from their sign bits (one
+    /// `movmskps` on x86); a first pass over a pixel row finds the covered pixels whose samples
+    /// may be visible, a second stores them.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn scan_small(
@@ -837,40 +849,34 @@ impl Band {
         color: [u8; 4],
         opaque: bool,
     ) {
-        let mut off = [[0i32; NS]; 3];
-        for e in 0..3 {
-            for s in 0..NS {
+        let off: [i32x4; 3] = std::array::from_fn(|e| {
+            i32x4::new(std::array::from_fn(|s| {
                 let (sx, sy) = sample_xy(s);
-                off[e][s] = ea[e] * sx as i32 + eb[e] * sy as i32;
-            }
-        }
+                ea[e] * sx as i32 + eb[e] * sy as i32
+            }))
+        });
         let koff = plane.sample_offsets();
         let sub = SUB as i32;
-        let step = [ea[0] * sub, ea[1] * sub, ea[2] * sub];
+        let step = ea.map(|a| i32x4::splat(a * sub));
         let mut rowe = ec;
+        let mut masks = [0u8; 64];
         for j in 0..ny {
             let row = row0 + j * self.w;
-            let mut e0 = off[0].map(|o| o + rowe[0]);
-            let mut e1 = off[1].map(|o| o + rowe[1]);
-            let mut e2 = off[2].map(|o| o + rowe[2]);
-            let krow = plane.k_o + plane.ky * j as f32;
+            let mut e0 = off[0] + i32x4::splat(rowe[0]);
+            let mut e1 = off[1] + i32x4::splat(rowe[1]);
+            let mut e2 = off[2] + i32x4::splat(rowe[2]);
             let zrow = &self.zmin[row..row + nx];
             let mut hits = 0u64;
-            let mut masks = [0u8; 64];
-            for i in 0..nx {
-                let mut m = 0u8;
-                for s in 0..NS {
-                    m |= (((e0[s] | e1[s] | e2[s]) >= 0) as u8) << s;
-                }
-                for s in 0..NS {
-                    e0[s] += step[0];
-                    e1[s] += step[1];
-                    e2[s] += step[2];
-                }
-                let vis = (m != 0) & (plane.kmax >= zrow[i]);
+            for (i, &z) in zrow.iter().enumerate() {
+                // A sample is inside when no edge function is negative: no sign bit set.
+                let m = ((e0 | e1 | e2).to_bitmask() ^ FULL as u32) as u8;
+                e0 += step[0];
+                e1 += step[1];
+                e2 += step[2];
                 masks[i] = m;
-                hits |= (vis as u64) << i;
+                hits |= (((m != 0) & (plane.kmax >= z)) as u64) << i;
             }
+            let krow = plane.k_o + plane.ky * j as f32;
             while hits != 0 {
                 let i = hits.trailing_zeros() as usize;
                 hits &= hits - 1;
@@ -1024,6 +1030,22 @@ impl Band {
                 Some(u) => [u[p * 4], u[p * 4 + 1], u[p * 4 + 2], u[p * 4 + 3]],
                 None => bg,
             };
+            let samples = &self.depth[p * NS..(p + 1) * NS];
+            let colors = &self.color[p * NS..(p + 1) * NS];
+            let no_frags = self.frags.is_empty() || self.heads[p] == self.heads[p + 1];
+            if no_frags {
+                // The common cases first: no sample covered, or all covered in one colour.
+                if self.zmin[p] != f32::NEG_INFINITY {
+                    let c0 = colors[0];
+                    if colors[1] == c0 && colors[2] == c0 && colors[3] == c0 {
+                        out[p * 4..p * 4 + 4].copy_from_slice(&c0);
+                        continue;
+                    }
+                } else if samples.iter().all(|d| *d == f32::NEG_INFINITY) {
+                    out[p * 4..p * 4 + 4].copy_from_slice(&base_bg);
+                    continue;
+                }
+            }
             let premul = |c: [u8; 4]| -> [f32; 4] {
                 let a = c[3] as f32 * inv;
                 [
@@ -1040,8 +1062,6 @@ impl Band {
             } else {
                 &grouped[self.heads[p] as usize..self.heads[p + 1] as usize]
             };
-            let samples = &self.depth[p * NS..(p + 1) * NS];
-            let colors = &self.color[p * NS..(p + 1) * NS];
             if frs.is_empty() {
                 let covered = samples.iter().filter(|d| **d != f32::NEG_INFINITY).count();
                 if covered == 0 {

@@ -163,6 +163,14 @@ pub fn persp_matrix(d: f64) -> Mat4 {
     ]
 }
 
+/// [`apply`] for a matrix whose last row is `(0, 0, 0, 1)` and a finite `v` (w = 1 exactly, so
+/// the same result without the divisions).
+#[inline]
+pub fn apply_affine(m: &Mat4, v: Vec3) -> Vec3 {
+    let r = |i: usize| m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] + m[i][3];
+    [r(0), r(1), r(2)]
+}
+
 /// misc3d's `trans3dto3d`: `m · (x, y, z, 1)`, divided by w.
 #[inline]
 pub fn apply(m: &Mat4, v: Vec3) -> Vec3 {

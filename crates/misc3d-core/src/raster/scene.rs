@@ -311,11 +311,21 @@ pub fn prepare(
             ));
         }
         let mat = view.matrix;
+        // misc3d's view matrices are affine (w = 1 exactly): skip the divisions by w.
+        let affine = mat[3] == [0.0, 0.0, 0.0, 1.0];
         let verts: Vec<Vec3> = (0..m.vertices.len())
             .into_par_iter()
-            .map(|i| view::apply(&mat, m.vertices.get(i)))
+            .with_min_len(1 << 12)
+            .map(|i| {
+                let v = m.vertices.get(i);
+                if affine && v.iter().all(|x| x.is_finite()) {
+                    view::apply_affine(&mat, v)
+                } else {
+                    view::apply(&mat, v)
+                }
+            })
             .collect();
-        let faces: Vec<[u32; 3]> = m.faces.par_iter().copied().collect();
+        let faces: Vec<[u32; 3]> = m.faces.to_vec();
         let flat = m.smooth == 0;
         let shaded = if flat {
             // Flat normals are computed when lighting (see `PreparedMesh::normals`).
@@ -474,18 +484,23 @@ impl Prepared {
                     )?;
                     let mut zm = vec![0.0; n];
                     let mut q = vec![[0u8; 4]; n];
-                    zm.par_iter_mut()
-                        .zip(q.par_iter_mut())
-                        .zip(faces.par_iter())
+                    // In chunks: a plain loop per chunk, not rayon's per-item splitting.
+                    const CHUNK: usize = 4096;
+                    zm.par_chunks_mut(CHUNK)
+                        .zip(q.par_chunks_mut(CHUNK))
+                        .zip(faces.par_chunks(CHUNK))
                         .enumerate()
-                        .for_each(|(i, ((z, c), f))| {
-                            *z = zmean(f);
-                            let nn = lighting::face_normal_nan(
-                                v[f[0] as usize],
-                                v[f[1] as usize],
-                                v[f[2] as usize],
-                            );
-                            *c = quantize4(l.at_normal(i, nn));
+                        .for_each(|(ci, ((zc, qc), fc))| {
+                            let i0 = ci * CHUNK;
+                            for (j, ((z, c), f)) in zc.iter_mut().zip(qc).zip(fc).enumerate() {
+                                *z = zmean(f);
+                                let nn = lighting::face_normal_nan(
+                                    v[f[0] as usize],
+                                    v[f[1] as usize],
+                                    v[f[2] as usize],
+                                );
+                                *c = quantize4(l.at_normal(i0 + j, nn));
+                            }
                         });
                     staged.push((zm, Some(q)));
                 }

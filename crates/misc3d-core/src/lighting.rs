@@ -341,8 +341,10 @@ pub fn face_normal_nan(a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
         x[2] * y[0] - x[0] * y[2],
         x[0] * y[1] - x[1] * y[0],
     ];
-    let n = dot(z, z).sqrt();
-    [z[0] / n, z[1] / n, z[2] / n]
+    // One division (the components differ from three divisions by at most an ulp); a zero
+    // normal gives 0 · ∞ = NaN as 0 / 0 would.
+    let r = 1.0 / dot(z, z).sqrt();
+    [z[0] * r, z[1] * r, z[2] * r]
 }
 
 /// Face normals `(v2 - v1) × (v3 - v2)` normalised (NaN for degenerate triangles, as in misc3d).

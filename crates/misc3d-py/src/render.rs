@@ -422,7 +422,7 @@ impl Picture {
         let (xy, z, fill, mesh) = py.detach(|| {
             let mut items: Vec<(f64, usize, usize)> = Vec::new();
             for (li, l) in inner.tris.iter().enumerate() {
-                for (fi, z) in l.zmean.iter().enumerate() {
+                for (fi, z) in l.zmeans().iter().enumerate() {
                     if !z.is_nan() {
                         items.push((*z, li, fi));
                     }

@@ -32,12 +32,34 @@ pub struct TriLayer {
     pub verts: Vec<Vec3>,
     /// Faces into `verts`.
     pub faces: Vec<[u32; 3]>,
-    /// misc3d's `z`: the mean view z of each face (painter's order for SVG).
+    /// misc3d's `z`: the mean view z of each face (painter's order for SVG); empty when it is
+    /// the mean of the vertices' depth keys (orthographic views: the key is the view z), see
+    /// [`TriLayer::zmeans`].
     pub zmean: Vec<f64>,
     /// Fill colour per face (straight RGBA8), or `None` for a wire frame.
     pub fill: Option<Vec<[u8; 4]>>,
     /// Wire colour (1 or one per face), or `None` for no lines.
     pub mesh: Option<Vec<[u8; 4]>>,
+}
+
+impl TriLayer {
+    /// misc3d's `z` of each face: `zmean`, or the mean of its vertices' depth keys when
+    /// `zmean` is empty.
+    pub fn zmeans(&self) -> std::borrow::Cow<'_, [f64]> {
+        if self.zmean.is_empty() && !self.faces.is_empty() {
+            let v = &self.verts;
+            std::borrow::Cow::Owned(
+                self.faces
+                    .par_iter()
+                    .map(|f| {
+                        (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0
+                    })
+                    .collect(),
+            )
+        } else {
+            std::borrow::Cow::Borrowed(&self.zmean)
+        }
+    }
 }
 
 /// Point splats of one scene object.

@@ -452,6 +452,9 @@ impl Prepared {
         };
         // Per mesh, in one pass over the faces where possible: the mean z of each face and its
         // lit, quantised colour (before depth cueing, which needs the scene's largest mean z).
+        // Orthographic views without depth cueing need no mean z here: the picture's depth
+        // keys are the view z, and `TriLayer::zmeans` computes it when asked (SVG).
+        let lazy_z = d == 0.0 && opts.depth == 0.0;
         let mut staged: Vec<Staged> = Vec::with_capacity(self.meshes.len());
         for m in &mut self.meshes {
             let v = &m.shaded.vertices;
@@ -460,7 +463,13 @@ impl Prepared {
             let zmean = |f: &[u32; 3]| {
                 (v[f[0] as usize][2] + v[f[1] as usize][2] + v[f[2] as usize][2]) / 3.0
             };
-            let zms = || -> Vec<f64> { faces.par_iter().map(zmean).collect() };
+            let zms = || -> Vec<f64> {
+                if lazy_z {
+                    Vec::new()
+                } else {
+                    faces.par_iter().map(zmean).collect()
+                }
+            };
             if !(opts.fill && m.fill) {
                 staged.push((zms(), None));
                 continue;
@@ -482,18 +491,16 @@ impl Prepared {
                         &m.alpha,
                         m.material,
                     )?;
-                    let mut zm = vec![0.0; n];
+                    let mut zm = vec![0.0; if lazy_z { 0 } else { n }];
                     let mut q = vec![[0u8; 4]; n];
                     // In chunks: a plain loop per chunk, not rayon's per-item splitting.
                     const CHUNK: usize = 4096;
-                    zm.par_chunks_mut(CHUNK)
-                        .zip(q.par_chunks_mut(CHUNK))
+                    q.par_chunks_mut(CHUNK)
                         .zip(faces.par_chunks(CHUNK))
                         .enumerate()
-                        .for_each(|(ci, ((zc, qc), fc))| {
+                        .for_each(|(ci, (qc, fc))| {
                             let i0 = ci * CHUNK;
-                            for (j, ((z, c), f)) in zc.iter_mut().zip(qc).zip(fc).enumerate() {
-                                *z = zmean(f);
+                            for (j, (c, f)) in qc.iter_mut().zip(fc).enumerate() {
                                 let nn = lighting::face_normal_nan(
                                     v[f[0] as usize],
                                     v[f[1] as usize],
@@ -502,6 +509,11 @@ impl Prepared {
                                 *c = quantize4(l.at_normal(i0 + j, nn));
                             }
                         });
+                    if !lazy_z {
+                        zm.par_iter_mut()
+                            .zip(faces.par_iter())
+                            .for_each(|(z, f)| *z = zmean(f));
+                    }
                     staged.push((zm, Some(q)));
                 }
                 Lit::Builtin(kind, light) => {

@@ -28,7 +28,7 @@ pub fn to_svg(pic: &Picture, opts: &RasterOptions) -> String {
     let fr = opts.framing;
     let mut items: Vec<(f64, Item)> = Vec::with_capacity(pic.n_triangles());
     for (li, l) in pic.tris.iter().enumerate() {
-        for (fi, z) in l.zmean.iter().enumerate() {
+        for (fi, z) in l.zmeans().iter().enumerate() {
             if !z.is_nan() {
                 items.push((*z, Item::Face(li, fi)));
             }

@@ -703,7 +703,7 @@ impl Band {
         self.depth.resize(n, f32::NEG_INFINITY);
         self.zmin.clear();
         self.zmin.resize(w * rows, f32::NEG_INFINITY);
-        self.color.clear();
+        // Colours need no clearing: a sample's colour is read only where its depth is set.
         self.color.resize(n, [0, 0, 0, 0]);
         self.heads.clear();
         self.frags.clear();
@@ -1047,27 +1047,25 @@ impl Band {
         }
         let mut list: Vec<(f32, [f32; 4], u8)> = Vec::new();
         let inv = 1.0 / 255.0;
+        if self.frags.is_empty() && under.is_none() {
+            // Opaque samples only, over the background: a tight loop.
+            for (p, px) in out.chunks_exact_mut(4).enumerate().take(npx) {
+                self.resolve_opaque(p, px, bg);
+            }
+            self.grouped = grouped;
+            return;
+        }
         for p in 0..self.w * self.rows {
             let base_bg = match under {
                 Some(u) => [u[p * 4], u[p * 4 + 1], u[p * 4 + 2], u[p * 4 + 3]],
                 None => bg,
             };
+            if self.frags.is_empty() || self.heads[p] == self.heads[p + 1] {
+                self.resolve_opaque(p, &mut out[p * 4..p * 4 + 4], base_bg);
+                continue;
+            }
             let samples = &self.depth[p * NS..(p + 1) * NS];
             let colors = &self.color[p * NS..(p + 1) * NS];
-            let no_frags = self.frags.is_empty() || self.heads[p] == self.heads[p + 1];
-            if no_frags {
-                // The common cases first: no sample covered, or all covered in one colour.
-                if self.zmin[p] != f32::NEG_INFINITY {
-                    let c0 = colors[0];
-                    if colors[1] == c0 && colors[2] == c0 && colors[3] == c0 {
-                        out[p * 4..p * 4 + 4].copy_from_slice(&c0);
-                        continue;
-                    }
-                } else if samples.iter().all(|d| *d == f32::NEG_INFINITY) {
-                    out[p * 4..p * 4 + 4].copy_from_slice(&base_bg);
-                    continue;
-                }
-            }
             let premul = |c: [u8; 4]| -> [f32; 4] {
                 let a = c[3] as f32 * inv;
                 [
@@ -1079,115 +1077,145 @@ impl Band {
             };
             let bgp = premul(base_bg);
             let mut acc = [0f32; 4];
-            let frs: &[Frag] = if self.frags.is_empty() {
-                &[]
-            } else {
-                &grouped[self.heads[p] as usize..self.heads[p + 1] as usize]
+            let frs = &grouped[self.heads[p] as usize..self.heads[p + 1] as usize];
+            list.clear();
+            let mut all_full = true;
+            for f in frs {
+                all_full &= f.mask == FULL;
+                list.push((f.key, premul(f.color), f.mask));
+            }
+            // Far to near; the sort is stable, so ties keep drawing order.
+            if list.len() > 1 {
+                list.sort_by(|a, b| a.0.total_cmp(&b.0));
+            }
+            let base = |s: usize| {
+                if samples[s] == f32::NEG_INFINITY {
+                    bgp
+                } else {
+                    premul(colors[s])
+                }
             };
-            if frs.is_empty() {
-                let covered = samples.iter().filter(|d| **d != f32::NEG_INFINITY).count();
-                if covered == 0 {
-                    out[p * 4..p * 4 + 4].copy_from_slice(&base_bg);
-                    continue;
+            let uniform = all_full
+                && (1..NS).all(|s| samples[s].is_finite() == samples[0].is_finite())
+                && (samples[0] == f32::NEG_INFINITY || colors.iter().all(|c| *c == colors[0]));
+            if uniform {
+                // Every fragment covers every sample over one base colour: composite once.
+                let mut c = base(0);
+                for (_, fc, _) in &list {
+                    let t = 1.0 - fc[3];
+                    for d in 0..4 {
+                        c[d] = fc[d] + c[d] * t;
+                    }
                 }
-                if covered == NS && colors.iter().all(|c| *c == colors[0]) {
-                    out[p * 4..p * 4 + 4].copy_from_slice(&colors[0]);
-                    continue;
+                for d in 0..4 {
+                    acc[d] = c[d] * NS as f32;
                 }
-                if base_bg[3] == 0 {
-                    // Opaque samples over a transparent background: integer average.
-                    let mut sum = [0u32; 3];
-                    for s in 0..NS {
-                        if samples[s] != f32::NEG_INFINITY {
-                            for d in 0..3 {
-                                sum[d] += colors[s][d] as u32;
-                            }
+            } else {
+                // All samples at once, branch-free: a fragment that misses a sample adds
+                // 0 and keeps 1 (exactly the sample's colour).
+                let mut cs = [base(0), base(1), base(2), base(3)];
+                for (_, fc, m) in &list {
+                    let t = 1.0 - fc[3];
+                    for (s, c) in cs.iter_mut().enumerate() {
+                        let on = (m >> s) & 1 != 0;
+                        let (add, keep) = if on { (*fc, t) } else { ([0.0; 4], 1.0) };
+                        for d in 0..4 {
+                            c[d] = add[d] + c[d] * keep;
                         }
                     }
-                    let n = covered as u32;
-                    let px = &mut out[p * 4..p * 4 + 4];
-                    for d in 0..3 {
-                        px[d] = ((sum[d] + n / 2) / n) as u8;
-                    }
-                    px[3] = ((255 * n + NS as u32 / 2) / NS as u32) as u8;
-                    continue;
                 }
-                for s in 0..NS {
-                    let c = if samples[s] == f32::NEG_INFINITY {
-                        bgp
-                    } else {
-                        premul(colors[s])
-                    };
+                for c in &cs {
                     for d in 0..4 {
                         acc[d] += c[d];
                     }
                 }
-            } else {
-                list.clear();
-                let mut all_full = true;
-                for f in frs {
-                    all_full &= f.mask == FULL;
-                    list.push((f.key, premul(f.color), f.mask));
-                }
-                // Far to near; the sort is stable, so ties keep drawing order.
-                if list.len() > 1 {
-                    list.sort_by(|a, b| a.0.total_cmp(&b.0));
-                }
-                let base = |s: usize| {
-                    if samples[s] == f32::NEG_INFINITY {
-                        bgp
-                    } else {
-                        premul(colors[s])
-                    }
-                };
-                let uniform = all_full
-                    && (1..NS).all(|s| samples[s].is_finite() == samples[0].is_finite())
-                    && (samples[0] == f32::NEG_INFINITY || colors.iter().all(|c| *c == colors[0]));
-                if uniform {
-                    // Every fragment covers every sample over one base colour: composite once.
-                    let mut c = base(0);
-                    for (_, fc, _) in &list {
-                        let t = 1.0 - fc[3];
-                        for d in 0..4 {
-                            c[d] = fc[d] + c[d] * t;
-                        }
-                    }
-                    for d in 0..4 {
-                        acc[d] = c[d] * NS as f32;
-                    }
-                } else {
-                    // All samples at once, branch-free: a fragment that misses a sample adds
-                    // 0 and keeps 1 (exactly the sample's colour).
-                    let mut cs = [base(0), base(1), base(2), base(3)];
-                    for (_, fc, m) in &list {
-                        let t = 1.0 - fc[3];
-                        for (s, c) in cs.iter_mut().enumerate() {
-                            let on = (m >> s) & 1 != 0;
-                            let (add, keep) = if on { (*fc, t) } else { ([0.0; 4], 1.0) };
-                            for d in 0..4 {
-                                c[d] = add[d] + c[d] * keep;
-                            }
-                        }
-                    }
-                    for c in &cs {
-                        for d in 0..4 {
-                            acc[d] += c[d];
-                        }
-                    }
-                }
             }
-            let a = acc[3] / NS as f32;
-            let px = &mut out[p * 4..p * 4 + 4];
-            if a <= 0.0 {
-                px.copy_from_slice(&[0, 0, 0, 0]);
-            } else {
-                for d in 0..3 {
-                    px[d] = ((acc[d] / NS as f32 / a).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-                }
-                px[3] = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-            }
+            store_premul(&mut out[p * 4..p * 4 + 4], acc);
         }
         self.grouped = grouped;
+    }
+
+    /// A pixel without fragments over the background `bg`: the common cases (nothing covered,
+    /// all four samples in one colour) first.
+    #[inline(always)]
+    fn resolve_opaque(&self, p: usize, px: &mut [u8], bg: [u8; 4]) {
+        let c = &self.color[p * NS..(p + 1) * NS];
+        if self.zmin[p] != f32::NEG_INFINITY {
+            if c[1] == c[0] && c[2] == c[0] && c[3] == c[0] {
+                px.copy_from_slice(&c[0]);
+                return;
+            }
+        } else if self.depth[p * NS..(p + 1) * NS] == [f32::NEG_INFINITY; NS] {
+            px.copy_from_slice(&bg);
+            return;
+        }
+        self.resolve_mixed(p, px, bg);
+    }
+
+    /// [`Band::resolve_opaque`]'s other pixels.
+    #[inline(never)]
+    fn resolve_mixed(&self, p: usize, px: &mut [u8], bg: [u8; 4]) {
+        let samples = &self.depth[p * NS..(p + 1) * NS];
+        let colors = &self.color[p * NS..(p + 1) * NS];
+        let covered = samples.iter().filter(|d| **d != f32::NEG_INFINITY).count();
+        if covered == NS && colors.iter().all(|c| *c == colors[0]) {
+            px.copy_from_slice(&colors[0]);
+            return;
+        }
+        if bg[3] == 0 {
+            // Opaque samples over a transparent background: integer average.
+            let mut sum = [0u32; 3];
+            for s in 0..NS {
+                if samples[s] != f32::NEG_INFINITY {
+                    for d in 0..3 {
+                        sum[d] += colors[s][d] as u32;
+                    }
+                }
+            }
+            let n = covered as u32;
+            for d in 0..3 {
+                px[d] = ((sum[d] + n / 2) / n) as u8;
+            }
+            px[3] = ((255 * n + NS as u32 / 2) / NS as u32) as u8;
+            return;
+        }
+        let inv = 1.0 / 255.0;
+        let premul = |c: [u8; 4]| -> [f32; 4] {
+            let a = c[3] as f32 * inv;
+            [
+                c[0] as f32 * inv * a,
+                c[1] as f32 * inv * a,
+                c[2] as f32 * inv * a,
+                a,
+            ]
+        };
+        let bgp = premul(bg);
+        let mut acc = [0f32; 4];
+        for s in 0..NS {
+            let c = if samples[s] == f32::NEG_INFINITY {
+                bgp
+            } else {
+                premul(colors[s])
+            };
+            for d in 0..4 {
+                acc[d] += c[d];
+            }
+        }
+        store_premul(px, acc);
+    }
+}
+
+/// Writes the mean of `NS` premultiplied sample colours (their sum `acc`) as straight RGBA8.
+#[inline]
+fn store_premul(px: &mut [u8], acc: [f32; 4]) {
+    let a = acc[3] / NS as f32;
+    if a <= 0.0 {
+        px.copy_from_slice(&[0, 0, 0, 0]);
+    } else {
+        for d in 0..3 {
+            px[d] = ((acc[d] / NS as f32 / a).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+        }
+        px[3] = (a.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
     }
 }
 

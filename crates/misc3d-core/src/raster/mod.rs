@@ -1046,7 +1046,6 @@ impl Band {
             }
         }
         let mut list: Vec<(f32, [f32; 4], u8)> = Vec::new();
-        let inv = 1.0 / 255.0;
         if self.frags.is_empty() && under.is_none() {
             // Opaque samples only, over the background: a tight loop.
             for (p, px) in out.chunks_exact_mut(4).enumerate().take(npx) {
@@ -1066,15 +1065,6 @@ impl Band {
             }
             let samples = &self.depth[p * NS..(p + 1) * NS];
             let colors = &self.color[p * NS..(p + 1) * NS];
-            let premul = |c: [u8; 4]| -> [f32; 4] {
-                let a = c[3] as f32 * inv;
-                [
-                    c[0] as f32 * inv * a,
-                    c[1] as f32 * inv * a,
-                    c[2] as f32 * inv * a,
-                    a,
-                ]
-            };
             let bgp = premul(base_bg);
             let mut acc = [0f32; 4];
             let frs = &grouped[self.heads[p] as usize..self.heads[p + 1] as usize];
@@ -1179,16 +1169,6 @@ impl Band {
             px[3] = ((255 * n + NS as u32 / 2) / NS as u32) as u8;
             return;
         }
-        let inv = 1.0 / 255.0;
-        let premul = |c: [u8; 4]| -> [f32; 4] {
-            let a = c[3] as f32 * inv;
-            [
-                c[0] as f32 * inv * a,
-                c[1] as f32 * inv * a,
-                c[2] as f32 * inv * a,
-                a,
-            ]
-        };
         let bgp = premul(bg);
         let mut acc = [0f32; 4];
         for s in 0..NS {
@@ -1203,6 +1183,19 @@ impl Band {
         }
         store_premul(px, acc);
     }
+}
+
+/// Straight RGBA8 as premultiplied floats in [0, 1].
+#[inline]
+fn premul(c: [u8; 4]) -> [f32; 4] {
+    let inv = 1.0 / 255.0;
+    let a = c[3] as f32 * inv;
+    [
+        c[0] as f32 * inv * a,
+        c[1] as f32 * inv * a,
+        c[2] as f32 * inv * a,
+        a,
+    ]
 }
 
 /// Writes the mean of `NS` premultiplied sample colours (their sum `acc`) as straight RGBA8.

@@ -180,6 +180,8 @@ pub struct Lighter<'a> {
     l: Vec3,
     h: Vec3,
     li: f64,
+    /// The specular exponent when it is a whole number up to 64 (powers by multiplication).
+    int_exp: Option<u32>,
 }
 
 impl<'a> Lighter<'a> {
@@ -244,6 +246,9 @@ impl<'a> Lighter<'a> {
             l,
             h,
             li: light.intensity,
+            int_exp: (material.exponent.fract() == 0.0
+                && (0.0..=64.0).contains(&material.exponent))
+            .then_some(material.exponent as u32),
         })
     }
 
@@ -269,7 +274,7 @@ impl<'a> Lighter<'a> {
         let mut rgb = [0.0; 3];
         match self.kind {
             LightingKind::Phong => {
-                let is = m.specular * spec_pow(dot(nn, h).abs(), m.exponent);
+                let is = m.specular * spec_pow(dot(nn, h).abs(), m.exponent, self.int_exp);
                 let id = m.diffuse * dot(nn, l).max(0.0);
                 for k in 0..3 {
                     let x =
@@ -290,26 +295,27 @@ impl<'a> Lighter<'a> {
     }
 }
 
-/// `x^e`, by repeated multiplication for whole exponents up to 64 (misc3d's materials use 10,
-/// 20 and 25), else `powf`.
+/// `x^e`, by repeated multiplication when `e` is the whole number `int_exp` (up to 64; misc3d's
+/// materials use 10, 20 and 25), else `powf`.
 #[inline]
-fn spec_pow(x: f64, e: f64) -> f64 {
-    if e.fract() == 0.0 && (0.0..=64.0).contains(&e) {
+fn spec_pow(x: f64, e: f64, int_exp: Option<u32>) -> f64 {
+    match int_exp {
         // Square-and-multiply inline: the same products in the same order as `powi`'s
         // runtime routine (`__powidf2`), without the call.
-        let (mut b, mut r, mut k) = (x, 1.0, e as u32);
-        loop {
-            if k & 1 != 0 {
-                r *= b;
+        Some(mut k) => {
+            let (mut b, mut r) = (x, 1.0);
+            loop {
+                if k & 1 != 0 {
+                    r *= b;
+                }
+                k >>= 1;
+                if k == 0 {
+                    break r;
+                }
+                b *= b;
             }
-            k >>= 1;
-            if k == 0 {
-                break r;
-            }
-            b *= b;
         }
-    } else {
-        x.powf(e)
+        None => x.powf(e),
     }
 }
 

@@ -820,10 +820,10 @@ impl Band {
             fx(x[2] - x[0]),
             fx(y[2] - y[0]),
         );
-        let det = x1 * y2 - x2 * y1;
+        let inv_det = 1.0 / (x1 * y2 - x2 * y1);
         let (k1, k2) = (k[1] - k[0], k[2] - k[0]);
-        let kx = (k1 * y2 - k2 * y1) / det;
-        let ky = (k2 * x1 - k1 * x2) / det;
+        let kx = (k1 * y2 - k2 * y1) * inv_det;
+        let ky = (k2 * x1 - k1 * x2) * inv_det;
         let k_o = k[0] + kx * fx(ox - x[0]) + ky * fx(oy - y[0]);
         let plane = Plane {
             k_o: k_o as f32,

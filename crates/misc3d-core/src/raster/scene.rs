@@ -16,6 +16,7 @@ use crate::lighting::{
 use crate::mesh::Vec3;
 use crate::view::{self, Axis, Mat4, Ranges, View};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Vertex coordinates in float64 or float32 (isosurfaces).
 #[derive(Debug, Clone, Copy)]
@@ -104,18 +105,23 @@ pub fn scene_ranges(
     for m in meshes {
         let nv = m.vertices.len();
         // Only referenced vertices count (misc3d ranges over v1, v2, v3).
-        let mut used = vec![false; nv];
-        for f in m.faces {
-            for &i in f {
-                match used.get_mut(i as usize) {
-                    Some(u) => *u = true,
-                    None => return Err(Error::value("faces", "index out of range")),
+        // Marked in parallel (relaxed stores of `true`: the order does not matter).
+        let used: Vec<AtomicBool> = (0..nv).map(|_| AtomicBool::new(false)).collect();
+        let in_range = m.faces.par_chunks(1 << 14).all(|chunk| {
+            chunk.iter().flatten().all(|&i| match used.get(i as usize) {
+                Some(u) => {
+                    u.store(true, Ordering::Relaxed);
+                    true
                 }
-            }
+                None => false,
+            })
+        });
+        if !in_range {
+            return Err(Error::value("faces", "index out of range"));
         }
         let r = (0..nv)
             .into_par_iter()
-            .filter(|&i| used[i])
+            .filter(|&i| used[i].load(Ordering::Relaxed))
             .map(|i| {
                 let v = m.vertices.get(i);
                 [[v[0], v[0]], [v[1], v[1]], [v[2], v[2]]]
@@ -325,7 +331,11 @@ pub fn prepare(
                 }
             })
             .collect();
-        let faces: Vec<[u32; 3]> = m.faces.to_vec();
+        let mut faces = vec![[0u32; 3]; m.faces.len()];
+        faces
+            .par_chunks_mut(1 << 16)
+            .zip(m.faces.par_chunks(1 << 16))
+            .for_each(|(d, s)| d.copy_from_slice(s));
         let flat = m.smooth == 0;
         let shaded = if flat {
             // Flat normals are computed when lighting (see `PreparedMesh::normals`).

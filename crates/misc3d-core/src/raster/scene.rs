@@ -677,6 +677,32 @@ mod tests {
     use crate::view::IDENTITY;
 
     #[test]
+    fn ranges_count_referenced_vertices_and_reject_bad_faces() {
+        // The far vertex is not referenced: it does not widen the range.
+        let v = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 1.0],
+            [9.0, 9.0, 9.0],
+        ];
+        let mesh = |f: &'static [[u32; 3]]| MeshInput {
+            vertices: Verts::F64(&v),
+            faces: f,
+            color: &[[1.0, 0.0, 0.0, 1.0]],
+            color2: None,
+            alpha: &[1.0],
+            fill: true,
+            col_mesh: None,
+            smooth: 0,
+            material: Material::DEFAULT,
+        };
+        let r = scene_ranges(&[mesh(&[[0, 1, 2]])], &[], [None; 3]).unwrap();
+        assert_eq!(r, [[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]]);
+        let e = scene_ranges(&[mesh(&[[0, 1, 2], [1, 2, 4]])], &[], [None; 3]).unwrap_err();
+        assert!(e.to_string().contains("faces"), "{e}");
+    }
+
+    #[test]
     fn pipeline_on_one_triangle() {
         let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 1.0]];
         let f = [[0u32, 1, 2]];

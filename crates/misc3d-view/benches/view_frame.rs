@@ -501,11 +501,13 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
 }
 
 /// Frame time of image3d's sprites (blended, depth tested, re-sorted back to front every
-/// frame since every frame turns the view).
+/// frame since every frame turns the view), drawn instanced and by the compute splat; the two
+/// alternate frame by frame so that both see the same machine load.
 fn image3d(h: &Headless) {
+    use misc3d_view::renderer::SpritePath;
     println!("\nimage3d sprites (nmix3, blended, depth-sorted each frame), 1024x1024:");
-    println!("| grid | points | samples | upload ms | frame ms | fps |");
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("| grid | points | samples | upload ms | instanced frame ms | fps | compute splat frame ms | fps | ratio |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     let cases: Vec<(usize, usize)> = match std::env::var("MISC3D_BENCH_POINTS") {
         Ok(s) if s == "small" => vec![(50, 12_501)],
         Ok(s) if s == "large" => vec![(256, 1_000_000)],
@@ -519,23 +521,40 @@ fn image3d(h: &Headless) {
             points: vec![p],
         };
         let cam = Camera::default_for(scene.ranges());
-        let t0 = Instant::now();
-        let gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
-        wait(h);
-        let upload = t0.elapsed().as_secs_f64() * 1e3;
-        let samples = gpu.samples();
-        let mut v = Viewer {
-            gpu,
-            target: Target::new(&h.device, [1024, 1024], samples),
-            cam,
-            upload,
+        let make = |path| {
+            let t0 = Instant::now();
+            let mut gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
+            wait(h);
+            let upload = t0.elapsed().as_secs_f64() * 1e3;
+            gpu.set_sprite_path(path);
+            let samples = gpu.samples();
+            Viewer {
+                gpu,
+                target: Target::new(&h.device, [1024, 1024], samples),
+                cam: cam.clone(),
+                upload,
+            }
         };
-        let frames = if np > 100_000 { 3 } else { 11 };
-        let t: Vec<f64> = (0..frames + 1).map(|i| v.frame(h, i)).skip(1).collect();
-        let ms = median(t);
+        let mut vi = make(SpritePath::Instanced);
+        let mut vc = make(SpritePath::Compute);
+        let samples = vi.gpu.samples();
+        let frames = if np > 100_000 { 5 } else { 15 };
+        let (mut ti, mut tc) = (vec![], vec![]);
+        for i in 0..frames + 1 {
+            let a = vi.frame(h, i);
+            let b = vc.frame(h, i);
+            if i > 0 {
+                ti.push(a);
+                tc.push(b);
+            }
+        }
+        let (a, b) = (median(ti), median(tc));
         println!(
-            "| {n}³ | {np} | {samples} | {upload:.0} | {ms:.1} | {:.1} |",
-            1000.0 / ms
+            "| {n}³ | {np} | {samples} | {:.0} | {a:.1} | {:.1} | {b:.1} | {:.1} | {:.2} |",
+            vi.upload,
+            1000.0 / a,
+            1000.0 / b,
+            a / b
         );
     }
 }

@@ -91,7 +91,8 @@ pub struct BoxVertex {
     pub color: [f32; 4],
 }
 
-fn pack(c: [f32; 4]) -> u32 {
+/// RGBA in [0, 1] as RGBA8 (rounded).
+pub(crate) fn pack(c: [f32; 4]) -> u32 {
     let b = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u32);
     b[0] | (b[1] << 8) | (b[2] << 16) | (b[3] << 24)
 }
@@ -141,13 +142,25 @@ impl Target {
         let msaa = (samples > 1).then(|| {
             tex("misc3d msaa", COLOR_FORMAT, samples, att).create_view(&Default::default())
         });
-        let depth =
-            tex("misc3d depth", DEPTH_FORMAT, samples, att).create_view(&Default::default());
+        // single-sampled targets (scenes of points only) may be drawn by the compute splat
+        // (`splat.rs`), which reads the depth and writes the picture as a storage texture
+        let splat = if samples == 1 {
+            wgpu::TextureUsages::TEXTURE_BINDING
+        } else {
+            wgpu::TextureUsages::empty()
+        };
+        let depth = tex("misc3d depth", DEPTH_FORMAT, samples, att | splat)
+            .create_view(&Default::default());
+        let storage = if samples == 1 {
+            wgpu::TextureUsages::STORAGE_BINDING
+        } else {
+            wgpu::TextureUsages::empty()
+        };
         let resolved = tex(
             "misc3d resolved",
             COLOR_FORMAT,
             1,
-            att | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            att | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | storage,
         );
         let resolved_view = resolved.create_view(&Default::default());
         Target {
@@ -159,6 +172,23 @@ impl Target {
             resolved_view,
         }
     }
+
+    /// The depth attachment.
+    pub(crate) fn depth_view(&self) -> &wgpu::TextureView {
+        &self.depth
+    }
+}
+
+/// How the sprites of a points-only scene are drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SpritePath {
+    /// The renderer's choice (see [`GpuScene::uses_splat`]).
+    #[default]
+    Auto,
+    /// One instanced triangle per sprite through the rasteriser.
+    Instanced,
+    /// The tile-binned compute splat (`splat.rs`), where the scene allows it (points only).
+    Compute,
 }
 
 /// Pipelines shared by every view on one device.
@@ -186,6 +216,8 @@ pub struct Renderer {
     /// are cut out by `discard`, which MSAA does not smooth, while 4 samples make lavapipe blend
     /// each sprite fragment four times (image3d's 1M points: 4x the frame time).
     single: std::sync::OnceLock<Box<Renderer>>,
+    /// The compute splat of points-only scenes (made on first use).
+    splat: std::sync::OnceLock<crate::splat::Splatter>,
 }
 
 impl Renderer {
@@ -391,6 +423,7 @@ impl Renderer {
             uni_module,
             samples,
             single: std::sync::OnceLock::new(),
+            splat: std::sync::OnceLock::new(),
         }
     }
 
@@ -518,6 +551,12 @@ impl Renderer {
             cue_bg: settings.background,
         };
         queue.write_buffer(&scene.uniforms, 0, bytemuck::bytes_of(&u));
+        if scene.uses_splat()
+            && self.splat(queue, encoder, target, scene, settings, proj * view, proj)
+        {
+            return;
+        }
+        scene.upload_instances(queue);
         let bg = settings.background.map(f64::from);
         let (view_tex, resolve) = match &target.msaa {
             Some(m) => (m, Some(&target.resolved_view)),
@@ -600,6 +639,90 @@ impl Renderer {
                 pass.draw(3 * (scene.n_opaque + a)..3 * (scene.n_opaque + b), 0..1);
             }
         }
+    }
+}
+
+impl Renderer {
+    /// Draws a points-only scene with the compute splat (`splat.rs`); false (nothing encoded)
+    /// where its tile lists would exceed the device's storage-buffer limit.
+    #[allow(clippy::too_many_arguments)]
+    fn splat(
+        &self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &Target,
+        scene: &mut GpuScene,
+        settings: &Settings,
+        view_proj: Mat4,
+        proj: Mat4,
+    ) -> bool {
+        let device = &scene.device;
+        let splatter = self
+            .splat
+            .get_or_init(|| crate::splat::Splatter::new(device));
+        let n_op = scene.opaque_pts.len();
+        let n = n_op + scene.blend_pts.len();
+        let state = scene
+            .splat
+            .get_or_insert_with(|| crate::splat::SplatState::new(device, n));
+        let f = crate::splat::Frame {
+            view_proj,
+            proj,
+            point_px: settings.point_px,
+            background: settings.background,
+            order: scene.order_gen,
+            target,
+        };
+        let (host, opaque, blend) = (&scene.inst_host, &scene.opaque_pts, &scene.blend_pts);
+        let inst = |i: usize| {
+            if i < n_op {
+                host[opaque[i] as usize]
+            } else {
+                host[blend[i - n_op].1 as usize]
+            }
+        };
+        if !state.prepare(device, n, &inst, &f) {
+            return false;
+        }
+        let load_base = settings.bbox && scene.n_box > 0;
+        if load_base {
+            let bg = settings.background.map(f64::from);
+            let base = state.scratch(device, target.size);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("misc3d splat base pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: base,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: bg[0],
+                            g: bg[1],
+                            b: bg[2],
+                            a: bg[3],
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &target.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &scene.bind_group, &[]);
+            pass.set_pipeline(&self.bbox);
+            pass.set_vertex_buffer(0, scene.box_vertices.slice(..));
+            pass.draw(0..scene.n_box, 0..1);
+        }
+        state.encode(device, queue, encoder, splatter, &f, n_op as u32, load_base);
+        true
     }
 }
 
@@ -759,6 +882,18 @@ pub struct GpuScene {
     max_z: Option<(Mat3, f32)>,
     /// Number of triangles uploaded.
     pub n_triangles: usize,
+    /// The device it lives on (the compute splat allocates per frame size).
+    device: wgpu::Device,
+    /// Ids of the opaque points, in draw order.
+    opaque_pts: Vec<u32>,
+    /// Whether `inst` lags behind the last sort.
+    inst_dirty: bool,
+    /// Counts the sorts (the compute splat re-bins when it changes).
+    order_gen: u64,
+    /// How its sprites are drawn.
+    sprite_path: SpritePath,
+    /// The compute splat's buffers (made on first use).
+    splat: Option<crate::splat::SplatState>,
 }
 
 fn storage(
@@ -1050,6 +1185,12 @@ impl GpuScene {
             centroids,
             max_z: None,
             n_triangles: tri_id as usize,
+            device: device.clone(),
+            opaque_pts,
+            inst_dirty: false,
+            order_gen: 0,
+            sprite_path: SpritePath::Auto,
+            splat: None,
         }
     }
 
@@ -1075,6 +1216,39 @@ impl GpuScene {
     /// Samples per pixel of the target to draw it into.
     pub fn samples(&self) -> u32 {
         self.samples
+    }
+
+    /// Chooses how the sprites are drawn (tests and benchmarks compare the two paths).
+    pub fn set_sprite_path(&mut self, path: SpritePath) {
+        self.sprite_path = path;
+    }
+
+    /// Whether the compute splat draws this scene: only scenes of points (no triangles, so
+    /// no translucent triangles to interleave with and a single-sampled target); there
+    /// [`SpritePath::Auto`] picks it.
+    pub fn uses_splat(&self) -> bool {
+        let eligible = self.n_triangles == 0
+            && self.samples == 1
+            && !(self.opaque_pts.is_empty() && self.blend_pts.is_empty());
+        eligible && self.sprite_path != SpritePath::Instanced
+    }
+
+    /// Writes the instances in the last sort's order (the instanced path).
+    fn upload_instances(&mut self, queue: &wgpu::Queue) {
+        if !self.inst_dirty {
+            return;
+        }
+        self.inst_dirty = false;
+        let sorted: Vec<[f32; 8]> = self
+            .blend_pts
+            .par_iter()
+            .map(|t| self.inst_host[t.1 as usize])
+            .collect();
+        queue.write_buffer(
+            &self.inst,
+            32 * u64::from(self.n_pt_opaque),
+            bytemuck::cast_slice(&sorted),
+        );
     }
 
     /// Re-sorts the translucent triangles and points back to front when the rotation changed.
@@ -1104,17 +1278,9 @@ impl GpuScene {
         if self.n_pt_blend > 1 {
             self.blend_pts
                 .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
-            let sorted: Vec<[f32; 8]> = self
-                .blend_pts
-                .par_iter()
-                .map(|t| self.inst_host[t.1 as usize])
-                .collect();
-            queue.write_buffer(
-                &self.inst,
-                32 * u64::from(self.n_pt_opaque),
-                bytemuck::cast_slice(&sorted),
-            );
+            self.inst_dirty = true;
         }
+        self.order_gen += 1;
         let (nt, np) = (self.blend_tris.len() as u32, self.blend_pts.len() as u32);
         self.blend_runs = if nt > 0 && np > 0 {
             let dt: Vec<f32> = self.blend_tris.par_iter().map(|t| depth(&t.0)).collect();

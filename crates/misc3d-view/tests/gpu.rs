@@ -481,3 +481,111 @@ fn translucent_sprites_and_triangles_blend_in_one_depth_order() {
         assert!(close(&c[..3], &want, 3), "{what}: {c:?} vs {want:?}");
     }
 }
+
+/// image3d-like sprites (a jittered grid, heat colours with alpha (bin / n)², so some opaque
+/// and most translucent, overlapping in depth) drawn by the instanced draw and by the compute
+/// splat must give the same picture (8-bit rounding aside), in parallel and perspective views,
+/// with and without the bounding box, and with plain (non-sprite) points.
+#[test]
+fn compute_splat_matches_instanced_sprites() {
+    let _g = gpu_lock();
+    use misc3d_view::renderer::{GpuScene, SpritePath};
+    use misc3d_view::scene::Points;
+    let n = 14;
+    let (mut positions, mut colors) = (vec![], vec![]);
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                let h = ((i * 7 + j * 13 + k * 29) % 17) as f32 / 17.0;
+                positions.push([i as f32 + 0.3 * h, j as f32 - 0.2 * h, k as f32 + 0.1 * h]);
+                let t = ((i + 2 * j + 3 * k) % 8 + 1) as f32 / 8.0;
+                colors.push([1.0, t, 0.5 * t, t * t]);
+            }
+        }
+    }
+    let sprites = Points {
+        positions: positions.clone(),
+        colors: colors.clone(),
+        alphas: vec![1.0],
+        radius: 0.9,
+        sprites: true,
+    };
+    let dots = Points {
+        positions,
+        colors,
+        alphas: vec![0.6],
+        radius: 0.0,
+        sprites: false,
+    };
+    let mut perspective = Camera::default_for([[0.0; 3], [n as f32; 3]]);
+    perspective.orbit(30.0, 20.0);
+    perspective.distance = 0.5;
+    let mut parallel = perspective.clone();
+    parallel.distance = 0.0;
+    let cases = [
+        ("sprites, parallel", &sprites, &parallel, false),
+        ("sprites, perspective, box", &sprites, &perspective, true),
+        ("points", &dots, &parallel, false),
+    ];
+    for (what, pts, cam, bbox) in cases {
+        let scene = Scene {
+            meshes: vec![],
+            points: vec![pts.clone()],
+        };
+        let settings = Settings {
+            background: [0.9, 0.95, 1.0, 1.0],
+            bbox,
+            point_px: 5.0,
+            ..Default::default()
+        };
+        let (w, h) = (203, 150);
+        let mut pics = vec![];
+        for path in [SpritePath::Instanced, SpritePath::Compute] {
+            let mut gpu_scene = GpuScene::new(&gpu().device, &gpu().renderer, &scene, cam);
+            gpu_scene.set_sprite_path(path);
+            assert_eq!(gpu_scene.uses_splat(), path == SpritePath::Compute);
+            pics.push(
+                gpu()
+                    .screenshot_gpu(&mut gpu_scene, cam, &settings, w, h)
+                    .unwrap(),
+            );
+        }
+        let (a, b) = (&pics[0], &pics[1]);
+        let bg = a.get_pixel(0, 0).0;
+        let covered = a.pixels().filter(|p| p.0 != bg).count();
+        assert!(
+            covered > (w * h) as usize / 10,
+            "{what}: only {covered} pixels drawn"
+        );
+        let mut off = 0;
+        let mut worst = 0;
+        for (p, q) in a.pixels().zip(b.pixels()) {
+            let d =
+                p.0.iter()
+                    .zip(&q.0)
+                    .map(|(x, y)| x.abs_diff(*y))
+                    .max()
+                    .unwrap();
+            worst = worst.max(d);
+            if d > 3 {
+                off += 1;
+            }
+        }
+        // edge pixels where the two disagree on a pixel centre lying on a sprite's circle
+        let frac = off as f32 / (w * h) as f32;
+        if frac > 0.002 {
+            a.save(format!(
+                "/tmp/splat_{}_instanced.png",
+                what.replace([' ', ','], "_")
+            ))
+            .ok();
+            b.save(format!(
+                "/tmp/splat_{}_compute.png",
+                what.replace([' ', ','], "_")
+            ))
+            .ok();
+        }
+        eprintln!("{what}: {off} pixels differ by > 3 (worst {worst}) of {covered} drawn");
+        assert!(frac <= 0.002, "{what}: {off} pixels differ (worst {worst})");
+    }
+}

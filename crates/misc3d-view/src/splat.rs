@@ -1,0 +1,480 @@
+//! Tile-binned compute splatting of the sprites of points-only scenes (image3d).
+//!
+//! The instanced draw of a million sprites spends its time in lavapipe's per-primitive front end
+//! (vertex fetch, triangle setup and binning), which is largely single-threaded. Here the CPU
+//! projects the sprites in draw order (opaque ones first, then the translucent ones back to
+//! front, the order `GpuScene` sorts them in), lists for every `TILE` x `TILE` pixel tile the
+//! sprites that touch it, in that order, and a compute pass (`shaders/splat.wgsl`, one workgroup
+//! per tile, one invocation per pixel) walks each tile's list doing per pixel what the depth
+//! test and blending of the instanced draw do, in the same order. Per-pixel order and arithmetic
+//! are those of the draw (8-bit rounding after every blend), so both give the same picture; the
+//! tiles run on all of lavapipe's threads, and on a real GPU it is plain WGSL compute.
+//!
+//! The binning runs in `chunks` parallel pieces of the draw order: chunk `c` lists its sprites
+//! per tile in its own region of `entries`, and the shader walks the chunks in order, so the
+//! lists stay in draw order without any atomics or sort.
+
+use crate::renderer::COLOR_FORMAT;
+use egui_wgpu::wgpu;
+use glam::{Mat4, Vec4};
+use rayon::prelude::*;
+
+/// Tile side in pixels (`splat.wgsl`'s `TILE`: one workgroup of `TILE` invocations, one per row).
+pub const TILE: u32 = 8;
+
+/// A projected sprite (`splat.wgsl`'s `Sprite`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub(crate) struct Sprite {
+    x: f32,
+    y: f32,
+    z: f32,
+    irx: f32,
+    iry: f32,
+    color: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Params {
+    size: [u32; 2],
+    tiles_x: u32,
+    n_tiles: u32,
+    chunks: u32,
+    n_opaque: u32,
+    load_base: u32,
+    _pad: u32,
+    background: [f32; 4],
+}
+
+/// The compute pipeline (one per device).
+pub(crate) struct Splatter {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+impl Splatter {
+    /// Compiles `splat.wgsl`.
+    pub(crate) fn new(device: &wgpu::Device) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("misc3d splat.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/splat.wgsl").into()),
+        });
+        let cs = wgpu::ShaderStages::COMPUTE;
+        let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: cs,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let texture = |binding, sample_type| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: cs,
+            ty: wgpu::BindingType::Texture {
+                sample_type,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let read = wgpu::BufferBindingType::Storage { read_only: true };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("misc3d splat layout"),
+            entries: &[
+                buffer(0, wgpu::BufferBindingType::Uniform),
+                buffer(1, read),
+                buffer(2, read),
+                buffer(3, read),
+                texture(4, wgpu::TextureSampleType::Float { filterable: false }),
+                texture(5, wgpu::TextureSampleType::Depth),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 6,
+                    visibility: cs,
+                    ty: wgpu::BindingType::StorageTexture {
+                        access: wgpu::StorageTextureAccess::WriteOnly,
+                        format: COLOR_FORMAT,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("misc3d splat pipeline layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("misc3d splat"),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some("splat"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Splatter { pipeline, layout }
+    }
+}
+
+/// What the binning of a frame depends on.
+#[derive(Clone, Copy, PartialEq)]
+struct FrameKey {
+    view_proj: Mat4,
+    proj: Mat4,
+    size: [u32; 2],
+    point_px: f32,
+    /// `GpuScene`'s sort generation.
+    order: u64,
+}
+
+/// The host side of a binned frame (kept to reuse the allocations).
+#[derive(Default)]
+struct Binned {
+    sprites: Vec<Sprite>,
+    /// Tile rectangle per sprite: x0, y0, x1, y1 (inclusive); x0 > x1 when it covers nothing.
+    rects: Vec<[u16; 4]>,
+    starts: Vec<u32>,
+    entries: Vec<u32>,
+    chunks: u32,
+}
+
+/// Per-scene buffers of the compute path.
+pub(crate) struct SplatState {
+    sprites: wgpu::Buffer,
+    starts: Option<wgpu::Buffer>,
+    entries: Option<wgpu::Buffer>,
+    params: wgpu::Buffer,
+    scratch: Option<([u32; 2], wgpu::TextureView)>,
+    host: Binned,
+    key: Option<FrameKey>,
+}
+
+/// The frame a compute splat draws: camera matrices, target, settings.
+pub(crate) struct Frame<'a> {
+    pub view_proj: Mat4,
+    pub proj: Mat4,
+    pub point_px: f32,
+    pub background: [f32; 4],
+    /// `GpuScene`'s sort generation (changes whenever the draw order does).
+    pub order: u64,
+    pub target: &'a crate::renderer::Target,
+}
+
+fn tiles(size: [u32; 2]) -> [u32; 2] {
+    [size[0].div_ceil(TILE), size[1].div_ceil(TILE)]
+}
+
+/// Projects one instance (xyz, radius in view units; rgba) like `vs_pt`: `None` when it covers
+/// no pixel centre of the target or lies outside the depth range.
+fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u16; 4])> {
+    let clip = f.view_proj * Vec4::new(inst[0], inst[1], inst[2], 1.0);
+    let w = clip.w;
+    if !(w > 0.0) {
+        return None;
+    }
+    let z = clip.z / w;
+    if !(0.0..=1.0).contains(&z) {
+        return None;
+    }
+    // the radius added to clip xy, then the perspective divide and the viewport transform
+    let (cx, cy) = if inst[3] > 0.0 {
+        (inst[3] * f.proj.x_axis.x, inst[3] * f.proj.y_axis.y)
+    } else {
+        (f.point_px / size[0], f.point_px / size[1])
+    };
+    let rx = cx / w * 0.5 * size[0];
+    let ry = cy / w * 0.5 * size[1];
+    let x = (clip.x / w + 1.0) * 0.5 * size[0];
+    let y = (1.0 - clip.y / w) * 0.5 * size[1];
+    if !(rx > 0.0 && ry > 0.0 && rx.is_finite() && ry.is_finite() && x.is_finite() && y.is_finite())
+    {
+        return None;
+    }
+    // pixels whose centres lie within the radius on each axis
+    let x0 = (x - rx - 0.5).ceil().max(0.0);
+    let x1 = (x + rx - 0.5).floor().min(size[0] - 1.0);
+    let y0 = (y - ry - 0.5).ceil().max(0.0);
+    let y1 = (y + ry - 0.5).floor().min(size[1] - 1.0);
+    if x0 > x1 || y0 > y1 {
+        return None;
+    }
+    let t = TILE as f32;
+    let rect = [x0, y0, x1, y1].map(|v| (v / t) as u16);
+    let color = crate::renderer::pack([inst[4], inst[5], inst[6], inst[7]]);
+    let s = Sprite {
+        x,
+        y,
+        z,
+        irx: 1.0 / rx,
+        iry: 1.0 / ry,
+        color,
+    };
+    Some((s, rect))
+}
+
+impl Binned {
+    /// Projects the `n` instances `inst(0..n)` (in draw order) and lists them per tile.
+    fn bin(&mut self, n: usize, inst: &(impl Fn(usize) -> [f32; 8] + Sync), f: &Frame<'_>) {
+        let size = f.target.size;
+        let [tx, ty] = tiles(size);
+        let nt = (tx * ty) as usize;
+        let sizef = [size[0] as f32, size[1] as f32];
+        let threads = rayon::current_num_threads().max(1);
+        let chunks = (2 * threads).min(n.div_ceil(4096)).clamp(1, 16);
+        let len = n.div_ceil(chunks).max(1);
+        self.sprites.resize(n, Sprite::default());
+        self.rects.resize(n, [1, 0, 0, 0]);
+        let counts: Vec<Vec<u32>> = self
+            .sprites
+            .par_chunks_mut(len)
+            .zip(self.rects.par_chunks_mut(len))
+            .enumerate()
+            .map(|(c, (sp, rc))| {
+                let mut count = vec![0u32; nt];
+                for (k, (s, r)) in sp.iter_mut().zip(rc.iter_mut()).enumerate() {
+                    match project(&inst(c * len + k), f, sizef) {
+                        Some((p, rect)) => {
+                            *s = p;
+                            *r = rect;
+                            for yy in rect[1]..=rect[3] {
+                                let row = yy as usize * tx as usize;
+                                for xx in rect[0]..=rect[2] {
+                                    count[row + xx as usize] += 1;
+                                }
+                            }
+                        }
+                        None => *r = [1, 0, 0, 0],
+                    }
+                }
+                count
+            })
+            .collect();
+        let nc = counts.len().max(1);
+        self.chunks = nc as u32;
+        self.starts.clear();
+        self.starts.reserve(nc * nt + 1);
+        let mut total = 0u32;
+        for count in &counts {
+            for &k in count {
+                self.starts.push(total);
+                total += k;
+            }
+        }
+        if counts.is_empty() {
+            self.starts.resize(nt, 0);
+        }
+        self.starts.push(total);
+        self.entries.resize(total as usize, 0);
+        // chunk c's region of `entries`
+        let mut regions = Vec::with_capacity(nc);
+        let mut rest = &mut self.entries[..];
+        for c in 0..counts.len() {
+            let n_c = (self.starts[(c + 1) * nt] - self.starts[c * nt]) as usize;
+            let (head, tail) = rest.split_at_mut(n_c);
+            regions.push(head);
+            rest = tail;
+        }
+        let starts = &self.starts;
+        let rects = &self.rects;
+        regions.into_par_iter().enumerate().for_each(|(c, region)| {
+            let base = starts[c * nt];
+            let mut cursor: Vec<u32> = starts[c * nt..(c + 1) * nt]
+                .iter()
+                .map(|s| s - base)
+                .collect();
+            let first = c * len;
+            for (k, r) in rects[first..(first + len).min(n)].iter().enumerate() {
+                for yy in r[1]..=r[3] {
+                    let row = yy as usize * tx as usize;
+                    for xx in r[0]..=r[2] {
+                        let t = row + xx as usize;
+                        region[cursor[t] as usize] = (first + k) as u32;
+                        cursor[t] += 1;
+                    }
+                }
+            }
+        });
+    }
+}
+
+impl SplatState {
+    /// Buffers for `n` sprites.
+    pub(crate) fn new(device: &wgpu::Device, n: usize) -> Self {
+        let buf = |label, size: u64, usage| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage: usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        SplatState {
+            sprites: buf(
+                "misc3d splat sprites",
+                (n * std::mem::size_of::<Sprite>()) as u64,
+                wgpu::BufferUsages::STORAGE,
+            ),
+            starts: None,
+            entries: None,
+            params: buf(
+                "misc3d splat params",
+                std::mem::size_of::<Params>() as u64,
+                wgpu::BufferUsages::UNIFORM,
+            ),
+            scratch: None,
+            host: Binned::default(),
+            key: None,
+        }
+    }
+
+    /// The colour texture the render pass before the splat draws into (the bounding box), of
+    /// the target's size.
+    pub(crate) fn scratch(&mut self, device: &wgpu::Device, size: [u32; 2]) -> &wgpu::TextureView {
+        if self.scratch.as_ref().is_none_or(|s| s.0 != size) {
+            let tex = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("misc3d splat base"),
+                size: wgpu::Extent3d {
+                    width: size[0],
+                    height: size[1],
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: COLOR_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            self.scratch = Some((size, tex.create_view(&Default::default())));
+        }
+        &self.scratch.as_ref().expect("just made").1
+    }
+
+    /// Whether the frame's binning would exceed the device's storage-buffer limit (then the
+    /// caller draws instanced): bins it if not.
+    pub(crate) fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        n: usize,
+        inst: &(impl Fn(usize) -> [f32; 8] + Sync),
+        f: &Frame<'_>,
+    ) -> bool {
+        let key = FrameKey {
+            view_proj: f.view_proj,
+            proj: f.proj,
+            size: f.target.size,
+            point_px: f.point_px,
+            order: f.order,
+        };
+        if self.key != Some(key) {
+            let t0 = std::time::Instant::now();
+            self.host.bin(n, inst, f);
+            if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
+                eprintln!(
+                    "bin {n} sprites: {:.1} ms, {} entries, {} chunks",
+                    t0.elapsed().as_secs_f64() * 1e3,
+                    self.host.entries.len(),
+                    self.host.chunks
+                );
+            }
+            self.key = Some(key);
+        }
+        let limit = u64::from(device.limits().max_storage_buffer_binding_size);
+        let bytes = |k: usize| 4 * k as u64;
+        bytes(self.host.entries.len()) <= limit && bytes(self.host.starts.len()) <= limit
+    }
+
+    /// Uploads the binned frame and encodes the compute pass that writes the target's picture;
+    /// `load_base`: start from `scratch` and the target's depth (a render pass drew into them).
+    pub(crate) fn encode(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        splatter: &Splatter,
+        f: &Frame<'_>,
+        n_opaque: u32,
+        load_base: bool,
+    ) {
+        let size = f.target.size;
+        let [tx, ty] = tiles(size);
+        let h = &self.host;
+        queue.write_buffer(&self.sprites, 0, bytemuck::cast_slice(&h.sprites));
+        let grow = |slot: &mut Option<wgpu::Buffer>, data: &[u32], label| {
+            let need = (4 * data.len()).max(16) as u64;
+            if slot.as_ref().is_none_or(|b| b.size() < need) {
+                *slot = Some(device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some(label),
+                    size: need.next_power_of_two(),
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }));
+            }
+            let b = slot.as_ref().expect("just made");
+            if !data.is_empty() {
+                queue.write_buffer(b, 0, bytemuck::cast_slice(data));
+            }
+            b.clone()
+        };
+        let starts = grow(&mut self.starts, &h.starts, "misc3d splat starts");
+        let entries = grow(&mut self.entries, &h.entries, "misc3d splat entries");
+        let p = Params {
+            size,
+            tiles_x: tx,
+            n_tiles: tx * ty,
+            chunks: h.chunks,
+            n_opaque,
+            load_base: u32::from(load_base),
+            _pad: 0,
+            background: f.background,
+        };
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&p));
+        let base = self.scratch(device, size).clone();
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("misc3d splat bind group"),
+            layout: &splatter.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.params.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.sprites.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: starts.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: entries.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(&base),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(f.target.depth_view()),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(&f.target.resolved_view),
+                },
+            ],
+        });
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("misc3d splat pass"),
+            timestamp_writes: None,
+        });
+        pass.set_pipeline(&splatter.pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.dispatch_workgroups(tx, ty, 1);
+    }
+}

@@ -506,8 +506,9 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
 fn image3d(h: &Headless) {
     use misc3d_view::renderer::SpritePath;
     println!("\nimage3d sprites (nmix3, blended, depth-sorted each frame), 1024x1024:");
-    println!("| grid | points | samples | upload ms | instanced frame ms | fps | compute splat frame ms | fps | ratio |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("median frame ms (and the process CPU ms per frame, all threads), the two paths alternating frame by frame:");
+    println!("| grid | points | samples | upload ms | instanced frame ms | fps | compute splat frame ms | fps | ratio | instanced CPU ms | compute CPU ms |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let cases: Vec<(usize, usize)> = match std::env::var("MISC3D_BENCH_POINTS") {
         Ok(s) if s == "small" => vec![(50, 12_501)],
         Ok(s) if s == "large" => vec![(256, 1_000_000)],
@@ -540,9 +541,18 @@ fn image3d(h: &Headless) {
         let samples = vi.gpu.samples();
         let frames = if np > 100_000 { 5 } else { 15 };
         let (mut ti, mut tc) = (vec![], vec![]);
+        let (mut ci, mut cc) = (0.0, 0.0);
+        let only = std::env::var("MISC3D_BENCH_PATH").unwrap_or_default();
         for i in 0..frames + 1 {
-            let a = vi.frame(h, i);
-            let b = vc.frame(h, i);
+            let (a, ac) = if only == "compute" { (0.0, 0.0) } else { timed(|| vi.frame(h, i)) };
+            let (b, bc) = if only == "instanced" { (0.0, 0.0) } else { timed(|| vc.frame(h, i)) };
+            if i > 0 {
+                ci += ac;
+                cc += bc;
+            }
+            if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
+                eprintln!("frame {i}: instanced {a:.1} ms, compute {b:.1} ms");
+            }
             if i > 0 {
                 ti.push(a);
                 tc.push(b);
@@ -550,11 +560,13 @@ fn image3d(h: &Headless) {
         }
         let (a, b) = (median(ti), median(tc));
         println!(
-            "| {n}³ | {np} | {samples} | {:.0} | {a:.1} | {:.1} | {b:.1} | {:.1} | {:.2} |",
+            "| {n}³ | {np} | {samples} | {:.0} | {a:.1} | {:.1} | {b:.1} | {:.1} | {:.2} | {:.0} | {:.0} |",
             vi.upload,
             1000.0 / a,
             1000.0 / b,
-            a / b
+            a / b,
+            ci / frames as f64,
+            cc / frames as f64,
         );
     }
 }

@@ -1276,8 +1276,12 @@ impl GpuScene {
             );
         }
         if self.n_pt_blend > 1 {
+            let t0 = std::time::Instant::now();
             self.blend_pts
                 .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
+            if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
+                eprintln!("sort {} points: {:.1} ms", self.blend_pts.len(), t0.elapsed().as_secs_f64() * 1e3);
+            }
             self.inst_dirty = true;
         }
         self.order_gen += 1;

@@ -19,8 +19,10 @@ use egui_wgpu::wgpu;
 use glam::{Mat4, Vec4};
 use rayon::prelude::*;
 
-/// Tile side in pixels (`splat.wgsl`'s `TILE`: one workgroup of `TILE` invocations, one per row).
+/// Tile side in pixels (`splat.wgsl`'s `TILE`: one invocation per pixel row of a tile).
 pub const TILE: u32 = 8;
+/// Tiles side by side per workgroup (`splat.wgsl`'s `STRIP`).
+const STRIP: u32 = 8;
 
 /// A projected sprite (`splat.wgsl`'s `Sprite`).
 #[repr(C)]
@@ -475,6 +477,6 @@ impl SplatState {
         });
         pass.set_pipeline(&splatter.pipeline);
         pass.set_bind_group(0, &bind, &[]);
-        pass.dispatch_workgroups(tx, ty, 1);
+        pass.dispatch_workgroups(tx.div_ceil(STRIP), ty, 1);
     }
 }

@@ -1,5 +1,5 @@
-// Tile-binned sprite splatting (`splat.rs`): one workgroup per TILE x TILE pixel tile, one
-// invocation per pixel. The CPU has projected the sprites (pixel centre, depth, inverse radii)
+// Tile-binned sprite splatting (`splat.rs`): TILE x TILE pixel tiles, one invocation per pixel
+// row of a tile. The CPU has projected the sprites (pixel centre, depth, inverse radii)
 // in draw order (opaque sprites first, then the translucent ones back to front) and listed,
 // for every tile, the sprites that touch it, in that order. Each invocation walks its tile's
 // list and does what the instanced draw's depth test and blending do to its pixel, in the
@@ -36,31 +36,78 @@ struct Params {
 
 // keep in step with `splat::TILE`
 const TILE: u32 = 8u;
+// tiles per workgroup (`splat::STRIP`)
+const STRIP: u32 = 8u;
 
-// One invocation per pixel row of a tile (TILE pixels in registers): each sprite is loaded once
-// per row rather than once per pixel, which is what llvmpipe pays for (scalar gathers).
-@compute @workgroup_size(TILE, 1, 1)
-fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
-    let row = wg.y * TILE + lid.x;
-    let x0 = wg.x * TILE;
-    // colours in 8-bit units, the clear colour as the target holds it
-    var col: array<vec4<f32>, TILE>;
-    var dep: array<f32, TILE>;
-    let bg = round(p.background * 255.0);
-    for (var j = 0u; j < TILE; j++) {
-        col[j] = bg;
-        dep[j] = 1.0;
+// One pixel's colour (8-bit units) and depth.
+struct Px {
+    c: vec4<f32>,
+    z: f32,
+};
+
+fn load_px(x: u32, y: u32) -> Px {
+    let q = vec2<u32>(min(x, p.size.x - 1u), y);
+    return Px(round(textureLoad(base, q, 0) * 255.0), textureLoad(depth, q, 0));
+}
+
+fn store_px(q: Px, x: u32, y: u32) {
+    if (x < p.size.x) {
+        textureStore(out, vec2<u32>(x, y), q.c / 255.0);
     }
+}
+
+// What the depth test and blending of the instanced draw do to pixel j of the row when the
+// sprite covers columns lo..=hi of it: opaque sprites replace colour and depth, translucent
+// ones blend as ALPHA_BLENDING does (rgb: src a, 1 - a; alpha: 1, 1 - a) into an 8-bit
+// target, rounded after every blend.
+fn blend_px(q: Px, j: i32, lo: i32, hi: i32, z: f32, src8: vec4<f32>, sw: vec4<f32>, keep: f32, opaque: bool) -> Px {
+    if (j >= lo && j <= hi && z <= q.z) {
+        if (opaque) {
+            return Px(src8, z);
+        }
+        return Px(round(sw + q.c * keep), q.z);
+    }
+    return q;
+}
+
+// One invocation per pixel row of a tile (its TILE pixels in registers, written out by hand:
+// llvmpipe keeps a dynamically indexed array in memory): each sprite is loaded once per row
+// rather than once per pixel. A workgroup is a strip of STRIP tiles side by side, and its
+// invocations are numbered tile first (x), row second (y): llvmpipe runs consecutive
+// invocations as the lanes of one SIMD vector, so the lanes walk STRIP different tiles' lists
+// and their sprite loads (cache misses in a large scene: the lists point all over the sprite
+// array) overlap instead of stalling one after another.
+@compute @workgroup_size(STRIP, TILE, 1)
+fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
+    let tx = wg.x * STRIP + lid.x;
+    if (tx >= p.tiles_x) {
+        return;
+    }
+    let row = wg.y * TILE + lid.y;
+    let x0 = tx * TILE;
+    // the clear colour as the 8-bit target holds it
+    let bg = round(p.background * 255.0);
+    var q0 = Px(bg, 1.0);
+    var q1 = Px(bg, 1.0);
+    var q2 = Px(bg, 1.0);
+    var q3 = Px(bg, 1.0);
+    var q4 = Px(bg, 1.0);
+    var q5 = Px(bg, 1.0);
+    var q6 = Px(bg, 1.0);
+    var q7 = Px(bg, 1.0);
     let inside = row < p.size.y;
     if (p.load_base != 0u && inside) {
-        for (var j = 0u; j < TILE; j++) {
-            let q = vec2<u32>(min(x0 + j, p.size.x - 1u), row);
-            col[j] = round(textureLoad(base, q, 0) * 255.0);
-            dep[j] = textureLoad(depth, q, 0);
-        }
+        q0 = load_px(x0 + 0u, row);
+        q1 = load_px(x0 + 1u, row);
+        q2 = load_px(x0 + 2u, row);
+        q3 = load_px(x0 + 3u, row);
+        q4 = load_px(x0 + 4u, row);
+        q5 = load_px(x0 + 5u, row);
+        q6 = load_px(x0 + 6u, row);
+        q7 = load_px(x0 + 7u, row);
     }
     let py = f32(row) + 0.5;
-    let tile = wg.y * p.tiles_x + wg.x;
+    let tile = wg.y * p.tiles_x + tx;
     for (var ch = 0u; ch < p.chunks; ch++) {
         let o = ch * p.n_tiles + tile;
         let end = starts[o + 1u];
@@ -70,33 +117,37 @@ fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg
             let dy = (py - s.y) * s.iry;
             let dy2 = dy * dy;
             if (dy2 <= 1.0) {
-                let src = unpack4x8unorm(s.color);
-                let opaque = i < p.n_opaque;
-                // ALPHA_BLENDING (rgb: src a, 1 - a; alpha: 1, 1 - a) into an 8-bit target,
-                // rounded after every blend
-                let a = src.a;
-                let sw = src * 255.0 * vec4<f32>(a, a, a, 1.0);
-                let keep = 1.0 - a;
-                let src8 = src * 255.0;
-                for (var j = 0u; j < TILE; j++) {
-                    let dx = (f32(x0 + j) + 0.5 - s.x) * s.irx;
-                    if (dx * dx + dy2 <= 1.0 && s.z <= dep[j]) {
-                        if (opaque) {
-                            col[j] = src8;
-                            dep[j] = s.z;
-                        } else {
-                            col[j] = round(sw + col[j] * keep);
-                        }
-                    }
+                // the columns whose pixel centres lie inside the circle on this row:
+                // |x + 0.5 - s.x| <= h, h the half chord in pixels
+                let h = sqrt(1.0 - dy2) / s.irx;
+                let lo = i32(ceil(s.x - h - 0.5)) - i32(x0);
+                let hi = i32(floor(s.x + h - 0.5)) - i32(x0);
+                if (lo <= hi && lo < i32(TILE) && hi >= 0) {
+                    let src = unpack4x8unorm(s.color);
+                    let opaque = i < p.n_opaque;
+                    let src8 = src * 255.0;
+                    let sw = src8 * vec4<f32>(src.a, src.a, src.a, 1.0);
+                    let keep = 1.0 - src.a;
+                    q0 = blend_px(q0, 0, lo, hi, s.z, src8, sw, keep, opaque);
+                    q1 = blend_px(q1, 1, lo, hi, s.z, src8, sw, keep, opaque);
+                    q2 = blend_px(q2, 2, lo, hi, s.z, src8, sw, keep, opaque);
+                    q3 = blend_px(q3, 3, lo, hi, s.z, src8, sw, keep, opaque);
+                    q4 = blend_px(q4, 4, lo, hi, s.z, src8, sw, keep, opaque);
+                    q5 = blend_px(q5, 5, lo, hi, s.z, src8, sw, keep, opaque);
+                    q6 = blend_px(q6, 6, lo, hi, s.z, src8, sw, keep, opaque);
+                    q7 = blend_px(q7, 7, lo, hi, s.z, src8, sw, keep, opaque);
                 }
             }
         }
     }
     if (inside) {
-        for (var j = 0u; j < TILE; j++) {
-            if (x0 + j < p.size.x) {
-                textureStore(out, vec2<u32>(x0 + j, row), col[j] / 255.0);
-            }
-        }
+        store_px(q0, x0 + 0u, row);
+        store_px(q1, x0 + 1u, row);
+        store_px(q2, x0 + 2u, row);
+        store_px(q3, x0 + 3u, row);
+        store_px(q4, x0 + 4u, row);
+        store_px(q5, x0 + 5u, row);
+        store_px(q6, x0 + 6u, row);
+        store_px(q7, x0 + 7u, row);
     }
 }

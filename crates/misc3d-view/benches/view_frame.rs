@@ -303,6 +303,33 @@ fn viewer(h: &Headless, m: &Mesh, alpha: f32) -> Viewer {
 }
 
 impl Viewer {
+    /// One frame with rotation `i`, timed in two parts: encoding (CPU work: sorting, binning)
+    /// and submit + wait (the GPU), each (wall ms, process CPU ms).
+    fn split_frame(&mut self, h: &Headless, i: usize) -> ((f64, f64), (f64, f64)) {
+        let mut c = self.cam.clone();
+        c.orbit(i as f32 + 0.5, 0.0);
+        let mut enc = h.device.create_command_encoder(&Default::default());
+        let e = timed(|| {
+            let t0 = Instant::now();
+            h.renderer.render(
+                &h.queue,
+                &mut enc,
+                &self.target,
+                &mut self.gpu,
+                &c,
+                &Settings::default(),
+            );
+            t0.elapsed().as_secs_f64() * 1e3
+        });
+        let g = timed(|| {
+            let t0 = Instant::now();
+            h.queue.submit([enc.finish()]);
+            wait(h);
+            t0.elapsed().as_secs_f64() * 1e3
+        });
+        (e, g)
+    }
+
     /// One frame with rotation `i`: submit and wait, milliseconds.
     fn frame(&mut self, h: &Headless, i: usize) -> f64 {
         let mut c = self.cam.clone();
@@ -552,6 +579,8 @@ fn image3d(h: &Headless) {
             }
             if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
                 eprintln!("frame {i}: instanced {a:.1} ms, compute {b:.1} ms");
+                let (e, g) = vc.split_frame(h, i);
+                eprintln!("  compute again: encode (sort + bin) {:.1} ms / {:.1} CPU ms, submit + wait {:.1} ms / {:.1} CPU ms", e.0, e.1, g.0, g.1);
             }
             if i > 0 {
                 ti.push(a);

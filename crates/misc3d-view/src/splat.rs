@@ -3,7 +3,7 @@
 //! The instanced draw of a million sprites spends its time in lavapipe's per-primitive front end
 //! (vertex fetch, triangle setup and binning), which is largely single-threaded. Here the CPU
 //! projects the sprites in draw order (opaque ones first, then the translucent ones back to
-//! front, the order `GpuScene` sorts them in), lists for every `TILE` x `TILE` pixel tile the
+//! front, the order `GpuScene` sorts them in), lists for every `TILE_W` x `TILE_H` pixel tile the
 //! sprites that touch it, in that order, and a compute pass (`shaders/splat.wgsl`, one workgroup
 //! per tile, one invocation per pixel) walks each tile's list doing per pixel what the depth
 //! test and blending of the instanced draw do, in the same order. Per-pixel order and arithmetic
@@ -19,8 +19,14 @@ use egui_wgpu::wgpu;
 use glam::{Mat4, Vec4};
 use rayon::prelude::*;
 
-/// Tile side in pixels (`splat.wgsl`'s `TILE`: one invocation per pixel row of a tile).
-pub const TILE: u32 = 8;
+/// Tile width in pixels (`splat.wgsl`'s `TILE_W`: the pixels one invocation keeps, a row of
+/// a tile).
+pub const TILE_W: u32 = 8;
+/// Tile height in pixels (`TILE_H`: the invocations per tile). Each invocation loads every
+/// sprite of its tile's list and each pixel pays a blend per listed sprite, so small tiles
+/// waste little on sprites a few pixels across (image3d's 1M points) while 8 x 4 keeps the lists
+/// of 30-pixel sprites (the 50³ example) short.
+pub const TILE_H: u32 = 2;
 /// Tiles side by side per workgroup (`splat.wgsl`'s `STRIP`).
 const STRIP: u32 = 8;
 
@@ -60,7 +66,7 @@ impl Splatter {
     pub(crate) fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("misc3d splat.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("shaders/splat.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(shader_source().into()),
         });
         let cs = wgpu::ShaderStages::COMPUTE;
         let buffer = |binding, ty| wgpu::BindGroupLayoutEntry {
@@ -122,6 +128,33 @@ impl Splatter {
     }
 }
 
+/// `splat.wgsl` with `TILE_W`, `TILE_H` filled in and its per-pixel lines written out, one per pixel of a
+/// tile row.
+fn shader_source() -> String {
+    let lines = |indent: usize, line: &dyn Fn(u32) -> String| {
+        (0..TILE_W)
+            .map(|j| format!("{}{}", " ".repeat(indent), line(j)))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let mut src = include_str!("shaders/splat.wgsl")
+        .replace("@TILE_W", &TILE_W.to_string())
+        .replace("@TILE_H", &TILE_H.to_string());
+    let marks: [(&str, usize, &dyn Fn(u32) -> String); 4] = [
+        ("//@INIT", 4, &|j| format!("var q{j} = Px(bg, 1.0);")),
+        ("//@LOAD", 8, &|j| format!("q{j} = load_px(x0 + {j}u, row);")),
+        ("//@BLEND", 20, &|j| {
+            format!("q{j} = blend_px(q{j}, {j}, lo, hi, s.z, src8, sw, keep, opaque);")
+        }),
+        ("//@STORE", 8, &|j| format!("store_px(q{j}, x0 + {j}u, row);")),
+    ];
+    for (mark, indent, line) in marks {
+        let at = format!("{}{mark}", " ".repeat(indent));
+        src = src.replace(&at, &lines(indent, line));
+    }
+    src
+}
+
 /// What the binning of a frame depends on.
 #[derive(Clone, Copy, PartialEq)]
 struct FrameKey {
@@ -167,7 +200,7 @@ pub(crate) struct Frame<'a> {
 }
 
 fn tiles(size: [u32; 2]) -> [u32; 2] {
-    [size[0].div_ceil(TILE), size[1].div_ceil(TILE)]
+    [size[0].div_ceil(TILE_W), size[1].div_ceil(TILE_H)]
 }
 
 /// Projects one instance (xyz, radius in view units; rgba) like `vs_pt`: `None` when it covers
@@ -204,8 +237,8 @@ fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
     if x0 > x1 || y0 > y1 {
         return None;
     }
-    let t = TILE as f32;
-    let rect = [x0, y0, x1, y1].map(|v| (v / t) as u16);
+    let (tw, th) = (TILE_W as f32, TILE_H as f32);
+    let rect = [x0 / tw, y0 / th, x1 / tw, y1 / th].map(|v| v as u16);
     let color = crate::renderer::pack([inst[4], inst[5], inst[6], inst[7]]);
     let s = Sprite {
         x,

@@ -1,5 +1,5 @@
-// Tile-binned sprite splatting (`splat.rs`): TILE x TILE pixel tiles, one invocation per pixel
-// row of a tile. The CPU has projected the sprites (pixel centre, depth, inverse radii)
+// Tile-binned sprite splatting (`splat.rs`): tiles of TILE_W x TILE_H pixels, one invocation
+// per pixel row of a tile. The CPU has projected the sprites (pixel centre, depth, inverse radii)
 // in draw order (opaque sprites first, then the translucent ones back to front) and listed,
 // for every tile, the sprites that touch it, in that order. Each invocation walks its tile's
 // list and does what the instanced draw's depth test and blending do to its pixel, in the
@@ -34,8 +34,9 @@ struct Params {
 @group(0) @binding(5) var depth: texture_depth_2d;
 @group(0) @binding(6) var out: texture_storage_2d<rgba8unorm, write>;
 
-// keep in step with `splat::TILE`
-const TILE: u32 = 8u;
+// filled in by `splat.rs` (`TILE_W`, `TILE_H`)
+const TILE_W: u32 = @TILE_Wu;
+const TILE_H: u32 = @TILE_Hu;
 // tiles per workgroup (`splat::STRIP`)
 const STRIP: u32 = 8u;
 
@@ -70,41 +71,27 @@ fn blend_px(q: Px, j: i32, lo: i32, hi: i32, z: f32, src8: vec4<f32>, sw: vec4<f
     return q;
 }
 
-// One invocation per pixel row of a tile (its TILE pixels in registers, written out by hand:
-// llvmpipe keeps a dynamically indexed array in memory): each sprite is loaded once per row
+// One invocation per pixel row of a tile (its TILE_W pixels in registers, the per-pixel lines written
+// out by `splat.rs` at the //@ markers: llvmpipe keeps a dynamically indexed array in memory): each sprite is loaded once per row
 // rather than once per pixel. A workgroup is a strip of STRIP tiles side by side, and its
 // invocations are numbered tile first (x), row second (y): llvmpipe runs consecutive
 // invocations as the lanes of one SIMD vector, so the lanes walk STRIP different tiles' lists
 // and their sprite loads (cache misses in a large scene: the lists point all over the sprite
 // array) overlap instead of stalling one after another.
-@compute @workgroup_size(STRIP, TILE, 1)
+@compute @workgroup_size(STRIP, TILE_H, 1)
 fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
     let tx = wg.x * STRIP + lid.x;
     if (tx >= p.tiles_x) {
         return;
     }
-    let row = wg.y * TILE + lid.y;
-    let x0 = tx * TILE;
+    let row = wg.y * TILE_H + lid.y;
+    let x0 = tx * TILE_W;
     // the clear colour as the 8-bit target holds it
     let bg = round(p.background * 255.0);
-    var q0 = Px(bg, 1.0);
-    var q1 = Px(bg, 1.0);
-    var q2 = Px(bg, 1.0);
-    var q3 = Px(bg, 1.0);
-    var q4 = Px(bg, 1.0);
-    var q5 = Px(bg, 1.0);
-    var q6 = Px(bg, 1.0);
-    var q7 = Px(bg, 1.0);
+    //@INIT
     let inside = row < p.size.y;
     if (p.load_base != 0u && inside) {
-        q0 = load_px(x0 + 0u, row);
-        q1 = load_px(x0 + 1u, row);
-        q2 = load_px(x0 + 2u, row);
-        q3 = load_px(x0 + 3u, row);
-        q4 = load_px(x0 + 4u, row);
-        q5 = load_px(x0 + 5u, row);
-        q6 = load_px(x0 + 6u, row);
-        q7 = load_px(x0 + 7u, row);
+        //@LOAD
     }
     let py = f32(row) + 0.5;
     let tile = wg.y * p.tiles_x + tx;
@@ -122,32 +109,18 @@ fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg
                 let h = sqrt(1.0 - dy2) / s.irx;
                 let lo = i32(ceil(s.x - h - 0.5)) - i32(x0);
                 let hi = i32(floor(s.x + h - 0.5)) - i32(x0);
-                if (lo <= hi && lo < i32(TILE) && hi >= 0) {
+                if (lo <= hi && lo < i32(TILE_W) && hi >= 0) {
                     let src = unpack4x8unorm(s.color);
                     let opaque = i < p.n_opaque;
                     let src8 = src * 255.0;
                     let sw = src8 * vec4<f32>(src.a, src.a, src.a, 1.0);
                     let keep = 1.0 - src.a;
-                    q0 = blend_px(q0, 0, lo, hi, s.z, src8, sw, keep, opaque);
-                    q1 = blend_px(q1, 1, lo, hi, s.z, src8, sw, keep, opaque);
-                    q2 = blend_px(q2, 2, lo, hi, s.z, src8, sw, keep, opaque);
-                    q3 = blend_px(q3, 3, lo, hi, s.z, src8, sw, keep, opaque);
-                    q4 = blend_px(q4, 4, lo, hi, s.z, src8, sw, keep, opaque);
-                    q5 = blend_px(q5, 5, lo, hi, s.z, src8, sw, keep, opaque);
-                    q6 = blend_px(q6, 6, lo, hi, s.z, src8, sw, keep, opaque);
-                    q7 = blend_px(q7, 7, lo, hi, s.z, src8, sw, keep, opaque);
+                    //@BLEND
                 }
             }
         }
     }
     if (inside) {
-        store_px(q0, x0 + 0u, row);
-        store_px(q1, x0 + 1u, row);
-        store_px(q2, x0 + 2u, row);
-        store_px(q3, x0 + 3u, row);
-        store_px(q4, x0 + 4u, row);
-        store_px(q5, x0 + 5u, row);
-        store_px(q6, x0 + 6u, row);
-        store_px(q7, x0 + 7u, row);
+        //@STORE
     }
 }

@@ -1260,8 +1260,7 @@ impl GpuScene {
         let r = cam.rotation.row(2);
         let depth = |c: &[f32; 3]| r.dot(Vec3::from(*c));
         if self.n_blend > 1 {
-            self.blend_tris
-                .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
+            depth_sort(&mut self.blend_tris, |t| depth(&t.0));
             let o = self.n_opaque as usize;
             for (dst, t) in self.order_host[o..o + self.blend_tris.len()]
                 .iter_mut()
@@ -1277,8 +1276,7 @@ impl GpuScene {
         }
         if self.n_pt_blend > 1 {
             let t0 = std::time::Instant::now();
-            self.blend_pts
-                .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
+            depth_sort(&mut self.blend_pts, |t| depth(&t.0));
             if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
                 eprintln!("sort {} points: {:.1} ms", self.blend_pts.len(), t0.elapsed().as_secs_f64() * 1e3);
             }
@@ -1298,6 +1296,59 @@ impl GpuScene {
             vec![]
         };
     }
+}
+
+/// Sorts `items` by `depth` ascending (back to front), ties in their previous order: an LSD
+/// radix sort of (order-preserving key bits, index) pairs in three 11-bit passes, the keys
+/// computed once (a comparison sort recomputed two depths per comparison: 50-70 ms for
+/// image3d's 1M points, against about 15 ms).
+fn depth_sort<T: Copy + Send + Sync>(items: &mut Vec<T>, depth: impl Fn(&T) -> f32 + Sync) {
+    const BITS: u32 = 11;
+    const BUCKETS: usize = 1 << BITS;
+    if items.len() < 2 {
+        return;
+    }
+    // f32 total order as u32 order: flip all bits of negatives, the sign bit of positives
+    let key = |d: f32| {
+        let b = d.to_bits();
+        if b >> 31 == 1 {
+            !b
+        } else {
+            b | 0x8000_0000
+        }
+    };
+    let mut a: Vec<(u32, u32)> = items
+        .par_iter()
+        .enumerate()
+        .map(|(i, t)| (key(depth(t)), i as u32))
+        .collect();
+    let mut counts = vec![[0usize; BUCKETS]; 3];
+    for &(k, _) in &a {
+        for (pass, c) in counts.iter_mut().enumerate() {
+            c[((k >> (BITS * pass as u32)) as usize) & (BUCKETS - 1)] += 1;
+        }
+    }
+    let mut b = vec![(0u32, 0u32); a.len()];
+    for (pass, c) in counts.iter().enumerate() {
+        let shift = BITS * pass as u32;
+        if c.iter().any(|&k| k == a.len()) {
+            continue; // all keys share these bits
+        }
+        let mut next = [0usize; BUCKETS];
+        let mut sum = 0;
+        for (n, &k) in next.iter_mut().zip(c) {
+            *n = sum;
+            sum += k;
+        }
+        for &e in &a {
+            let d = ((e.0 >> shift) as usize) & (BUCKETS - 1);
+            b[next[d]] = e;
+            next[d] += 1;
+        }
+        std::mem::swap(&mut a, &mut b);
+    }
+    let old = std::mem::take(items);
+    *items = a.par_iter().map(|&(_, i)| old[i as usize]).collect();
 }
 
 /// The most draw calls the translucent parts take per frame (`blend_runs`).
@@ -1403,7 +1454,20 @@ pub fn bbox_lines(r: [[f32; 3]; 2]) -> Vec<BoxVertex> {
 
 #[cfg(test)]
 mod tests {
-    use super::{blend_runs, MAX_BLEND_RUNS};
+    use super::{blend_runs, depth_sort, MAX_BLEND_RUNS};
+
+    #[test]
+    fn depth_sort_orders_like_total_cmp_and_keeps_ties_in_order() {
+        let d: Vec<f32> = (0..5000)
+            .map(|i| ((i * 7919) % 1013) as f32 * 0.37 - 150.0)
+            .chain([0.0, -0.0, f32::MAX, f32::MIN, 1e-30, -1e-30])
+            .collect();
+        let mut items: Vec<(f32, u32)> = d.iter().enumerate().map(|(i, &x)| (x, i as u32)).collect();
+        let mut want = items.clone();
+        want.sort_by(|a, b| a.0.total_cmp(&b.0)); // stable
+        depth_sort(&mut items, |t| t.0);
+        assert_eq!(items, want);
+    }
 
     #[test]
     fn blend_runs_interleave_in_depth_order_and_stay_bounded() {

@@ -571,8 +571,16 @@ fn image3d(h: &Headless) {
         let (mut ci, mut cc) = (0.0, 0.0);
         let only = std::env::var("MISC3D_BENCH_PATH").unwrap_or_default();
         for i in 0..frames + 1 {
-            let (a, ac) = if only == "compute" { (0.0, 0.0) } else { timed(|| vi.frame(h, i)) };
-            let (b, bc) = if only == "instanced" { (0.0, 0.0) } else { timed(|| vc.frame(h, i)) };
+            let (a, ac) = if only == "compute" {
+                (0.0, 0.0)
+            } else {
+                timed(|| vi.frame(h, i))
+            };
+            let (b, bc) = if only == "instanced" {
+                (0.0, 0.0)
+            } else {
+                timed(|| vc.frame(h, i))
+            };
             if i > 0 {
                 ci += ac;
                 cc += bc;

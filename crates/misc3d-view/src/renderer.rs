@@ -5,6 +5,14 @@
 //! tested but not depth written, **sorted back to front by centroid depth** (re-sorted whenever
 //! the rotation changes), like misc3d's painter's algorithm; nested translucent surfaces blend
 //! correctly except where triangles intersect.
+//!
+//! Sprites (image3d's points) are sorted the same way and blended in one depth order with the
+//! translucent triangles (`blend_runs`). Scenes of points only are drawn single-sampled and,
+//! by default, not through the rasteriser but by a tile-binned compute splat (`splat.rs`) that
+//! gives the same picture: a million instanced sprites cost lavapipe's single-threaded
+//! per-primitive front end most of a second. Scenes with triangles keep the instanced
+//! sprites (multisampled, interleaved with the translucent triangles). [`SpritePath`]
+//! overrides the choice.
 
 use crate::camera::Camera;
 use crate::scene::Scene;
@@ -1275,11 +1283,7 @@ impl GpuScene {
             );
         }
         if self.n_pt_blend > 1 {
-            let t0 = std::time::Instant::now();
             depth_sort(&mut self.blend_pts, |t| depth(&t.0));
-            if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
-                eprintln!("sort {} points: {:.1} ms", self.blend_pts.len(), t0.elapsed().as_secs_f64() * 1e3);
-            }
             self.inst_dirty = true;
         }
         self.order_gen += 1;
@@ -1331,7 +1335,7 @@ fn depth_sort<T: Copy + Send + Sync>(items: &mut Vec<T>, depth: impl Fn(&T) -> f
     let mut b = vec![(0u32, 0u32); a.len()];
     for (pass, c) in counts.iter().enumerate() {
         let shift = BITS * pass as u32;
-        if c.iter().any(|&k| k == a.len()) {
+        if c.contains(&a.len()) {
             continue; // all keys share these bits
         }
         let mut next = [0usize; BUCKETS];
@@ -1462,7 +1466,8 @@ mod tests {
             .map(|i| ((i * 7919) % 1013) as f32 * 0.37 - 150.0)
             .chain([0.0, -0.0, f32::MAX, f32::MIN, 1e-30, -1e-30])
             .collect();
-        let mut items: Vec<(f32, u32)> = d.iter().enumerate().map(|(i, &x)| (x, i as u32)).collect();
+        let mut items: Vec<(f32, u32)> =
+            d.iter().enumerate().map(|(i, &x)| (x, i as u32)).collect();
         let mut want = items.clone();
         want.sort_by(|a, b| a.0.total_cmp(&b.0)); // stable
         depth_sort(&mut items, |t| t.0);

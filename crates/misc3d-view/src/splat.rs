@@ -140,13 +140,18 @@ fn shader_source() -> String {
     let mut src = include_str!("shaders/splat.wgsl")
         .replace("@TILE_W", &TILE_W.to_string())
         .replace("@TILE_H", &TILE_H.to_string());
-    let marks: [(&str, usize, &dyn Fn(u32) -> String); 4] = [
+    type Line<'a> = &'a dyn Fn(u32) -> String;
+    let marks: [(&str, usize, Line<'_>); 4] = [
         ("//@INIT", 4, &|j| format!("var q{j} = Px(bg, 1.0);")),
-        ("//@LOAD", 8, &|j| format!("q{j} = load_px(x0 + {j}u, row);")),
+        ("//@LOAD", 8, &|j| {
+            format!("q{j} = load_px(x0 + {j}u, row);")
+        }),
         ("//@BLEND", 20, &|j| {
             format!("q{j} = blend_px(q{j}, {j}, lo, hi, s.z, src8, sw, keep, opaque);")
         }),
-        ("//@STORE", 8, &|j| format!("store_px(q{j}, x0 + {j}u, row);")),
+        ("//@STORE", 8, &|j| {
+            format!("store_px(q{j}, x0 + {j}u, row);")
+        }),
     ];
     for (mark, indent, line) in marks {
         let at = format!("{}{mark}", " ".repeat(indent));
@@ -186,6 +191,8 @@ pub(crate) struct SplatState {
     scratch: Option<([u32; 2], wgpu::TextureView)>,
     host: Binned,
     key: Option<FrameKey>,
+    /// Whether the GPU buffers hold `host`.
+    uploaded: bool,
 }
 
 /// The frame a compute splat draws: camera matrices, target, settings.
@@ -208,7 +215,7 @@ fn tiles(size: [u32; 2]) -> [u32; 2] {
 fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u16; 4])> {
     let clip = f.view_proj * Vec4::new(inst[0], inst[1], inst[2], 1.0);
     let w = clip.w;
-    if !(w > 0.0) {
+    if w.is_nan() || w <= 0.0 {
         return None;
     }
     let z = clip.z / w;
@@ -363,6 +370,7 @@ impl SplatState {
             scratch: None,
             host: Binned::default(),
             key: None,
+            uploaded: false,
         }
     }
 
@@ -407,25 +415,18 @@ impl SplatState {
             order: f.order,
         };
         if self.key != Some(key) {
-            let t0 = std::time::Instant::now();
             self.host.bin(n, inst, f);
-            if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
-                eprintln!(
-                    "bin {n} sprites: {:.1} ms, {} entries, {} chunks",
-                    t0.elapsed().as_secs_f64() * 1e3,
-                    self.host.entries.len(),
-                    self.host.chunks
-                );
-            }
             self.key = Some(key);
+            self.uploaded = false;
         }
-        let limit = u64::from(device.limits().max_storage_buffer_binding_size);
+        let limit = device.limits().max_storage_buffer_binding_size;
         let bytes = |k: usize| 4 * k as u64;
         bytes(self.host.entries.len()) <= limit && bytes(self.host.starts.len()) <= limit
     }
 
     /// Uploads the binned frame and encodes the compute pass that writes the target's picture;
     /// `load_base`: start from `scratch` and the target's depth (a render pass drew into them).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn encode(
         &mut self,
         device: &wgpu::Device,
@@ -439,10 +440,15 @@ impl SplatState {
         let size = f.target.size;
         let [tx, ty] = tiles(size);
         let h = &self.host;
-        queue.write_buffer(&self.sprites, 0, bytemuck::cast_slice(&h.sprites));
+        let upload = !self.uploaded;
+        self.uploaded = true;
+        if upload {
+            queue.write_buffer(&self.sprites, 0, bytemuck::cast_slice(&h.sprites));
+        }
         let grow = |slot: &mut Option<wgpu::Buffer>, data: &[u32], label| {
             let need = (4 * data.len()).max(16) as u64;
             if slot.as_ref().is_none_or(|b| b.size() < need) {
+                debug_assert!(upload, "re-binned without re-uploading");
                 *slot = Some(device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
                     size: need.next_power_of_two(),
@@ -451,7 +457,7 @@ impl SplatState {
                 }));
             }
             let b = slot.as_ref().expect("just made");
-            if !data.is_empty() {
+            if upload && !data.is_empty() {
                 queue.write_buffer(b, 0, bytemuck::cast_slice(data));
             }
             b.clone()

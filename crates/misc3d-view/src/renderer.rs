@@ -670,6 +670,9 @@ impl Renderer {
             .get_or_init(|| crate::splat::Splatter::new(device));
         let n_op = scene.opaque_pts.len();
         let n = n_op + scene.blend_pts.len();
+        if !crate::splat::fits(device, n) {
+            return false;
+        }
         let state = scene
             .splat
             .get_or_insert_with(|| crate::splat::SplatState::new(device, n));

@@ -27,6 +27,9 @@ pub const TILE_W: u32 = 8;
 /// waste little on sprites a few pixels across (image3d's 1M points) while 8 x 4 keeps the lists
 /// of 30-pixel sprites (the 50³ example) short.
 pub const TILE_H: u32 = 2;
+/// The most tile-list entries a frame may take (128 MiB); beyond it the sprites are drawn
+/// instanced.
+const MAX_ENTRIES: u64 = 1 << 25;
 /// Tiles side by side per workgroup (`splat.wgsl`'s `STRIP`).
 const STRIP: u32 = 8;
 
@@ -147,7 +150,7 @@ fn shader_source() -> String {
             format!("q{j} = load_px(x0 + {j}u, row);")
         }),
         ("//@BLEND", 20, &|j| {
-            format!("q{j} = blend_px(q{j}, {j}, lo, hi, s.z, src8, sw, keep, opaque);")
+            format!("q{j} = blend_px(q{j}, {j}, lo, hi, s.z, zw, sw, keep);")
         }),
         ("//@STORE", 8, &|j| {
             format!("store_px(q{j}, x0 + {j}u, row);")
@@ -259,8 +262,16 @@ fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
 }
 
 impl Binned {
-    /// Projects the `n` instances `inst(0..n)` (in draw order) and lists them per tile.
-    fn bin(&mut self, n: usize, inst: &(impl Fn(usize) -> [f32; 8] + Sync), f: &Frame<'_>) {
+    /// Projects the `n` instances `inst(0..n)` (in draw order) and lists them per tile; false
+    /// (and nothing listed) where the lists would pass `max_entries` (huge sprites: a zoomed-in
+    /// view).
+    fn bin(
+        &mut self,
+        n: usize,
+        inst: &(impl Fn(usize) -> [f32; 8] + Sync),
+        f: &Frame<'_>,
+        max_entries: u64,
+    ) -> bool {
         let size = f.target.size;
         let [tx, ty] = tiles(size);
         let nt = (tx * ty) as usize;
@@ -270,18 +281,24 @@ impl Binned {
         let len = n.div_ceil(chunks).max(1);
         self.sprites.resize(n, Sprite::default());
         self.rects.resize(n, [1, 0, 0, 0]);
-        let counts: Vec<Vec<u32>> = self
+        let counts: Option<Vec<Vec<u32>>> = self
             .sprites
             .par_chunks_mut(len)
             .zip(self.rects.par_chunks_mut(len))
             .enumerate()
             .map(|(c, (sp, rc))| {
                 let mut count = vec![0u32; nt];
+                let mut area = 0u64;
                 for (k, (s, r)) in sp.iter_mut().zip(rc.iter_mut()).enumerate() {
                     match project(&inst(c * len + k), f, sizef) {
                         Some((p, rect)) => {
                             *s = p;
                             *r = rect;
+                            let w = u64::from(rect[2] - rect[0]) + 1;
+                            area += w * (u64::from(rect[3] - rect[1]) + 1);
+                            if area > max_entries {
+                                return None;
+                            }
                             for yy in rect[1]..=rect[3] {
                                 let row = yy as usize * tx as usize;
                                 for xx in rect[0]..=rect[2] {
@@ -292,9 +309,16 @@ impl Binned {
                         None => *r = [1, 0, 0, 0],
                     }
                 }
-                count
+                Some(count)
             })
             .collect();
+        let Some(counts) = counts else {
+            return false;
+        };
+        let entries: u64 = counts.iter().flatten().map(|&k| u64::from(k)).sum();
+        if entries > max_entries {
+            return false;
+        }
         let nc = counts.len().max(1);
         self.chunks = nc as u32;
         self.starts.clear();
@@ -340,7 +364,15 @@ impl Binned {
                 }
             }
         });
+        true
     }
+}
+
+/// Whether the device can hold `n` projected sprites in one storage binding.
+pub(crate) fn fits(device: &wgpu::Device, n: usize) -> bool {
+    let bytes = (n * std::mem::size_of::<Sprite>()) as u64;
+    let l = device.limits();
+    bytes <= l.max_storage_buffer_binding_size && bytes <= l.max_buffer_size
 }
 
 impl SplatState {
@@ -398,8 +430,9 @@ impl SplatState {
         &self.scratch.as_ref().expect("just made").1
     }
 
-    /// Whether the frame's binning would exceed the device's storage-buffer limit (then the
-    /// caller draws instanced): bins it if not.
+    /// Bins the frame (unless it is the one binned last): false where its tile lists would
+    /// pass the device's storage-buffer limit (or 32M entries), and then the caller draws the
+    /// sprites instanced.
     pub(crate) fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -414,14 +447,22 @@ impl SplatState {
             point_px: f.point_px,
             order: f.order,
         };
-        if self.key != Some(key) {
-            self.host.bin(n, inst, f);
-            self.key = Some(key);
-            self.uploaded = false;
+        if self.key == Some(key) {
+            return true;
         }
+        self.key = None;
+        self.uploaded = false;
         let limit = device.limits().max_storage_buffer_binding_size;
-        let bytes = |k: usize| 4 * k as u64;
-        bytes(self.host.entries.len()) <= limit && bytes(self.host.starts.len()) <= limit
+        let [tx, ty] = tiles(f.target.size);
+        // the tile starts must fit as well: at most 16 chunks
+        if 4 * (16 * u64::from(tx * ty) + 1) > limit {
+            return false;
+        }
+        if !self.host.bin(n, inst, f, (limit / 4).min(MAX_ENTRIES)) {
+            return false;
+        }
+        self.key = Some(key);
+        true
     }
 
     /// Uploads the binned frame and encodes the compute pass that writes the target's picture;
@@ -451,7 +492,11 @@ impl SplatState {
                 debug_assert!(upload, "re-binned without re-uploading");
                 *slot = Some(device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some(label),
-                    size: need.next_power_of_two(),
+                    // room to grow, within what one binding may hold
+                    size: need
+                        .next_power_of_two()
+                        .min(device.limits().max_storage_buffer_binding_size & !3)
+                        .max(need),
                     usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
                     mapped_at_creation: false,
                 }));

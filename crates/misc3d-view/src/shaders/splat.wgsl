@@ -58,22 +58,21 @@ fn store_px(q: Px, x: u32, y: u32) {
 }
 
 // What the depth test and blending of the instanced draw do to pixel j of the row when the
-// sprite covers columns lo..=hi of it: opaque sprites replace colour and depth, translucent
-// ones blend as ALPHA_BLENDING does (rgb: src a, 1 - a; alpha: 1, 1 - a) into an 8-bit
-// target, rounded after every blend.
-fn blend_px(q: Px, j: i32, lo: i32, hi: i32, z: f32, src8: vec4<f32>, sw: vec4<f32>, keep: f32, opaque: bool) -> Px {
+// sprite covers columns lo..=hi of it: translucent sprites blend as ALPHA_BLENDING does
+// (rgb: src a, 1 - a; alpha: 1, 1 - a) into an 8-bit target, rounded after every blend, and
+// keep the depth (zw = +inf); opaque ones (alpha 1: keep = 0, sw = the colour) replace the
+// colour by the same formula and write their depth (zw = z).
+fn blend_px(q: Px, j: i32, lo: i32, hi: i32, z: f32, zw: f32, sw: vec4<f32>, keep: f32) -> Px {
     if (j >= lo && j <= hi && z <= q.z) {
-        if (opaque) {
-            return Px(src8, z);
-        }
-        return Px(round(sw + q.c * keep), q.z);
+        return Px(round(sw + q.c * keep), min(q.z, zw));
     }
     return q;
 }
 
-// One invocation per pixel row of a tile (its TILE_W pixels in registers, the per-pixel lines written
-// out by `splat.rs` at the //@ markers: llvmpipe keeps a dynamically indexed array in memory): each sprite is loaded once per row
-// rather than once per pixel. A workgroup is a strip of STRIP tiles side by side, and its
+// One invocation per pixel row of a tile (its TILE_W pixels in registers, the per-pixel
+// lines written out by `splat.rs` at the BLEND and other markers: llvmpipe keeps a
+// dynamically indexed array in memory): each sprite is loaded once per row rather than once
+// per pixel. A workgroup is a strip of STRIP tiles side by side, and its
 // invocations are numbered tile first (x), row second (y): llvmpipe runs consecutive
 // invocations as the lanes of one SIMD vector, so the lanes walk STRIP different tiles' lists
 // and their sprite loads (cache misses in a large scene: the lists point all over the sprite
@@ -110,10 +109,13 @@ fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg
                 let lo = i32(ceil(s.x - h - 0.5)) - i32(x0);
                 let hi = i32(floor(s.x + h - 0.5)) - i32(x0);
                 if (lo <= hi && lo < i32(TILE_W) && hi >= 0) {
-                    let src = unpack4x8unorm(s.color);
-                    let opaque = i < p.n_opaque;
-                    let src8 = src * 255.0;
-                    let sw = src8 * vec4<f32>(src.a, src.a, src.a, 1.0);
+                    var src = unpack4x8unorm(s.color);
+                    var zw = 3.0e38;
+                    if (i < p.n_opaque) {
+                        src.a = 1.0;
+                        zw = s.z;
+                    }
+                    let sw = src * 255.0 * vec4<f32>(src.a, src.a, src.a, 1.0);
                     let keep = 1.0 - src.a;
                     //@BLEND
                 }

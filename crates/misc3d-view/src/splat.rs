@@ -40,8 +40,7 @@ pub(crate) struct Sprite {
     x: f32,
     y: f32,
     z: f32,
-    irx: f32,
-    iry: f32,
+    r: f32,
     color: u32,
 }
 
@@ -231,6 +230,8 @@ fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
     } else {
         (f.point_px / size[0], f.point_px / size[1])
     };
+    // (the same in x and y: the camera scales both axes by the shorter side, and
+    // `compute_splat_matches_instanced_sprites` draws into a target that is not square)
     let rx = cx / w * 0.5 * size[0];
     let ry = cy / w * 0.5 * size[1];
     let x = (clip.x / w + 1.0) * 0.5 * size[0];
@@ -254,8 +255,7 @@ fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
         x,
         y,
         z,
-        irx: 1.0 / rx,
-        iry: 1.0 / ry,
+        r: rx,
         color,
     };
     Some((s, rect))

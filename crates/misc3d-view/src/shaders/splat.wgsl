@@ -1,5 +1,5 @@
 // Tile-binned sprite splatting (`splat.rs`): tiles of TILE_W x TILE_H pixels, one invocation
-// per pixel row of a tile. The CPU has projected the sprites (pixel centre, depth, inverse radii)
+// per pixel row of a tile. The CPU has projected the sprites (pixel centre, depth, radius)
 // in draw order (opaque sprites first, then the translucent ones back to front) and listed,
 // for every tile, the sprites that touch it, in that order. Each invocation walks its tile's
 // list and does what the instanced draw's depth test and blending do to its pixel, in the
@@ -9,8 +9,7 @@ struct Sprite {
     x: f32,          // centre in pixels (framebuffer coordinates, y down)
     y: f32,
     z: f32,          // depth (clip z / w)
-    irx: f32,        // 1 / radius in pixels, x and y
-    iry: f32,
+    r: f32,          // radius in pixels
     color: u32,      // RGBA8
 };
 
@@ -100,12 +99,12 @@ fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg
         for (var k = starts[o]; k < end; k++) {
             let i = entries[k];
             let s = sprites[i];
-            let dy = (py - s.y) * s.iry;
-            let dy2 = dy * dy;
-            if (dy2 <= 1.0) {
+            let dy = py - s.y;
+            let h2 = s.r * s.r - dy * dy;
+            if (h2 >= 0.0) {
                 // the columns whose pixel centres lie inside the circle on this row:
                 // |x + 0.5 - s.x| <= h, h the half chord in pixels
-                let h = sqrt(1.0 - dy2) / s.irx;
+                let h = sqrt(h2);
                 let lo = i32(ceil(s.x - h - 0.5)) - i32(x0);
                 let hi = i32(floor(s.x + h - 0.5)) - i32(x0);
                 if (lo <= hi && lo < i32(TILE_W) && hi >= 0) {

@@ -676,8 +676,10 @@ impl Renderer {
         let state = scene
             .splat
             .get_or_insert_with(|| crate::splat::SplatState::new(device, n));
+        // the blend list holds normalised positions (data - mid) / half of the upload
+        let (mid, half) = scene.norm;
         let f = crate::splat::Frame {
-            view_proj,
+            q_proj: view_proj * Mat4::from_translation(mid) * Mat4::from_scale(half),
             proj,
             point_px: settings.point_px,
             background: settings.background,
@@ -685,11 +687,22 @@ impl Renderer {
             target,
         };
         let (host, opaque, blend) = (&scene.inst_host, &scene.opaque_pts, &scene.blend_pts);
+        let inv_half = half.recip();
         let inst = |i: usize| {
             if i < n_op {
-                host[opaque[i] as usize]
+                let p = &host[opaque[i] as usize];
+                crate::splat::SpriteIn {
+                    q: ((Vec3::new(p[0], p[1], p[2]) - mid) * inv_half).into(),
+                    r: p[3],
+                    color: pack([p[4], p[5], p[6], p[7]]),
+                }
             } else {
-                host[blend[i - n_op].1 as usize]
+                let t = &blend[i - n_op];
+                crate::splat::SpriteIn {
+                    q: t.0,
+                    r: t.3,
+                    color: t.2,
+                }
             }
         };
         if !state.prepare(device, n, &inst, &f) {
@@ -881,7 +894,11 @@ pub struct GpuScene {
     n_pt_blend: u32,
     /// Normalised centroids (data / half-range) of the translucent triangles, with their ids.
     blend_tris: Vec<([f32; 3], u32)>,
-    blend_pts: Vec<([f32; 3], u32)>,
+    /// The translucent points: normalised position, id, RGBA8, radius (view units); carried
+    /// through the sort so that the compute splat reads them in order.
+    blend_pts: Vec<([f32; 3], u32, u32, f32)>,
+    /// The upload's camera's `mid` and `half`: normalised positions are (data - mid) / half.
+    norm: (Vec3, Vec3),
     /// Draw order of the translucent parts: runs `(points?, first, end)` of the sorted
     /// triangles and points, back to front together (see `blend_runs`).
     blend_runs: Vec<(bool, u32, u32)>,
@@ -1053,7 +1070,8 @@ impl GpuScene {
                 let c = p.rgba(i);
                 pts.push([q[0], q[1], q[2], r, c[0], c[1], c[2], c[3]]);
                 if c[3] < 1.0 {
-                    blend_pts.push((((Vec3::from(*q) - cam.mid) * inv_half).into(), id));
+                    let qn = ((Vec3::from(*q) - cam.mid) * inv_half).into();
+                    blend_pts.push((qn, id, pack(c), r));
                 } else {
                     opaque_pts.push(id);
                 }
@@ -1197,6 +1215,7 @@ impl GpuScene {
             max_z: None,
             n_triangles: tri_id as usize,
             device: device.clone(),
+            norm: (cam.mid, cam.half),
             opaque_pts,
             inst_dirty: false,
             order_gen: 0,

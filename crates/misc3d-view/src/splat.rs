@@ -162,10 +162,18 @@ fn shader_source() -> String {
     src
 }
 
+/// One point to splat: normalised position (the matrix `Frame::q_proj` takes it to clip
+/// space), radius in view units (0: a plain point of `Frame::point_px`), RGBA8.
+pub(crate) struct SpriteIn {
+    pub q: [f32; 3],
+    pub r: f32,
+    pub color: u32,
+}
+
 /// What the binning of a frame depends on.
 #[derive(Clone, Copy, PartialEq)]
 struct FrameKey {
-    view_proj: Mat4,
+    q_proj: Mat4,
     proj: Mat4,
     size: [u32; 2],
     point_px: f32,
@@ -199,7 +207,8 @@ pub(crate) struct SplatState {
 
 /// The frame a compute splat draws: camera matrices, target, settings.
 pub(crate) struct Frame<'a> {
-    pub view_proj: Mat4,
+    /// Normalised positions to clip space.
+    pub q_proj: Mat4,
     pub proj: Mat4,
     pub point_px: f32,
     pub background: [f32; 4],
@@ -212,10 +221,10 @@ fn tiles(size: [u32; 2]) -> [u32; 2] {
     [size[0].div_ceil(TILE_W), size[1].div_ceil(TILE_H)]
 }
 
-/// Projects one instance (xyz, radius in view units; rgba) like `vs_pt`: `None` when it covers
-/// no pixel centre of the target or lies outside the depth range.
-fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u16; 4])> {
-    let clip = f.view_proj * Vec4::new(inst[0], inst[1], inst[2], 1.0);
+/// Projects one point like `vs_pt`: `None` when it covers no pixel centre of the target or
+/// lies outside the depth range.
+fn project(inst: &SpriteIn, f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u16; 4])> {
+    let clip = f.q_proj * Vec4::new(inst.q[0], inst.q[1], inst.q[2], 1.0);
     let w = clip.w;
     if w.is_nan() || w <= 0.0 {
         return None;
@@ -225,8 +234,8 @@ fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
         return None;
     }
     // the radius added to clip xy, then the perspective divide and the viewport transform
-    let (cx, cy) = if inst[3] > 0.0 {
-        (inst[3] * f.proj.x_axis.x, inst[3] * f.proj.y_axis.y)
+    let (cx, cy) = if inst.r > 0.0 {
+        (inst.r * f.proj.x_axis.x, inst.r * f.proj.y_axis.y)
     } else {
         (f.point_px / size[0], f.point_px / size[1])
     };
@@ -250,13 +259,12 @@ fn project(inst: &[f32; 8], f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
     }
     let (tw, th) = (TILE_W as f32, TILE_H as f32);
     let rect = [x0 / tw, y0 / th, x1 / tw, y1 / th].map(|v| v as u16);
-    let color = crate::renderer::pack([inst[4], inst[5], inst[6], inst[7]]);
     let s = Sprite {
         x,
         y,
         z,
         r: rx,
-        color,
+        color: inst.color,
     };
     Some((s, rect))
 }
@@ -268,7 +276,7 @@ impl Binned {
     fn bin(
         &mut self,
         n: usize,
-        inst: &(impl Fn(usize) -> [f32; 8] + Sync),
+        inst: &(impl Fn(usize) -> SpriteIn + Sync),
         f: &Frame<'_>,
         max_entries: u64,
     ) -> bool {
@@ -437,11 +445,11 @@ impl SplatState {
         &mut self,
         device: &wgpu::Device,
         n: usize,
-        inst: &(impl Fn(usize) -> [f32; 8] + Sync),
+        inst: &(impl Fn(usize) -> SpriteIn + Sync),
         f: &Frame<'_>,
     ) -> bool {
         let key = FrameKey {
-            view_proj: f.view_proj,
+            q_proj: f.q_proj,
             proj: f.proj,
             size: f.target.size,
             point_px: f.point_px,

@@ -130,34 +130,50 @@ impl Splatter {
     }
 }
 
-/// `splat.wgsl` with `TILE_W`, `TILE_H` filled in and its per-pixel lines written out, one per pixel of a
-/// tile row.
+/// `splat.wgsl` with `TILE_W`, `TILE_H` filled in and its per-pixel lines written out: pixel
+/// (column j, row r) of the tile is `q{r}_{j}`.
 fn shader_source() -> String {
-    let lines = |indent: usize, line: &dyn Fn(u32) -> String| {
-        (0..TILE_W)
-            .map(|j| format!("{}{}", " ".repeat(indent), line(j)))
-            .collect::<Vec<_>>()
-            .join("\n")
+    let pixels = |line: &dyn Fn(u32, u32) -> String| {
+        let mut out = vec![];
+        for r in 0..TILE_H {
+            for j in 0..TILE_W {
+                out.push(line(r, j));
+            }
+        }
+        out
     };
+    let init = pixels(&|r, j| format!("var q{r}_{j} = Px(bg, 1.0);"));
+    let load = pixels(&|r, j| {
+        format!("if (y0 + {r}u < p.size.y) {{ q{r}_{j} = load_px(x0 + {j}u, y0 + {r}u); }}")
+    });
+    let store = pixels(&|r, j| {
+        format!("if (y0 + {r}u < p.size.y) {{ store_px(q{r}_{j}, x0 + {j}u, y0 + {r}u); }}")
+    });
+    // per row: the columns whose pixel centres lie inside the circle, |x + 0.5 - s.x| <= h
+    // with h the half chord in pixels, then the blends
+    let rows: Vec<String> = (0..TILE_H)
+        .map(|r| {
+            let blends: String = (0..TILE_W)
+                .map(|j| format!("q{r}_{j} = blend_px(q{r}_{j}, {j}, lo, hi, s.z, zw, sw, keep);\n"))
+                .collect();
+            format!(
+                "{{\nlet dy = py + {r}.0 - s.y;\nlet h2 = r2 - dy * dy;\nif (h2 >= 0.0) {{\n\
+                 let h = sqrt(h2);\nlet lo = i32(ceil(s.x - h - 0.5)) - i32(x0);\n\
+                 let hi = i32(floor(s.x + h - 0.5)) - i32(x0);\n\
+                 if (lo <= hi && lo < i32(TILE_W) && hi >= 0) {{\n{blends}}}\n}}\n}}"
+            )
+        })
+        .collect();
     let mut src = include_str!("shaders/splat.wgsl")
         .replace("@TILE_W", &TILE_W.to_string())
         .replace("@TILE_H", &TILE_H.to_string());
-    type Line<'a> = &'a dyn Fn(u32) -> String;
-    let marks: [(&str, usize, Line<'_>); 4] = [
-        ("//@INIT", 4, &|j| format!("var q{j} = Px(bg, 1.0);")),
-        ("//@LOAD", 8, &|j| {
-            format!("q{j} = load_px(x0 + {j}u, row);")
-        }),
-        ("//@BLEND", 20, &|j| {
-            format!("q{j} = blend_px(q{j}, {j}, lo, hi, s.z, zw, sw, keep);")
-        }),
-        ("//@STORE", 8, &|j| {
-            format!("store_px(q{j}, x0 + {j}u, row);")
-        }),
-    ];
-    for (mark, indent, line) in marks {
-        let at = format!("{}{mark}", " ".repeat(indent));
-        src = src.replace(&at, &lines(indent, line));
+    for (mark, lines) in [
+        ("//@INIT", init),
+        ("//@LOAD", load),
+        ("//@ROWS", rows),
+        ("//@STORE", store),
+    ] {
+        src = src.replace(mark, &lines.join("\n"));
     }
     src
 }

@@ -68,30 +68,28 @@ fn blend_px(q: Px, j: i32, lo: i32, hi: i32, z: f32, zw: f32, sw: vec4<f32>, kee
     return q;
 }
 
-// One invocation per pixel row of a tile (its TILE_W pixels in registers, the per-pixel
-// lines written out by `splat.rs` at the BLEND and other markers: llvmpipe keeps a
-// dynamically indexed array in memory): each sprite is loaded once per row rather than once
-// per pixel. A workgroup is a strip of STRIP tiles side by side, and its
-// invocations are numbered tile first (x), row second (y): llvmpipe runs consecutive
-// invocations as the lanes of one SIMD vector, so the lanes walk STRIP different tiles' lists
-// and their sprite loads (cache misses in a large scene: the lists point all over the sprite
-// array) overlap instead of stalling one after another.
-@compute @workgroup_size(STRIP, TILE_H, 1)
+// One invocation per tile (its TILE_W x TILE_H pixels in registers, the per-pixel lines
+// written out by `splat.rs` at the //@ markers: llvmpipe keeps a dynamically indexed array in
+// memory): each sprite of the list is loaded once for the whole tile. A workgroup is a strip
+// of STRIP tiles side by side: llvmpipe runs consecutive invocations as the lanes of one SIMD
+// vector, so the lanes walk STRIP different tiles' lists and their sprite loads (cache misses
+// in a large scene: the lists point all over the sprite array) overlap instead of stalling one
+// after another.
+@compute @workgroup_size(STRIP, 1, 1)
 fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg: vec3<u32>) {
     let tx = wg.x * STRIP + lid.x;
     if (tx >= p.tiles_x) {
         return;
     }
-    let row = wg.y * TILE_H + lid.y;
+    let y0 = wg.y * TILE_H;
     let x0 = tx * TILE_W;
     // the clear colour as the 8-bit target holds it
     let bg = round(p.background * 255.0);
     //@INIT
-    let inside = row < p.size.y;
-    if (p.load_base != 0u && inside) {
+    if (p.load_base != 0u) {
         //@LOAD
     }
-    let py = f32(row) + 0.5;
+    let py = f32(y0) + 0.5;
     let tile = wg.y * p.tiles_x + tx;
     for (var ch = 0u; ch < p.chunks; ch++) {
         let o = ch * p.n_tiles + tile;
@@ -99,29 +97,17 @@ fn splat(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wg
         for (var k = starts[o]; k < end; k++) {
             let i = entries[k];
             let s = sprites[i];
-            let dy = py - s.y;
-            let h2 = s.r * s.r - dy * dy;
-            if (h2 >= 0.0) {
-                // the columns whose pixel centres lie inside the circle on this row:
-                // |x + 0.5 - s.x| <= h, h the half chord in pixels
-                let h = sqrt(h2);
-                let lo = i32(ceil(s.x - h - 0.5)) - i32(x0);
-                let hi = i32(floor(s.x + h - 0.5)) - i32(x0);
-                if (lo <= hi && lo < i32(TILE_W) && hi >= 0) {
-                    var src = unpack4x8unorm(s.color);
-                    var zw = 3.0e38;
-                    if (i < p.n_opaque) {
-                        src.a = 1.0;
-                        zw = s.z;
-                    }
-                    let sw = src * 255.0 * vec4<f32>(src.a, src.a, src.a, 1.0);
-                    let keep = 1.0 - src.a;
-                    //@BLEND
-                }
+            var src = unpack4x8unorm(s.color);
+            var zw = 3.0e38;
+            if (i < p.n_opaque) {
+                src.a = 1.0;
+                zw = s.z;
             }
+            let sw = src * 255.0 * vec4<f32>(src.a, src.a, src.a, 1.0);
+            let keep = 1.0 - src.a;
+            let r2 = s.r * s.r;
+            //@ROWS
         }
     }
-    if (inside) {
-        //@STORE
-    }
+    //@STORE
 }

@@ -19,14 +19,15 @@ use egui_wgpu::wgpu;
 use glam::{Mat4, Vec4};
 use rayon::prelude::*;
 
-/// Tile width in pixels (`splat.wgsl`'s `TILE_W`: the pixels one invocation keeps, a row of
-/// a tile).
+/// Tile width in pixels (`splat.wgsl`'s `TILE_W`).
 pub const TILE_W: u32 = 8;
-/// Tile height in pixels (`TILE_H`: the invocations per tile). Each invocation loads every
-/// sprite of its tile's list and each pixel pays a blend per listed sprite, so small tiles
-/// waste little on sprites a few pixels across (image3d's 1M points) while 8 x 4 keeps the lists
-/// of 30-pixel sprites (the 50³ example) short.
-pub const TILE_H: u32 = 2;
+/// Tile height in pixels (`TILE_H`). One invocation keeps a tile's pixels in registers and
+/// loads each sprite of the tile's list once; every pixel pays a (masked) blend per listed
+/// sprite. Measured on lavapipe against 8 x 2 and 8 x 8 (same runs, alternating with the
+/// instanced draw): 8 x 4 and 8 x 8 were alike and 1.3-1.5x faster than 8 x 2 for both the
+/// 50³ example (30-pixel sprites) and 1M points (6-pixel sprites); 8 x 4 has the shorter
+/// shader.
+pub const TILE_H: u32 = 4;
 /// The most tile-list entries a frame may take (128 MiB); beyond it the sprites are drawn
 /// instanced.
 const MAX_ENTRIES: u64 = 1 << 25;
@@ -154,7 +155,9 @@ fn shader_source() -> String {
     let rows: Vec<String> = (0..TILE_H)
         .map(|r| {
             let blends: String = (0..TILE_W)
-                .map(|j| format!("q{r}_{j} = blend_px(q{r}_{j}, {j}, lo, hi, s.z, zw, sw, keep);\n"))
+                .map(|j| {
+                    format!("q{r}_{j} = blend_px(q{r}_{j}, {j}, lo, hi, s.z, zw, sw, keep);\n")
+                })
                 .collect();
             format!(
                 "{{\nlet dy = py + {r}.0 - s.y;\nlet h2 = r2 - dy * dy;\nif (h2 >= 0.0) {{\n\
@@ -514,16 +517,18 @@ impl SplatState {
             let need = (4 * data.len()).max(16) as u64;
             if slot.as_ref().is_none_or(|b| b.size() < need) {
                 debug_assert!(upload, "re-binned without re-uploading");
-                *slot = Some(device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some(label),
-                    // room to grow, within what one binding may hold
-                    size: need
-                        .next_power_of_two()
-                        .min(device.limits().max_storage_buffer_binding_size & !3)
-                        .max(need),
-                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-                    mapped_at_creation: false,
-                }));
+                *slot = Some(
+                    device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some(label),
+                        // room to grow, within what one binding may hold
+                        size: need
+                            .next_power_of_two()
+                            .min(device.limits().max_storage_buffer_binding_size & !3)
+                            .max(need),
+                        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    }),
+                );
             }
             let b = slot.as_ref().expect("just made");
             if upload && !data.is_empty() {

@@ -4,9 +4,9 @@
 //! (vertex fetch, triangle setup and binning), which is largely single-threaded. Here the CPU
 //! projects the sprites in draw order (opaque ones first, then the translucent ones back to
 //! front, the order `GpuScene` sorts them in), lists for every `TILE_W` x `TILE_H` pixel tile the
-//! sprites that touch it, in that order, and a compute pass (`shaders/splat.wgsl`, one workgroup
-//! per tile, one invocation per pixel) walks each tile's list doing per pixel what the depth
-//! test and blending of the instanced draw do, in the same order. Per-pixel order and arithmetic
+//! sprites that touch it, in that order, and a compute pass (`shaders/splat.wgsl`, one
+//! invocation per tile, its pixels in registers) walks each tile's list doing per pixel what the
+//! depth test and blending of the instanced draw do, in the same order. Per-pixel order and arithmetic
 //! are those of the draw (8-bit rounding after every blend), so both give the same picture; the
 //! tiles run on all of lavapipe's threads, and on a real GPU it is plain WGSL compute.
 //!

@@ -1,8 +1,8 @@
 // Tile-binned sprite splatting (`splat.rs`): tiles of TILE_W x TILE_H pixels, one invocation
-// per pixel row of a tile. The CPU has projected the sprites (pixel centre, depth, radius)
+// per tile. The CPU has projected the sprites (pixel centre, depth, radius)
 // in draw order (opaque sprites first, then the translucent ones back to front) and listed,
 // for every tile, the sprites that touch it, in that order. Each invocation walks its tile's
-// list and does what the instanced draw's depth test and blending do to its pixel, in the
+// list and does what the instanced draw's depth test and blending do to its pixels, in the
 // same order: the same picture, without lavapipe's single-threaded per-primitive front end.
 
 struct Sprite {

@@ -248,7 +248,8 @@ fn project(inst: &SpriteIn, f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
     if w.is_nan() || w <= 0.0 {
         return None;
     }
-    let z = clip.z / w;
+    let iw = 1.0 / w;
+    let z = clip.z * iw;
     if !(0.0..=1.0).contains(&z) {
         return None;
     }
@@ -260,23 +261,35 @@ fn project(inst: &SpriteIn, f: &Frame<'_>, size: [f32; 2]) -> Option<(Sprite, [u
     };
     // (the same in x and y: the camera scales both axes by the shorter side, and
     // `compute_splat_matches_instanced_sprites` draws into a target that is not square)
-    let rx = cx / w * 0.5 * size[0];
-    let ry = cy / w * 0.5 * size[1];
-    let x = (clip.x / w + 1.0) * 0.5 * size[0];
-    let y = (1.0 - clip.y / w) * 0.5 * size[1];
+    let (hw, hh) = (0.5 * size[0], 0.5 * size[1]);
+    let rx = cx * iw * hw;
+    let ry = cy * iw * hh;
+    let x = (clip.x * iw + 1.0) * hw;
+    let y = (1.0 - clip.y * iw) * hh;
     if !(rx > 0.0 && ry > 0.0 && rx.is_finite() && ry.is_finite() && x.is_finite() && y.is_finite())
     {
         return None;
     }
-    // pixels whose centres lie within the radius on each axis
-    let x0 = (x - rx - 0.5).ceil().max(0.0);
-    let x1 = (x + rx - 0.5).floor().min(size[0] - 1.0);
-    let y0 = (y - ry - 0.5).ceil().max(0.0);
-    let y1 = (y + ry - 0.5).floor().min(size[1] - 1.0);
+    // pixels whose centres lie within the radius on each axis: ceil and floor of values
+    // clamped to [-1, size] (inline: without SSE4.1, f32::ceil is a libm call)
+    let ceil = |v: f32, hi: f32| {
+        let v = v.clamp(-1.0, hi);
+        let t = v as i32;
+        t + i32::from((t as f32) < v)
+    };
+    let floor = |v: f32, hi: f32| {
+        let v = v.clamp(-1.0, hi);
+        let t = v as i32;
+        t - i32::from((t as f32) > v)
+    };
+    let x0 = ceil(x - rx - 0.5, size[0]).max(0);
+    let x1 = floor(x + rx - 0.5, size[0]).min(size[0] as i32 - 1);
+    let y0 = ceil(y - ry - 0.5, size[1]).max(0);
+    let y1 = floor(y + ry - 0.5, size[1]).min(size[1] as i32 - 1);
     if x0 > x1 || y0 > y1 {
         return None;
     }
-    let (tw, th) = (TILE_W as f32, TILE_H as f32);
+    let (tw, th) = (TILE_W as i32, TILE_H as i32);
     let rect = [x0 / tw, y0 / th, x1 / tw, y1 / th].map(|v| v as u16);
     let s = Sprite {
         x,

@@ -559,9 +559,9 @@ impl Renderer {
             cue_bg: settings.background,
         };
         queue.write_buffer(&scene.uniforms, 0, bytemuck::bytes_of(&u));
-        if scene.uses_splat()
-            && self.splat(queue, encoder, target, scene, settings, proj * view, proj)
-        {
+        scene.splatted = scene.uses_splat()
+            && self.splat(queue, encoder, target, scene, settings, proj * view, proj);
+        if scene.splatted {
             return;
         }
         scene.upload_instances(queue);
@@ -705,7 +705,7 @@ impl Renderer {
                 }
             }
         };
-        if !state.prepare(device, n, &inst, &f) {
+        if !state.prepare(device, n, &inst, &f, scene.splat_limit) {
             return false;
         }
         let load_base = settings.bbox && scene.n_box > 0;
@@ -922,6 +922,10 @@ pub struct GpuScene {
     sprite_path: SpritePath,
     /// The compute splat's buffers (made on first use).
     splat: Option<crate::splat::SplatState>,
+    /// The most tile-list entries the splat may take before the instanced draw takes over.
+    splat_limit: u64,
+    /// Whether the last frame's sprites were drawn by the splat.
+    splatted: bool,
 }
 
 fn storage(
@@ -1221,6 +1225,8 @@ impl GpuScene {
             order_gen: 0,
             sprite_path: SpritePath::Auto,
             splat: None,
+            splat_limit: crate::splat::MAX_ENTRIES,
+            splatted: false,
         }
     }
 
@@ -1261,6 +1267,22 @@ impl GpuScene {
             && self.samples == 1
             && !(self.opaque_pts.is_empty() && self.blend_pts.is_empty());
         eligible && self.sprite_path != SpritePath::Instanced
+    }
+
+    /// Whether the last frame drew the sprites with the compute splat (false where it fell
+    /// back to the instanced draw: see [`GpuScene::set_splat_entry_limit`]).
+    pub fn splatted(&self) -> bool {
+        self.splatted
+    }
+
+    /// Caps the splat's tile lists at `entries` (by default 32M, and the device's
+    /// storage-buffer limit): frames that would need more draw the sprites instanced (huge
+    /// sprites in a zoomed-in view). Tests use it to reach the fallback.
+    pub fn set_splat_entry_limit(&mut self, entries: u64) {
+        self.splat_limit = entries;
+        if let Some(s) = &mut self.splat {
+            s.forget();
+        }
     }
 
     /// Writes the instances in the last sort's order (the instanced path).

@@ -28,9 +28,9 @@ pub const TILE_W: u32 = 8;
 /// 50³ example (30-pixel sprites) and 1M points (6-pixel sprites); 8 x 4 has the shorter
 /// shader.
 pub const TILE_H: u32 = 4;
-/// The most tile-list entries a frame may take (128 MiB); beyond it the sprites are drawn
-/// instanced.
-const MAX_ENTRIES: u64 = 1 << 25;
+/// The most tile-list entries a frame may take by default (128 MiB); beyond it the sprites are
+/// drawn instanced.
+pub(crate) const MAX_ENTRIES: u64 = 1 << 25;
 /// Tiles side by side per workgroup (`splat.wgsl`'s `STRIP`).
 const STRIP: u32 = 8;
 
@@ -219,7 +219,8 @@ pub(crate) struct SplatState {
     params: wgpu::Buffer,
     scratch: Option<([u32; 2], wgpu::TextureView)>,
     host: Binned,
-    key: Option<FrameKey>,
+    /// The frame binned last, and whether its lists fitted.
+    key: Option<(FrameKey, bool)>,
     /// Whether the GPU buffers hold `host`.
     uploaded: bool,
 }
@@ -479,6 +480,7 @@ impl SplatState {
         n: usize,
         inst: &(impl Fn(usize) -> SpriteIn + Sync),
         f: &Frame<'_>,
+        max_entries: u64,
     ) -> bool {
         let key = FrameKey {
             q_proj: f.q_proj,
@@ -487,22 +489,26 @@ impl SplatState {
             point_px: f.point_px,
             order: f.order,
         };
-        if self.key == Some(key) {
-            return true;
+        if let Some((k, ok)) = self.key {
+            if k == key {
+                return ok;
+            }
         }
-        self.key = None;
         self.uploaded = false;
         let limit = device.limits().max_storage_buffer_binding_size;
         let [tx, ty] = tiles(f.target.size);
         // the tile starts must fit as well: at most 16 chunks
-        if 4 * (16 * u64::from(tx * ty) + 1) > limit {
-            return false;
-        }
-        if !self.host.bin(n, inst, f, (limit / 4).min(MAX_ENTRIES)) {
-            return false;
-        }
-        self.key = Some(key);
-        true
+        let ok = 4 * (16 * u64::from(tx * ty) + 1) <= limit
+            && self.host.bin(n, inst, f, (limit / 4).min(max_entries));
+        // a failure is kept too: the same view is not binned again only to fail
+        self.key = Some((key, ok));
+        ok
+    }
+
+    /// Forgets the last binning (the next frame bins again).
+    pub(crate) fn forget(&mut self) {
+        self.key = None;
+        self.uploaded = false;
     }
 
     /// Uploads the binned frame and encodes the compute pass that writes the target's picture;

@@ -589,3 +589,58 @@ fn compute_splat_matches_instanced_sprites() {
         assert!(frac <= 0.002, "{what}: {off} pixels differ (worst {worst})");
     }
 }
+
+/// Where the splat's tile lists would pass their limit (huge sprites in a zoomed-in view), the
+/// frame falls back to the instanced draw, the same picture; under the limit the splat draws.
+#[test]
+fn compute_splat_falls_back_to_instanced_past_its_entry_limit() {
+    let _g = gpu_lock();
+    use misc3d_view::renderer::{GpuScene, SpritePath};
+    use misc3d_view::scene::Points;
+    let p = Points {
+        positions: vec![[0.0, 0.0, 0.5], [0.2, 0.1, -0.5], [-0.3, 0.0, 0.0]],
+        colors: vec![
+            [0.0, 0.0, 1.0, 1.0],
+            [1.0, 0.0, 0.0, 1.0],
+            [0.0, 1.0, 0.0, 1.0],
+        ],
+        alphas: vec![0.5],
+        radius: 0.4,
+        sprites: true,
+    };
+    let scene = Scene {
+        meshes: vec![],
+        points: vec![p],
+    };
+    let cam = Camera::misc3d([[-1.0; 3], [1.0; 3]], &[], true);
+    let settings = Settings::default();
+    let shoot = |path, limit: Option<u64>| {
+        let mut g = GpuScene::new(&gpu().device, &gpu().renderer, &scene, &cam);
+        g.set_sprite_path(path);
+        if let Some(l) = limit {
+            g.set_splat_entry_limit(l);
+        }
+        let img = gpu()
+            .screenshot_gpu(&mut g, &cam, &settings, 120, 100)
+            .unwrap();
+        (img, g.splatted())
+    };
+    let (instanced, s0) = shoot(SpritePath::Instanced, None);
+    let (splat, s1) = shoot(SpritePath::Compute, None);
+    let (fallback, s2) = shoot(SpritePath::Compute, Some(10));
+    assert!(!s0 && s1 && !s2, "splatted: {s0} {s1} {s2}");
+    assert_eq!(
+        fallback.as_raw(),
+        instanced.as_raw(),
+        "the fallback is the instanced draw"
+    );
+    let off = splat
+        .pixels()
+        .zip(instanced.pixels())
+        .filter(|(a, b)| a.0.iter().zip(&b.0).any(|(x, y)| x.abs_diff(*y) > 3))
+        .count();
+    assert!(off <= 24, "{off} pixels differ");
+    // the sprites are there: blue over red over green in the middle
+    let c = splat.get_pixel(60, 50).0;
+    assert!(c[2] > c[0] && c[2] > c[1], "{c:?}");
+}

@@ -926,6 +926,8 @@ pub struct GpuScene {
     splat_limit: u64,
     /// Whether the last frame's sprites were drawn by the splat.
     splatted: bool,
+    tri_sort: DepthSort<([f32; 3], u32)>,
+    pt_sort: DepthSort<([f32; 3], u32, u32, f32)>,
 }
 
 fn storage(
@@ -1227,6 +1229,8 @@ impl GpuScene {
             splat: None,
             splat_limit: crate::splat::MAX_ENTRIES,
             splatted: false,
+            tri_sort: DepthSort::default(),
+            pt_sort: DepthSort::default(),
         }
     }
 
@@ -1312,7 +1316,7 @@ impl GpuScene {
         let r = cam.rotation.row(2);
         let depth = |c: &[f32; 3]| r.dot(Vec3::from(*c));
         if self.n_blend > 1 {
-            depth_sort(&mut self.blend_tris, |t| depth(&t.0));
+            self.tri_sort.sort(&mut self.blend_tris, |t| depth(&t.0));
             let o = self.n_opaque as usize;
             for (dst, t) in self.order_host[o..o + self.blend_tris.len()]
                 .iter_mut()
@@ -1327,7 +1331,7 @@ impl GpuScene {
             );
         }
         if self.n_pt_blend > 1 {
-            depth_sort(&mut self.blend_pts, |t| depth(&t.0));
+            self.pt_sort.sort(&mut self.blend_pts, |t| depth(&t.0));
             self.inst_dirty = true;
         }
         self.order_gen += 1;
@@ -1346,57 +1350,81 @@ impl GpuScene {
     }
 }
 
-/// Sorts `items` by `depth` ascending (back to front), ties in their previous order: an LSD
-/// radix sort of (order-preserving key bits, index) pairs in three 11-bit passes, the keys
-/// computed once (a comparison sort recomputed two depths per comparison: 50-70 ms for
-/// image3d's 1M points, against about 15 ms).
-fn depth_sort<T: Copy + Send + Sync>(items: &mut Vec<T>, depth: impl Fn(&T) -> f32 + Sync) {
-    const BITS: u32 = 11;
-    const BUCKETS: usize = 1 << BITS;
-    if items.len() < 2 {
-        return;
-    }
-    // f32 total order as u32 order: flip all bits of negatives, the sign bit of positives
-    let key = |d: f32| {
-        let b = d.to_bits();
-        if b >> 31 == 1 {
-            !b
-        } else {
-            b | 0x8000_0000
-        }
-    };
-    let mut a: Vec<(u32, u32)> = items
-        .par_iter()
-        .enumerate()
-        .map(|(i, t)| (key(depth(t)), i as u32))
-        .collect();
-    let mut counts = vec![[0usize; BUCKETS]; 3];
-    for &(k, _) in &a {
-        for (pass, c) in counts.iter_mut().enumerate() {
-            c[((k >> (BITS * pass as u32)) as usize) & (BUCKETS - 1)] += 1;
+/// Sorts by depth, back to front, keeping its buffers from frame to frame (a million points'
+/// fresh buffers cost page faults every frame).
+struct DepthSort<T> {
+    a: Vec<(u32, u32)>,
+    b: Vec<(u32, u32)>,
+    spare: Vec<T>,
+}
+
+impl<T> Default for DepthSort<T> {
+    fn default() -> Self {
+        DepthSort {
+            a: vec![],
+            b: vec![],
+            spare: vec![],
         }
     }
-    let mut b = vec![(0u32, 0u32); a.len()];
-    for (pass, c) in counts.iter().enumerate() {
-        let shift = BITS * pass as u32;
-        if c.contains(&a.len()) {
-            continue; // all keys share these bits
+}
+
+impl<T: Copy + Send + Sync> DepthSort<T> {
+    /// Sorts `items` by `depth` ascending (back to front), ties in their previous order: an
+    /// LSD radix sort of (order-preserving key bits, index) pairs in three 11-bit passes, the
+    /// keys computed once (a comparison sort recomputed two depths per comparison: 50-70 ms
+    /// for image3d's 1M points, against 30-48 ms).
+    fn sort(&mut self, items: &mut Vec<T>, depth: impl Fn(&T) -> f32 + Sync) {
+        const BITS: u32 = 11;
+        const BUCKETS: usize = 1 << BITS;
+        if items.len() < 2 {
+            return;
         }
-        let mut next = [0usize; BUCKETS];
-        let mut sum = 0;
-        for (n, &k) in next.iter_mut().zip(c) {
-            *n = sum;
-            sum += k;
+        // f32 total order as u32 order: flip all bits of negatives, the sign bit of positives
+        let key = |d: f32| {
+            let b = d.to_bits();
+            if b >> 31 == 1 {
+                !b
+            } else {
+                b | 0x8000_0000
+            }
+        };
+        let (a, b) = (&mut self.a, &mut self.b);
+        items
+            .par_iter()
+            .enumerate()
+            .map(|(i, t)| (key(depth(t)), i as u32))
+            .collect_into_vec(a);
+        let mut counts = vec![[0usize; BUCKETS]; 3];
+        for &(k, _) in a.iter() {
+            for (pass, c) in counts.iter_mut().enumerate() {
+                c[((k >> (BITS * pass as u32)) as usize) & (BUCKETS - 1)] += 1;
+            }
         }
-        for &e in &a {
-            let d = ((e.0 >> shift) as usize) & (BUCKETS - 1);
-            b[next[d]] = e;
-            next[d] += 1;
+        b.resize(a.len(), (0, 0));
+        for (pass, c) in counts.iter().enumerate() {
+            let shift = BITS * pass as u32;
+            if c.contains(&a.len()) {
+                continue; // all keys share these bits
+            }
+            let mut next = [0usize; BUCKETS];
+            let mut sum = 0;
+            for (n, &k) in next.iter_mut().zip(c) {
+                *n = sum;
+                sum += k;
+            }
+            for &e in a.iter() {
+                let d = ((e.0 >> shift) as usize) & (BUCKETS - 1);
+                b[next[d]] = e;
+                next[d] += 1;
+            }
+            std::mem::swap(a, b);
         }
-        std::mem::swap(&mut a, &mut b);
+        let old = &*items;
+        a.par_iter()
+            .map(|&(_, i)| old[i as usize])
+            .collect_into_vec(&mut self.spare);
+        std::mem::swap(items, &mut self.spare);
     }
-    let old = std::mem::take(items);
-    *items = a.par_iter().map(|&(_, i)| old[i as usize]).collect();
 }
 
 /// The most draw calls the translucent parts take per frame (`blend_runs`).
@@ -1502,7 +1530,7 @@ pub fn bbox_lines(r: [[f32; 3]; 2]) -> Vec<BoxVertex> {
 
 #[cfg(test)]
 mod tests {
-    use super::{blend_runs, depth_sort, MAX_BLEND_RUNS};
+    use super::{blend_runs, DepthSort, MAX_BLEND_RUNS};
 
     #[test]
     fn depth_sort_orders_like_total_cmp_and_keeps_ties_in_order() {
@@ -1514,7 +1542,14 @@ mod tests {
             d.iter().enumerate().map(|(i, &x)| (x, i as u32)).collect();
         let mut want = items.clone();
         want.sort_by(|a, b| a.0.total_cmp(&b.0)); // stable
-        depth_sort(&mut items, |t| t.0);
+        let mut sorter = DepthSort::default();
+        sorter.sort(&mut items, |t| t.0);
+        assert_eq!(items, want);
+        // again, from the sorted order with reused buffers
+        items.reverse();
+        let mut want = items.clone();
+        want.sort_by(|a, b| a.0.total_cmp(&b.0));
+        sorter.sort(&mut items, |t| t.0);
         assert_eq!(items, want);
     }
 

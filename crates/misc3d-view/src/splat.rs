@@ -223,6 +223,8 @@ pub(crate) struct SplatState {
     key: Option<(FrameKey, bool)>,
     /// Whether the GPU buffers hold `host`.
     uploaded: bool,
+    /// The uploads' staging belt and its chunk size.
+    belt: Option<(u64, wgpu::util::StagingBelt)>,
 }
 
 /// The frame a compute splat draws: camera matrices, target, settings.
@@ -444,6 +446,7 @@ impl SplatState {
             host: Binned::default(),
             key: None,
             uploaded: false,
+            belt: None,
         }
     }
 
@@ -529,9 +532,6 @@ impl SplatState {
         let h = &self.host;
         let upload = !self.uploaded;
         self.uploaded = true;
-        if upload {
-            queue.write_buffer(&self.sprites, 0, bytemuck::cast_slice(&h.sprites));
-        }
         let grow = |slot: &mut Option<wgpu::Buffer>, data: &[u32], label| {
             let need = (4 * data.len()).max(16) as u64;
             if slot.as_ref().is_none_or(|b| b.size() < need) {
@@ -549,14 +549,32 @@ impl SplatState {
                     }),
                 );
             }
-            let b = slot.as_ref().expect("just made");
-            if upload && !data.is_empty() {
-                queue.write_buffer(b, 0, bytemuck::cast_slice(data));
-            }
-            b.clone()
+            slot.as_ref().expect("just made").clone()
         };
         let starts = grow(&mut self.starts, &h.starts, "misc3d splat starts");
         let entries = grow(&mut self.entries, &h.entries, "misc3d splat entries");
+        if upload {
+            // through a staging belt kept from frame to frame: `queue.write_buffer` stages
+            // into fresh memory each time, and a million sprites' 40 MB of fresh pages cost
+            // lavapipe page faults every frame
+            let data: [&[u8]; 3] = [
+                bytemuck::cast_slice(&h.sprites),
+                bytemuck::cast_slice(&h.starts),
+                bytemuck::cast_slice(&h.entries),
+            ];
+            let total: u64 = data.iter().map(|d| d.len() as u64).sum();
+            if self.belt.as_ref().is_none_or(|b| b.0 < total) {
+                let chunk = (total + total / 4).next_power_of_two().max(1 << 20);
+                self.belt = Some((chunk, wgpu::util::StagingBelt::new(device.clone(), chunk)));
+            }
+            let belt = &mut self.belt.as_mut().expect("just made").1;
+            for (buf, d) in [&self.sprites, &starts, &entries].into_iter().zip(data) {
+                if let Some(n) = wgpu::BufferSize::new(d.len() as u64) {
+                    belt.write_buffer(encoder, buf, 0, n).copy_from_slice(d);
+                }
+            }
+            belt.finish_and_recall_on_submit(encoder);
+        }
         let p = Params {
             size,
             tiles_x: tx,

@@ -4,6 +4,9 @@
 //! redraw after a slider move.
 //! `cargo bench -p misc3d-view --bench view_frame` (keep it short: `MISC3D_BENCH_SIZES=200000`,
 //! `MISC3D_BENCH_ONLY=frames,recontour,image3d,slices`, `MISC3D_BENCH_N=128`).
+//! image3d: `MISC3D_BENCH_POINTS=small|large` picks one case, `MISC3D_BENCH_PATH=instanced|compute`
+//! one sprite path, `MISC3D_BENCH_RADIUS`, `MISC3D_BENCH_OPAQUE` change the sprites, and
+//! `MISC3D_SPLAT_DEBUG=1` prints each compute frame split into encoding and submit + wait.
 
 use egui_wgpu::wgpu;
 use misc3d_view::camera::Camera;

@@ -517,6 +517,16 @@ fn compute_splat_matches_instanced_sprites() {
         radius: 0.0,
         sprites: false,
     };
+    // image3d without jitter: a regular grid, many sprites at exactly the same depth
+    let grid = Points {
+        positions: sprites
+            .positions
+            .iter()
+            .enumerate()
+            .map(|(i, _)| [(i / (n * n)) as f32, (i / n % n) as f32, (i % n) as f32])
+            .collect(),
+        ..sprites.clone()
+    };
     let mut perspective = Camera::default_for([[0.0; 3], [n as f32; 3]]);
     perspective.orbit(30.0, 20.0);
     perspective.distance = 0.5;
@@ -526,6 +536,7 @@ fn compute_splat_matches_instanced_sprites() {
         ("sprites, parallel", &sprites, &parallel, false),
         ("sprites, perspective, box", &sprites, &perspective, true),
         ("points", &dots, &parallel, false),
+        ("grid, parallel", &grid, &parallel, false),
     ];
     for (what, pts, cam, bbox) in cases {
         let scene = Scene {

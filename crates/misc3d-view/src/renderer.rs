@@ -10,7 +10,8 @@
 //! translucent triangles (`blend_runs`). Scenes of points only are drawn single-sampled and,
 //! by default, not through the rasteriser but by a tile-binned compute splat (`splat.rs`) that
 //! gives the same picture: a million instanced sprites cost lavapipe's single-threaded
-//! per-primitive front end most of a second. Scenes with triangles keep the instanced
+//! per-primitive front end most of a second (on GPUs, whose rasterisers do not have that
+//! cost, the instanced draw stays the default). Scenes with triangles keep the instanced
 //! sprites (multisampled, interleaved with the translucent triangles). [`SpritePath`]
 //! overrides the choice.
 
@@ -190,7 +191,8 @@ impl Target {
 /// How the sprites of a points-only scene are drawn.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum SpritePath {
-    /// The renderer's choice (see [`GpuScene::uses_splat`]).
+    /// The renderer's choice: the compute splat on CPU adapters, instanced on GPUs (see
+    /// [`GpuScene::uses_splat`]).
     #[default]
     Auto,
     /// One instanced triangle per sprite through the rasteriser.
@@ -926,6 +928,8 @@ pub struct GpuScene {
     splat_limit: u64,
     /// Whether the last frame's sprites were drawn by the splat.
     splatted: bool,
+    /// Whether the device is a CPU rasteriser (lavapipe): the splat's default there.
+    cpu_adapter: bool,
     tri_sort: DepthSort<([f32; 3], u32)>,
     pt_sort: DepthSort<([f32; 3], u32, u32, f32)>,
 }
@@ -1229,6 +1233,7 @@ impl GpuScene {
             splat: None,
             splat_limit: crate::splat::MAX_ENTRIES,
             splatted: false,
+            cpu_adapter: device.adapter_info().device_type == wgpu::DeviceType::Cpu,
             tri_sort: DepthSort::default(),
             pt_sort: DepthSort::default(),
         }
@@ -1265,12 +1270,20 @@ impl GpuScene {
 
     /// Whether the compute splat draws this scene: only scenes of points (no triangles, so
     /// no translucent triangles to interleave with and a single-sampled target); there
-    /// [`SpritePath::Auto`] picks it.
+    /// [`SpritePath::Auto`] picks it on CPU adapters (lavapipe), where the rasteriser's
+    /// per-primitive front end is the bottleneck, and the instanced draw on GPUs, whose
+    /// rasterisers draw a million sprites in a few milliseconds (the splat is correct there
+    /// too: [`SpritePath::Compute`]).
     pub fn uses_splat(&self) -> bool {
         let eligible = self.n_triangles == 0
             && self.samples == 1
             && !(self.opaque_pts.is_empty() && self.blend_pts.is_empty());
-        eligible && self.sprite_path != SpritePath::Instanced
+        eligible
+            && match self.sprite_path {
+                SpritePath::Auto => self.cpu_adapter,
+                SpritePath::Instanced => false,
+                SpritePath::Compute => true,
+            }
     }
 
     /// Whether the last frame drew the sprites with the compute splat (false where it fell

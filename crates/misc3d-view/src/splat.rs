@@ -8,7 +8,9 @@
 //! invocation per tile, its pixels in registers) walks each tile's list doing per pixel what the
 //! depth test and blending of the instanced draw do, in the same order. Per-pixel order and arithmetic
 //! are those of the draw (8-bit rounding after every blend), so both give the same picture; the
-//! tiles run on all of lavapipe's threads, and on a real GPU it is plain WGSL compute.
+//! tiles run on all of lavapipe's threads. `GpuScene` uses it by default on CPU adapters only
+//! (on a GPU it is plain WGSL compute and correct, but the rasteriser has no such bottleneck
+//! and the layout below is tuned for llvmpipe's SIMD lanes).
 //!
 //! The binning runs in `chunks` parallel pieces of the draw order: chunk `c` lists its sprites
 //! per tile in its own region of `entries`, and the shader walks the chunks in order, so the

@@ -655,3 +655,34 @@ fn compute_splat_falls_back_to_instanced_past_its_entry_limit() {
     let c = splat.get_pixel(60, 50).0;
     assert!(c[2] > c[0] && c[2] > c[1], "{c:?}");
 }
+
+/// On lavapipe (a CPU adapter) a points-only scene takes the compute splat by default; a
+/// scene with triangles keeps the instanced sprites.
+#[test]
+fn points_only_scenes_take_the_splat_on_lavapipe() {
+    let _g = gpu_lock();
+    use misc3d_view::renderer::GpuScene;
+    use misc3d_view::scene::Points;
+    let p = Points {
+        positions: vec![[0.0, 0.0, 0.0]],
+        colors: vec![[0.0, 0.0, 1.0, 1.0]],
+        alphas: vec![0.5],
+        radius: 0.3,
+        sprites: true,
+    };
+    let cam = Camera::misc3d([[-1.0; 3], [1.0; 3]], &[], true);
+    let points_only = Scene {
+        meshes: vec![],
+        points: vec![p.clone()],
+    };
+    let mut with_mesh = Scene::from_mesh(square(-0.9, [0.0, 1.0, 0.0, 1.0]));
+    with_mesh.points.push(p);
+    let cpu = gpu().adapter.get_info().device_type == egui_wgpu::wgpu::DeviceType::Cpu;
+    for (scene, want) in [(points_only, cpu), (with_mesh, false)] {
+        let mut g = GpuScene::new(&gpu().device, &gpu().renderer, &scene, &cam);
+        gpu()
+            .screenshot_gpu(&mut g, &cam, &Settings::default(), 60, 60)
+            .unwrap();
+        assert_eq!(g.splatted(), want);
+    }
+}

@@ -4,6 +4,9 @@
 //! redraw after a slider move.
 //! `cargo bench -p misc3d-view --bench view_frame` (keep it short: `MISC3D_BENCH_SIZES=200000`,
 //! `MISC3D_BENCH_ONLY=frames,recontour,image3d,slices`, `MISC3D_BENCH_N=128`).
+//! image3d: `MISC3D_BENCH_POINTS=small|large` picks one case, `MISC3D_BENCH_PATH=instanced|compute`
+//! one sprite path, `MISC3D_BENCH_RADIUS`, `MISC3D_BENCH_OPAQUE` change the sprites, and
+//! `MISC3D_SPLAT_DEBUG=1` prints each compute frame split into encoding and submit + wait.
 
 use egui_wgpu::wgpu;
 use misc3d_view::camera::Camera;
@@ -303,6 +306,33 @@ fn viewer(h: &Headless, m: &Mesh, alpha: f32) -> Viewer {
 }
 
 impl Viewer {
+    /// One frame with rotation `i`, timed in two parts: encoding (CPU work: sorting, binning)
+    /// and submit + wait (the GPU), each (wall ms, process CPU ms).
+    fn split_frame(&mut self, h: &Headless, i: usize) -> ((f64, f64), (f64, f64)) {
+        let mut c = self.cam.clone();
+        c.orbit(i as f32 + 0.5, 0.0);
+        let mut enc = h.device.create_command_encoder(&Default::default());
+        let e = timed(|| {
+            let t0 = Instant::now();
+            h.renderer.render(
+                &h.queue,
+                &mut enc,
+                &self.target,
+                &mut self.gpu,
+                &c,
+                &Settings::default(),
+            );
+            t0.elapsed().as_secs_f64() * 1e3
+        });
+        let g = timed(|| {
+            let t0 = Instant::now();
+            h.queue.submit([enc.finish()]);
+            wait(h);
+            t0.elapsed().as_secs_f64() * 1e3
+        });
+        (e, g)
+    }
+
     /// One frame with rotation `i`: submit and wait, milliseconds.
     fn frame(&mut self, h: &Headless, i: usize) -> f64 {
         let mut c = self.cam.clone();
@@ -501,11 +531,14 @@ fn image3d_points(n: usize, keep: usize) -> misc3d_view::scene::Points {
 }
 
 /// Frame time of image3d's sprites (blended, depth tested, re-sorted back to front every
-/// frame since every frame turns the view).
+/// frame since every frame turns the view), drawn instanced and by the compute splat; the two
+/// alternate frame by frame so that both see the same machine load.
 fn image3d(h: &Headless) {
+    use misc3d_view::renderer::SpritePath;
     println!("\nimage3d sprites (nmix3, blended, depth-sorted each frame), 1024x1024:");
-    println!("| grid | points | samples | upload ms | frame ms | fps |");
-    println!("|---|---:|---:|---:|---:|---:|");
+    println!("median frame ms (and the process CPU ms per frame, all threads), the two paths alternating frame by frame:");
+    println!("| grid | points | samples | upload ms | instanced frame ms | fps | compute splat frame ms | fps | ratio | instanced CPU ms | compute CPU ms |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let cases: Vec<(usize, usize)> = match std::env::var("MISC3D_BENCH_POINTS") {
         Ok(s) if s == "small" => vec![(50, 12_501)],
         Ok(s) if s == "large" => vec![(256, 1_000_000)],
@@ -519,23 +552,61 @@ fn image3d(h: &Headless) {
             points: vec![p],
         };
         let cam = Camera::default_for(scene.ranges());
-        let t0 = Instant::now();
-        let gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
-        wait(h);
-        let upload = t0.elapsed().as_secs_f64() * 1e3;
-        let samples = gpu.samples();
-        let mut v = Viewer {
-            gpu,
-            target: Target::new(&h.device, [1024, 1024], samples),
-            cam,
-            upload,
+        let make = |path| {
+            let t0 = Instant::now();
+            let mut gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
+            wait(h);
+            let upload = t0.elapsed().as_secs_f64() * 1e3;
+            gpu.set_sprite_path(path);
+            let samples = gpu.samples();
+            Viewer {
+                gpu,
+                target: Target::new(&h.device, [1024, 1024], samples),
+                cam: cam.clone(),
+                upload,
+            }
         };
-        let frames = if np > 100_000 { 3 } else { 11 };
-        let t: Vec<f64> = (0..frames + 1).map(|i| v.frame(h, i)).skip(1).collect();
-        let ms = median(t);
+        let mut vi = make(SpritePath::Instanced);
+        let mut vc = make(SpritePath::Compute);
+        let samples = vi.gpu.samples();
+        let frames = if np > 100_000 { 5 } else { 15 };
+        let (mut ti, mut tc) = (vec![], vec![]);
+        let (mut ci, mut cc) = (0.0, 0.0);
+        let only = std::env::var("MISC3D_BENCH_PATH").unwrap_or_default();
+        for i in 0..frames + 1 {
+            let (a, ac) = if only == "compute" {
+                (0.0, 0.0)
+            } else {
+                timed(|| vi.frame(h, i))
+            };
+            let (b, bc) = if only == "instanced" {
+                (0.0, 0.0)
+            } else {
+                timed(|| vc.frame(h, i))
+            };
+            if i > 0 {
+                ci += ac;
+                cc += bc;
+            }
+            if std::env::var("MISC3D_SPLAT_DEBUG").is_ok() {
+                eprintln!("frame {i}: instanced {a:.1} ms, compute {b:.1} ms");
+                let (e, g) = vc.split_frame(h, i);
+                eprintln!("  compute again: encode (sort + bin) {:.1} ms / {:.1} CPU ms, submit + wait {:.1} ms / {:.1} CPU ms", e.0, e.1, g.0, g.1);
+            }
+            if i > 0 {
+                ti.push(a);
+                tc.push(b);
+            }
+        }
+        let (a, b) = (median(ti), median(tc));
         println!(
-            "| {n}³ | {np} | {samples} | {upload:.0} | {ms:.1} | {:.1} |",
-            1000.0 / ms
+            "| {n}³ | {np} | {samples} | {:.0} | {a:.1} | {:.1} | {b:.1} | {:.1} | {:.2} | {:.0} | {:.0} |",
+            vi.upload,
+            1000.0 / a,
+            1000.0 / b,
+            a / b,
+            ci / frames as f64,
+            cc / frames as f64,
         );
     }
 }

@@ -5,6 +5,15 @@
 //! tested but not depth written, **sorted back to front by centroid depth** (re-sorted whenever
 //! the rotation changes), like misc3d's painter's algorithm; nested translucent surfaces blend
 //! correctly except where triangles intersect.
+//!
+//! Sprites (image3d's points) are sorted the same way and blended in one depth order with the
+//! translucent triangles (`blend_runs`). Scenes of points only are drawn single-sampled and,
+//! by default, not through the rasteriser but by a tile-binned compute splat (`splat.rs`) that
+//! gives the same picture: a million instanced sprites cost lavapipe's single-threaded
+//! per-primitive front end most of a second (on GPUs, whose rasterisers do not have that
+//! cost, the instanced draw stays the default). Scenes with triangles keep the instanced
+//! sprites (multisampled, interleaved with the translucent triangles). [`SpritePath`]
+//! overrides the choice.
 
 use crate::camera::Camera;
 use crate::scene::Scene;
@@ -91,7 +100,8 @@ pub struct BoxVertex {
     pub color: [f32; 4],
 }
 
-fn pack(c: [f32; 4]) -> u32 {
+/// RGBA in [0, 1] as RGBA8 (rounded).
+pub(crate) fn pack(c: [f32; 4]) -> u32 {
     let b = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u32);
     b[0] | (b[1] << 8) | (b[2] << 16) | (b[3] << 24)
 }
@@ -141,13 +151,25 @@ impl Target {
         let msaa = (samples > 1).then(|| {
             tex("misc3d msaa", COLOR_FORMAT, samples, att).create_view(&Default::default())
         });
-        let depth =
-            tex("misc3d depth", DEPTH_FORMAT, samples, att).create_view(&Default::default());
+        // single-sampled targets (scenes of points only) may be drawn by the compute splat
+        // (`splat.rs`), which reads the depth and writes the picture as a storage texture
+        let splat = if samples == 1 {
+            wgpu::TextureUsages::TEXTURE_BINDING
+        } else {
+            wgpu::TextureUsages::empty()
+        };
+        let depth = tex("misc3d depth", DEPTH_FORMAT, samples, att | splat)
+            .create_view(&Default::default());
+        let storage = if samples == 1 {
+            wgpu::TextureUsages::STORAGE_BINDING
+        } else {
+            wgpu::TextureUsages::empty()
+        };
         let resolved = tex(
             "misc3d resolved",
             COLOR_FORMAT,
             1,
-            att | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC,
+            att | wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_SRC | storage,
         );
         let resolved_view = resolved.create_view(&Default::default());
         Target {
@@ -159,6 +181,24 @@ impl Target {
             resolved_view,
         }
     }
+
+    /// The depth attachment.
+    pub(crate) fn depth_view(&self) -> &wgpu::TextureView {
+        &self.depth
+    }
+}
+
+/// How the sprites of a points-only scene are drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SpritePath {
+    /// The renderer's choice: the compute splat on CPU adapters, instanced on GPUs (see
+    /// [`GpuScene::uses_splat`]).
+    #[default]
+    Auto,
+    /// One instanced triangle per sprite through the rasteriser.
+    Instanced,
+    /// The tile-binned compute splat (`splat.rs`), where the scene allows it (points only).
+    Compute,
 }
 
 /// Pipelines shared by every view on one device.
@@ -186,6 +226,8 @@ pub struct Renderer {
     /// are cut out by `discard`, which MSAA does not smooth, while 4 samples make lavapipe blend
     /// each sprite fragment four times (image3d's 1M points: 4x the frame time).
     single: std::sync::OnceLock<Box<Renderer>>,
+    /// The compute splat of points-only scenes (made on first use).
+    splat: std::sync::OnceLock<crate::splat::Splatter>,
 }
 
 impl Renderer {
@@ -391,6 +433,7 @@ impl Renderer {
             uni_module,
             samples,
             single: std::sync::OnceLock::new(),
+            splat: std::sync::OnceLock::new(),
         }
     }
 
@@ -518,6 +561,12 @@ impl Renderer {
             cue_bg: settings.background,
         };
         queue.write_buffer(&scene.uniforms, 0, bytemuck::bytes_of(&u));
+        scene.splatted = scene.uses_splat()
+            && self.splat(queue, encoder, target, scene, settings, proj * view, proj);
+        if scene.splatted {
+            return;
+        }
+        scene.upload_instances(queue);
         let bg = settings.background.map(f64::from);
         let (view_tex, resolve) = match &target.msaa {
             Some(m) => (m, Some(&target.resolved_view)),
@@ -600,6 +649,106 @@ impl Renderer {
                 pass.draw(3 * (scene.n_opaque + a)..3 * (scene.n_opaque + b), 0..1);
             }
         }
+    }
+}
+
+impl Renderer {
+    /// Draws a points-only scene with the compute splat (`splat.rs`); false (nothing encoded)
+    /// where its tile lists would exceed the device's storage-buffer limit.
+    #[allow(clippy::too_many_arguments)]
+    fn splat(
+        &self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &Target,
+        scene: &mut GpuScene,
+        settings: &Settings,
+        view_proj: Mat4,
+        proj: Mat4,
+    ) -> bool {
+        let device = &scene.device;
+        let splatter = self
+            .splat
+            .get_or_init(|| crate::splat::Splatter::new(device));
+        let n_op = scene.opaque_pts.len();
+        let n = n_op + scene.blend_pts.len();
+        if !crate::splat::fits(device, n) {
+            return false;
+        }
+        let state = scene
+            .splat
+            .get_or_insert_with(|| crate::splat::SplatState::new(device, n));
+        // the blend list holds normalised positions (data - mid) / half of the upload
+        let (mid, half) = scene.norm;
+        let f = crate::splat::Frame {
+            q_proj: view_proj * Mat4::from_translation(mid) * Mat4::from_scale(half),
+            proj,
+            point_px: settings.point_px,
+            background: settings.background,
+            order: scene.order_gen,
+            target,
+        };
+        let (host, opaque, blend) = (&scene.inst_host, &scene.opaque_pts, &scene.blend_pts);
+        let inv_half = half.recip();
+        let inst = |i: usize| {
+            if i < n_op {
+                let p = &host[opaque[i] as usize];
+                crate::splat::SpriteIn {
+                    q: ((Vec3::new(p[0], p[1], p[2]) - mid) * inv_half).into(),
+                    r: p[3],
+                    color: pack([p[4], p[5], p[6], p[7]]),
+                }
+            } else {
+                let t = &blend[i - n_op];
+                crate::splat::SpriteIn {
+                    q: t.0,
+                    r: t.3,
+                    color: t.2,
+                }
+            }
+        };
+        if !state.prepare(device, n, &inst, &f, scene.splat_limit) {
+            return false;
+        }
+        let load_base = settings.bbox && scene.n_box > 0;
+        if load_base {
+            let bg = settings.background.map(f64::from);
+            let base = state.scratch(device, target.size);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("misc3d splat base pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: base,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: bg[0],
+                            g: bg[1],
+                            b: bg[2],
+                            a: bg[3],
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &target.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &scene.bind_group, &[]);
+            pass.set_pipeline(&self.bbox);
+            pass.set_vertex_buffer(0, scene.box_vertices.slice(..));
+            pass.draw(0..scene.n_box, 0..1);
+        }
+        state.encode(device, queue, encoder, splatter, &f, n_op as u32, load_base);
+        true
     }
 }
 
@@ -747,7 +896,11 @@ pub struct GpuScene {
     n_pt_blend: u32,
     /// Normalised centroids (data / half-range) of the translucent triangles, with their ids.
     blend_tris: Vec<([f32; 3], u32)>,
-    blend_pts: Vec<([f32; 3], u32)>,
+    /// The translucent points: normalised position, id, RGBA8, radius (view units); carried
+    /// through the sort so that the compute splat reads them in order.
+    blend_pts: Vec<([f32; 3], u32, u32, f32)>,
+    /// The upload's camera's `mid` and `half`: normalised positions are (data - mid) / half.
+    norm: (Vec3, Vec3),
     /// Draw order of the translucent parts: runs `(points?, first, end)` of the sorted
     /// triangles and points, back to front together (see `blend_runs`).
     blend_runs: Vec<(bool, u32, u32)>,
@@ -759,6 +912,26 @@ pub struct GpuScene {
     max_z: Option<(Mat3, f32)>,
     /// Number of triangles uploaded.
     pub n_triangles: usize,
+    /// The device it lives on (the compute splat allocates per frame size).
+    device: wgpu::Device,
+    /// Ids of the opaque points, in draw order.
+    opaque_pts: Vec<u32>,
+    /// Whether `inst` lags behind the last sort.
+    inst_dirty: bool,
+    /// Counts the sorts (the compute splat re-bins when it changes).
+    order_gen: u64,
+    /// How its sprites are drawn.
+    sprite_path: SpritePath,
+    /// The compute splat's buffers (made on first use).
+    splat: Option<crate::splat::SplatState>,
+    /// The most tile-list entries the splat may take before the instanced draw takes over.
+    splat_limit: u64,
+    /// Whether the last frame's sprites were drawn by the splat.
+    splatted: bool,
+    /// Whether the device is a CPU rasteriser (lavapipe): the splat's default there.
+    cpu_adapter: bool,
+    tri_sort: DepthSort<([f32; 3], u32)>,
+    pt_sort: DepthSort<([f32; 3], u32, u32, f32)>,
 }
 
 fn storage(
@@ -907,7 +1080,8 @@ impl GpuScene {
                 let c = p.rgba(i);
                 pts.push([q[0], q[1], q[2], r, c[0], c[1], c[2], c[3]]);
                 if c[3] < 1.0 {
-                    blend_pts.push((((Vec3::from(*q) - cam.mid) * inv_half).into(), id));
+                    let qn = ((Vec3::from(*q) - cam.mid) * inv_half).into();
+                    blend_pts.push((qn, id, pack(c), r));
                 } else {
                     opaque_pts.push(id);
                 }
@@ -1050,6 +1224,18 @@ impl GpuScene {
             centroids,
             max_z: None,
             n_triangles: tri_id as usize,
+            device: device.clone(),
+            norm: (cam.mid, cam.half),
+            opaque_pts,
+            inst_dirty: false,
+            order_gen: 0,
+            sprite_path: SpritePath::Auto,
+            splat: None,
+            splat_limit: crate::splat::MAX_ENTRIES,
+            splatted: false,
+            cpu_adapter: device.adapter_info().device_type == wgpu::DeviceType::Cpu,
+            tri_sort: DepthSort::default(),
+            pt_sort: DepthSort::default(),
         }
     }
 
@@ -1077,6 +1263,63 @@ impl GpuScene {
         self.samples
     }
 
+    /// Chooses how the sprites are drawn (tests and benchmarks compare the two paths).
+    pub fn set_sprite_path(&mut self, path: SpritePath) {
+        self.sprite_path = path;
+    }
+
+    /// Whether the compute splat draws this scene: only scenes of points (no triangles, so
+    /// no translucent triangles to interleave with and a single-sampled target); there
+    /// [`SpritePath::Auto`] picks it on CPU adapters (lavapipe), where the rasteriser's
+    /// per-primitive front end is the bottleneck, and the instanced draw on GPUs, whose
+    /// rasterisers draw a million sprites in a few milliseconds (the splat is correct there
+    /// too: [`SpritePath::Compute`]).
+    pub fn uses_splat(&self) -> bool {
+        let eligible = self.n_triangles == 0
+            && self.samples == 1
+            && !(self.opaque_pts.is_empty() && self.blend_pts.is_empty());
+        eligible
+            && match self.sprite_path {
+                SpritePath::Auto => self.cpu_adapter,
+                SpritePath::Instanced => false,
+                SpritePath::Compute => true,
+            }
+    }
+
+    /// Whether the last frame drew the sprites with the compute splat (false where it fell
+    /// back to the instanced draw: see [`GpuScene::set_splat_entry_limit`]).
+    pub fn splatted(&self) -> bool {
+        self.splatted
+    }
+
+    /// Caps the splat's tile lists at `entries` (by default 32M, and the device's
+    /// storage-buffer limit): frames that would need more draw the sprites instanced (huge
+    /// sprites in a zoomed-in view). Tests use it to reach the fallback.
+    pub fn set_splat_entry_limit(&mut self, entries: u64) {
+        self.splat_limit = entries;
+        if let Some(s) = &mut self.splat {
+            s.forget();
+        }
+    }
+
+    /// Writes the instances in the last sort's order (the instanced path).
+    fn upload_instances(&mut self, queue: &wgpu::Queue) {
+        if !self.inst_dirty {
+            return;
+        }
+        self.inst_dirty = false;
+        let sorted: Vec<[f32; 8]> = self
+            .blend_pts
+            .par_iter()
+            .map(|t| self.inst_host[t.1 as usize])
+            .collect();
+        queue.write_buffer(
+            &self.inst,
+            32 * u64::from(self.n_pt_opaque),
+            bytemuck::cast_slice(&sorted),
+        );
+    }
+
     /// Re-sorts the translucent triangles and points back to front when the rotation changed.
     fn sort_for(&mut self, queue: &wgpu::Queue, cam: &Camera) {
         if self.sorted_for == Some(cam.rotation) {
@@ -1086,8 +1329,7 @@ impl GpuScene {
         let r = cam.rotation.row(2);
         let depth = |c: &[f32; 3]| r.dot(Vec3::from(*c));
         if self.n_blend > 1 {
-            self.blend_tris
-                .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
+            self.tri_sort.sort(&mut self.blend_tris, |t| depth(&t.0));
             let o = self.n_opaque as usize;
             for (dst, t) in self.order_host[o..o + self.blend_tris.len()]
                 .iter_mut()
@@ -1102,19 +1344,10 @@ impl GpuScene {
             );
         }
         if self.n_pt_blend > 1 {
-            self.blend_pts
-                .par_sort_unstable_by(|a, b| depth(&a.0).total_cmp(&depth(&b.0)));
-            let sorted: Vec<[f32; 8]> = self
-                .blend_pts
-                .par_iter()
-                .map(|t| self.inst_host[t.1 as usize])
-                .collect();
-            queue.write_buffer(
-                &self.inst,
-                32 * u64::from(self.n_pt_opaque),
-                bytemuck::cast_slice(&sorted),
-            );
+            self.pt_sort.sort(&mut self.blend_pts, |t| depth(&t.0));
+            self.inst_dirty = true;
         }
+        self.order_gen += 1;
         let (nt, np) = (self.blend_tris.len() as u32, self.blend_pts.len() as u32);
         self.blend_runs = if nt > 0 && np > 0 {
             let dt: Vec<f32> = self.blend_tris.par_iter().map(|t| depth(&t.0)).collect();
@@ -1127,6 +1360,83 @@ impl GpuScene {
         } else {
             vec![]
         };
+    }
+}
+
+/// Sorts by depth, back to front, keeping its buffers from frame to frame (a million points'
+/// fresh buffers cost page faults every frame).
+struct DepthSort<T> {
+    a: Vec<(u32, u32)>,
+    b: Vec<(u32, u32)>,
+    spare: Vec<T>,
+}
+
+impl<T> Default for DepthSort<T> {
+    fn default() -> Self {
+        DepthSort {
+            a: vec![],
+            b: vec![],
+            spare: vec![],
+        }
+    }
+}
+
+impl<T: Copy + Send + Sync> DepthSort<T> {
+    /// Sorts `items` by `depth` ascending (back to front), ties in their previous order: an
+    /// LSD radix sort of (order-preserving key bits, index) pairs in three 11-bit passes, the
+    /// keys computed once (a comparison sort recomputed two depths per comparison: 50-70 ms
+    /// for image3d's 1M points, against 30-48 ms).
+    fn sort(&mut self, items: &mut Vec<T>, depth: impl Fn(&T) -> f32 + Sync) {
+        const BITS: u32 = 11;
+        const BUCKETS: usize = 1 << BITS;
+        if items.len() < 2 {
+            return;
+        }
+        // f32 total order as u32 order: flip all bits of negatives, the sign bit of positives
+        let key = |d: f32| {
+            let b = d.to_bits();
+            if b >> 31 == 1 {
+                !b
+            } else {
+                b | 0x8000_0000
+            }
+        };
+        let (a, b) = (&mut self.a, &mut self.b);
+        items
+            .par_iter()
+            .enumerate()
+            .map(|(i, t)| (key(depth(t)), i as u32))
+            .collect_into_vec(a);
+        let mut counts = vec![[0usize; BUCKETS]; 3];
+        for &(k, _) in a.iter() {
+            for (pass, c) in counts.iter_mut().enumerate() {
+                c[((k >> (BITS * pass as u32)) as usize) & (BUCKETS - 1)] += 1;
+            }
+        }
+        b.resize(a.len(), (0, 0));
+        for (pass, c) in counts.iter().enumerate() {
+            let shift = BITS * pass as u32;
+            if c.contains(&a.len()) {
+                continue; // all keys share these bits
+            }
+            let mut next = [0usize; BUCKETS];
+            let mut sum = 0;
+            for (n, &k) in next.iter_mut().zip(c) {
+                *n = sum;
+                sum += k;
+            }
+            for &e in a.iter() {
+                let d = ((e.0 >> shift) as usize) & (BUCKETS - 1);
+                b[next[d]] = e;
+                next[d] += 1;
+            }
+            std::mem::swap(a, b);
+        }
+        let old = &*items;
+        a.par_iter()
+            .map(|&(_, i)| old[i as usize])
+            .collect_into_vec(&mut self.spare);
+        std::mem::swap(items, &mut self.spare);
     }
 }
 
@@ -1233,7 +1543,28 @@ pub fn bbox_lines(r: [[f32; 3]; 2]) -> Vec<BoxVertex> {
 
 #[cfg(test)]
 mod tests {
-    use super::{blend_runs, MAX_BLEND_RUNS};
+    use super::{blend_runs, DepthSort, MAX_BLEND_RUNS};
+
+    #[test]
+    fn depth_sort_orders_like_total_cmp_and_keeps_ties_in_order() {
+        let d: Vec<f32> = (0..5000)
+            .map(|i| ((i * 7919) % 1013) as f32 * 0.37 - 150.0)
+            .chain([0.0, -0.0, f32::MAX, f32::MIN, 1e-30, -1e-30])
+            .collect();
+        let mut items: Vec<(f32, u32)> =
+            d.iter().enumerate().map(|(i, &x)| (x, i as u32)).collect();
+        let mut want = items.clone();
+        want.sort_by(|a, b| a.0.total_cmp(&b.0)); // stable
+        let mut sorter = DepthSort::default();
+        sorter.sort(&mut items, |t| t.0);
+        assert_eq!(items, want);
+        // again, from the sorted order with reused buffers
+        items.reverse();
+        let mut want = items.clone();
+        want.sort_by(|a, b| a.0.total_cmp(&b.0));
+        sorter.sort(&mut items, |t| t.0);
+        assert_eq!(items, want);
+    }
 
     #[test]
     fn blend_runs_interleave_in_depth_order_and_stay_bounded() {

@@ -18,10 +18,17 @@ Run: ``python benches/render_bench.py`` (writes benches/results/render.json and 
 
 from __future__ import annotations
 
+import os
+
+# OpenBLAS's worker threads (numpy's BLAS, used by matplotlib and scikit-image, not by misc3d)
+# spin for a while after each call: on a 2-core machine they take the second core from
+# misc3d's threads and count in its process time. One BLAS thread leaves matplotlib's times
+# as they are (measured: 876-946 ms for the 251k gyroid either way).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import gc
 import json
 import math
-import os
 import platform
 import statistics
 import sys

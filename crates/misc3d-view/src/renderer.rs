@@ -567,39 +567,19 @@ impl Renderer {
             return;
         }
         scene.upload_instances(queue);
-        let bg = settings.background.map(f64::from);
         let (view_tex, resolve) = match &target.msaa {
             Some(m) => (m, Some(&target.resolved_view)),
             None => (&target.resolved_view, None),
         };
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("misc3d scene pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: view_tex,
-                depth_slice: None,
-                resolve_target: resolve,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: bg[0],
-                        g: bg[1],
-                        b: bg[2],
-                        a: bg[3],
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &target.depth,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+        let mut pass = clear_pass(
+            encoder,
+            "misc3d scene pass",
+            view_tex,
+            resolve,
+            &target.depth,
+            wgpu::StoreOp::Discard,
+            settings.background,
+        );
         pass.set_bind_group(0, &scene.bind_group, &[]);
         if !scene.draws.is_empty() {
             pass.set_vertex_buffer(0, scene.pos.slice(..));
@@ -712,36 +692,17 @@ impl Renderer {
         }
         let load_base = settings.bbox && scene.n_box > 0;
         if load_base {
-            let bg = settings.background.map(f64::from);
             let base = state.scratch(device, target.size);
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("misc3d splat base pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: base,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: bg[0],
-                            g: bg[1],
-                            b: bg[2],
-                            a: bg[3],
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &target.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            // The splat reads the box's depth: it is kept.
+            let mut pass = clear_pass(
+                encoder,
+                "misc3d splat base pass",
+                base,
+                None,
+                &target.depth,
+                wgpu::StoreOp::Store,
+                settings.background,
+            );
             pass.set_bind_group(0, &scene.bind_group, &[]);
             pass.set_pipeline(&self.bbox);
             pass.set_vertex_buffer(0, scene.box_vertices.slice(..));
@@ -750,6 +711,49 @@ impl Renderer {
         state.encode(device, queue, encoder, splatter, &f, n_op as u32, load_base);
         true
     }
+}
+
+/// A render pass into `view` (resolved into `resolve` when multisampled) and `depth`, both
+/// cleared: the colour to `background`, the depth to 1; `depth_store` says whether the depth
+/// outlives the pass.
+fn clear_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    label: &str,
+    view: &wgpu::TextureView,
+    resolve: Option<&wgpu::TextureView>,
+    depth: &wgpu::TextureView,
+    depth_store: wgpu::StoreOp,
+    background: [f32; 4],
+) -> wgpu::RenderPass<'e> {
+    let bg = background.map(f64::from);
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some(label),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: resolve,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: bg[0],
+                    g: bg[1],
+                    b: bg[2],
+                    a: bg[3],
+                }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: depth,
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: depth_store,
+            }),
+            stencil_ops: None,
+        }),
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    })
 }
 
 /// A uniform-mesh pipeline: flat or interpolated normals, with or without depth cueing, for

@@ -676,6 +676,21 @@ mod tests {
     use super::*;
     use crate::view::IDENTITY;
 
+    /// An opaque red flat mesh of `v` and `f`.
+    fn red_mesh<'a>(v: &'a [[f64; 3]], f: &'a [[u32; 3]]) -> MeshInput<'a> {
+        MeshInput {
+            vertices: Verts::F64(v),
+            faces: f,
+            color: &[[1.0, 0.0, 0.0, 1.0]],
+            color2: None,
+            alpha: &[1.0],
+            fill: true,
+            col_mesh: None,
+            smooth: 0,
+            material: Material::DEFAULT,
+        }
+    }
+
     #[test]
     fn ranges_count_referenced_vertices_and_reject_bad_faces() {
         // The far vertex is not referenced: it does not widen the range.
@@ -685,20 +700,10 @@ mod tests {
             [0.0, 1.0, 1.0],
             [9.0, 9.0, 9.0],
         ];
-        let mesh = |f: &'static [[u32; 3]]| MeshInput {
-            vertices: Verts::F64(&v),
-            faces: f,
-            color: &[[1.0, 0.0, 0.0, 1.0]],
-            color2: None,
-            alpha: &[1.0],
-            fill: true,
-            col_mesh: None,
-            smooth: 0,
-            material: Material::DEFAULT,
-        };
-        let r = scene_ranges(&[mesh(&[[0, 1, 2]])], &[], [None; 3]).unwrap();
+        let r = scene_ranges(&[red_mesh(&v, &[[0, 1, 2]])], &[], [None; 3]).unwrap();
         assert_eq!(r, [[0.0, 1.0], [0.0, 1.0], [0.0, 1.0]]);
-        let e = scene_ranges(&[mesh(&[[0, 1, 2], [1, 2, 4]])], &[], [None; 3]).unwrap_err();
+        let bad = [[0, 1, 2], [1, 2, 4]];
+        let e = scene_ranges(&[red_mesh(&v, &bad)], &[], [None; 3]).unwrap_err();
         assert!(e.to_string().contains("faces"), "{e}");
     }
 
@@ -706,17 +711,7 @@ mod tests {
     fn pipeline_on_one_triangle() {
         let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 1.0]];
         let f = [[0u32, 1, 2]];
-        let mesh = MeshInput {
-            vertices: Verts::F64(&v),
-            faces: &f,
-            color: &[[1.0, 0.0, 0.0, 1.0]],
-            color2: None,
-            alpha: &[1.0],
-            fill: true,
-            col_mesh: None,
-            smooth: 0,
-            material: Material::DEFAULT,
-        };
+        let mesh = red_mesh(&v, &f);
         let r = scene_ranges(&[mesh], &[], [None; 3]).unwrap();
         assert_eq!(r[2], [0.0, 1.0]);
         let spec = ViewSpec {

@@ -251,18 +251,20 @@ pub fn edge_census(faces: &[[u32; 3]]) -> EdgeCensus {
     census
 }
 
-/// Labels each face with its connected component (faces sharing a vertex are connected),
-/// numbered from 0 in order of first appearance. Returns the labels and the component count.
-pub fn face_components(faces: &[[u32; 3]], n_vertices: usize) -> (Vec<u32>, usize) {
-    let mut parent: Vec<u32> = (0..n_vertices as u32).collect();
-    fn find(p: &mut [u32], mut x: u32) -> u32 {
-        while p[x as usize] != x {
-            let g = p[p[x as usize] as usize];
-            p[x as usize] = g;
-            x = g;
-        }
-        x
+/// The root of `x` in the union-find forest `p` (halving the paths it walks).
+pub(crate) fn find(p: &mut [u32], mut x: u32) -> u32 {
+    while p[x as usize] != x {
+        let g = p[p[x as usize] as usize];
+        p[x as usize] = g;
+        x = g;
     }
+    x
+}
+
+/// A union-find forest of the vertices in which the vertices of each face are joined (roots
+/// through [`find`]).
+pub(crate) fn vertex_union(faces: &[[u32; 3]], n_vertices: usize) -> Vec<u32> {
+    let mut parent: Vec<u32> = (0..n_vertices as u32).collect();
     for f in faces {
         let r0 = find(&mut parent, f[0]);
         for &k in &f[1..] {
@@ -272,6 +274,13 @@ pub fn face_components(faces: &[[u32; 3]], n_vertices: usize) -> (Vec<u32>, usiz
             }
         }
     }
+    parent
+}
+
+/// Labels each face with its connected component (faces sharing a vertex are connected),
+/// numbered from 0 in order of first appearance. Returns the labels and the component count.
+pub fn face_components(faces: &[[u32; 3]], n_vertices: usize) -> (Vec<u32>, usize) {
+    let mut parent = vertex_union(faces, n_vertices);
     let mut label: HashMap<u32, u32> = HashMap::new();
     let labels = faces
         .iter()
@@ -312,10 +321,11 @@ pub fn submesh(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn cube() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    /// The unit cube, outward-facing.
+    pub(crate) fn cube() -> (Vec<Vec3>, Vec<[u32; 3]>) {
         let v = vec![
             [0., 0., 0.],
             [1., 0., 0.],

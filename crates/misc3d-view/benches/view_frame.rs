@@ -296,6 +296,12 @@ fn viewer(h: &Headless, m: &Mesh, alpha: f32) -> Viewer {
     let gpu = GpuScene::new(&h.device, &h.renderer, &scene, &cam);
     wait(h);
     let upload = t0.elapsed().as_secs_f64() * 1e3;
+    gpu.wait_for_closure_tests();
+    eprintln!(
+        "alpha {alpha}: {} of 1 meshes culled; closure test done {:.1} ms after the upload",
+        gpu.culled_meshes(&cam, [1024, 1024]),
+        t0.elapsed().as_secs_f64() * 1e3 - upload
+    );
     let target = Target::new(&h.device, [1024, 1024], gpu.samples());
     Viewer {
         gpu,
@@ -440,8 +446,8 @@ fn frames(h: &Headless) {
         .ok()
         .map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect())
         .unwrap_or_else(|| vec![200_000, 1_000_000, 5_000_000]);
-    println!("| triangles | raw wgpu ms | viewer ms | ratio | ratio of fastest frames | CPU time ratio | viewer fps | upload ms | viewer alpha 0.5 ms (sorted) |");
-    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    println!("| triangles | raw wgpu ms | viewer ms | ratio | ratio of fastest frames | CPU time ratio | viewer fps | upload ms | viewer alpha 0.5 ms (sorted) | open surface: viewer ms | ratio | CPU time ratio |");
+    println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     for n in sizes {
         let m = sphere(n);
         let frames = if n > 2_000_000 {
@@ -455,30 +461,41 @@ fn frames(h: &Headless) {
         let raw = raw_peer(h, &m);
         let mut v = viewer(h, &m, 1.0);
         let mut vb = viewer(h, &m, 0.5);
-        let (mut tr, mut tv, mut tb) = (vec![], vec![], vec![]);
-        let (mut cr, mut cv) = (0.0, 0.0);
+        // the sphere without its north polar cap: an open surface, which is not culled
+        let mut open = m.clone();
+        let cap = open.faces.len() / ((open.faces.len() / 2) as f64).sqrt() as usize;
+        open.faces.drain(..cap);
+        let mut vo = viewer(h, &open, 1.0);
+        let (mut tr, mut tv, mut tb, mut to) = (vec![], vec![], vec![], vec![]);
+        let (mut cr, mut cv, mut co) = (0.0, 0.0, 0.0);
         for i in 0..frames + 1 {
             let (r, rc) = timed(|| raw.frame(h, i));
             let (a, ac) = timed(|| v.frame(h, i));
             let b = vb.frame(h, i);
+            let (o, oc) = timed(|| vo.frame(h, i));
             if i > 0 {
                 tr.push(r);
                 tv.push(a);
                 tb.push(b);
+                to.push(o);
                 cr += rc;
                 cv += ac;
+                co += oc;
             }
         }
         let best = |t: &[f64]| t.iter().copied().fold(f64::INFINITY, f64::min);
         let min_ratio = best(&tv) / best(&tr);
         let cpu_ratio = cv / cr;
         let (raw, view, blend, upload) = (median(tr), median(tv), median(tb), v.upload);
-        drop((v, vb));
+        let open = median(to);
+        drop((v, vb, vo));
         println!(
-            "| {} | {raw:.1} | {view:.1} | {:.2} | {min_ratio:.2} | {cpu_ratio:.2} | {:.1} | {upload:.0} | {blend:.1} |",
+            "| {} | {raw:.1} | {view:.1} | {:.2} | {min_ratio:.2} | {cpu_ratio:.2} | {:.1} | {upload:.0} | {blend:.1} | {open:.1} | {:.2} | {:.2} |",
             m.faces.len(),
             view / raw,
-            1000.0 / view
+            1000.0 / view,
+            open / raw,
+            co / cr
         );
     }
 }

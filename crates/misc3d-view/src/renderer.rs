@@ -6,6 +6,13 @@
 //! the rotation changes), like misc3d's painter's algorithm; nested translucent surfaces blend
 //! correctly except where triangles intersect.
 //!
+//! Closed opaque meshes (every edge shared by two consistently wound triangles: most
+//! isosurfaces of densities, spheres, tori) skip the triangles that face away from the eye
+//! while the eye is outside them: those are all hidden behind front-facing ones, so the picture
+//! is the same for about half the rasteriser's work (`Hidden`; `misc3d_core::closure` tests
+//! closedness on a background thread after each upload). Open, translucent or wire-frame
+//! meshes draw every triangle.
+//!
 //! Sprites (image3d's points) are sorted the same way and blended in one depth order with the
 //! translucent triangles (`blend_runs`). Scenes of points only are drawn single-sampled and,
 //! by default, not through the rasteriser but by a tile-binned compute splat (`splat.rs`) that
@@ -20,6 +27,7 @@ use crate::scene::Scene;
 use egui_wgpu::wgpu;
 use glam::{Mat3, Mat4, Vec3};
 use rayon::prelude::*;
+use std::sync::{Arc, OnceLock};
 use wgpu::util::DeviceExt;
 
 /// Colour format of the offscreen target (sRGB-encoded values blended as R blends them).
@@ -206,10 +214,9 @@ pub struct Renderer {
     layout: wgpu::BindGroupLayout,
     /// Group 1 of the uniform-mesh path: one `MeshDraw` at a dynamic offset.
     draw_layout: wgpu::BindGroupLayout,
-    /// Uniform-mesh pipelines by (interpolated normals, depth cueing, specular exponent bits):
-    /// both are pipeline constants, so the common case pays nothing for cueing and `x^e` folds
-    /// into a few multiplications.
-    uni_cache: std::sync::Mutex<std::collections::HashMap<(bool, bool, u32), wgpu::RenderPipeline>>,
+    /// Uniform-mesh pipelines by [`UniKey`]: cueing and the exponent are pipeline constants,
+    /// so the common case pays nothing for cueing and `x^e` folds into a few multiplications.
+    uni_cache: std::sync::Mutex<std::collections::HashMap<UniKey, wgpu::RenderPipeline>>,
     uni_pl: wgpu::PipelineLayout,
     uni_module: wgpu::ShaderModule,
     tri_opaque: wgpu::RenderPipeline,
@@ -303,16 +310,14 @@ impl Renderer {
         let mut cache = std::collections::HashMap::new();
         for smooth in [false, true] {
             for cue in [false, true] {
-                let p = uni_pipeline(
-                    device,
-                    &uni_pl,
-                    &uni_module,
-                    samples,
+                let key = UniKey {
                     smooth,
                     cue,
-                    default_exp,
-                );
-                cache.insert((smooth, cue, default_exp.to_bits()), p);
+                    exponent: default_exp.to_bits(),
+                    cull: None,
+                };
+                let p = uni_pipeline(device, &uni_pl, &uni_module, samples, key);
+                cache.insert(key, p);
             }
         }
         let uni_cache = std::sync::Mutex::new(cache);
@@ -344,7 +349,11 @@ impl Renderer {
                 buffers,
                 constants: &[],
             };
-            scene_pipeline(device, &pl, stage, topology, depth_write, blend, samples)
+            let prim = wgpu::PrimitiveState {
+                topology,
+                ..Default::default()
+            };
+            scene_pipeline(device, &pl, stage, prim, depth_write, blend, samples)
         };
         use wgpu::PrimitiveTopology::{LineList, TriangleList};
         let fast = device
@@ -368,7 +377,7 @@ impl Renderer {
                     buffers: &[],
                     constants: &[],
                 };
-                scene_pipeline(device, &pl, stage, TriangleList, true, None, samples)
+                scene_pipeline(device, &pl, stage, Default::default(), true, None, samples)
             });
         Renderer {
             fast,
@@ -442,30 +451,29 @@ impl Renderer {
         self.fast.is_some()
     }
 
-    /// The uniform-mesh pipelines (without, with depth cueing) for `smooth` and `exponent`.
+    /// The uniform-mesh pipelines (without, with depth cueing) for `smooth` and `exponent`,
+    /// culling `cull`.
     fn uni_pipelines(
         &self,
         device: &wgpu::Device,
         smooth: bool,
         exponent: f32,
+        cull: Option<wgpu::Face>,
     ) -> [wgpu::RenderPipeline; 2] {
         [false, true].map(|cue| {
-            let key = (smooth, cue, exponent.to_bits());
+            let key = UniKey {
+                smooth,
+                cue,
+                exponent: exponent.to_bits(),
+                cull,
+            };
             let cached = self
                 .uni_cache
                 .lock()
                 .ok()
                 .and_then(|c| c.get(&key).cloned());
             cached.unwrap_or_else(|| {
-                let p = uni_pipeline(
-                    device,
-                    &self.uni_pl,
-                    &self.uni_module,
-                    self.samples,
-                    smooth,
-                    cue,
-                    exponent,
-                );
+                let p = uni_pipeline(device, &self.uni_pl, &self.uni_module, self.samples, key);
                 if let Ok(mut c) = self.uni_cache.lock() {
                     c.insert(key, p.clone());
                 }
@@ -567,6 +575,19 @@ impl Renderer {
             return;
         }
         scene.upload_instances(queue);
+        let (clip, device) = (proj * view, scene.device.clone());
+        for d in &mut scene.draws {
+            d.culling = false;
+            let Some(Some(h)) = d.hidden.get() else {
+                continue;
+            };
+            if scene.cull_hidden && h.applies(clip, target.size) {
+                let (smooth, exp) = (d.smooth, d.exponent);
+                d.culled
+                    .get_or_insert_with(|| self.uni_pipelines(&device, smooth, exp, Some(h.face)));
+                d.culling = true;
+            }
+        }
         let (view_tex, resolve) = match &target.msaa {
             Some(m) => (m, Some(&target.resolved_view)),
             None => (&target.resolved_view, None),
@@ -586,7 +607,11 @@ impl Renderer {
             pass.set_vertex_buffer(1, scene.nrm.slice(..));
             pass.set_index_buffer(scene.faces.slice(..), wgpu::IndexFormat::Uint32);
             for d in &scene.draws {
-                pass.set_pipeline(&d.pipelines[usize::from(settings.depth > 0.0)]);
+                let pipelines = match (&d.culled, d.culling) {
+                    (Some(c), true) => c,
+                    _ => &d.pipelines,
+                };
+                pass.set_pipeline(&pipelines[usize::from(settings.depth > 0.0)]);
                 pass.set_bind_group(1, &scene.draw_group, &[d.offset]);
                 pass.draw_indexed(3 * d.first..3 * (d.first + d.count), 0, 0..1);
             }
@@ -756,6 +781,19 @@ fn clear_pass<'e>(
     })
 }
 
+/// What tells the uniform-mesh pipelines apart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct UniKey {
+    /// Interpolated normals (`smooth >= 2`) or flat ones.
+    smooth: bool,
+    /// Depth cueing compiled in.
+    cue: bool,
+    /// The specular exponent's bits.
+    exponent: u32,
+    /// The face culled (closed opaque meshes seen from outside, see `Cull`).
+    cull: Option<wgpu::Face>,
+}
+
 /// A uniform-mesh pipeline: flat or interpolated normals, with or without depth cueing, for
 /// one specular exponent (pipeline constants of `uniform.wgsl`).
 fn uni_pipeline(
@@ -763,13 +801,11 @@ fn uni_pipeline(
     layout: &wgpu::PipelineLayout,
     module: &wgpu::ShaderModule,
     samples: u32,
-    smooth: bool,
-    cue: bool,
-    exponent: f32,
+    key: UniKey,
 ) -> wgpu::RenderPipeline {
     let constants = [
-        ("depth_cueing", if cue { 1.0 } else { 0.0 }),
-        ("spec_exponent", f64::from(exponent)),
+        ("depth_cueing", if key.cue { 1.0 } else { 0.0 }),
+        ("spec_exponent", f64::from(f32::from_bits(key.exponent))),
     ];
     let pos_attr = wgpu::vertex_attr_array![0 => Float32x3];
     let nrm_attr = wgpu::vertex_attr_array![1 => Float32x3];
@@ -780,7 +816,7 @@ fn uni_pipeline(
     };
     let flat_vb = [Some(vb(&pos_attr))];
     let smooth_vb = [Some(vb(&pos_attr)), Some(vb(&nrm_attr))];
-    let (vs, fs, buffers): (_, _, &[Option<wgpu::VertexBufferLayout>]) = if smooth {
+    let (vs, fs, buffers): (_, _, &[Option<wgpu::VertexBufferLayout>]) = if key.smooth {
         ("vs_uni_smooth", "fs_uni_smooth", &smooth_vb)
     } else {
         ("vs_uni_flat", "fs_uni_flat", &flat_vb)
@@ -793,7 +829,10 @@ fn uni_pipeline(
         buffers,
         constants: &constants,
     };
-    let triangles = wgpu::PrimitiveTopology::TriangleList;
+    let triangles = wgpu::PrimitiveState {
+        cull_mode: key.cull,
+        ..Default::default()
+    };
     scene_pipeline(device, layout, stage, triangles, true, None, samples)
 }
 
@@ -809,12 +848,12 @@ struct PipelineStage<'a> {
 }
 
 /// A pipeline of the scene pass: one `COLOR_FORMAT` target, `DEPTH_FORMAT` depth tested
-/// `LessEqual`, no culling, `samples` per pixel.
+/// `LessEqual`, `samples` per pixel.
 fn scene_pipeline(
     device: &wgpu::Device,
     layout: &wgpu::PipelineLayout,
     stage: PipelineStage<'_>,
-    topology: wgpu::PrimitiveTopology,
+    primitive: wgpu::PrimitiveState,
     depth_write: bool,
     blend: Option<wgpu::BlendState>,
     samples: u32,
@@ -832,11 +871,7 @@ fn scene_pipeline(
             compilation_options: options.clone(),
             buffers: stage.buffers,
         },
-        primitive: wgpu::PrimitiveState {
-            topology,
-            cull_mode: None,
-            ..Default::default()
-        },
+        primitive,
         depth_stencil: Some(wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
             depth_write_enabled: Some(depth_write),
@@ -863,6 +898,25 @@ fn scene_pipeline(
     })
 }
 
+/// Starts the closure test of `m` on a thread of its own (`Hidden`); a panic in it answers
+/// "not closed".
+fn spawn_hidden(m: &crate::scene::Mesh, negative: bool) -> Arc<OnceLock<Option<Hidden>>> {
+    let cell = Arc::new(OnceLock::new());
+    let (out, vertices, faces) = (cell.clone(), m.vertices.clone(), m.faces.clone());
+    let run = move || {
+        let h = std::panic::catch_unwind(|| Hidden::of(&vertices, &faces, negative));
+        let _ = out.set(h.unwrap_or(None));
+    };
+    if std::thread::Builder::new()
+        .name("misc3d closure test".into())
+        .spawn(run)
+        .is_err()
+    {
+        let _ = cell.set(None);
+    }
+    cell
+}
+
 /// One indexed draw of a uniform mesh: its triangles `first..first + count` of the face buffer.
 struct UniformDraw {
     first: u32,
@@ -871,6 +925,108 @@ struct UniformDraw {
     offset: u32,
     /// Without and with depth cueing.
     pipelines: [wgpu::RenderPipeline; 2],
+    /// Interpolated normals, and the specular exponent (to make the culling pipelines).
+    smooth: bool,
+    exponent: f32,
+    /// Whether the mesh is closed, and how to cull its hidden faces: tested on a thread of
+    /// its own after the upload (a few milliseconds per 100k triangles), so that the first
+    /// frame of a new mesh does not wait for it; frames before the answer draw every face.
+    hidden: Arc<OnceLock<Option<Hidden>>>,
+    /// The culling pipelines (without, with depth cueing), made when first used.
+    culled: Option<[wgpu::RenderPipeline; 2]>,
+    /// Whether this frame culls (set per frame by `Renderer::draw`).
+    culling: bool,
+}
+
+/// Hidden-face culling of a closed opaque mesh (`misc3d_core::closure`): seen from outside
+/// every solid it bounds, each of its triangles that face away from the eye lies behind one
+/// that faces it (the first surface a ray from the eye crosses, it enters), so a pipeline that
+/// culls them draws the same picture for about half the work.
+#[derive(Debug)]
+struct Hidden {
+    /// The face to cull.
+    face: wgpu::Face,
+    /// The sign of `det(proj · view)` the face was chosen for (negative: a mirror would swap
+    /// the faces).
+    negative: bool,
+    /// The mesh's data box.
+    lo: Vec3,
+    hi: Vec3,
+    /// The welding tolerance in data units (0: closed as indexed): the surface may have holes
+    /// of about this size.
+    tol: f32,
+}
+
+impl Hidden {
+    /// Welding tolerance, relative to the mesh's extent: more than the rounding of `f32`
+    /// coordinates (a UV sphere's seam at `2π` and poles at `sin π` computed in `f32` miss
+    /// each other by ~1e-7 of its size).
+    const REL_TOL: f32 = 1e-6;
+
+    /// How to cull the hidden faces of the mesh `(vertices, faces)` for a camera of
+    /// orientation sign `negative`, when it is closed.
+    fn of(vertices: &[[f32; 3]], faces: &[[u32; 3]], negative: bool) -> Option<Hidden> {
+        let (mut lo, mut hi) = (Vec3::INFINITY, Vec3::NEG_INFINITY);
+        for v in vertices {
+            lo = lo.min(Vec3::from(*v));
+            hi = hi.max(Vec3::from(*v));
+        }
+        let tol = Self::REL_TOL * (hi - lo).max_element();
+        let closed = misc3d_core::closure::closed_facing(vertices, faces, tol)?;
+        // Normalised device coordinates are left-handed (depth grows away from the eye), so
+        // triangles facing out of a solid and towards the eye turn counter-clockwise on the
+        // screen (y up, wgpu's front face) exactly when the map reverses orientation.
+        let outward = closed.facing == misc3d_core::closure::Facing::Outward;
+        let face = if outward == negative {
+            wgpu::Face::Back
+        } else {
+            wgpu::Face::Front
+        };
+        Some(Hidden {
+            face,
+            negative,
+            lo,
+            hi,
+            tol: if closed.welded { tol } else { 0.0 },
+        })
+    }
+
+    /// Whether culling keeps the picture under the clip transform `m` (data to clip space) on
+    /// a target of `size` pixels: the orientation is the one the face was chosen for, the
+    /// mesh's box lies between the near and far planes (nothing clipped open, and the eye
+    /// outside the box), and welded holes stay under 1/64 pixel.
+    fn applies(&self, m: Mat4, size: [u32; 2]) -> bool {
+        if (m.determinant() < 0.0) != self.negative {
+            return false;
+        }
+        let (mut wmin, mut ndc) = (f32::INFINITY, 0f32);
+        for k in 0..8 {
+            let pick = |bit: u32, a: f32, b: f32| if k & bit == 0 { a } else { b };
+            let c = Vec3::new(
+                pick(1, self.lo.x, self.hi.x),
+                pick(2, self.lo.y, self.hi.y),
+                pick(4, self.lo.z, self.hi.z),
+            );
+            let p = m * c.extend(1.0);
+            if !(p.w > 0.0 && p.z > 1e-4 * p.w && p.z < (1.0 - 1e-4) * p.w) {
+                return false;
+            }
+            wmin = wmin.min(p.w);
+            ndc = ndc.max((p.x / p.w).abs()).max((p.y / p.w).abs());
+        }
+        if self.tol > 0.0 {
+            // d(x / w) <= (|row x| + |x / w| |row w|) |d| / w, per screen axis
+            let (rx, ry, rw) = (m.row(0), m.row(1), m.row(3));
+            let len = |r: glam::Vec4| r.truncate().length();
+            let span = |r: glam::Vec4, px: u32| {
+                (len(r) + ndc * len(rw)) * self.tol * 3f32.sqrt() / wmin * px as f32 * 0.5
+            };
+            if span(rx, size[0]).max(span(ry, size[1])) > 1.0 / 64.0 {
+                return false;
+            }
+        }
+        true
+    }
 }
 
 /// A scene uploaded to the GPU, with the depth-sorted draw order of its translucent parts.
@@ -936,6 +1092,8 @@ pub struct GpuScene {
     cpu_adapter: bool,
     tri_sort: DepthSort<([f32; 3], u32)>,
     pt_sort: DepthSort<([f32; 3], u32, u32, f32)>,
+    /// Whether closed opaque meshes skip their hidden faces (see `Cull`).
+    cull_hidden: bool,
 }
 
 fn storage(
@@ -977,6 +1135,7 @@ impl GpuScene {
             .next_multiple_of(device.limits().min_uniform_buffer_offset_alignment);
         let mut draws = Vec::new();
         let mut draw_host: Vec<u8> = Vec::new();
+        let negative = (cam.projection(1, 1) * cam.view_matrix()).determinant() < 0.0;
         for (mi, m) in scene.meshes.iter().enumerate() {
             let base = (pos.len() / 3) as u32;
             pos.extend(m.vertices.iter().flatten());
@@ -1010,7 +1169,12 @@ impl GpuScene {
                     first: tri_id,
                     count: m.faces.len() as u32,
                     offset: draw_host.len() as u32,
-                    pipelines: renderer.uni_pipelines(device, m.smooth >= 2, mat.exponent),
+                    pipelines: renderer.uni_pipelines(device, m.smooth >= 2, mat.exponent, None),
+                    smooth: m.smooth >= 2,
+                    exponent: mat.exponent,
+                    hidden: spawn_hidden(m, negative),
+                    culled: None,
+                    culling: false,
                 });
                 let d = MeshDraw {
                     front: m.front(0),
@@ -1240,6 +1404,7 @@ impl GpuScene {
             cpu_adapter: device.adapter_info().device_type == wgpu::DeviceType::Cpu,
             tri_sort: DepthSort::default(),
             pt_sort: DepthSort::default(),
+            cull_hidden: true,
         }
     }
 
@@ -1260,6 +1425,33 @@ impl GpuScene {
         let z = if z.is_finite() { z } else { 0.0 };
         self.max_z = Some((cam.rotation, z));
         z
+    }
+
+    /// Turns the culling of closed meshes' hidden faces on (the default) or off: the pictures
+    /// are the same; off, every triangle goes through the rasteriser.
+    pub fn set_hidden_face_culling(&mut self, on: bool) {
+        self.cull_hidden = on;
+    }
+
+    /// How many meshes a frame of `cam` on a target of `size` pixels draws with their hidden
+    /// faces culled.
+    pub fn culled_meshes(&self, cam: &Camera, size: [u32; 2]) -> usize {
+        let clip = cam.projection(size[0], size[1]) * cam.view_matrix();
+        let on = |h: &Option<Hidden>| {
+            self.cull_hidden && h.as_ref().is_some_and(|h| h.applies(clip, size))
+        };
+        self.draws
+            .iter()
+            .filter(|d| d.hidden.get().is_some_and(on))
+            .count()
+    }
+
+    /// Waits until every mesh's closure test (run in the background after the upload) has
+    /// answered, so that the next frame culls wherever it can.
+    pub fn wait_for_closure_tests(&self) {
+        for d in &self.draws {
+            d.hidden.wait();
+        }
     }
 
     /// Samples per pixel of the target to draw it into.

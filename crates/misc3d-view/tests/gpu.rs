@@ -686,3 +686,114 @@ fn points_only_scenes_take_the_splat_on_lavapipe() {
         assert_eq!(g.splatted(), want);
     }
 }
+
+/// Frames of `scene` with and without hidden-face culling, and how many meshes the first
+/// culled.
+fn culled_and_full(
+    scene: &Scene,
+    cam: &Camera,
+    px: u32,
+) -> (image::RgbaImage, image::RgbaImage, usize) {
+    let h = gpu();
+    let mut g = misc3d_view::renderer::GpuScene::new(&h.device, &h.renderer, scene, cam);
+    g.wait_for_closure_tests();
+    let n = g.culled_meshes(cam, [px, px]);
+    let s = Settings::default();
+    let culled = h.screenshot_gpu(&mut g, cam, &s, px, px).unwrap();
+    g.set_hidden_face_culling(false);
+    assert_eq!(g.culled_meshes(cam, [px, px]), 0);
+    let full = h.screenshot_gpu(&mut g, cam, &s, px, px).unwrap();
+    (culled, full, n)
+}
+
+/// Pixels of `a` and `b` more than 2 levels apart in some channel.
+fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| !close(&p.0, &q.0, 2))
+        .count()
+}
+
+/// misc3d-core's isosurface of a ball of radius 1.5 on a 24³ grid over [-2, 2]³: closed as
+/// indexed (no welding), normals toward decreasing values (inward).
+fn contour_ball() -> Mesh {
+    let n = 24;
+    let g: Vec<f64> = (0..n)
+        .map(|i| -2.0 + 4.0 * i as f64 / (n - 1) as f64)
+        .collect();
+    let vol = ndarray::Array3::from_shape_fn((n, n, n), |(i, j, k)| {
+        g[i] * g[i] + g[j] * g[j] + g[k] * g[k]
+    });
+    let m = misc3d_core::isosurface::contour(vol.view(), 2.25, [&g, &g, &g], None).unwrap();
+    let mut mesh = Mesh::new(m.vertices, m.faces, [0.9, 0.3, 0.1, 1.0]);
+    mesh.color2 = vec![[0.1, 0.3, 0.9, 1.0]];
+    mesh
+}
+
+#[test]
+fn hidden_face_culling_keeps_the_picture_and_stays_off_where_it_would_not() {
+    let _g = gpu_lock();
+    // a UV sphere (closed only with its seam and poles welded), blue inside: culling the
+    // wrong face would show the blue inner side of the far half
+    let mut out = uv_sphere(48);
+    out.color2 = vec![[0.1, 0.3, 0.9, 1.0]];
+    let mut inward = out.clone();
+    for f in &mut inward.faces {
+        f.swap(1, 2);
+    }
+    let px = 128;
+    for (name, m) in [
+        ("outward", out.clone()),
+        ("inward", inward),
+        ("contour", contour_ball()),
+    ] {
+        let scene = Scene::from_mesh(m);
+        let ortho = Camera::default_for(scene.ranges());
+        for (view, cam) in [
+            ("ortho", ortho.clone()),
+            ("perspective", ortho.with_perspective(0.2)),
+        ] {
+            let (culled, full, n) = culled_and_full(&scene, &cam, px);
+            assert_eq!(n, 1, "{name} {view}: not culled");
+            let off = differing(&culled, &full);
+            assert!(off <= 2, "{name} {view}: {off} pixels differ");
+            // the picture is the sphere, not the background
+            let fg = foreground(&full, [255, 255, 255]).len();
+            assert!(fg > 2000, "{name} {view}: {fg} foreground pixels");
+        }
+    }
+    // the eye inside the mesh's box (misc3d's distance 1 puts it at z = 1): no culling
+    let scene = Scene::from_mesh(out.clone());
+    let close_up = Camera::default_for(scene.ranges()).with_perspective(1.0);
+    let (culled, full, n) = culled_and_full(&scene, &close_up, px);
+    assert_eq!((n, differing(&culled, &full)), (0, 0));
+    // zoomed 100x on a 1024-pixel target, the UV sphere's welded holes (~1e-6 of its size)
+    // would reach 1/64 pixel: no culling (at 128 pixels they stay below it); the contour ball
+    // needs no welding and stays culled
+    let mut zoomed = Camera::default_for(scene.ranges());
+    zoomed.zoom_by(100.0);
+    let h = gpu();
+    let g = misc3d_view::renderer::GpuScene::new(&h.device, &h.renderer, &scene, &zoomed);
+    g.wait_for_closure_tests();
+    assert_eq!(g.culled_meshes(&zoomed, [1024, 1024]), 0);
+    assert_eq!(g.culled_meshes(&zoomed, [128, 128]), 1);
+    let ball = Scene::from_mesh(contour_ball());
+    let mut zoomed = Camera::default_for(ball.ranges());
+    zoomed.zoom_by(100.0);
+    let (culled, full, n) = culled_and_full(&ball, &zoomed, px);
+    assert_eq!(n, 1);
+    assert!(differing(&culled, &full) <= 2);
+    // open (half the sphere), translucent, or wire frames: never culled
+    let mut open = out.clone();
+    open.faces.truncate(open.faces.len() / 2);
+    let mut glass = out.clone();
+    glass.alpha = vec![0.5];
+    let mut wire = out;
+    wire.fill = false;
+    for m in [open, glass, wire] {
+        let scene = Scene::from_mesh(m);
+        let cam = Camera::default_for(scene.ranges());
+        let (culled, full, n) = culled_and_full(&scene, &cam, px);
+        assert_eq!((n, differing(&culled, &full)), (0, 0));
+    }
+}

@@ -1,10 +1,9 @@
 // The uniform-mesh opaque path (appended to scene.wgsl): meshes with one front colour, one back
 // colour and one opacity (contour3d's output, most parametric surfaces) drawn one indexed draw
 // per mesh from ordinary vertex buffers, with the mesh's colours and material in a uniform
-// block (group 1, dynamic offset), so a fragment reads no storage buffer. The flat face normal
-// comes from screen derivatives of the view position and the side from front_facing
-// (counter-clockwise in view coordinates = (b - a) x (c - b) towards the viewer), as in
-// fast.wgsl. Works on every device (no PRIMITIVE_INDEX needed).
+// block (group 1, dynamic offset), so a fragment reads no storage buffer. The side comes from
+// front_facing (counter-clockwise in view coordinates = (b - a) x (c - b) towards the viewer), as
+// in fast.wgsl. Works on every device (no PRIMITIVE_INDEX needed).
 
 struct MeshDraw {
     front: vec4<f32>,
@@ -26,20 +25,6 @@ fn cue_uni(c: vec4<f32>, z: f32) -> vec4<f32> {
         return depth_cue(c, z);
     }
     return c;
-}
-
-struct UniFlatOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) vp: vec3<f32>,
-};
-
-@vertex
-fn vs_uni_flat(@location(0) p: vec3<f32>) -> UniFlatOut {
-    var out: UniFlatOut;
-    let v = (u.view * vec4<f32>(p, 1.0)).xyz;
-    out.clip = u.proj * vec4<f32>(v, 1.0);
-    out.vp = v;
-    return out;
 }
 
 // x^exponent: by squaring for whole exponents below 64 (misc3d's materials use 10, 20 and 25;
@@ -74,14 +59,38 @@ fn shade_uni(n: vec3<f32>, col: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(u.light.w * ((md.mat.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), col.a);
 }
 
-@fragment
-fn fs_uni_flat(in: UniFlatOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
-    let c = cross(dpdx(in.vp), dpdy(in.vp));
-    // (a zero cross product only on degenerate triangles: n = 0 there, as safe_normalize gives)
+// Flat shading, lit per face in the vertex stage: each triangle's first (provoking) vertex is a
+// copy of its own that carries the face normal `nf` (the other corners are shared, with nf = 0
+// unused), and the lit front and back colours reach the fragments unchanged (flat
+// interpolation), so a fragment only picks its side. llvmpipe shades fragments in 4x4 blocks,
+// so lighting ~5-pixel triangles per fragment cost ~3x their pixels; per face it costs one
+// vertex.
+struct UniFaceOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(flat) front: vec4<f32>,
+    @location(1) @interpolate(flat) back: vec4<f32>,
+    @location(2) vz: f32,
+};
+
+@vertex
+fn vs_uni_face(@location(0) p: vec3<f32>, @location(1) nf: vec3<f32>) -> UniFaceOut {
+    var out: UniFaceOut;
+    let v = (u.view * vec4<f32>(p, 1.0)).xyz;
+    out.clip = u.proj * vec4<f32>(v, 1.0);
+    out.vz = v.z;
+    // the face normal in view coordinates (zero for degenerate faces: ambient light only)
+    let c = (u.nmat * vec4<f32>(nf, 0.0)).xyz;
     var n = c * inverseSqrt(max(dot(c, c), 1e-30));
-    // the normal towards the viewer; the front colour where the face is front-facing
+    // the normal towards the viewer, whichever side is seen
     n = select(n, -n, n.z < 0.0);
-    return cue_uni(shade_uni(n, select(md.back, md.front, ff)), in.vp.z);
+    out.front = shade_uni(n, md.front);
+    out.back = shade_uni(n, md.back);
+    return out;
+}
+
+@fragment
+fn fs_uni_face(in: UniFaceOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
+    return cue_uni(select(in.back, in.front, ff), in.vz);
 }
 
 struct UniSmoothOut {

@@ -603,18 +603,10 @@ impl Renderer {
         );
         pass.set_bind_group(0, &scene.bind_group, &[]);
         if !scene.draws.is_empty() {
-            let mut bound = None;
+            pass.set_vertex_buffer(0, scene.pos.slice(..));
+            pass.set_vertex_buffer(1, scene.nrm.slice(..));
+            pass.set_index_buffer(scene.faces.slice(..), wgpu::IndexFormat::Uint32);
             for d in &scene.draws {
-                if bound != Some(d.flat) {
-                    let (p, n, f) = match (&scene.flat, d.flat) {
-                        (Some([p, n, f]), true) => (p, n, f),
-                        _ => (&scene.pos, &scene.nrm, &scene.faces),
-                    };
-                    pass.set_vertex_buffer(0, p.slice(..));
-                    pass.set_vertex_buffer(1, n.slice(..));
-                    pass.set_index_buffer(f.slice(..), wgpu::IndexFormat::Uint32);
-                    bound = Some(d.flat);
-                }
                 let pipelines = match (&d.culled, d.culling) {
                     (Some(c), true) => c,
                     _ => &d.pipelines,
@@ -822,7 +814,8 @@ fn uni_pipeline(
         step_mode: wgpu::VertexStepMode::Vertex,
         attributes,
     };
-    // positions and normals (vertex normals, or the face normals of `FaceBuffers`)
+    // positions and normals (vertex normals, or the face normals of the flat faces' first
+    // corners, see `GpuScene::new`)
     let buffers = [Some(vb(&pos_attr)), Some(vb(&nrm_attr))];
     let (vs, fs) = if key.smooth {
         ("vs_uni_smooth", "fs_uni_smooth")
@@ -906,68 +899,6 @@ fn scene_pipeline(
     })
 }
 
-/// The flat-shaded uniform meshes, laid out to be lit per face: every vertex once (normal 0),
-/// then per triangle a copy of its first corner carrying the face normal `(b - a) × (c - b)`,
-/// the triangle's first (provoking) vertex, whose lit colours the whole face takes (flat
-/// interpolation). Winding is kept: `(a, b, c)` becomes `(a', b, c)`.
-#[derive(Default)]
-struct FaceBuffers {
-    pos: Vec<[f32; 3]>,
-    nrm: Vec<[f32; 3]>,
-    index: Vec<[u32; 3]>,
-}
-
-impl FaceBuffers {
-    /// Appends `m`; returns the index of its first triangle.
-    fn push(&mut self, m: &crate::scene::Mesh) -> u32 {
-        let first = self.index.len() as u32;
-        let base = self.pos.len() as u32;
-        let nv = m.vertices.len() as u32;
-        let nf = m.faces.len();
-        self.pos.reserve(m.vertices.len() + nf);
-        self.nrm.reserve(m.vertices.len() + nf);
-        self.index.reserve(nf);
-        self.pos.extend_from_slice(&m.vertices);
-        self.nrm.resize(self.pos.len(), [0.0; 3]);
-        let at = |k: u32| Vec3::from(m.vertices[k as usize]);
-        self.pos
-            .par_extend(m.faces.par_iter().map(|f| m.vertices[f[0] as usize]));
-        self.nrm.par_extend(m.faces.par_iter().map(|f| {
-            let (a, b, c) = (at(f[0]), at(f[1]), at(f[2]));
-            (b - a).cross(c - b).to_array()
-        }));
-        let copies = base + nv;
-        self.index.par_extend(
-            m.faces
-                .par_iter()
-                .enumerate()
-                .map(|(i, f)| [copies + i as u32, base + f[1], base + f[2]]),
-        );
-        first
-    }
-
-    /// The vertex, normal and index buffers.
-    fn upload(&self, device: &wgpu::Device) -> [wgpu::Buffer; 3] {
-        let buf = |label, data: &[u8], usage| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: data,
-                usage,
-            })
-        };
-        let v = wgpu::BufferUsages::VERTEX;
-        [
-            buf("misc3d flat positions", bytemuck::cast_slice(&self.pos), v),
-            buf("misc3d face normals", bytemuck::cast_slice(&self.nrm), v),
-            buf(
-                "misc3d flat faces",
-                bytemuck::cast_slice(&self.index),
-                wgpu::BufferUsages::INDEX,
-            ),
-        ]
-    }
-}
-
 /// Starts the closure test of `m` on a thread of its own (`Hidden`); a panic in it answers
 /// "not closed".
 fn spawn_hidden(m: &crate::scene::Mesh, negative: bool) -> Arc<OnceLock<Option<Hidden>>> {
@@ -991,9 +922,6 @@ fn spawn_hidden(m: &crate::scene::Mesh, negative: bool) -> Arc<OnceLock<Option<H
 struct UniformDraw {
     first: u32,
     count: u32,
-    /// Flat shading: `first` counts in `GpuScene::flat` (lit per face), else in the face
-    /// buffer (interpolated normals).
-    flat: bool,
     /// Byte offset of its `MeshDraw` in the draw buffer.
     offset: u32,
     /// Without and with depth cueing.
@@ -1106,8 +1034,6 @@ impl Hidden {
 pub struct GpuScene {
     /// Samples per pixel its target must have (`Renderer::samples_for`).
     samples: u32,
-    /// The flat-shaded uniform meshes' vertices, face normals and triangles (`FaceBuffers`).
-    flat: Option<[wgpu::Buffer; 3]>,
     pos: wgpu::Buffer,
     nrm: wgpu::Buffer,
     faces: wgpu::Buffer,
@@ -1211,7 +1137,6 @@ impl GpuScene {
         let mut draws = Vec::new();
         let mut draw_host: Vec<u8> = Vec::new();
         let negative = (cam.projection(1, 1) * cam.view_matrix()).determinant() < 0.0;
-        let mut flat = FaceBuffers::default();
         for (mi, m) in scene.meshes.iter().enumerate() {
             let base = (pos.len() / 3) as u32;
             pos.extend(m.vertices.iter().flatten());
@@ -1241,11 +1166,9 @@ impl GpuScene {
                 && !m.translucent()
                 && !m.faces.is_empty();
             if uniform {
-                let flat_mesh = m.smooth == 0;
                 draws.push(UniformDraw {
-                    first: if flat_mesh { flat.push(m) } else { tri_id },
+                    first: tri_id,
                     count: m.faces.len() as u32,
-                    flat: flat_mesh,
                     offset: draw_host.len() as u32,
                     pipelines: renderer.uni_pipelines(device, m.smooth >= 2, mat.exponent, None),
                     smooth: m.smooth >= 2,
@@ -1263,8 +1186,32 @@ impl GpuScene {
                 draw_host.extend_from_slice(bytemuck::bytes_of(&d));
                 draw_host.resize(draw_host.len().next_multiple_of(stride as usize), 0);
             }
+            // Flat uniform meshes are lit per face in the vertex stage (`vs_uni_face`): each
+            // triangle's first (provoking) vertex becomes a copy of its own, at the same
+            // place, carrying the face normal `(b - a) × (c - b)` (the shared vertices keep
+            // normal 0); flat interpolation hands its lit colours to the whole face. Winding
+            // and corner positions are kept, so the storage paths (wire frames) see the same
+            // triangles.
+            let copies = (pos.len() / 3) as u32;
+            let flat_faces = uniform && m.smooth == 0;
+            if flat_faces {
+                let at = |k: u32| Vec3::from(m.vertices[k as usize]);
+                pos.par_extend(
+                    m.faces
+                        .par_iter()
+                        .flat_map_iter(|f| m.vertices[f[0] as usize]),
+                );
+                nrm.par_extend(m.faces.par_iter().flat_map_iter(|f| {
+                    let (a, b, c) = (at(f[0]), at(f[1]), at(f[2]));
+                    (b - a).cross(c - b).to_array()
+                }));
+            }
             for (i, f) in m.faces.iter().enumerate() {
-                faces.extend(f.iter().map(|&k| k + base));
+                if flat_faces {
+                    faces.extend([copies + i as u32, f[1] + base, f[2] + base]);
+                } else {
+                    faces.extend(f.iter().map(|&k| k + base));
+                }
                 let (front, back) = (m.front(i), m.back(i));
                 tris.extend([pack(front), pack(back), mi as u32]);
                 if uniform {
@@ -1366,7 +1313,6 @@ impl GpuScene {
             bytemuck::cast_slice(&faces),
             wgpu::BufferUsages::INDEX,
         );
-        let flat = (!flat.index.is_empty()).then(|| flat.upload(device));
         let b_tris = storage(
             device,
             "misc3d triangles",
@@ -1443,7 +1389,6 @@ impl GpuScene {
             }],
         });
         GpuScene {
-            flat,
             samples,
             pos: b_pos.clone(),
             nrm: b_nrm.clone(),

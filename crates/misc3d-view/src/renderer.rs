@@ -899,6 +899,55 @@ fn scene_pipeline(
     })
 }
 
+/// Appends the faces of the flat uniform mesh `m` (its vertices at `base` in `pos` and `nrm`,
+/// normals 0), laid out to be lit per face in the vertex stage (`vs_uni_face`): each face's
+/// first (provoking) vertex carries its normal `(b - a) × (c - b)`, and flat interpolation hands
+/// the lit colours to the whole face. A face takes, where it can, one of its corners that no
+/// other face took, rotated to the front (winding kept); the others get a copy of their first
+/// corner at the end of `pos` (about half the faces: a closed mesh has half as many vertices as
+/// faces). Corner positions are unchanged, so the storage paths (wire frames) see the same
+/// triangles.
+fn flat_faces(
+    m: &crate::scene::Mesh,
+    base: u32,
+    pos: &mut Vec<f32>,
+    nrm: &mut Vec<f32>,
+    faces: &mut Vec<u32>,
+) {
+    let normal = |f: &[u32; 3]| {
+        let at = |k: u32| Vec3::from(m.vertices[k as usize]);
+        let (a, b, c) = (at(f[0]), at(f[1]), at(f[2]));
+        (b - a).cross(c - b).to_array()
+    };
+    let mut taken = vec![false; m.vertices.len()];
+    let mut copied: Vec<u32> = Vec::new();
+    let copies = (pos.len() / 3) as u32;
+    faces.reserve(3 * m.faces.len());
+    for (i, f) in m.faces.iter().enumerate() {
+        match (0..3).find(|&k| !taken[f[k] as usize]) {
+            Some(k) => {
+                let v = f[k] as usize;
+                taken[v] = true;
+                let at = 3 * (base as usize + v);
+                nrm[at..at + 3].copy_from_slice(&normal(f));
+                faces.extend([f[k], f[(k + 1) % 3], f[(k + 2) % 3]].map(|x| x + base));
+            }
+            None => {
+                faces.extend([copies + copied.len() as u32, f[1] + base, f[2] + base]);
+                copied.push(i as u32);
+            }
+        }
+    }
+    let face = |&i: &u32| &m.faces[i as usize];
+    pos.extend(
+        copied
+            .iter()
+            .map(face)
+            .flat_map(|f| m.vertices[f[0] as usize]),
+    );
+    nrm.extend(copied.iter().map(face).flat_map(normal));
+}
+
 /// Starts the closure test of `m` on a thread of its own (`Hidden`); a panic in it answers
 /// "not closed".
 fn spawn_hidden(m: &crate::scene::Mesh, negative: bool) -> Arc<OnceLock<Option<Hidden>>> {
@@ -1186,32 +1235,12 @@ impl GpuScene {
                 draw_host.extend_from_slice(bytemuck::bytes_of(&d));
                 draw_host.resize(draw_host.len().next_multiple_of(stride as usize), 0);
             }
-            // Flat uniform meshes are lit per face in the vertex stage (`vs_uni_face`): each
-            // triangle's first (provoking) vertex becomes a copy of its own, at the same
-            // place, carrying the face normal `(b - a) × (c - b)` (the shared vertices keep
-            // normal 0); flat interpolation hands its lit colours to the whole face. Winding
-            // and corner positions are kept, so the storage paths (wire frames) see the same
-            // triangles.
-            let copies = (pos.len() / 3) as u32;
-            let flat_faces = uniform && m.smooth == 0;
-            if flat_faces {
-                let at = |k: u32| Vec3::from(m.vertices[k as usize]);
-                pos.par_extend(
-                    m.faces
-                        .par_iter()
-                        .flat_map_iter(|f| m.vertices[f[0] as usize]),
-                );
-                nrm.par_extend(m.faces.par_iter().flat_map_iter(|f| {
-                    let (a, b, c) = (at(f[0]), at(f[1]), at(f[2]));
-                    (b - a).cross(c - b).to_array()
-                }));
+            if uniform && m.smooth == 0 {
+                flat_faces(m, base, &mut pos, &mut nrm, &mut faces);
+            } else {
+                faces.extend(m.faces.iter().flatten().map(|&k| k + base));
             }
             for (i, f) in m.faces.iter().enumerate() {
-                if flat_faces {
-                    faces.extend([copies + i as u32, f[1] + base, f[2] + base]);
-                } else {
-                    faces.extend(f.iter().map(|&k| k + base));
-                }
                 let (front, back) = (m.front(i), m.back(i));
                 tris.extend([pack(front), pack(back), mi as u32]);
                 if uniform {

@@ -67,9 +67,10 @@ fn shade_uni(n: vec3<f32>, col: vec4<f32>) -> vec4<f32> {
 // vertex.
 struct UniFaceOut {
     @builtin(position) clip: vec4<f32>,
-    @location(0) @interpolate(flat) front: vec4<f32>,
-    @location(1) @interpolate(flat) back: vec4<f32>,
-    @location(2) vz: f32,
+    // the lit front and back colours as RGBA8 (what the 8-bit target stores anyway): two
+    // components to set up per triangle instead of eight
+    @location(0) @interpolate(flat) colors: vec2<u32>,
+    @location(1) vz: f32,
 };
 
 @vertex
@@ -83,14 +84,13 @@ fn vs_uni_face(@location(0) p: vec3<f32>, @location(1) nf: vec3<f32>) -> UniFace
     var n = c * inverseSqrt(max(dot(c, c), 1e-30));
     // the normal towards the viewer, whichever side is seen
     n = select(n, -n, n.z < 0.0);
-    out.front = shade_uni(n, md.front);
-    out.back = shade_uni(n, md.back);
+    out.colors = vec2<u32>(pack4x8unorm(shade_uni(n, md.front)), pack4x8unorm(shade_uni(n, md.back)));
     return out;
 }
 
 @fragment
 fn fs_uni_face(in: UniFaceOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
-    return cue_uni(select(in.back, in.front, ff), in.vz);
+    return cue_uni(unpack4x8unorm(select(in.colors.y, in.colors.x, ff)), in.vz);
 }
 
 struct UniSmoothOut {

@@ -224,8 +224,10 @@ def test_memmap_is_read_without_a_copy(tmp_path):
     t = misc3d.contour3d(ro, 4, x, x, x, engine="none")
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    # numpy allocations are traced: a copy or cast of the volume would show its 1 MiB.
-    assert peak < v.nbytes / 4
+    # numpy allocations are traced, the mesh's own arrays among them (numpy allocates them); a
+    # copy or cast of the volume would show its 1 MiB on top.
+    mesh = t._vertices.nbytes + t._normals.nbytes + t._faces.nbytes
+    assert mesh <= peak < mesh + v.nbytes / 4
     assert len(t) == REF["b_ball_len64"]["n_triangles"]
 
 

@@ -17,5 +17,5 @@ pub mod view;
 pub mod volume;
 
 pub use error::{Error, Result};
-pub use isosurface::{contour, IsoMesh, Sample};
+pub use isosurface::{contour, contour_parts, Contoured, IsoMesh, Sample};
 pub use mesh::{EdgeCensus, Vec3};

@@ -759,3 +759,26 @@ fn nan_and_masked_random_fields_have_no_unused_vertices() {
         }
     }
 }
+
+#[test]
+fn parts_fill_caller_arrays_with_the_same_mesh() {
+    let mut rng = Rng(7);
+    let v = random_field(&mut rng, [23, 19, 40], false);
+    let g: Vec<Vec<f64>> = v.shape().iter().map(|&n| index_grid(n)).collect();
+    let grids = [&g[0][..], &g[1][..], &g[2][..]];
+    let whole = contour(v.view(), 0.1, grids, None).unwrap();
+    let parts = misc3d_core::contour_parts(v.view(), 0.1, grids, None).unwrap();
+    let (nv, nf) = parts.counts();
+    assert_eq!((nv, nf), (whole.vertices.len(), whole.faces.len()));
+    // arrays of the wrong size are refused, naming them
+    let bad = misc3d_core::contour_parts(v.view(), 0.1, grids, None).unwrap();
+    let (mut a, mut b, mut c) = (vec![[0.0; 3]; nv], vec![[0.0; 3]; nv], vec![[0; 3]; nf + 1]);
+    let e = bad.fill(&mut a, &mut b, &mut c).unwrap_err().to_string();
+    assert!(
+        e.starts_with("vertices:") && e.contains(&format!("{nf} faces")),
+        "{e}"
+    );
+    let (mut a, mut b, mut c) = (vec![[9.0; 3]; nv], vec![[9.0; 3]; nv], vec![[9; 3]; nf]);
+    parts.fill(&mut a, &mut b, &mut c).unwrap();
+    assert_eq!((a, b, c), (whole.vertices, whole.normals, whole.faces));
+}

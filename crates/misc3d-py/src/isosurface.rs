@@ -1,11 +1,10 @@
 //! Isosurfaces: the marching cubes 33 kernel on a numpy volume of any real dtype and layout.
 
-use misc3d_core::isosurface::{contour, IsoMesh};
-use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray3};
+use misc3d_core::isosurface::{contour_parts, Contoured};
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-use crate::convert::{faces_to_array, to_array3};
 use crate::errors::run_released;
 
 type MeshArrays<'py> = (
@@ -35,7 +34,8 @@ fn contour3d_mesh<'py>(
             $(
                 if let Ok(a) = vol.extract::<PyReadonlyArray3<'py, $t>>() {
                     let v = a.as_array();
-                    return finish(py, run_released(py, || contour(v, level, [gx, gy, gz], m))?);
+                    let parts = run_released(py, || contour_parts(v, level, [gx, gy, gz], m))?;
+                    return finish(py, parts);
                 }
             )*
         };
@@ -46,12 +46,26 @@ fn contour3d_mesh<'py>(
     ))
 }
 
-fn finish(py: Python<'_>, m: IsoMesh) -> PyResult<MeshArrays<'_>> {
-    Ok((
-        to_array3(py, m.vertices)?,
-        to_array3(py, m.normals)?,
-        faces_to_array(py, m.faces)?,
-    ))
+/// Gathers the mesh into arrays that numpy allocates (it asks the kernel for huge pages for
+/// large arrays, so that writing a mesh of hundreds of megabytes costs hundreds of page faults,
+/// not hundreds of thousands), filled without the GIL.
+fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
+    let (nv, nf) = parts.counts();
+    let vertices = PyArray2::<f32>::zeros(py, [nv, 3], false);
+    let normals = PyArray2::<f32>::zeros(py, [nv, 3], false);
+    let faces = PyArray2::<i32>::zeros(py, [nf, 3], false);
+    {
+        let (mut v, mut n, mut f) = (vertices.readwrite(), normals.readwrite(), faces.readwrite());
+        let (v, n, f) = (v.as_slice_mut()?, n.as_slice_mut()?, f.as_slice_mut()?);
+        let f: &mut [u32] = bytemuck::cast_slice_mut(f);
+        let (v, n, f) = (
+            v.as_chunks_mut::<3>().0,
+            n.as_chunks_mut::<3>().0,
+            f.as_chunks_mut::<3>().0,
+        );
+        run_released(py, || parts.fill(v, n, f))?;
+    }
+    Ok((vertices, normals, faces))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

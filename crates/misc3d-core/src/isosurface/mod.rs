@@ -142,6 +142,18 @@ pub fn contour<T: Sample>(
     grids: [&[f64]; 3],
     mask: Option<ArrayView3<'_, bool>>,
 ) -> Result<IsoMesh> {
+    contour_parts(vol, level, grids, mask).map(Contoured::into_mesh)
+}
+
+/// [`contour`], stopping before the mesh is gathered into one set of arrays: the caller
+/// allocates them (`Contoured::counts`), where it likes (numpy's allocator, which asks for huge
+/// pages, so that writing a large mesh does not page-fault every 4 KiB), and fills them.
+pub fn contour_parts<T: Sample>(
+    vol: ArrayView3<'_, T>,
+    level: f64,
+    grids: [&[f64]; 3],
+    mask: Option<ArrayView3<'_, bool>>,
+) -> Result<Contoured> {
     let dims = vol.shape();
     let dims = [dims[0], dims[1], dims[2]];
     for (a, name) in ["x", "y", "z"].into_iter().enumerate() {
@@ -163,7 +175,7 @@ pub fn contour<T: Sample>(
         return Err(Error::value("level", "must be a number, got NaN"));
     }
     if dims.iter().any(|&n| n < 2) {
-        return Ok(IsoMesh::default());
+        return Ok(Contoured::default());
     }
     // Internal axes (i, j, k): fastest to slowest in memory.
     let st = vol.strides();
@@ -193,6 +205,99 @@ pub fn contour<T: Sample>(
         flip: !odd.is_multiple_of(2),
     };
     Ok(ctx.run())
+}
+
+/// A contoured volume, per chunk of slabs: [`Contoured::fill`] gathers it into one mesh.
+#[derive(Default)]
+pub struct Contoured {
+    outs: Vec<ChunkOut>,
+    /// Running vertex and face counts before each chunk (one more entry than chunks).
+    voff: Vec<usize>,
+    foff: Vec<usize>,
+}
+
+impl Contoured {
+    /// Vertices and triangles of the mesh.
+    pub fn counts(&self) -> (usize, usize) {
+        (
+            self.voff.last().copied().unwrap_or(0),
+            self.foff.last().copied().unwrap_or(0),
+        )
+    }
+
+    /// The mesh in arrays of its own.
+    pub fn into_mesh(mut self) -> IsoMesh {
+        if self.outs.len() == 1 {
+            // one chunk: its arrays are the mesh (no foreign vertices)
+            let o = self.outs.pop().expect("one chunk");
+            return IsoMesh {
+                vertices: o.verts,
+                normals: o.norms,
+                faces: o.faces,
+            };
+        }
+        let (nv, nf) = self.counts();
+        let mut mesh = IsoMesh {
+            vertices: vec![[0.0; 3]; nv],
+            normals: vec![[0.0; 3]; nv],
+            faces: vec![[0; 3]; nf],
+        };
+        self.fill(&mut mesh.vertices, &mut mesh.normals, &mut mesh.faces)
+            .expect("arrays of the counted sizes");
+        mesh
+    }
+
+    /// Writes the mesh into `vertices`, `normals` and `faces` (of [`Contoured::counts`]'s
+    /// sizes), in parallel, and keeps the chunk buffers for the next call.
+    pub fn fill(
+        self,
+        vertices: &mut [[f32; 3]],
+        normals: &mut [[f32; 3]],
+        faces: &mut [[u32; 3]],
+    ) -> Result<()> {
+        let (nv, nf) = self.counts();
+        if vertices.len() != nv || normals.len() != nv || faces.len() != nf {
+            return Err(Error::shape(
+                "vertices",
+                format!(
+                    "expected {nv} vertices, {nv} normals and {nf} faces, got {}, {} and {}",
+                    vertices.len(),
+                    normals.len(),
+                    faces.len()
+                ),
+            ));
+        }
+        let Contoured { outs, voff, foff } = self;
+        if outs.is_empty() {
+            return Ok(());
+        }
+        let mut vs = split(vertices, &voff);
+        let mut ns = split(normals, &voff);
+        let mut fs = split(faces, &foff);
+        vs.par_iter_mut()
+            .zip(ns.par_iter_mut())
+            .zip(fs.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, ((v, n), f))| {
+                let o = &outs[c];
+                v.copy_from_slice(&o.verts);
+                n.copy_from_slice(&o.norms);
+                let base = voff[c] as u32;
+                let next = voff[c + 1] as u32;
+                let remap = |x: u32| {
+                    if x & FOREIGN != 0 {
+                        next + (x & !FOREIGN)
+                    } else {
+                        base + x
+                    }
+                };
+                for (d, s) in f.iter_mut().zip(&o.faces) {
+                    *d = [remap(s[0]), remap(s[1]), remap(s[2])];
+                }
+            });
+        ChunkOut::recycle(outs);
+        Ok(())
+    }
 }
 
 const FOREIGN: u32 = 1 << 31;
@@ -653,7 +758,7 @@ impl<T: Sample> Ctx<'_, T> {
         base
     }
 
-    fn run(&self) -> IsoMesh {
+    fn run(&self) -> Contoured {
         let [ni, nj, nk] = self.n;
         let nslab = nk - 1;
         let threads = rayon::current_num_threads().max(1);
@@ -661,7 +766,7 @@ impl<T: Sample> Ctx<'_, T> {
         let bounds: Vec<usize> = (0..=nchunks).map(|c| c * nslab / nchunks).collect();
         // Scratch buffers (a few planes each) are pooled: one per worker, not one per job.
         let pool: std::sync::Mutex<Vec<Scratch>> = std::sync::Mutex::new(Vec::new());
-        let mut outs: Vec<ChunkOut> = (0..nchunks)
+        let outs: Vec<ChunkOut> = (0..nchunks)
             .into_par_iter()
             .map(|c| {
                 let taken = pool.lock().map(|mut p| p.pop()).unwrap_or(None);
@@ -679,45 +784,7 @@ impl<T: Sample> Ctx<'_, T> {
             voff[c + 1] = voff[c] + outs[c].verts.len();
             foff[c + 1] = foff[c] + outs[c].faces.len();
         }
-        if nchunks == 1 {
-            let o = outs.pop().expect("one chunk");
-            return IsoMesh {
-                vertices: o.verts,
-                normals: o.norms,
-                faces: o.faces,
-            };
-        }
-        let mut mesh = IsoMesh {
-            vertices: vec![[0.0; 3]; voff[nchunks]],
-            normals: vec![[0.0; 3]; voff[nchunks]],
-            faces: vec![[0; 3]; foff[nchunks]],
-        };
-        let mut vs = split(&mut mesh.vertices, &voff);
-        let mut ns = split(&mut mesh.normals, &voff);
-        let mut fs = split(&mut mesh.faces, &foff);
-        vs.par_iter_mut()
-            .zip(ns.par_iter_mut())
-            .zip(fs.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, ((v, n), f))| {
-                let o = &outs[c];
-                v.copy_from_slice(&o.verts);
-                n.copy_from_slice(&o.norms);
-                let base = voff[c] as u32;
-                let next = voff[c + 1] as u32;
-                let remap = |x: u32| {
-                    if x & FOREIGN != 0 {
-                        next + (x & !FOREIGN)
-                    } else {
-                        base + x
-                    }
-                };
-                for (d, s) in f.iter_mut().zip(&o.faces) {
-                    *d = [remap(s[0]), remap(s[1]), remap(s[2])];
-                }
-            });
-        ChunkOut::recycle(outs);
-        mesh
+        Contoured { outs, voff, foff }
     }
 
     fn chunk(&self, sc: &mut Scratch, k0: usize, k1: usize) -> ChunkOut {

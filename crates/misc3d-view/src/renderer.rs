@@ -975,23 +975,39 @@ fn flat_faces(
     nrm.extend(normals.iter().flatten());
 }
 
-/// Starts the closure test of `m` on a thread of its own (`Hidden`); a panic in it answers
-/// "not closed".
-fn spawn_hidden(m: &crate::scene::Mesh, negative: bool) -> Arc<OnceLock<Option<Hidden>>> {
+/// The closure tests of an upload's uniform meshes (`Hidden`): each mesh's vertices and
+/// faces, and where its answer goes.
+type ClosureJobs = Vec<(Arc<OnceLock<Option<Hidden>>>, Vec<[f32; 3]>, Vec<[u32; 3]>)>;
+
+/// Queues the closure test of `m` in `jobs`; returns where its answer will be.
+fn queue_hidden(jobs: &mut ClosureJobs, m: &crate::scene::Mesh) -> Arc<OnceLock<Option<Hidden>>> {
     let cell = Arc::new(OnceLock::new());
-    let (out, vertices, faces) = (cell.clone(), m.vertices.clone(), m.faces.clone());
+    jobs.push((cell.clone(), m.vertices.clone(), m.faces.clone()));
+    cell
+}
+
+/// Runs `jobs` one after the other on one thread of their own (however many meshes a scene
+/// has), for a camera of orientation sign `negative`; a panic answers "not closed".
+fn spawn_hidden(jobs: ClosureJobs, negative: bool) {
+    if jobs.is_empty() {
+        return;
+    }
+    let cells: Vec<_> = jobs.iter().map(|j| j.0.clone()).collect();
     let run = move || {
-        let h = std::panic::catch_unwind(|| Hidden::of(&vertices, &faces, negative));
-        let _ = out.set(h.unwrap_or(None));
+        for (out, vertices, faces) in jobs {
+            let h = std::panic::catch_unwind(|| Hidden::of(&vertices, &faces, negative));
+            let _ = out.set(h.unwrap_or(None));
+        }
     };
     if std::thread::Builder::new()
-        .name("misc3d closure test".into())
+        .name("misc3d closure tests".into())
         .spawn(run)
         .is_err()
     {
-        let _ = cell.set(None);
+        for c in cells {
+            let _ = c.set(None);
+        }
     }
-    cell
 }
 
 /// One indexed draw of a uniform mesh: its triangles `first..first + count` of the face buffer.
@@ -1213,6 +1229,7 @@ impl GpuScene {
         let mut draws = Vec::new();
         let mut draw_host: Vec<u8> = Vec::new();
         let negative = (cam.projection(1, 1) * cam.view_matrix()).determinant() < 0.0;
+        let mut closure_jobs = ClosureJobs::new();
         for (mi, m) in scene.meshes.iter().enumerate() {
             let base = (pos.len() / 3) as u32;
             pos.extend(m.vertices.iter().flatten());
@@ -1249,7 +1266,7 @@ impl GpuScene {
                     pipelines: renderer.uni_pipelines(device, m.smooth >= 2, mat.exponent, None),
                     smooth: m.smooth >= 2,
                     exponent: mat.exponent,
-                    hidden: spawn_hidden(m, negative),
+                    hidden: queue_hidden(&mut closure_jobs, m),
                     culled: None,
                     culling: false,
                 });
@@ -1295,6 +1312,7 @@ impl GpuScene {
                 tri_id += 1;
             }
         }
+        spawn_hidden(closure_jobs, negative);
         let centroids: Vec<Vec3> = scene
             .meshes
             .par_iter()

@@ -644,13 +644,22 @@ impl<T: Sample> Ctx<'_, T> {
         let mut valid = true;
         for j in 0..nj {
             let o = &mut out[j * ni..(j + 1) * ni];
-            let row = self.v.slice(s![.., j, k]);
-            match row.as_slice() {
-                Some(sl) => T::codes(sl, lev, o),
-                None => o
-                    .iter_mut()
-                    .zip(row.iter())
-                    .for_each(|(o, &v)| *o = sign_code(v, lev)),
+            match self.fast {
+                // a contiguous row of one block: no per-row view
+                Some((d, st)) if st[0] == 1 => {
+                    let at = j * st[1] + k * st[2];
+                    T::codes(&d[at..at + ni], lev, o);
+                }
+                _ => {
+                    let row = self.v.slice(s![.., j, k]);
+                    match row.as_slice() {
+                        Some(sl) => T::codes(sl, lev, o),
+                        None => o
+                            .iter_mut()
+                            .zip(row.iter())
+                            .for_each(|(o, &v)| *o = sign_code(v, lev)),
+                    }
+                }
             }
             if let Some(m) = &self.mask {
                 for (o, &b) in o.iter_mut().zip(m.slice(s![.., j, k]).iter()) {

@@ -782,3 +782,57 @@ fn parts_fill_caller_arrays_with_the_same_mesh() {
     parts.fill(&mut a, &mut b, &mut c).unwrap();
     assert_eq!((a, b, c), (whole.vertices, whole.normals, whole.faces));
 }
+
+#[test]
+fn contiguous_and_strided_volumes_give_the_same_bits() {
+    // A contiguous volume takes the fast paths (vertices four at a time, rows straight from
+    // memory); a strided view of the same values takes the generic ones. Same arithmetic, so
+    // the same mesh to the bit: uneven grids, NaNs (scalar fallbacks mid-row) and walls.
+    let mut rng = Rng(11);
+    for (it, dims) in [[70, 9, 8], [9, 66, 7], [5, 6, 130], [33, 31, 29]]
+        .into_iter()
+        .enumerate()
+    {
+        let mut v = random_field(&mut rng, dims, false);
+        // a smooth part, so that long runs of cut edges fill whole batches
+        for ((i, j, k), x) in v.indexed_iter_mut() {
+            *x += ((i as f64) * 0.3).sin() + ((j as f64) * 0.2).cos() * ((k as f64) * 0.25).sin();
+        }
+        if it % 2 == 1 {
+            for _ in 0..40 {
+                let p = dims.map(|n| (rng.unif() * n as f64) as usize);
+                v[p] = f64::NAN;
+            }
+        }
+        let g: Vec<Vec<f64>> = dims
+            .iter()
+            .map(|&n| {
+                let mut x = 0.0;
+                (0..n)
+                    .map(|_| {
+                        x += 0.5 + rng.unif();
+                        x
+                    })
+                    .collect()
+            })
+            .collect();
+        let grids = [&g[0][..], &g[1][..], &g[2][..]];
+        let mut wide = Array3::<f64>::zeros((dims[0], dims[1], 2 * dims[2]));
+        wide.slice_mut(s![.., .., ..;2]).assign(&v);
+        let strided = wide.slice(s![.., .., ..;2]);
+        assert!(strided.as_slice_memory_order().is_none());
+        let (a, b) = (
+            contour(v.view(), 0.2, grids, None).unwrap(),
+            contour(strided, 0.2, grids, None).unwrap(),
+        );
+        assert!(a.faces.len() > 100, "{dims:?}: {} faces", a.faces.len());
+        let bits = |m: &misc3d_core::IsoMesh| {
+            let f = |x: &Vec<[f32; 3]>| x.iter().flatten().map(|c| c.to_bits()).collect::<Vec<_>>();
+            (f(&m.vertices), f(&m.normals), m.faces.clone())
+        };
+        assert!(
+            bits(&a) == bits(&b),
+            "{dims:?}: contiguous and strided meshes differ"
+        );
+    }
+}

@@ -761,6 +761,41 @@ fn nan_and_masked_random_fields_have_no_unused_vertices() {
 }
 
 #[test]
+fn the_mesh_does_not_depend_on_the_thread_count_or_how_it_is_gathered() {
+    // Chunks are passed on in order whatever finishes first, then either held and gathered
+    // by `fill` (small meshes) or appended as they come (large ones); ids crossing chunk
+    // boundaries are shifted by the vertices before them.
+    let mut rng = Rng(7);
+    let v = random_field(&mut rng, [23, 19, 140], false);
+    let g: Vec<Vec<f64>> = v.shape().iter().map(|&n| index_grid(n)).collect();
+    let grids = [&g[0][..], &g[1][..], &g[2][..]];
+    let on = |threads: usize, hold: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            misc3d_core::isosurface::set_hold_limit(hold);
+            let parts = misc3d_core::contour_parts(v.view(), 0.1, grids, None).unwrap();
+            misc3d_core::isosurface::set_hold_limit(96 << 20);
+            let held = matches!(parts, misc3d_core::Contoured::Parts { .. });
+            (parts.into_mesh(), held)
+        })
+    };
+    let (one, held) = on(1, usize::MAX);
+    assert!(held, "a small mesh is held in parts");
+    assert_clean(&one, "one thread");
+    assert!(one.faces.len() > 10_000, "{} faces", one.faces.len());
+    for threads in [1, 2, 3, 8] {
+        for hold in [usize::MAX, 0, 200_000] {
+            let (m, held) = on(threads, hold);
+            assert_eq!(held, hold == usize::MAX, "{threads} threads, hold {hold}");
+            assert!(m == one, "{threads} threads, hold {hold}: another mesh");
+        }
+    }
+}
+
+#[test]
 fn parts_fill_caller_arrays_with_the_same_mesh() {
     let mut rng = Rng(7);
     let v = random_field(&mut rng, [23, 19, 40], false);

@@ -1,6 +1,8 @@
 //! Isosurfaces: the marching cubes 33 kernel on a numpy volume of any real dtype and layout.
 
 use misc3d_core::isosurface::{contour_parts, Contoured};
+use misc3d_core::IsoMesh;
+use numpy::ndarray::Array2;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -46,10 +48,14 @@ fn contour3d_mesh<'py>(
     ))
 }
 
-/// Gathers the mesh into arrays that numpy allocates (it asks the kernel for huge pages for
-/// large arrays, so that writing a mesh of hundreds of megabytes costs hundreds of page faults,
-/// not hundreds of thousands), filled without the GIL.
+/// The mesh as numpy arrays. A large mesh, gathered by the kernel as it was made, is handed
+/// over as it is (no copy); a small one is gathered into arrays that numpy allocates (it asks
+/// the kernel for huge pages for large arrays, so that writing a mesh costs few page faults),
+/// filled without the GIL.
 fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
+    if let Contoured::Mesh(mesh) = parts {
+        return Ok(owned(py, mesh));
+    }
     let (nv, nf) = parts.counts();
     let vertices = PyArray2::<f32>::zeros(py, [nv, 3], false);
     let normals = PyArray2::<f32>::zeros(py, [nv, 3], false);
@@ -66,6 +72,30 @@ fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
         run_released(py, || parts.fill(v, n, f))?;
     }
     Ok((vertices, normals, faces))
+}
+
+/// Hands the mesh's own buffers to numpy.
+fn owned(py: Python<'_>, mesh: IsoMesh) -> MeshArrays<'_> {
+    fn rows<T: bytemuck::Pod, U: bytemuck::Pod + numpy::Element>(
+        py: Python<'_>,
+        v: Vec<[T; 3]>,
+    ) -> Bound<'_, PyArray2<U>> {
+        let n = v.len();
+        // Same alignment and size in bytes: `cast_vec` keeps the allocation.
+        let flat: Vec<U> = bytemuck::allocation::cast_vec(v);
+        let a = Array2::from_shape_vec((n, 3), flat).expect("3 values per row");
+        PyArray2::from_owned_array(py, a)
+    }
+    let IsoMesh {
+        vertices,
+        normals,
+        faces,
+    } = mesh;
+    (
+        rows::<f32, f32>(py, vertices),
+        rows::<f32, f32>(py, normals),
+        rows::<u32, i32>(py, faces),
+    )
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

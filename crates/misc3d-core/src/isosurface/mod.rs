@@ -18,14 +18,15 @@
 //! Vertex ids follow Flying Edges: per plane (x and y edges) and per slab (z edges), the edges
 //! that carry a vertex are marked in bitmaps (`EdgeIds`); their owner creates the vertices
 //! in rank order and a cell finds an edge's id as base + rank. Each chunk of slabs writes its
-//! own output (pooled between calls), joined at the end; references into the next chunk's
-//! first plane are ranks there.
+//! own small output (pooled between calls), appended to the mesh in order as soon as the
+//! chunks before it are; references into the next chunk's first plane are ranks there.
 
 mod interior;
 pub(crate) mod table;
 
 use ndarray::{s, ArrayView3};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
 use crate::error::{Error, Result};
 
@@ -135,7 +136,8 @@ pub fn check_grid(g: &[f64], n: usize, arg: &'static str) -> Result<()> {
 /// The isosurface `f = level` of the volume `vol` (axis 0 ↔ `grids[0]`, etc.).
 ///
 /// `mask`, when given, must have the volume's shape: only cells whose eight corners are `true`
-/// are contoured. A level outside the data's range gives an empty mesh.
+/// are contoured. A level outside the data's range gives an empty mesh. The mesh is the same
+/// whatever the number of threads.
 pub fn contour<T: Sample>(
     vol: ArrayView3<'_, T>,
     level: f64,
@@ -145,9 +147,9 @@ pub fn contour<T: Sample>(
     contour_parts(vol, level, grids, mask).map(Contoured::into_mesh)
 }
 
-/// [`contour`], stopping before the mesh is gathered into one set of arrays: the caller
-/// allocates them (`Contoured::counts`), where it likes (numpy's allocator, which asks for huge
-/// pages, so that writing a large mesh does not page-fault every 4 KiB), and fills them.
+/// [`contour`], stopping before a small mesh is gathered into one set of arrays: the caller
+/// may allocate them (`Contoured::counts`) where it likes (numpy's allocator, which asks for
+/// huge pages) and fill them. A large mesh is gathered into its own arrays as it is made.
 pub fn contour_parts<T: Sample>(
     vol: ArrayView3<'_, T>,
     level: f64,
@@ -207,44 +209,58 @@ pub fn contour_parts<T: Sample>(
     Ok(ctx.run())
 }
 
-/// A contoured volume, per chunk of slabs: [`Contoured::fill`] gathers it into one mesh.
-#[derive(Default)]
-pub struct Contoured {
-    outs: Vec<ChunkOut>,
-    /// Running vertex and face counts before each chunk (one more entry than chunks).
-    voff: Vec<usize>,
-    foff: Vec<usize>,
+/// A contoured volume: its mesh, or (for a small mesh) the chunk outputs it is made of, which
+/// [`Contoured::fill`] gathers into caller-allocated arrays.
+pub enum Contoured {
+    /// Chunk outputs in order, with the running vertex and face counts before each (one more
+    /// entry than chunks).
+    Parts {
+        /// The outputs.
+        outs: Vec<ChunkOut>,
+        /// Vertices before each chunk.
+        voff: Vec<usize>,
+        /// Faces before each chunk.
+        foff: Vec<usize>,
+    },
+    /// The gathered mesh.
+    Mesh(IsoMesh),
+}
+
+impl Default for Contoured {
+    fn default() -> Self {
+        Contoured::Mesh(IsoMesh::default())
+    }
 }
 
 impl Contoured {
     /// Vertices and triangles of the mesh.
     pub fn counts(&self) -> (usize, usize) {
-        (
-            self.voff.last().copied().unwrap_or(0),
-            self.foff.last().copied().unwrap_or(0),
-        )
+        match self {
+            Contoured::Parts { voff, foff, .. } => (
+                voff.last().copied().unwrap_or(0),
+                foff.last().copied().unwrap_or(0),
+            ),
+            Contoured::Mesh(m) => (m.vertices.len(), m.faces.len()),
+        }
     }
 
     /// The mesh in arrays of its own.
-    pub fn into_mesh(mut self) -> IsoMesh {
-        if self.outs.len() == 1 {
-            // one chunk: its arrays are the mesh (no foreign vertices)
-            let o = self.outs.pop().expect("one chunk");
-            return IsoMesh {
-                vertices: o.verts,
-                normals: o.norms,
-                faces: o.faces,
-            };
+    pub fn into_mesh(self) -> IsoMesh {
+        match self {
+            Contoured::Mesh(m) => m,
+            parts => {
+                let (nv, nf) = parts.counts();
+                let mut mesh = IsoMesh {
+                    vertices: vec![[0.0; 3]; nv],
+                    normals: vec![[0.0; 3]; nv],
+                    faces: vec![[0; 3]; nf],
+                };
+                parts
+                    .fill(&mut mesh.vertices, &mut mesh.normals, &mut mesh.faces)
+                    .expect("arrays of the counted sizes");
+                mesh
+            }
         }
-        let (nv, nf) = self.counts();
-        let mut mesh = IsoMesh {
-            vertices: vec![[0.0; 3]; nv],
-            normals: vec![[0.0; 3]; nv],
-            faces: vec![[0; 3]; nf],
-        };
-        self.fill(&mut mesh.vertices, &mut mesh.normals, &mut mesh.faces)
-            .expect("arrays of the counted sizes");
-        mesh
     }
 
     /// Writes the mesh into `vertices`, `normals` and `faces` (of [`Contoured::counts`]'s
@@ -267,10 +283,15 @@ impl Contoured {
                 ),
             ));
         }
-        let Contoured { outs, voff, foff } = self;
-        if outs.is_empty() {
-            return Ok(());
-        }
+        let (outs, voff, foff) = match self {
+            Contoured::Mesh(m) => {
+                vertices.copy_from_slice(&m.vertices);
+                normals.copy_from_slice(&m.normals);
+                faces.copy_from_slice(&m.faces);
+                return Ok(());
+            }
+            Contoured::Parts { outs, voff, foff } => (outs, voff, foff),
+        };
         let mut vs = split(vertices, &voff);
         let mut ns = split(normals, &voff);
         let mut fs = split(faces, &foff);
@@ -282,21 +303,134 @@ impl Contoured {
                 let o = &outs[c];
                 v.copy_from_slice(&o.verts);
                 n.copy_from_slice(&o.norms);
-                let base = voff[c] as u32;
-                let next = voff[c + 1] as u32;
-                let remap = |x: u32| {
-                    if x & FOREIGN != 0 {
-                        next + (x & !FOREIGN)
-                    } else {
-                        base + x
-                    }
-                };
+                let remap = Remap::new(voff[c], voff[c + 1]);
                 for (d, s) in f.iter_mut().zip(&o.faces) {
-                    *d = [remap(s[0]), remap(s[1]), remap(s[2])];
+                    *d = remap.face(s);
                 }
             });
-        ChunkOut::recycle(outs);
+        outs.into_iter().for_each(ChunkOut::recycle);
         Ok(())
+    }
+}
+
+/// A chunk's ids in the mesh: its own vertices follow the `base` before it, and ids marked
+/// [`FOREIGN`] are ranks among the next chunk's first vertices (from `next`).
+struct Remap {
+    base: u32,
+    next: u32,
+}
+
+impl Remap {
+    fn new(base: usize, next: usize) -> Self {
+        Remap {
+            base: base as u32,
+            next: next as u32,
+        }
+    }
+    #[inline(always)]
+    fn face(&self, f: &[u32; 3]) -> [u32; 3] {
+        f.map(|x| {
+            if x & FOREIGN != 0 {
+                self.next + (x & !FOREIGN)
+            } else {
+                self.base + x
+            }
+        })
+    }
+}
+
+/// The mesh as it is gathered, chunk by chunk in order (whatever finishes first). While the
+/// chunks are small in all they are held as they are (pooled buffers, gathered by the caller
+/// into arrays it allocates); past [`HOLD_BYTES`] they are appended to the mesh's own arrays
+/// as soon as the chunks before them are, so a large mesh is written once and its chunk
+/// buffers stay few.
+#[derive(Default)]
+struct Sink {
+    /// Finished chunks waiting for an earlier one.
+    waiting: Vec<Option<ChunkOut>>,
+    /// The next chunk in order.
+    next: usize,
+    /// Chunks held in order, with the running counts before each (and after the last).
+    held: Vec<ChunkOut>,
+    voff: Vec<usize>,
+    foff: Vec<usize>,
+    held_bytes: usize,
+    /// The mesh gathered so far, once held chunks exceed [`HOLD_BYTES`].
+    mesh: Option<IsoMesh>,
+}
+
+impl Sink {
+    fn new(nchunks: usize) -> Self {
+        Sink {
+            waiting: (0..nchunks).map(|_| None).collect(),
+            voff: vec![0],
+            foff: vec![0],
+            ..Sink::default()
+        }
+    }
+
+    /// Takes chunk `c`'s output and passes on every chunk that is now next in line.
+    fn put(&mut self, c: usize, out: ChunkOut) {
+        self.waiting[c] = Some(out);
+        while let Some(o) = self.waiting.get_mut(self.next).and_then(Option::take) {
+            self.next += 1;
+            let (v, f) = (
+                self.voff[self.voff.len() - 1],
+                self.foff[self.foff.len() - 1],
+            );
+            self.voff.push(v + o.verts.len());
+            self.foff.push(f + o.faces.len());
+            self.held_bytes += o.bytes();
+            self.held.push(o);
+            if self.mesh.is_some() || self.held_bytes > HOLD_BYTES.load(Relaxed) {
+                self.append_held();
+            }
+        }
+    }
+
+    /// Appends the held chunks to the mesh.
+    fn append_held(&mut self) {
+        let total = self.waiting.len();
+        let m = self.mesh.get_or_insert_with(|| {
+            // a first estimate of the whole, from the share made so far (grown as needed)
+            let (done, v, f) = (self.next, self.voff[self.next], self.foff[self.next]);
+            let est = |n: usize| n / done * total * 9 / 8;
+            IsoMesh {
+                vertices: Vec::with_capacity(est(v)),
+                normals: Vec::with_capacity(est(v)),
+                faces: Vec::with_capacity(est(f)),
+            }
+        });
+        let first = self.next - self.held.len();
+        for (x, o) in self.held.drain(..).enumerate() {
+            let remap = Remap::new(self.voff[first + x], self.voff[first + x + 1]);
+            m.vertices.extend_from_slice(&o.verts);
+            m.normals.extend_from_slice(&o.norms);
+            m.faces.extend(o.faces.iter().map(|f| remap.face(f)));
+            ChunkOut::recycle(o);
+        }
+        self.held_bytes = 0;
+    }
+
+    fn finish(mut self) -> Contoured {
+        if self.mesh.is_some() {
+            self.append_held();
+            return Contoured::Mesh(self.mesh.unwrap_or_default());
+        }
+        if self.held.len() == 1 {
+            // one chunk: its arrays are the mesh (no foreign vertices)
+            let o = self.held.pop().expect("one chunk");
+            return Contoured::Mesh(IsoMesh {
+                vertices: o.verts,
+                normals: o.norms,
+                faces: o.faces,
+            });
+        }
+        Contoured::Parts {
+            outs: self.held,
+            voff: self.voff,
+            foff: self.foff,
+        }
     }
 }
 
@@ -318,8 +452,9 @@ struct Ctx<'a, T> {
     flip: bool,
 }
 
+/// One chunk's share of the mesh.
 #[derive(Default)]
-struct ChunkOut {
+pub struct ChunkOut {
     verts: Vec<[f32; 3]>,
     norms: Vec<[f32; 3]>,
     /// Triangles; an index with [`FOREIGN`] set is a vertex of the next chunk's first plane
@@ -339,18 +474,13 @@ impl ChunkOut {
             .and_then(|mut p| p.pop())
             .unwrap_or_default()
     }
-    /// Returns cleared outputs to the pool, keeping at most [`POOL_BYTES`] of them.
-    fn recycle(outs: Vec<ChunkOut>) {
+    /// Returns a cleared output to the pool, unless that would hold more than [`POOL_BYTES`].
+    fn recycle(mut o: ChunkOut) {
         let Ok(mut pool) = OUT_POOL.lock() else {
             return;
         };
-        let mut total: usize = pool.iter().map(ChunkOut::bytes).sum();
-        for mut o in outs {
-            let b = o.bytes();
-            if total + b > POOL_BYTES {
-                continue;
-            }
-            total += b;
+        let total: usize = pool.iter().map(ChunkOut::bytes).sum();
+        if total + o.bytes() <= POOL_BYTES {
             o.verts.clear();
             o.norms.clear();
             o.faces.clear();
@@ -365,6 +495,15 @@ impl ChunkOut {
 static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::new());
 /// The most memory [`OUT_POOL`] keeps.
 const POOL_BYTES: usize = 96 << 20;
+/// Chunk outputs beyond this many bytes are gathered into the mesh as they come.
+static HOLD_BYTES: AtomicUsize = AtomicUsize::new(POOL_BYTES);
+
+/// Sets the size of chunk outputs past which the mesh is gathered as it is made (default
+/// 96 MiB; for tests: both ways give the same mesh).
+#[doc(hidden)]
+pub fn set_hold_limit(bytes: usize) {
+    HOLD_BYTES.store(bytes, Relaxed);
+}
 
 /// The vertex ids of one family of edges (the x or y edges of a plane, or the z edges of a
 /// slab): a bitmap of the edges that carry a vertex, row by row, with running counts, so that
@@ -770,30 +909,32 @@ impl<T: Sample> Ctx<'_, T> {
     fn run(&self) -> Contoured {
         let [ni, nj, nk] = self.n;
         let nslab = nk - 1;
-        let threads = rayon::current_num_threads().max(1);
-        let nchunks = nslab.min(8 * threads).max(1);
-        let bounds: Vec<usize> = (0..=nchunks).map(|c| c * nslab / nchunks).collect();
-        // Scratch buffers (a few planes each) are pooled: one per worker, not one per job.
-        let pool: std::sync::Mutex<Vec<Scratch>> = std::sync::Mutex::new(Vec::new());
-        let outs: Vec<ChunkOut> = (0..nchunks)
-            .into_par_iter()
-            .map(|c| {
-                let taken = pool.lock().map(|mut p| p.pop()).unwrap_or(None);
-                let mut sc = taken.unwrap_or_else(|| Scratch::new(ni, nj));
-                let out = self.chunk(&mut sc, bounds[c], bounds[c + 1]);
-                if let Ok(mut p) = pool.lock() {
-                    p.push(sc);
+        // Chunks of slabs fixed by the volume alone (vertex order follows the chunks, so the
+        // mesh does not depend on the thread count), about 32 of them: enough to balance the
+        // workers, small enough that the chunks waiting for an earlier one stay few and small.
+        let per = nslab.div_ceil(16).max(1);
+        let nchunks = nslab.div_ceil(per);
+        let next = AtomicUsize::new(0);
+        let sink = std::sync::Mutex::new(Sink::new(nchunks));
+        let workers = rayon::current_num_threads().clamp(1, nchunks);
+        // Each worker takes the next chunk in order (not rayon's halving of the range, which
+        // would leave the second half waiting for the first).
+        (0..workers).into_par_iter().for_each(|_| {
+            let mut sc = Scratch::new(ni, nj);
+            loop {
+                let c = next.fetch_add(1, Relaxed);
+                if c >= nchunks {
+                    break;
                 }
-                out
-            })
-            .collect();
-        let mut voff = vec![0usize; nchunks + 1];
-        let mut foff = vec![0usize; nchunks + 1];
-        for c in 0..nchunks {
-            voff[c + 1] = voff[c] + outs[c].verts.len();
-            foff[c + 1] = foff[c] + outs[c].faces.len();
-        }
-        Contoured { outs, voff, foff }
+                let out = self.chunk(&mut sc, c * per, ((c + 1) * per).min(nslab));
+                if let Ok(mut s) = sink.lock() {
+                    s.put(c, out);
+                }
+            }
+        });
+        let sink = sink.into_inner().unwrap_or_else(|e| e.into_inner());
+        debug_assert_eq!(sink.next, nchunks, "every chunk passed on");
+        sink.finish()
     }
 
     fn chunk(&self, sc: &mut Scratch, k0: usize, k1: usize) -> ChunkOut {

@@ -313,6 +313,36 @@ impl Contoured {
     }
 }
 
+/// Asks the kernel to back `v`'s allocation with transparent huge pages where it can (as
+/// numpy does for its large arrays): writing a mesh of hundreds of megabytes then costs a few
+/// hundred page faults instead of a few hundred thousand. Best effort: nothing changes where
+/// huge pages are off or the call fails.
+fn advise_huge_pages<T>(v: &Vec<T>) {
+    #[cfg(target_os = "linux")]
+    {
+        const PAGE: usize = 4096;
+        let bytes = v.capacity() * std::mem::size_of::<T>();
+        if bytes < (4 << 20) {
+            return;
+        }
+        // The whole pages of the allocation: with them the mapping that holds a large
+        // allocation (its first page starts just before the buffer), so the advice covers
+        // that mapping whole and later growth can still move it without copying.
+        let start = (v.as_ptr() as usize) & !(PAGE - 1);
+        let end = (v.as_ptr() as usize + bytes).next_multiple_of(PAGE);
+        #[allow(unsafe_code)]
+        // SAFETY: `madvise(MADV_HUGEPAGE)` only tells the kernel how it may back this range
+        // of the process's own memory, pages that belong to `v`'s allocation (and its
+        // allocator's header on the first one); contents and validity are unchanged, and a
+        // failure (an error return) is harmless, so it is ignored.
+        unsafe {
+            libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = v;
+}
+
 /// A chunk's ids in the mesh: its own vertices follow the `base` before it, and ids marked
 /// [`FOREIGN`] are ranks among the next chunk's first vertices (from `next`).
 struct Remap {
@@ -395,11 +425,15 @@ impl Sink {
             // a first estimate of the whole, from the share made so far (grown as needed)
             let (done, v, f) = (self.next, self.voff[self.next], self.foff[self.next]);
             let est = |n: usize| n / done * total * 9 / 8;
-            IsoMesh {
+            let m = IsoMesh {
                 vertices: Vec::with_capacity(est(v)),
                 normals: Vec::with_capacity(est(v)),
                 faces: Vec::with_capacity(est(f)),
-            }
+            };
+            advise_huge_pages(&m.vertices);
+            advise_huge_pages(&m.normals);
+            advise_huge_pages(&m.faces);
+            m
         });
         let first = self.next - self.held.len();
         for (x, o) in self.held.drain(..).enumerate() {

@@ -231,6 +231,31 @@ def test_memmap_is_read_without_a_copy(tmp_path):
     assert len(t) == REF["b_ball_len64"]["n_triangles"]
 
 
+def test_large_meshes_are_handed_over_and_equal_the_gathered_ones():
+    # Past the hold limit (96 MiB of chunk outputs by default; 0 here) the kernel appends the
+    # chunks to the mesh's own arrays, which numpy takes over; below it, numpy's arrays are
+    # filled from the held chunks. Same mesh either way, as ordinary numpy arrays.
+    v = np.random.default_rng(3).standard_normal((30, 34, 70)).astype(np.float32)
+    g = [np.arange(n, dtype=float) for n in v.shape]
+    gathered = native.contour3d_mesh(v, 0.1, *g, None)
+    native._set_contour_hold_limit(0)
+    try:
+        handed = native.contour3d_mesh(v, 0.1, *g, None)
+    finally:
+        native._set_contour_hold_limit(96 << 20)
+    assert len(gathered[2]) > 50_000
+    for a, b, dt in zip(gathered, handed, (np.float32, np.float32, np.int32)):
+        assert b.dtype == dt and b.shape == a.shape and b.shape[1] == 3
+        assert b.flags.c_contiguous and b.flags.writeable
+        np.testing.assert_array_equal(a, b)
+    nv, faces = len(gathered[0]), handed[2]
+    expect = faces.copy()
+    del gathered, handed
+    # the faces outlive their sibling arrays, intact
+    assert faces.min() == 0 and faces.max() == nv - 1
+    np.testing.assert_array_equal(faces, expect)
+
+
 def test_gil_is_released():
     v = np.random.default_rng(0).standard_normal((160, 160, 160)).astype(np.float32)
     ticks = []

@@ -238,11 +238,11 @@ def test_large_meshes_are_handed_over_and_equal_the_gathered_ones():
     v = np.random.default_rng(3).standard_normal((30, 34, 70)).astype(np.float32)
     g = [np.arange(n, dtype=float) for n in v.shape]
     gathered = native.contour3d_mesh(v, 0.1, *g, None)
-    native._set_contour_hold_limit(0)
+    before = native._set_contour_hold_limit(0)
     try:
         handed = native.contour3d_mesh(v, 0.1, *g, None)
     finally:
-        native._set_contour_hold_limit(96 << 20)
+        native._set_contour_hold_limit(before)
     assert len(gathered[2]) > 50_000
     for a, b, dt in zip(gathered, handed, (np.float32, np.float32, np.int32)):
         assert b.dtype == dt and b.shape == a.shape and b.shape[1] == 3

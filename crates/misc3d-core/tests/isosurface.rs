@@ -775,9 +775,9 @@ fn the_mesh_does_not_depend_on_the_thread_count_or_how_it_is_gathered() {
             .build()
             .unwrap();
         pool.install(|| {
-            misc3d_core::isosurface::set_hold_limit(hold);
+            let before = misc3d_core::isosurface::set_hold_limit(hold);
             let parts = misc3d_core::contour_parts(v.view(), 0.1, grids, None).unwrap();
-            misc3d_core::isosurface::set_hold_limit(96 << 20);
+            misc3d_core::isosurface::set_hold_limit(before);
             let held = matches!(parts, misc3d_core::Contoured::Parts { .. });
             (parts.into_mesh(), held)
         })
@@ -820,16 +820,16 @@ fn parts_fill_caller_arrays_with_the_same_mesh() {
 
 #[test]
 fn contiguous_and_strided_volumes_give_the_same_bits() {
-    // A contiguous volume takes the fast paths (vertices four at a time, rows straight from
+    // A contiguous volume takes the fast paths (sign codes and gradients read straight from
     // memory); a strided view of the same values takes the generic ones. Same arithmetic, so
-    // the same mesh to the bit: uneven grids, NaNs (scalar fallbacks mid-row) and walls.
+    // the same mesh to the bit: uneven grids, NaNs (the slow gradients mid-volume) and walls.
     let mut rng = Rng(11);
     for (it, dims) in [[70, 9, 8], [9, 66, 7], [5, 6, 130], [33, 31, 29]]
         .into_iter()
         .enumerate()
     {
         let mut v = random_field(&mut rng, dims, false);
-        // a smooth part, so that long runs of cut edges fill whole batches
+        // a smooth part, so that most cut edges are off the walls and away from NaNs
         for ((i, j, k), x) in v.indexed_iter_mut() {
             *x += ((i as f64) * 0.3).sin() + ((j as f64) * 0.2).cos() * ((k as f64) * 0.25).sin();
         }

@@ -99,11 +99,11 @@ fn owned(py: Python<'_>, mesh: IsoMesh) -> MeshArrays<'_> {
 }
 
 /// Sets the size of chunk outputs (bytes) past which the kernel gathers a mesh into its own
-/// arrays as it makes it, instead of holding the chunks for numpy's arrays (default 96 MiB).
-/// For tests: both ways give the same mesh.
+/// arrays as it makes it, instead of holding the chunks for numpy's arrays (default 96 MiB),
+/// and returns the previous one. For tests: both ways give the same mesh.
 #[pyfunction]
-fn _set_contour_hold_limit(bytes: usize) {
-    misc3d_core::isosurface::set_hold_limit(bytes);
+fn _set_contour_hold_limit(bytes: usize) -> usize {
+    misc3d_core::isosurface::set_hold_limit(bytes)
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -447,9 +447,9 @@ impl Sink {
     }
 
     fn finish(mut self) -> Contoured {
-        if self.mesh.is_some() {
-            self.append_held();
-            return Contoured::Mesh(self.mesh.unwrap_or_default());
+        if let Some(m) = self.mesh {
+            debug_assert!(self.held.is_empty(), "appended as they came");
+            return Contoured::Mesh(m);
         }
         if self.held.len() == 1 {
             // one chunk: its arrays are the mesh (no foreign vertices)
@@ -533,10 +533,10 @@ const POOL_BYTES: usize = 96 << 20;
 static HOLD_BYTES: AtomicUsize = AtomicUsize::new(POOL_BYTES);
 
 /// Sets the size of chunk outputs past which the mesh is gathered as it is made (default
-/// 96 MiB; for tests: both ways give the same mesh).
+/// 96 MiB; for tests: both ways give the same mesh) and returns the previous one.
 #[doc(hidden)]
-pub fn set_hold_limit(bytes: usize) {
-    HOLD_BYTES.store(bytes, Relaxed);
+pub fn set_hold_limit(bytes: usize) -> usize {
+    HOLD_BYTES.swap(bytes, Relaxed)
 }
 
 /// The vertex ids of one family of edges (the x or y edges of a plane, or the z edges of a
@@ -944,7 +944,7 @@ impl<T: Sample> Ctx<'_, T> {
         let [ni, nj, nk] = self.n;
         let nslab = nk - 1;
         // Chunks of slabs fixed by the volume alone (vertex order follows the chunks, so the
-        // mesh does not depend on the thread count), about 32 of them: enough to balance the
+        // mesh does not depend on the thread count), 16 of them: enough to balance the
         // workers, small enough that the chunks waiting for an earlier one stay few and small.
         let per = nslab.div_ceil(16).max(1);
         let nchunks = nslab.div_ceil(per);
@@ -961,9 +961,9 @@ impl<T: Sample> Ctx<'_, T> {
                     break;
                 }
                 let out = self.chunk(&mut sc, c * per, ((c + 1) * per).min(nslab));
-                if let Ok(mut s) = sink.lock() {
-                    s.put(c, out);
-                }
+                sink.lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+                    .put(c, out);
             }
         });
         let sink = sink.into_inner().unwrap_or_else(|e| e.into_inner());

@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 use crate::view::Framing;
 use rayon::prelude::*;
-use wide::i32x4;
+use wide::{f32x4, i32x4};
 
 pub mod scene;
 pub mod svg;
@@ -674,6 +674,8 @@ struct Band {
 }
 
 const NBUCKET: usize = 256;
+/// Entries of `Band::zmin` past the band's pixels, so that four can be read from any pixel.
+const ZPAD: usize = 3;
 
 thread_local! {
     /// Each worker thread reuses one set of band buffers across bands and pictures.
@@ -702,7 +704,7 @@ impl Band {
         self.depth.clear();
         self.depth.resize(n, f32::NEG_INFINITY);
         self.zmin.clear();
-        self.zmin.resize(w * rows, f32::NEG_INFINITY);
+        self.zmin.resize(w * rows + ZPAD, f32::NEG_INFINITY);
         // Colours need no clearing: a sample's colour is read only where its depth is set.
         self.color.resize(n, [0, 0, 0, 0]);
         self.heads.clear();
@@ -743,6 +745,36 @@ impl Band {
         }
     }
 
+    /// Whether a primitive whose nearest depth key is `kmax` may be visible in the pixels
+    /// `px0..=px1` × `py0..=py1` (clipped to the band): some pixel's farthest sample is not
+    /// nearer. Four pixels per compare (`zmin` has [`ZPAD`] entries past the band).
+    #[inline(always)]
+    fn may_show(&self, px0: i32, px1: i32, py0: i32, py1: i32, kmax: f32) -> bool {
+        let k = f32x4::splat(kmax);
+        let (c0, c1) = (px0 as usize, px1 as usize + 1);
+        // The lanes of the last four pixels of a row that lie in the box.
+        let last = (1u32 << ((c1 - c0 - 1) % 4 + 1)) - 1;
+        for py in py0 as usize..py1 as usize + 1 {
+            let row = (py - self.y0) * self.w;
+            let mut i = c0;
+            loop {
+                let z: [f32; 4] = self.zmin[row + i..row + i + 4].try_into().unwrap();
+                let hit = k.simd_ge(f32x4::new(z)).to_bitmask();
+                i += 4;
+                if i >= c1 {
+                    if hit & last != 0 {
+                        return true;
+                    }
+                    break;
+                }
+                if hit != 0 {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
     fn tri(&mut self, t: &Tri, opaque: bool) {
         // Early rejection first (most triangles of a deep scene end here): the pixels whose
         // samples (at 1/8..7/8 of a pixel) the box can contain are all covered by nearer samples.
@@ -757,21 +789,8 @@ impl Band {
             return;
         }
         let kmax = t.k[0].max(t.k[1]).max(t.k[2]);
-        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 {
-            let mut visible = false;
-            let (c0, c1) = (px0 as usize, px1 as usize + 1);
-            for py in py0 as usize..py1 as usize + 1 {
-                let row = (py - self.y0) * self.w;
-                for &z in &self.zmin[row + c0..row + c1] {
-                    visible |= kmax >= z;
-                }
-                if visible {
-                    break;
-                }
-            }
-            if !visible {
-                return;
-            }
+        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 && !self.may_show(px0, px1, py0, py1, kmax) {
+            return;
         }
         let (mut x, mut y, mut k) = (
             t.x.map(|v| v as i64),

@@ -486,6 +486,15 @@ struct Ctx<'a, T> {
     flip: bool,
 }
 
+/// A row of a contiguous volume along x and its four neighbours in y and z, with the
+/// central-difference reciprocals of its y and z.
+struct Rows<'a, T> {
+    c: &'a [T],
+    y: [&'a [T]; 2],
+    z: [&'a [T]; 2],
+    inv: [f64; 2],
+}
+
 /// One chunk's share of the mesh.
 #[derive(Default)]
 pub struct ChunkOut {
@@ -772,6 +781,18 @@ impl<T: Sample> Ctx<'_, T> {
         q[axis] += 1;
         let (g0, g1) = (self.grad(p), self.grad(q));
         let (r0, r1) = (self.r(p), self.r(q));
+        self.edge_point_from(axis, p, [g0, g1], [r0, r1])
+    }
+
+    /// [`Ctx::edge_point`] from the gradients and the values (less the level) at the ends.
+    #[inline(always)]
+    fn edge_point_from(
+        &self,
+        axis: usize,
+        p: [usize; 3],
+        [g0, g1]: [[f64; 3]; 2],
+        [r0, r1]: [f64; 2],
+    ) -> ([f64; 3], [f64; 3]) {
         let s = r0 / (r0 - r1);
         let at = |a: usize| {
             let x = self.g[a];
@@ -800,13 +821,6 @@ impl<T: Sample> Ctx<'_, T> {
     fn out(&self, v: [f64; 3]) -> [f32; 3] {
         let inv = self.inv_perm;
         [v[inv[0]] as f32, v[inv[1]] as f32, v[inv[2]] as f32]
-    }
-
-    /// Position and normal (output axis order) of the point on the edge from `p` along `axis`.
-    #[inline(always)]
-    fn edge_vertex(&self, axis: usize, p: [usize; 3]) -> ([f32; 3], [f32; 3]) {
-        let (pos, nrm) = self.edge_point(axis, p);
-        (self.out(pos), self.out(nrm))
     }
 
     /// The sign codes of plane `k` (bit 0: above the level, bit 1: valid) and per row its
@@ -917,17 +931,74 @@ impl<T: Sample> Ctx<'_, T> {
     /// Creates the vertices of the marked edges of one family (`axis`, from plane `k`), in
     /// rank order.
     fn emit(&self, ids: &EdgeIds, out: &mut ChunkOut, axis: usize, k: usize) {
-        let wpr = self.n[0].div_ceil(64);
+        let ni = self.n[0];
+        let wpr = ni.div_ceil(64);
+        // The last x (exclusive) whose edge's ends both have central differences in x.
+        let i_end = ni - 1 - usize::from(axis == 0);
+        let mut rows = (usize::MAX, None);
         for (wi, &word) in ids.bits.iter().enumerate() {
+            if word == 0 {
+                continue;
+            }
             let (j, i0) = (wi / wpr, (wi % wpr) * 64);
+            if rows.0 != j {
+                rows = (j, self.edge_rows(axis, j, k));
+            }
             let mut w = word;
             while w != 0 {
                 let t = w.trailing_zeros() as usize;
                 w &= w - 1;
-                let (pos, nrm) = self.edge_vertex(axis, [i0 + t, j, k]);
-                out.verts.push(pos);
-                out.norms.push(nrm);
+                let i = i0 + t;
+                let (pos, nrm) = match &rows.1 {
+                    Some(er) if i >= 1 && i < i_end => {
+                        let di = usize::from(axis == 0);
+                        let g0 = self.row_grad(&er[0], i, [i, j, k]);
+                        let mut q = [i, j, k];
+                        q[axis] += 1;
+                        let g1 = self.row_grad(&er[1], i + di, q);
+                        let r0 = er[0].c[i].to_f64() - self.level;
+                        let r1 = er[1].c[i + di].to_f64() - self.level;
+                        self.edge_point_from(axis, [i, j, k], [g0, g1], [r0, r1])
+                    }
+                    _ => self.edge_point(axis, [i, j, k]),
+                };
+                out.verts.push(self.out(pos));
+                out.norms.push(self.out(nrm));
             }
+        }
+    }
+
+    /// The rows around the two ends of the edges of row `(j, k)` along `axis` in a contiguous
+    /// volume, when both ends lie inside the grid in y and z (`None` otherwise).
+    #[inline]
+    fn edge_rows(&self, axis: usize, j: usize, k: usize) -> Option<[Rows<'_, T>; 2]> {
+        let (d, st) = self.fast?;
+        let [ni, nj, nk] = self.n;
+        let (jq, kq) = (j + usize::from(axis == 1), k + usize::from(axis == 2));
+        if st[0] != 1 || j == 0 || k == 0 || jq + 1 >= nj || kq + 1 >= nk {
+            return None;
+        }
+        let row = |j: usize, k: usize| &d[j * st[1] + k * st[2]..][..ni];
+        let rows = |j: usize, k: usize| Rows {
+            c: row(j, k),
+            y: [row(j - 1, k), row(j + 1, k)],
+            z: [row(j, k - 1), row(j, k + 1)],
+            inv: [self.inv2[1][j], self.inv2[2][k]],
+        };
+        Some([rows(j, k), rows(jq, kq)])
+    }
+
+    /// [`Ctx::grad`] at `p` = (`i`, the rows' y and z), read from the rows around it (the same
+    /// arithmetic, so the same bits).
+    #[inline(always)]
+    fn row_grad(&self, r: &Rows<'_, T>, i: usize, p: [usize; 3]) -> [f64; 3] {
+        let gx = (r.c[i + 1].to_f64() - r.c[i - 1].to_f64()) * self.inv2[0][i];
+        let gy = (r.y[1][i].to_f64() - r.y[0][i].to_f64()) * r.inv[0];
+        let gz = (r.z[1][i].to_f64() - r.z[0][i].to_f64()) * r.inv[1];
+        if gx.is_finite() && gy.is_finite() && gz.is_finite() {
+            [gx, gy, gz]
+        } else {
+            self.grad_slow(p, true)
         }
     }
 

@@ -6,7 +6,10 @@ its 2007 manual are aliases (the table ``ALIASES`` below is the one place they a
 
 from __future__ import annotations
 
-from . import datasets
+from . import (
+    _cpu,  # noqa: F401 - first: refuses a CPU the native code cannot run on
+    datasets,
+)
 from ._builders import parametric3d, surface_triangles
 from ._colors import (
     cm_colors,

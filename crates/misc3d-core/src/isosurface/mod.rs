@@ -27,6 +27,7 @@ pub(crate) mod table;
 use ndarray::{s, ArrayView3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use wide::u8x16;
 
 use crate::error::{Error, Result};
 
@@ -605,6 +606,9 @@ struct Scratch {
     z: EdgeIds,
     z_base: u32,
     cells: Vec<(usize, u8)>,
+    /// The 8-bit corner codes of a row of points of the four rows around a row of cells
+    /// (two bits per row: sign and validity), and 16 zeros past them (whole vector loads).
+    qrow: Vec<u8>,
     faces_per_slab: usize,
 }
 
@@ -619,6 +623,7 @@ impl Scratch {
             z: EdgeIds::default(),
             z_base: 0,
             cells: vec![],
+            qrow: vec![0; ni + 16],
             faces_per_slab: 0,
         }
     }
@@ -1084,47 +1089,37 @@ impl<T: Sample> Ctx<'_, T> {
                 if u.contains(&0) || (u[0] < 4 && u.iter().all(|&x| x == u[0])) {
                     continue;
                 }
-                let row = |sl: usize, jj: usize| &sc.signs[sl][jj * ni..(jj + 1) * ni];
+                let signs = &sc.signs;
+                let row = |sl: usize, jj: usize| &signs[sl][jj * ni..(jj + 1) * ni];
                 let (a, b, c, d) = (row(lo, j), row(lo, j + 1), row(hi, j), row(hi, j + 1));
-                let q = |i: usize| a[i] | (b[i] << 2) | (c[i] << 4) | (d[i] << 6);
-                // Eight cells at once: all 36 corners equal and valid (2: below, 3: above).
-                let flat8 = |r: &[u8], i: usize, v: u8| {
-                    let w: [u8; 8] = r[i..i + 8].try_into().expect("8 bytes");
-                    u64::from_ne_bytes(w) == u64::from(v) * 0x0101_0101_0101_0101 && r[i + 8] == v
-                };
-                let mut q1 = q(0);
+                // Per point of the row, the codes of its four rows (this loop vectorises).
+                let qrow = &mut sc.qrow;
+                for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+                    *q = a | (b << 2) | (c << 4) | (d << 6);
+                }
                 let mut cells = std::mem::take(&mut sc.cells);
                 cells.clear();
-                let mut i = 0;
-                while i + 1 < ni {
-                    if i + 9 <= ni {
-                        let v = a[i];
-                        if (v == 2 || v == 3)
-                            && flat8(a, i, v)
-                            && flat8(b, i, v)
-                            && flat8(c, i, v)
-                            && flat8(d, i, v)
-                        {
-                            i += 8;
-                            q1 = q(i);
-                            continue;
-                        }
+                // Sixteen cells at a time: a cell (its corners at points i and i + 1) counts
+                // when its eight corners are valid and neither all below nor all above.
+                let (k55, kaa, zero) = (u8x16::splat(0x55), u8x16::splat(0xAA), u8x16::splat(0));
+                let load = |i: usize| u8x16::from(<[u8; 16]>::try_from(&qrow[i..i + 16]).unwrap());
+                let mut base = 0;
+                while base + 1 < ni {
+                    let (q0, q1) = (load(base), load(base + 1));
+                    let both = q0 & q1;
+                    let valid = (both & kaa).simd_eq(kaa).to_bitmask();
+                    let below = ((q0 | q1) & k55).simd_eq(zero).to_bitmask();
+                    let above = (both & k55).simd_eq(k55).to_bitmask();
+                    let mut m = valid & !(below | above);
+                    if ni - 1 - base < 16 {
+                        m &= (1 << (ni - 1 - base)) - 1;
                     }
-                    let q0 = q1;
-                    q1 = q(i + 1);
-                    i += 1;
-                    let i = i - 1;
-                    if q0 == q1 && (q0 == 0xAA || q0 == 0xFF) {
-                        continue;
+                    while m != 0 {
+                        let i = base + m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        cells.push((i, (qrow[i] & 0x55) | ((qrow[i + 1] & 0x55) << 1)));
                     }
-                    if q0 & q1 & 0xAA != 0xAA {
-                        continue;
-                    }
-                    let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
-                    if case == 0 || case == 0xFF {
-                        continue;
-                    }
-                    cells.push((i, case));
+                    base += 16;
                 }
                 for &(i, case) in &cells {
                     self.cell(tb, sc, &mut out, [i, j, k], case);

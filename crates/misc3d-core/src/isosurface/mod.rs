@@ -639,12 +639,6 @@ fn cell_valid(lo: &[u8], hi: &[u8], ni: usize, i: usize, j: usize) -> bool {
         .all(|s| at(s, i, j) && at(s, i + 1, j) && at(s, i, j + 1) && at(s, i + 1, j + 1))
 }
 
-/// Bit 0 of each of the eight bytes of `v` (the others zero), gathered into the low byte.
-#[inline(always)]
-fn gather_bits(v: u64) -> u64 {
-    v.wrapping_mul(0x0102_0408_1020_4080) >> 56
-}
-
 /// Marks, row by row, the edges from point `(i, j)` of plane `a` to the point `off` codes
 /// further in plane `b` (x edges: `a == b`, `off == 1`; y edges: `off == ni`; z edges: the
 /// next plane, `off == 0`) whose ends are valid and on opposite sides of the level. Rows with
@@ -663,7 +657,7 @@ fn mark_edges(
     uniform: impl Fn(usize) -> bool,
     used: impl Fn(usize, usize) -> bool,
 ) {
-    const LOW: u64 = 0x0101_0101_0101_0101;
+    let (one, two, three) = (u8x16::splat(1), u8x16::splat(2), u8x16::splat(3));
     let wpr = ni.div_ceil(64);
     ids.bits.clear();
     ids.bits.resize(wpr * rows.max(1), 0);
@@ -678,16 +672,17 @@ fn mark_edges(
         let words = &mut ids.bits[j * wpr..(j + 1) * wpr];
         for (word, (ca, cb)) in words.iter_mut().zip(ra.chunks(64).zip(rb.chunks(64))) {
             let mut w = 0u64;
-            let (xa, ya) = (ca.chunks_exact(8), cb.chunks_exact(8));
-            let (ra8, rb8) = (xa.remainder(), ya.remainder());
-            for (t, (x8, y8)) in xa.zip(ya).enumerate() {
-                let x = u64::from_le_bytes(x8.try_into().expect("8 bytes"));
-                let y = u64::from_le_bytes(y8.try_into().expect("8 bytes"));
+            let (xa, ya) = (ca.chunks_exact(16), cb.chunks_exact(16));
+            let (rest_a, rest_b) = (xa.remainder(), ya.remainder());
+            for (t, (x16, y16)) in xa.zip(ya).enumerate() {
+                let x = u8x16::from(<[u8; 16]>::try_from(x16).expect("16 bytes"));
+                let y = u8x16::from(<[u8; 16]>::try_from(y16).expect("16 bytes"));
                 // Per byte: bit 0 differs and bit 1 (valid) set in both.
-                w |= gather_bits((x ^ y) & ((x & y) >> 1) & LOW) << (8 * t);
+                let v = ((x ^ y) & one) | (x & y & two);
+                w |= u64::from(v.simd_eq(three).to_bitmask()) << (16 * t);
             }
-            let t0 = ca.len() - ra8.len();
-            for (t, (&x, &y)) in ra8.iter().zip(rb8).enumerate() {
+            let t0 = ca.len() - rest_a.len();
+            for (t, (&x, &y)) in rest_a.iter().zip(rest_b).enumerate() {
                 w |= u64::from((x ^ y) & ((x & y) >> 1) & 1) << (t0 + t);
             }
             *word = w;

@@ -1178,10 +1178,8 @@ impl<T: Sample> Ctx<'_, T> {
             }
         }
         let mut ext = [0u32; 32];
-        for (x, m) in tb.extras[v.ext0 as usize..(v.ext0 + v.next) as usize]
-            .iter()
-            .enumerate()
-        {
+        let ext0 = v.ext0 as usize;
+        for (x, m) in tb.extras[ext0..ext0 + v.next as usize].iter().enumerate() {
             let (mut ps, mut ns, mut cnt) = ([0.0f64; 3], [0.0f64; 3], 0.0);
             let mut first = None;
             for e in 0..12 {
@@ -1217,13 +1215,14 @@ impl<T: Sample> Ctx<'_, T> {
         // This cell's edge vertices: base + rank among the marked edges of their family.
         let wpr = self.n[0].div_ceil(64);
         let mut local = [NONE; 12];
-        let mut vertex = |id: u8| {
-            if id >= 12 || local[id as usize] != NONE {
-                return;
-            }
-            let (axis, q) = edge_origin(id as usize, p);
+        // Each edge the triangles use, once (the variant's mask).
+        let mut used = v.used;
+        while used != 0 {
+            let e = used.trailing_zeros() as usize;
+            used &= used - 1;
+            let (axis, q) = edge_origin(e, p);
             let (w, b) = (q[1] * wpr + q[0] / 64, q[0] % 64);
-            local[id as usize] = if axis == 2 {
+            local[e] = if axis == 2 {
                 debug_assert!(sc.z.bits[w] >> b & 1 == 1, "unmarked z edge {q:?}");
                 sc.z_base + sc.z.rank(w, b)
             } else {
@@ -1237,11 +1236,8 @@ impl<T: Sample> Ctx<'_, T> {
                     pl.base + r
                 }
             };
-        };
-        let ts = &tb.tris[v.tri0 as usize..(v.tri0 + v.ntri) as usize];
-        for &id in ts.as_flattened() {
-            vertex(id);
         }
+        let ts = &tb.tris[v.tri0 as usize..v.tri0 as usize + v.ntri as usize];
         let id = |i: u8| {
             if i >= 12 {
                 ext[(i - 12) as usize]

@@ -126,12 +126,14 @@ pub(crate) fn ambiguous_faces(signs: u8) -> u8 {
 pub(crate) struct Variant {
     /// First triangle in [`Tables::tris`].
     pub tri0: u32,
-    /// Number of triangles.
-    pub ntri: u32,
     /// First extra vertex in [`Tables::extras`].
-    pub ext0: u32,
+    pub ext0: u16,
+    /// The edges (bits 0..12) that the triangles use.
+    pub used: u16,
+    /// Number of triangles.
+    pub ntri: u8,
     /// Number of extra (centroid) vertices; their ids are `12..12 + next`.
-    pub next: u32,
+    pub next: u8,
 }
 
 /// An interior-test candidate: if corners `c1` and `c2` (same sign `sigma`, different regions
@@ -510,11 +512,17 @@ fn build() -> Tables {
                         _ => cap(l, &mut tris, &mut extras, ext0),
                     }
                 }
+                let used = tris[tri0..]
+                    .as_flattened()
+                    .iter()
+                    .filter(|&&id| id < 12)
+                    .fold(0u16, |m, &id| m | 1 << id);
                 Variant {
                     tri0: tri0 as u32,
-                    ntri: (tris.len() - tri0) as u32,
-                    ext0: ext0 as u32,
-                    next: (extras.len() - ext0) as u32,
+                    ext0: u16::try_from(ext0).expect("extra vertices fit u16"),
+                    used,
+                    ntri: u8::try_from(tris.len() - tri0).expect("triangles per cell fit u8"),
+                    next: u8::try_from(extras.len() - ext0).expect("extras per cell fit u8"),
                 }
             };
             c.variants.push(variant(None));

@@ -1159,7 +1159,8 @@ impl<T: Sample> Ctx<'_, T> {
             }
         }
         let key = case as usize * 64 + fb as usize;
-        let (mut v, test) = tb.hot[key];
+        let mut v = tb.hot[key];
+        let test = v.test;
         if test {
             let cfg = &tb.cfg[key];
             if am == 0 {

@@ -134,7 +134,12 @@ pub(crate) struct Variant {
     pub ntri: u8,
     /// Number of extra (centroid) vertices; their ids are `12..12 + next`.
     pub next: u8,
+    /// In [`Tables::hot`]: whether the key's configuration needs an interior test.
+    pub test: bool,
 }
+
+// The hot table's entry stays small (it is read once per cell).
+const _: () = assert!(std::mem::size_of::<Variant>() == 12);
 
 /// An interior-test candidate: if corners `c1` and `c2` (same sign `sigma`, different regions
 /// on the cube's surface) are connected through the cell, use variant `variant`.
@@ -164,9 +169,9 @@ pub(crate) struct Tables {
     pub amb: [u8; 256],
     /// The configurations (unused keys hold an empty default).
     pub cfg: Vec<Config>,
-    /// Per key: the capped variant and whether an interior test is needed (the hot loop reads
-    /// only this compact array for the common cells).
-    pub hot: Vec<(Variant, bool)>,
+    /// Per key: the capped variant, marked when an interior test is needed (the hot loop reads
+    /// only this compact array, 12 bytes per key, for the common cells).
+    pub hot: Vec<Variant>,
     /// Triangles: vertex ids `0..12` are edges, `12..` extra vertices of the variant.
     pub tris: Vec<[u8; 3]>,
     /// Extra vertices: the mask of the edges whose points they average.
@@ -523,6 +528,7 @@ fn build() -> Tables {
                     used,
                     ntri: u8::try_from(tris.len() - tri0).expect("triangles per cell fit u8"),
                     next: u8::try_from(extras.len() - ext0).expect("extras per cell fit u8"),
+                    test: false,
                 }
             };
             c.variants.push(variant(None));
@@ -534,11 +540,9 @@ fn build() -> Tables {
     }
     let hot = cfg
         .iter()
-        .map(|c| {
-            (
-                c.variants.first().copied().unwrap_or_default(),
-                !c.cands.is_empty(),
-            )
+        .map(|c| Variant {
+            test: !c.cands.is_empty(),
+            ..c.variants.first().copied().unwrap_or_default()
         })
         .collect();
     Tables {

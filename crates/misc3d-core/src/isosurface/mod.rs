@@ -27,7 +27,7 @@ pub(crate) mod table;
 use ndarray::{s, ArrayView3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
-use wide::u8x16;
+use wide::{f32x4, i16x8, i32x4, u8x16};
 
 use crate::error::{Error, Result};
 
@@ -79,7 +79,27 @@ impl Sample for f32 {
         if f64::from(a) > level {
             a = a.next_down();
         }
-        for (o, &v) in out.iter_mut().zip(row) {
+        // Sixteen at a time: the codes `2 * (not NaN) + (above)` formed in 32-bit lanes from
+        // the comparison masks, then narrowed to bytes with two packs.
+        let n = out.len().min(row.len());
+        let whole = n - n % 16;
+        let (av, two) = (f32x4::splat(a), i32x4::splat(2));
+        let code = |v: &[f32]| -> i32x4 {
+            let x = f32x4::from(<[f32; 4]>::try_from(v).expect("4 values"));
+            let above: i32x4 = wide::bytemuck::cast(x.simd_gt(av));
+            let valid: i32x4 = wide::bytemuck::cast(x.simd_eq(x));
+            (valid & two) - above
+        };
+        for (o, v) in out[..whole]
+            .chunks_exact_mut(16)
+            .zip(row[..whole].chunks_exact(16))
+        {
+            let c: [i32x4; 4] = std::array::from_fn(|q| code(&v[4 * q..4 * q + 4]));
+            let lo = i16x8::from_i32x8_saturate(wide::bytemuck::cast([c[0], c[1]]));
+            let hi = i16x8::from_i32x8_saturate(wide::bytemuck::cast([c[2], c[3]]));
+            o.copy_from_slice(&u8x16::narrow_i16x8(lo, hi).to_array());
+        }
+        for (o, &v) in out[whole..n].iter_mut().zip(&row[whole..n]) {
             *o = (v > a) as u8 | ((!v.is_nan() as u8) << 1);
         }
     }
@@ -1335,10 +1355,14 @@ mod tests {
                 row.push(v);
             }
         }
-        for &l in &levels {
-            let mut out = vec![0u8; row.len()];
-            f32::codes(&row, l, &mut out);
-            assert_eq!(out, wide(&row, l), "level {l}");
+        // Every value in every lane of the 16-wide path and in its scalar tail.
+        for shift in 0..16 {
+            row.rotate_left(1);
+            for &l in &levels {
+                let mut out = vec![0u8; row.len()];
+                f32::codes(&row, l, &mut out);
+                assert_eq!(out, wide(&row, l), "level {l}, shift {shift}");
+            }
         }
     }
 }

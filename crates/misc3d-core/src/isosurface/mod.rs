@@ -701,9 +701,16 @@ fn mark_edges(
                 let v = ((x ^ y) & one) | (x & y & two);
                 w |= u64::from(v.simd_eq(three).to_bitmask()) << (16 * t);
             }
-            let t0 = ca.len() - rest_a.len();
-            for (t, (&x, &y)) in rest_a.iter().zip(rest_b).enumerate() {
-                w |= u64::from((x ^ y) & ((x & y) >> 1) & 1) << (t0 + t);
+            if !rest_a.is_empty() {
+                // The last (< 16) edges of the row, zero-padded (zeros mark no edge).
+                let pad = |r: &[u8]| {
+                    let mut p = [0u8; 16];
+                    p[..r.len()].copy_from_slice(r);
+                    u8x16::from(p)
+                };
+                let (x, y) = (pad(rest_a), pad(rest_b));
+                let v = ((x ^ y) & one) | (x & y & two);
+                w |= u64::from(v.simd_eq(three).to_bitmask()) << (ca.len() - rest_a.len());
             }
             *word = w;
         }

@@ -612,6 +612,57 @@ struct PlaneIds {
     base: u32,
 }
 
+/// The vertex ids of a slab's edges, in five families: the x and y edges of its lower plane,
+/// those of its upper plane, and its z edges. A marked edge's id is `start[f]` plus its rank
+/// in its family (`start` is `FOREIGN | …` for a plane of the next chunk).
+struct SlabIds<'a> {
+    fam: [&'a EdgeIds; 5],
+    start: [u32; 5],
+    /// Words per row of an [`EdgeIds`].
+    wpr: usize,
+}
+
+/// Per cell edge (misc3d33's numbering, see [`edge_origin`]): its family in [`SlabIds`] and
+/// the offsets of its origin from the cell's in x and y.
+const EDGE_FAM: [(u8, u8, u8); 12] = [
+    (0, 0, 0),
+    (0, 0, 1),
+    (2, 0, 0),
+    (2, 0, 1),
+    (1, 0, 0),
+    (1, 1, 0),
+    (3, 0, 0),
+    (3, 1, 0),
+    (4, 0, 0),
+    (4, 1, 0),
+    (4, 0, 1),
+    (4, 1, 1),
+];
+
+impl<'a> SlabIds<'a> {
+    fn new(sc: &'a Scratch, k: usize, wpr: usize) -> Self {
+        let (lo, hi) = (&sc.planes[k & 1], &sc.planes[(k + 1) & 1]);
+        // FOREIGN + r == FOREIGN | r: ranks stay below 2^31.
+        let y0 = |pl: &PlaneIds| pl.base + pl.x.count;
+        SlabIds {
+            fam: [&lo.x, &lo.y, &hi.x, &hi.y, &sc.z],
+            start: [lo.base, y0(lo), hi.base, y0(hi), sc.z_base],
+            wpr,
+        }
+    }
+
+    /// The id of cell edge `e` of the cell at `(i, j)`.
+    #[inline(always)]
+    fn id(&self, e: usize, i: usize, j: usize) -> u32 {
+        let (f, di, dj) = EDGE_FAM[e];
+        let (x, y) = (i + di as usize, j + dj as usize);
+        let (w, b) = (y * self.wpr + x / 64, x % 64);
+        let fam = self.fam[f as usize];
+        debug_assert!(fam.bits[w] >> b & 1 == 1, "unmarked edge {e} at ({i}, {j})");
+        self.start[f as usize] + fam.rank(w, b)
+    }
+}
+
 /// Per-worker scratch, reused across chunks.
 struct Scratch {
     /// Sign codes of three planes (slot = plane % 3: the slab's two and the next one, read
@@ -1085,6 +1136,7 @@ impl<T: Sample> Ctx<'_, T> {
         self.mark_plane(sc, k0);
         sc.planes[k0 & 1].base = self.emit_plane(sc, &mut out, k0);
         let tb = table::tables();
+        let wpr = ni.div_ceil(64);
         for k in k0..k1 {
             if k + 2 < nk {
                 let sl = (k + 2) % 3;
@@ -1143,8 +1195,9 @@ impl<T: Sample> Ctx<'_, T> {
                     }
                     base += 16;
                 }
+                let ids = SlabIds::new(sc, k, wpr);
                 for &(i, case) in &cells {
-                    self.cell(tb, sc, &mut out, [i, j, k], case);
+                    self.cell(tb, &ids, &mut out, [i, j, k], case);
                 }
                 sc.cells = cells;
             }
@@ -1157,7 +1210,7 @@ impl<T: Sample> Ctx<'_, T> {
     fn cell(
         &self,
         tb: &table::Tables,
-        sc: &mut Scratch,
+        ids: &SlabIds<'_>,
         out: &mut ChunkOut,
         p: [usize; 3],
         case: u8,
@@ -1240,30 +1293,13 @@ impl<T: Sample> Ctx<'_, T> {
             out.norms.push(self.out(ns.map(|c| c / len)));
             ext[x] = (out.verts.len() - 1) as u32;
         }
-        // This cell's edge vertices: base + rank among the marked edges of their family.
-        let wpr = self.n[0].div_ceil(64);
+        // This cell's edge vertices: each edge the triangles use, once (the variant's mask).
         let mut local = [NONE; 12];
-        // Each edge the triangles use, once (the variant's mask).
         let mut used = v.used;
         while used != 0 {
             let e = used.trailing_zeros() as usize;
             used &= used - 1;
-            let (axis, q) = edge_origin(e, p);
-            let (w, b) = (q[1] * wpr + q[0] / 64, q[0] % 64);
-            local[e] = if axis == 2 {
-                debug_assert!(sc.z.bits[w] >> b & 1 == 1, "unmarked z edge {q:?}");
-                sc.z_base + sc.z.rank(w, b)
-            } else {
-                let pl = &sc.planes[q[2] & 1];
-                let fam = if axis == 0 { &pl.x } else { &pl.y };
-                debug_assert!(fam.bits[w] >> b & 1 == 1, "unmarked edge {axis} {q:?}");
-                let r = fam.rank(w, b) + if axis == 0 { 0 } else { pl.x.count };
-                if pl.base == FOREIGN {
-                    FOREIGN | r
-                } else {
-                    pl.base + r
-                }
-            };
+            local[e] = ids.id(e, i, j);
         }
         let ts = &tb.tris[v.tri0 as usize..v.tri0 as usize + v.ntri as usize];
         let id = |i: u8| {

@@ -622,8 +622,8 @@ struct SlabIds<'a> {
     wpr: usize,
 }
 
-/// Per cell edge (misc3d33's numbering, see [`edge_origin`]): its family in [`SlabIds`] and
-/// the offsets of its origin from the cell's in x and y.
+/// Per cell edge (numbered as in [`edge_origin`]): its family in [`SlabIds`] and the offsets
+/// of its origin from the cell's in x and y.
 const EDGE_FAM: [(u8, u8, u8); 12] = [
     (0, 0, 0),
     (0, 0, 1),
@@ -1013,35 +1013,34 @@ impl<T: Sample> Ctx<'_, T> {
         let wpr = ni.div_ceil(64);
         // The last x (exclusive) whose edge's ends both have central differences in x.
         let i_end = ni - 1 - usize::from(axis == 0);
-        let mut rows = (usize::MAX, None);
-        for (wi, &word) in ids.bits.iter().enumerate() {
-            if word == 0 {
+        for (j, words) in ids.bits.chunks_exact(wpr).enumerate() {
+            if words.iter().all(|&w| w == 0) {
                 continue;
             }
-            let (j, i0) = (wi / wpr, (wi % wpr) * 64);
-            if rows.0 != j {
-                rows = (j, self.edge_rows(axis, j, k));
-            }
-            let mut w = word;
-            while w != 0 {
-                let t = w.trailing_zeros() as usize;
-                w &= w - 1;
-                let i = i0 + t;
-                let (pos, nrm) = match &rows.1 {
-                    Some(er) if i >= 1 && i < i_end => {
-                        let di = usize::from(axis == 0);
-                        let g0 = self.row_grad(&er[0], i, [i, j, k]);
-                        let mut q = [i, j, k];
-                        q[axis] += 1;
-                        let g1 = self.row_grad(&er[1], i + di, q);
-                        let r0 = er[0].c[i].to_f64() - self.level;
-                        let r1 = er[1].c[i + di].to_f64() - self.level;
-                        self.edge_point_from(axis, [i, j, k], [g0, g1], [r0, r1])
-                    }
-                    _ => self.edge_point(axis, [i, j, k]),
-                };
-                out.verts.push(self.out(pos));
-                out.norms.push(self.out(nrm));
+            let rows = self.edge_rows(axis, j, k);
+            for (wx, &word) in words.iter().enumerate() {
+                let i0 = wx * 64;
+                let mut w = word;
+                while w != 0 {
+                    let t = w.trailing_zeros() as usize;
+                    w &= w - 1;
+                    let i = i0 + t;
+                    let (pos, nrm) = match &rows {
+                        Some(er) if i >= 1 && i < i_end => {
+                            let di = usize::from(axis == 0);
+                            let g0 = self.row_grad(&er[0], i, [i, j, k]);
+                            let mut q = [i, j, k];
+                            q[axis] += 1;
+                            let g1 = self.row_grad(&er[1], i + di, q);
+                            let r0 = er[0].c[i].to_f64() - self.level;
+                            let r1 = er[1].c[i + di].to_f64() - self.level;
+                            self.edge_point_from(axis, [i, j, k], [g0, g1], [r0, r1])
+                        }
+                        _ => self.edge_point(axis, [i, j, k]),
+                    };
+                    out.verts.push(self.out(pos));
+                    out.norms.push(self.out(nrm));
+                }
             }
         }
     }

@@ -2,11 +2,11 @@
 
 use misc3d_core::isosurface::{contour_parts, Contoured};
 use misc3d_core::IsoMesh;
-use numpy::ndarray::Array2;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
+use crate::convert::{faces_to_array, to_array3};
 use crate::errors::run_released;
 
 type MeshArrays<'py> = (
@@ -54,7 +54,7 @@ fn contour3d_mesh<'py>(
 /// filled without the GIL.
 fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
     if let Contoured::Mesh(mesh) = parts {
-        return Ok(owned(py, mesh));
+        return owned(py, mesh);
     }
     let (nv, nf) = parts.counts();
     let vertices = PyArray2::<f32>::zeros(py, [nv, 3], false);
@@ -74,28 +74,13 @@ fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
     Ok((vertices, normals, faces))
 }
 
-/// Hands the mesh's own buffers to numpy.
-fn owned(py: Python<'_>, mesh: IsoMesh) -> MeshArrays<'_> {
-    fn rows<T: bytemuck::Pod, U: bytemuck::Pod + numpy::Element>(
-        py: Python<'_>,
-        v: Vec<[T; 3]>,
-    ) -> Bound<'_, PyArray2<U>> {
-        let n = v.len();
-        // Same alignment and size in bytes: `cast_vec` keeps the allocation.
-        let flat: Vec<U> = bytemuck::allocation::cast_vec(v);
-        let a = Array2::from_shape_vec((n, 3), flat).expect("3 values per row");
-        PyArray2::from_owned_array(py, a)
-    }
-    let IsoMesh {
-        vertices,
-        normals,
-        faces,
-    } = mesh;
-    (
-        rows::<f32, f32>(py, vertices),
-        rows::<f32, f32>(py, normals),
-        rows::<u32, i32>(py, faces),
-    )
+/// Hands the mesh's own buffers to numpy (no copy).
+fn owned(py: Python<'_>, mesh: IsoMesh) -> PyResult<MeshArrays<'_>> {
+    Ok((
+        to_array3(py, mesh.vertices)?,
+        to_array3(py, mesh.normals)?,
+        faces_to_array(py, mesh.faces)?,
+    ))
 }
 
 /// Sets the size of chunk outputs (bytes) past which the kernel gathers a mesh into its own

@@ -622,22 +622,20 @@ struct SlabIds<'a> {
     wpr: usize,
 }
 
-/// Per cell edge (numbered as in [`edge_origin`]): its family in [`SlabIds`] and the offsets
-/// of its origin from the cell's in x and y.
-const EDGE_FAM: [(u8, u8, u8); 12] = [
-    (0, 0, 0),
-    (0, 0, 1),
-    (2, 0, 0),
-    (2, 0, 1),
-    (1, 0, 0),
-    (1, 1, 0),
-    (3, 0, 0),
-    (3, 1, 0),
-    (4, 0, 0),
-    (4, 1, 0),
-    (4, 0, 1),
-    (4, 1, 1),
-];
+/// Per cell edge: its family in [`SlabIds`] and the offsets of its origin from the cell's in
+/// x and y, from [`edge_origin`].
+const EDGE_FAM: [(u8, u8, u8); 12] = {
+    let mut t = [(0, 0, 0); 12];
+    let mut e = 0;
+    while e < 12 {
+        let (axis, q) = edge_origin(e, [0, 0, 0]);
+        // x and y edges of the lower (q[2] == 0) or upper plane, or the slab's z edges.
+        let f = if axis == 2 { 4 } else { axis + 2 * q[2] };
+        t[e] = (f as u8, q[0] as u8, q[1] as u8);
+        e += 1;
+    }
+    t
+};
 
 impl<'a> SlabIds<'a> {
     fn new(sc: &'a Scratch, k: usize, wpr: usize) -> Self {
@@ -728,7 +726,15 @@ fn mark_edges(
     uniform: impl Fn(usize) -> bool,
     used: impl Fn(usize, usize) -> bool,
 ) {
+    // Per byte of 16 edges' end codes: bit 0 differs and bit 1 (valid) set in both.
     let (one, two, three) = (u8x16::splat(1), u8x16::splat(2), u8x16::splat(3));
+    let crossing = |x: u8x16, y: u8x16| {
+        u64::from(
+            (((x ^ y) & one) | (x & y & two))
+                .simd_eq(three)
+                .to_bitmask(),
+        )
+    };
     let wpr = ni.div_ceil(64);
     ids.bits.clear();
     ids.bits.resize(wpr * rows.max(1), 0);
@@ -748,9 +754,7 @@ fn mark_edges(
             for (t, (x16, y16)) in xa.zip(ya).enumerate() {
                 let x = u8x16::from(<[u8; 16]>::try_from(x16).expect("16 bytes"));
                 let y = u8x16::from(<[u8; 16]>::try_from(y16).expect("16 bytes"));
-                // Per byte: bit 0 differs and bit 1 (valid) set in both.
-                let v = ((x ^ y) & one) | (x & y & two);
-                w |= u64::from(v.simd_eq(three).to_bitmask()) << (16 * t);
+                w |= crossing(x, y) << (16 * t);
             }
             if !rest_a.is_empty() {
                 // The last (< 16) edges of the row, zero-padded (zeros mark no edge).
@@ -759,9 +763,7 @@ fn mark_edges(
                     p[..r.len()].copy_from_slice(r);
                     u8x16::from(p)
                 };
-                let (x, y) = (pad(rest_a), pad(rest_b));
-                let v = ((x ^ y) & one) | (x & y & two);
-                w |= u64::from(v.simd_eq(three).to_bitmask()) << (ca.len() - rest_a.len());
+                w |= crossing(pad(rest_a), pad(rest_b)) << (ca.len() - rest_a.len());
             }
             *word = w;
         }
@@ -1011,8 +1013,10 @@ impl<T: Sample> Ctx<'_, T> {
     fn emit(&self, ids: &EdgeIds, out: &mut ChunkOut, axis: usize, k: usize) {
         let ni = self.n[0];
         let wpr = ni.div_ceil(64);
-        // The last x (exclusive) whose edge's ends both have central differences in x.
-        let i_end = ni - 1 - usize::from(axis == 0);
+        // The far end's offset in x, and the last x (exclusive) whose edge's ends both have
+        // central differences in x.
+        let di = usize::from(axis == 0);
+        let i_end = ni - 1 - di;
         for (j, words) in ids.bits.chunks_exact(wpr).enumerate() {
             if words.iter().all(|&w| w == 0) {
                 continue;
@@ -1027,7 +1031,6 @@ impl<T: Sample> Ctx<'_, T> {
                     let i = i0 + t;
                     let (pos, nrm) = match &rows {
                         Some(er) if i >= 1 && i < i_end => {
-                            let di = usize::from(axis == 0);
                             let g0 = self.row_grad(&er[0], i, [i, j, k]);
                             let mut q = [i, j, k];
                             q[axis] += 1;
@@ -1152,6 +1155,10 @@ impl<T: Sample> Ctx<'_, T> {
                 FOREIGN
             };
             let (lo, hi) = (k % 3, (k + 1) % 3);
+            // The row buffers leave the scratch for the slab, which the cells then only read.
+            let (mut qrow, mut cells) =
+                (std::mem::take(&mut sc.qrow), std::mem::take(&mut sc.cells));
+            let ids = SlabIds::new(sc, k, wpr);
             for j in 0..nj - 1 {
                 let u = [
                     sc.uni[lo][j],
@@ -1166,11 +1173,9 @@ impl<T: Sample> Ctx<'_, T> {
                 let row = |sl: usize, jj: usize| &signs[sl][jj * ni..(jj + 1) * ni];
                 let (a, b, c, d) = (row(lo, j), row(lo, j + 1), row(hi, j), row(hi, j + 1));
                 // Per point of the row, the codes of its four rows (this loop vectorises).
-                let qrow = &mut sc.qrow;
                 for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
                     *q = a | (b << 2) | (c << 4) | (d << 6);
                 }
-                let mut cells = std::mem::take(&mut sc.cells);
                 cells.clear();
                 // Sixteen cells at a time: a cell (its corners at points i and i + 1) counts
                 // when its eight corners are valid and neither all below nor all above.
@@ -1194,12 +1199,11 @@ impl<T: Sample> Ctx<'_, T> {
                     }
                     base += 16;
                 }
-                let ids = SlabIds::new(sc, k, wpr);
                 for &(i, case) in &cells {
                     self.cell(tb, &ids, &mut out, [i, j, k], case);
                 }
-                sc.cells = cells;
             }
+            (sc.qrow, sc.cells) = (qrow, cells);
         }
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
         out
@@ -1239,8 +1243,7 @@ impl<T: Sample> Ctx<'_, T> {
         }
         let key = case as usize * 64 + fb as usize;
         let mut v = tb.hot[key];
-        let test = v.test;
-        if test {
+        if v.test {
             let cfg = &tb.cfg[key];
             if am == 0 {
                 for (c, rc) in r.iter_mut().enumerate() {
@@ -1322,7 +1325,7 @@ impl<T: Sample> Ctx<'_, T> {
 
 /// The grid point an edge starts from, and its axis.
 #[inline]
-fn edge_origin(e: usize, p: [usize; 3]) -> (usize, [usize; 3]) {
+const fn edge_origin(e: usize, p: [usize; 3]) -> (usize, [usize; 3]) {
     let axis = e / 4;
     let (b0, b1) = (e & 1, (e >> 1) & 1);
     let [i, j, k] = p;

@@ -1,5 +1,6 @@
 //! Times the MC33 kernel alone on raw float32 C-order cubes:
-//! `cargo run --release --example mc_kernel -- FILE.f32 N LEVEL [REPEATS]`.
+//! `cargo run --release --example mc_kernel -- FILE.f32 N LEVEL [REPEATS]` (with `MC_HASH=1`
+//! it also prints a hash of the mesh's bits).
 
 use std::time::Instant;
 
@@ -24,15 +25,32 @@ fn main() {
     let g: Vec<f64> = (0..n).map(|i| i as f64).collect();
     let mut times = vec![];
     let mut tris = 0;
+    let mut hash = 0u64;
+    let want_hash = std::env::var_os("MC_HASH").is_some();
     for _ in 0..reps {
         let t = Instant::now();
         let m = contour(vol, level, [&g, &g, &g], None).expect("contour");
         times.push(t.elapsed().as_secs_f64() * 1e3);
         tris = m.faces.len();
+        if !want_hash {
+            continue;
+        }
+        // FNV-1a over the faces' and vertices' bits (`MC_HASH=1`): whether two builds make
+        // the same mesh.
+        let words = m.faces.iter().flatten().copied();
+        let bits = m
+            .vertices
+            .iter()
+            .chain(&m.normals)
+            .flatten()
+            .map(|v| v.to_bits());
+        hash = words.chain(bits).fold(0xcbf2_9ce4_8422_2325, |h, w| {
+            (h ^ u64::from(w)).wrapping_mul(0x0100_0000_01b3)
+        });
     }
     times.sort_by(|x, y| x.total_cmp(y));
     println!(
-        "{}: {} triangles, median {:.1} ms, min {:.1} ms",
+        "{}: {} triangles (mesh hash {hash:016x}), median {:.1} ms, min {:.1} ms",
         a[1],
         tris,
         times[times.len() / 2],

@@ -226,6 +226,9 @@ pub fn contour_parts<T: Sample>(
         n: perm.map(|a| dims[a]),
         level,
         flip: !odd.is_multiple_of(2),
+        coff: fast.map_or([0; 8], |(_, st)| {
+            std::array::from_fn(|c| (c & 1) * st[0] + (c >> 1 & 1) * st[1] + (c >> 2 & 1) * st[2])
+        }),
     };
     Ok(ctx.run())
 }
@@ -505,6 +508,9 @@ struct Ctx<'a, T> {
     n: [usize; 3],
     level: f64,
     flip: bool,
+    /// With `fast`: the offsets of a cell's eight corners from its origin (corner `c` at
+    /// `+ (c & 1, c >> 1 & 1, c >> 2 & 1)`).
+    coff: [usize; 8],
 }
 
 /// A row of a contiguous volume along x and its four neighbours in y and z, with the
@@ -789,6 +795,21 @@ impl<T: Sample> Ctx<'_, T> {
         match self.fast {
             Some((d, st)) => d[p[0] * st[0] + p[1] * st[1] + p[2] * st[2]].to_f64() - self.level,
             None => self.v[p].to_f64() - self.level,
+        }
+    }
+
+    /// The values (less the level) at the eight corners of the cell at `p`.
+    #[inline(always)]
+    fn corners(&self, p: [usize; 3]) -> [f64; 8] {
+        match self.fast {
+            Some((d, st)) => {
+                let b = p[0] * st[0] + p[1] * st[1] + p[2] * st[2];
+                let c = &d[b..=b + self.coff[7]];
+                self.coff.map(|o| c[o].to_f64() - self.level)
+            }
+            None => std::array::from_fn(|c| {
+                self.r([p[0] + (c & 1), p[1] + (c >> 1 & 1), p[2] + (c >> 2 & 1)])
+            }),
         }
     }
 
@@ -1218,37 +1239,29 @@ impl<T: Sample> Ctx<'_, T> {
         p: [usize; 3],
         case: u8,
     ) {
-        let [i, j, k] = p;
-        let corner = |c: usize| [i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)];
+        let [i, j, _] = p;
         let am = tb.amb[case as usize];
+        // The corner values, and the asymptotic decider on the ambiguous faces, branch-free
+        // (on noisy data which faces are ambiguous is a coin toss): bit f when the face's
+        // positive diagonal's product exceeds the other's (ties count as separated).
         let mut r = [0.0f64; 8];
         let mut fb = 0u8;
         if am != 0 {
-            for (c, rc) in r.iter_mut().enumerate() {
-                *rc = self.r(corner(c));
+            r = self.corners(p);
+            for (f, q) in table::FACE_CORNERS.iter().enumerate() {
+                let q = q.map(|c| c as usize);
+                let (d02, d13) = (r[q[0]] * r[q[2]], r[q[1]] * r[q[3]]);
+                let pos = (case >> q[0]) & 1 == 1;
+                fb |= u8::from((pos & (d02 > d13)) | (!pos & (d13 > d02))) << f;
             }
-            for f in 0..6 {
-                if am & (1 << f) != 0 {
-                    let q = table::FACE_CORNERS[f].map(|c| c as usize);
-                    let (p1, p2, n1, n2) = if (case >> q[0]) & 1 == 1 {
-                        (q[0], q[2], q[1], q[3])
-                    } else {
-                        (q[1], q[3], q[0], q[2])
-                    };
-                    if r[p1] * r[p2] > r[n1] * r[n2] {
-                        fb |= 1 << f;
-                    }
-                }
-            }
+            fb &= am;
         }
         let key = case as usize * 64 + fb as usize;
         let mut v = tb.hot[key];
         if v.test {
             let cfg = &tb.cfg[key];
             if am == 0 {
-                for (c, rc) in r.iter_mut().enumerate() {
-                    *rc = self.r(corner(c));
-                }
+                r = self.corners(p);
             }
             let mut comp: [Option<[u8; 8]>; 2] = [None, None];
             for (t, cd) in cfg.cands.iter().enumerate() {
@@ -1260,6 +1273,38 @@ impl<T: Sample> Ctx<'_, T> {
                 }
             }
         }
+        // This cell's edge vertices: each edge the triangles use, once (the variant's mask).
+        let mut local = [NONE; 16];
+        let mut used = v.used;
+        while used != 0 {
+            let e = used.trailing_zeros() as usize;
+            used &= used - 1;
+            local[e] = ids.id(e, i, j);
+        }
+        // Triangles in output winding (the table's or its mirror, chosen once per volume).
+        let tris = if self.flip { &tb.tris_flip } else { &tb.tris };
+        let ts = &tris[v.tri0 as usize..v.tri0 as usize + v.ntri as usize];
+        if v.next == 0 {
+            let id = |c: u8| local[c as usize & 15];
+            out.faces
+                .extend(ts.iter().map(|t| [id(t[0]), id(t[1]), id(t[2])]));
+        } else {
+            self.cell_extras(tb, v, p, &local, ts, out);
+        }
+    }
+
+    /// The rest of [`Ctx::cell`] for a variant with extra (centroid) vertices: creates them,
+    /// then the triangles, whose ids `12..` are those vertices.
+    #[inline(never)]
+    fn cell_extras(
+        &self,
+        tb: &table::Tables,
+        v: table::Variant,
+        p: [usize; 3],
+        local: &[u32; 16],
+        ts: &[[u8; 3]],
+        out: &mut ChunkOut,
+    ) {
         let mut ext = [0u32; 32];
         let ext0 = v.ext0 as usize;
         for (x, m) in tb.extras[ext0..ext0 + v.next as usize].iter().enumerate() {
@@ -1295,15 +1340,6 @@ impl<T: Sample> Ctx<'_, T> {
             out.norms.push(self.out(ns.map(|c| c / len)));
             ext[x] = (out.verts.len() - 1) as u32;
         }
-        // This cell's edge vertices: each edge the triangles use, once (the variant's mask).
-        let mut local = [NONE; 12];
-        let mut used = v.used;
-        while used != 0 {
-            let e = used.trailing_zeros() as usize;
-            used &= used - 1;
-            local[e] = ids.id(e, i, j);
-        }
-        let ts = &tb.tris[v.tri0 as usize..v.tri0 as usize + v.ntri as usize];
         let id = |i: u8| {
             if i >= 12 {
                 ext[(i - 12) as usize]
@@ -1311,15 +1347,7 @@ impl<T: Sample> Ctx<'_, T> {
                 local[i as usize]
             }
         };
-        let flip = self.flip;
-        out.faces.extend(ts.iter().map(|t| {
-            let (a, b, c) = (id(t[0]), id(t[1]), id(t[2]));
-            if flip {
-                [a, c, b]
-            } else {
-                [a, b, c]
-            }
-        }));
+        out.faces.extend(ts.iter().map(|t| t.map(id)));
     }
 }
 

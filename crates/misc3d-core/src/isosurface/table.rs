@@ -174,6 +174,8 @@ pub(crate) struct Tables {
     pub hot: Vec<Variant>,
     /// Triangles: vertex ids `0..12` are edges, `12..` extra vertices of the variant.
     pub tris: Vec<[u8; 3]>,
+    /// `tris` with the opposite winding (the last two corners swapped).
+    pub tris_flip: Vec<[u8; 3]>,
     /// Extra vertices: the mask of the edges whose points they average.
     pub extras: Vec<u16>,
 }
@@ -549,6 +551,7 @@ fn build() -> Tables {
         amb,
         cfg,
         hot,
+        tris_flip: tris.iter().map(|&[a, b, c]| [a, c, b]).collect(),
         tris,
         extras,
     }

@@ -522,6 +522,33 @@ struct Rows<'a, T> {
     inv: [f64; 2],
 }
 
+/// An edge point before its normal is normalised (see [`Ctx::edge_point_raw`]).
+#[derive(Clone, Copy, Default)]
+struct RawPoint {
+    pos: [f64; 3],
+    /// The interpolated gradient, negated.
+    n: [f64; 3],
+    /// Whether the field falls along the edge (the fallback normal's direction).
+    falling: bool,
+}
+
+impl RawPoint {
+    /// The unit normal: `n` normalised, or the edge's direction toward decreasing values
+    /// when `n` is zero or not finite.
+    #[inline(always)]
+    fn normal(&self, axis: usize) -> [f64; 3] {
+        let [n0, n1, n2] = self.n;
+        let len = (n0 * n0 + n1 * n1 + n2 * n2).sqrt();
+        if len > 0.0 && len.is_finite() {
+            let inv = 1.0 / len;
+            [n0 * inv, n1 * inv, n2 * inv]
+        } else {
+            let d = if self.falling { 1.0 } else { -1.0 };
+            [0, 1, 2].map(|a| if a == axis { d } else { 0.0 })
+        }
+    }
+}
+
 /// One chunk's share of the mesh.
 #[derive(Default)]
 pub struct ChunkOut {
@@ -891,9 +918,22 @@ impl<T: Sample> Ctx<'_, T> {
         &self,
         axis: usize,
         p: [usize; 3],
+        g: [[f64; 3]; 2],
+        r: [f64; 2],
+    ) -> ([f64; 3], [f64; 3]) {
+        let raw = self.edge_point_raw(axis, p, g, r);
+        (raw.pos, raw.normal(axis))
+    }
+
+    /// The position of the edge point and its interpolated, not yet normalised, normal.
+    #[inline(always)]
+    fn edge_point_raw(
+        &self,
+        axis: usize,
+        p: [usize; 3],
         [g0, g1]: [[f64; 3]; 2],
         [r0, r1]: [f64; 2],
-    ) -> ([f64; 3], [f64; 3]) {
+    ) -> RawPoint {
         let s = r0 / (r0 - r1);
         let at = |a: usize| {
             let x = self.g[a];
@@ -903,18 +943,12 @@ impl<T: Sample> Ctx<'_, T> {
                 x[p[a]]
             }
         };
-        let pos = [at(0), at(1), at(2)];
         let n = |a: usize| -(g0[a] + s * (g1[a] - g0[a]));
-        let (n0, n1, n2) = (n(0), n(1), n(2));
-        let len = (n0 * n0 + n1 * n1 + n2 * n2).sqrt();
-        let nrm = if len > 0.0 && len.is_finite() {
-            let inv = 1.0 / len;
-            [n0 * inv, n1 * inv, n2 * inv]
-        } else {
-            let d = if r0 > r1 { 1.0 } else { -1.0 };
-            [0, 1, 2].map(|a| if a == axis { d } else { 0.0 })
-        };
-        (pos, nrm)
+        RawPoint {
+            pos: [at(0), at(1), at(2)],
+            n: [n(0), n(1), n(2)],
+            falling: r0 > r1,
+        }
     }
 
     /// An internal-order vector in the output axis order, as `f32`.
@@ -1038,6 +1072,9 @@ impl<T: Sample> Ctx<'_, T> {
         // central differences in x.
         let di = usize::from(axis == 0);
         let i_end = ni - 1 - di;
+        // Per word, the points first, then their normals: the square roots and divisions of
+        // one word's points overlap instead of waiting on each other.
+        let mut raw = [RawPoint::default(); 64];
         for (j, words) in ids.bits.chunks_exact(wpr).enumerate() {
             if words.iter().all(|&w| w == 0) {
                 continue;
@@ -1046,24 +1083,34 @@ impl<T: Sample> Ctx<'_, T> {
             for (wx, &word) in words.iter().enumerate() {
                 let i0 = wx * 64;
                 let mut w = word;
+                let mut n = 0;
                 while w != 0 {
                     let t = w.trailing_zeros() as usize;
                     w &= w - 1;
                     let i = i0 + t;
-                    let (pos, nrm) = match &rows {
+                    let p = [i, j, k];
+                    raw[n] = match &rows {
                         Some(er) if i >= 1 && i < i_end => {
-                            let g0 = self.row_grad(&er[0], i, [i, j, k]);
-                            let mut q = [i, j, k];
+                            let g0 = self.row_grad(&er[0], i, p);
+                            let mut q = p;
                             q[axis] += 1;
                             let g1 = self.row_grad(&er[1], i + di, q);
                             let r0 = er[0].c[i].to_f64() - self.level;
                             let r1 = er[1].c[i + di].to_f64() - self.level;
-                            self.edge_point_from(axis, [i, j, k], [g0, g1], [r0, r1])
+                            self.edge_point_raw(axis, p, [g0, g1], [r0, r1])
                         }
-                        _ => self.edge_point(axis, [i, j, k]),
+                        _ => {
+                            let mut q = p;
+                            q[axis] += 1;
+                            let g = [self.grad(p), self.grad(q)];
+                            self.edge_point_raw(axis, p, g, [self.r(p), self.r(q)])
+                        }
                     };
-                    out.verts.push(self.out(pos));
-                    out.norms.push(self.out(nrm));
+                    n += 1;
+                }
+                for rp in &raw[..n] {
+                    out.verts.push(self.out(rp.pos));
+                    out.norms.push(self.out(rp.normal(axis)));
                 }
             }
         }

@@ -513,13 +513,13 @@ struct Ctx<'a, T> {
     coff: [usize; 8],
 }
 
-/// A row of a contiguous volume along x and its four neighbours in y and z, with the
-/// central-difference reciprocals of its y and z.
-struct Rows<'a, T> {
-    c: &'a [T],
-    y: [&'a [T]; 2],
-    z: [&'a [T]; 2],
-    inv: [f64; 2],
+/// A row of edges of a contiguous volume whose ends lie inside the grid in y and z: the
+/// flat index of the row's first point, the offset of an edge's far end, and the
+/// central-difference reciprocals in y and z at both ends.
+struct FlatRow {
+    row0: usize,
+    far: usize,
+    inv: [[f64; 2]; 2],
 }
 
 /// An edge point before its normal is normalised (see [`Ctx::edge_point_raw`]).
@@ -1065,7 +1065,9 @@ impl<T: Sample> Ctx<'_, T> {
 
     /// Creates the vertices of the marked edges of one family (`axis`, from plane `k`), in
     /// rank order.
-    fn emit(&self, ids: &EdgeIds, out: &mut ChunkOut, axis: usize, k: usize) {
+    /// (Generic in the axis, so that each family's copy has its offsets and branches folded.)
+    fn emit<const AXIS: usize>(&self, ids: &EdgeIds, out: &mut ChunkOut, k: usize) {
+        let axis = AXIS;
         let ni = self.n[0];
         let wpr = ni.div_ceil(64);
         // The far end's offset in x, and the last x (exclusive) whose edge's ends both have
@@ -1079,7 +1081,7 @@ impl<T: Sample> Ctx<'_, T> {
             if words.iter().all(|&w| w == 0) {
                 continue;
             }
-            let rows = self.edge_rows(axis, j, k);
+            let row = self.edge_row(axis, j, k);
             for (wx, &word) in words.iter().enumerate() {
                 let i0 = wx * 64;
                 let mut w = word;
@@ -1089,14 +1091,15 @@ impl<T: Sample> Ctx<'_, T> {
                     w &= w - 1;
                     let i = i0 + t;
                     let p = [i, j, k];
-                    raw[n] = match &rows {
-                        Some(er) if i >= 1 && i < i_end => {
-                            let g0 = self.row_grad(&er[0], i, p);
+                    raw[n] = match (&row, self.fast) {
+                        (Some(fr), Some((d, st))) if i >= 1 && i < i_end => {
                             let mut q = p;
                             q[axis] += 1;
-                            let g1 = self.row_grad(&er[1], i + di, q);
-                            let r0 = er[0].c[i].to_f64() - self.level;
-                            let r1 = er[1].c[i + di].to_f64() - self.level;
+                            let (b0, b1) = (fr.row0 + i, fr.row0 + i + fr.far);
+                            let g0 = self.flat_grad(d, st, b0, fr.inv[0], p);
+                            let g1 = self.flat_grad(d, st, b1, fr.inv[1], q);
+                            let r0 = d[b0].to_f64() - self.level;
+                            let r1 = d[b1].to_f64() - self.level;
                             self.edge_point_raw(axis, p, [g0, g1], [r0, r1])
                         }
                         _ => {
@@ -1116,33 +1119,39 @@ impl<T: Sample> Ctx<'_, T> {
         }
     }
 
-    /// The rows around the two ends of the edges of row `(j, k)` along `axis` in a contiguous
-    /// volume, when both ends lie inside the grid in y and z (`None` otherwise).
+    /// The row `(j, k)` of edges along `axis` in a contiguous volume, when both ends of its
+    /// edges lie inside the grid in y and z (`None` otherwise).
     #[inline]
-    fn edge_rows(&self, axis: usize, j: usize, k: usize) -> Option<[Rows<'_, T>; 2]> {
-        let (d, st) = self.fast?;
-        let [ni, nj, nk] = self.n;
+    fn edge_row(&self, axis: usize, j: usize, k: usize) -> Option<FlatRow> {
+        let (_, st) = self.fast?;
+        let [_, nj, nk] = self.n;
         let (jq, kq) = (j + usize::from(axis == 1), k + usize::from(axis == 2));
         if st[0] != 1 || j == 0 || k == 0 || jq + 1 >= nj || kq + 1 >= nk {
             return None;
         }
-        let row = |j: usize, k: usize| &d[j * st[1] + k * st[2]..][..ni];
-        let rows = |j: usize, k: usize| Rows {
-            c: row(j, k),
-            y: [row(j - 1, k), row(j + 1, k)],
-            z: [row(j, k - 1), row(j, k + 1)],
-            inv: [self.inv2[1][j], self.inv2[2][k]],
-        };
-        Some([rows(j, k), rows(jq, kq)])
+        let inv = |j: usize, k: usize| [self.inv2[1][j], self.inv2[2][k]];
+        Some(FlatRow {
+            row0: j * st[1] + k * st[2],
+            far: st[axis],
+            inv: [inv(j, k), inv(jq, kq)],
+        })
     }
 
-    /// [`Ctx::grad`] at `p` = (`i`, the rows' y and z), read from the rows around it (the same
-    /// arithmetic, so the same bits).
+    /// [`Ctx::grad`] at flat index `b` = grid point `p` (x `i`) inside the grid in y and z,
+    /// with `inv` its y and z reciprocals (the same arithmetic, so the same bits).
     #[inline(always)]
-    fn row_grad(&self, r: &Rows<'_, T>, i: usize, p: [usize; 3]) -> [f64; 3] {
-        let gx = (r.c[i + 1].to_f64() - r.c[i - 1].to_f64()) * self.inv2[0][i];
-        let gy = (r.y[1][i].to_f64() - r.y[0][i].to_f64()) * r.inv[0];
-        let gz = (r.z[1][i].to_f64() - r.z[0][i].to_f64()) * r.inv[1];
+    fn flat_grad(
+        &self,
+        d: &[T],
+        st: [usize; 3],
+        b: usize,
+        inv: [f64; 2],
+        p: [usize; 3],
+    ) -> [f64; 3] {
+        let c = |o: usize| d[b + o].to_f64() - d[b - o].to_f64();
+        let gx = c(1) * self.inv2[0][p[0]];
+        let gy = c(st[1]) * inv[0];
+        let gz = c(st[2]) * inv[1];
         if gx.is_finite() && gy.is_finite() && gz.is_finite() {
             [gx, gy, gz]
         } else {
@@ -1154,8 +1163,8 @@ impl<T: Sample> Ctx<'_, T> {
     fn emit_plane(&self, sc: &Scratch, out: &mut ChunkOut, kk: usize) -> u32 {
         let base = out.verts.len() as u32;
         let pl = &sc.planes[kk & 1];
-        self.emit(&pl.x, out, 0, kk);
-        self.emit(&pl.y, out, 1, kk);
+        self.emit::<0>(&pl.x, out, kk);
+        self.emit::<1>(&pl.y, out, kk);
         base
     }
 
@@ -1214,7 +1223,7 @@ impl<T: Sample> Ctx<'_, T> {
             }
             self.mark_z(sc, k);
             sc.z_base = out.verts.len() as u32;
-            self.emit(&sc.z, &mut out, 2, k);
+            self.emit::<2>(&sc.z, &mut out, k);
             // The top plane: this chunk's, or the next chunk's first plane.
             self.mark_plane(sc, k + 1);
             sc.planes[(k + 1) & 1].base = if k + 1 < k1 || k1 == nk - 1 {

@@ -395,9 +395,9 @@ impl Remap {
 
 /// The mesh as it is gathered, chunk by chunk in order (whatever finishes first). While the
 /// chunks are small in all they are held as they are (pooled buffers, gathered by the caller
-/// into arrays it allocates); past [`HOLD_BYTES`] they are appended to the mesh's own arrays
-/// as soon as the chunks before them are, so a large mesh is written once and its chunk
-/// buffers stay few.
+/// into arrays it allocates); once the mesh, projected from the chunks so far, passes
+/// [`HOLD_BYTES`], they are appended to the mesh's own arrays as soon as the chunks before
+/// them are, so a large mesh is written once and its chunk buffers stay few.
 #[derive(Default)]
 struct Sink {
     /// Finished chunks waiting for an earlier one.
@@ -408,9 +408,15 @@ struct Sink {
     held: Vec<ChunkOut>,
     voff: Vec<usize>,
     foff: Vec<usize>,
+    /// The bytes of the held chunks' contents.
     held_bytes: usize,
-    /// The mesh gathered so far, once held chunks exceed [`HOLD_BYTES`].
+    /// The mesh gathered so far, once the projected mesh passes [`HOLD_BYTES`].
     mesh: Option<IsoMesh>,
+    /// Chunk buffers already appended to `mesh`, for the workers' next chunks: a call keeps
+    /// the few it has in flight however large they are (the global pool keeps at most
+    /// [`POOL_BYTES`] between calls), so a large mesh's chunks are written into memory that
+    /// is already mapped.
+    spare: Vec<ChunkOut>,
 }
 
 impl Sink {
@@ -434,9 +440,14 @@ impl Sink {
             );
             self.voff.push(v + o.verts.len());
             self.foff.push(f + o.faces.len());
-            self.held_bytes += o.bytes();
+            self.held_bytes += o.len_bytes();
             self.held.push(o);
-            if self.mesh.is_some() || self.held_bytes > HOLD_BYTES.load(Relaxed) {
+            // Held bytes projected to all chunks: a large mesh is appended from its first
+            // chunk on, so its chunk buffers return to the workers at once.
+            let projected = self
+                .held_bytes
+                .max(self.held_bytes / self.next * self.waiting.len());
+            if self.mesh.is_some() || projected > HOLD_BYTES.load(Relaxed) {
                 self.append_held();
             }
         }
@@ -465,12 +476,18 @@ impl Sink {
             m.vertices.extend_from_slice(&o.verts);
             m.normals.extend_from_slice(&o.norms);
             m.faces.extend(o.faces.iter().map(|f| remap.face(f)));
-            ChunkOut::recycle(o);
+            self.spare.push(o.cleared());
         }
         self.held_bytes = 0;
     }
 
+    /// A buffer for the next chunk: a spare one of this call, or one from the pool.
+    fn buffer(&mut self) -> ChunkOut {
+        self.spare.pop().unwrap_or_else(ChunkOut::pooled)
+    }
+
     fn finish(mut self) -> Contoured {
+        self.spare.drain(..).for_each(ChunkOut::recycle);
         if let Some(m) = self.mesh {
             debug_assert!(self.held.is_empty(), "appended as they came");
             return Contoured::Mesh(m);
@@ -560,6 +577,11 @@ pub struct ChunkOut {
 }
 
 impl ChunkOut {
+    /// The bytes of its contents (what the mesh will hold of it).
+    fn len_bytes(&self) -> usize {
+        (self.verts.len() + self.norms.len() + self.faces.len()) * 12
+    }
+    /// The bytes of its buffers.
     fn bytes(&self) -> usize {
         self.verts.capacity() * 12 + self.norms.capacity() * 12 + self.faces.capacity() * 12
     }
@@ -572,17 +594,22 @@ impl ChunkOut {
             .unwrap_or_default()
     }
     /// Returns a cleared output to the pool, unless that would hold more than [`POOL_BYTES`].
-    fn recycle(mut o: ChunkOut) {
+    fn recycle(o: ChunkOut) {
         let Ok(mut pool) = OUT_POOL.lock() else {
             return;
         };
         let total: usize = pool.iter().map(ChunkOut::bytes).sum();
         if total + o.bytes() <= POOL_BYTES {
-            o.verts.clear();
-            o.norms.clear();
-            o.faces.clear();
-            pool.push(o);
+            pool.push(o.cleared());
         }
+    }
+
+    /// `self` emptied, with its capacity.
+    fn cleared(mut self) -> ChunkOut {
+        self.verts.clear();
+        self.norms.clear();
+        self.faces.clear();
+        self
     }
 }
 
@@ -592,10 +619,10 @@ impl ChunkOut {
 static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::new());
 /// The most memory [`OUT_POOL`] keeps.
 const POOL_BYTES: usize = 96 << 20;
-/// Chunk outputs beyond this many bytes are gathered into the mesh as they come.
+/// A mesh projected (from its chunks so far) past this many bytes is gathered as it is made.
 static HOLD_BYTES: AtomicUsize = AtomicUsize::new(POOL_BYTES);
 
-/// Sets the size of chunk outputs past which the mesh is gathered as it is made (default
+/// Sets the projected mesh size past which the mesh is gathered as it is made (default
 /// 96 MiB; for tests: both ways give the same mesh) and returns the previous one.
 #[doc(hidden)]
 pub fn set_hold_limit(bytes: usize) -> usize {
@@ -1177,6 +1204,8 @@ impl<T: Sample> Ctx<'_, T> {
         let per = nslab.div_ceil(16).max(1);
         let nchunks = nslab.div_ceil(per);
         let next = AtomicUsize::new(0);
+        // The most faces per slab of the chunks so far.
+        let seen = AtomicUsize::new(0);
         let sink = std::sync::Mutex::new(Sink::new(nchunks));
         let workers = rayon::current_num_threads().clamp(1, nchunks);
         // Each worker takes the next chunk in order (not rayon's halving of the range, which
@@ -1188,10 +1217,16 @@ impl<T: Sample> Ctx<'_, T> {
                 if c >= nchunks {
                     break;
                 }
-                let out = self.chunk(&mut sc, c * per, ((c + 1) * per).min(nslab));
-                sink.lock()
-                    .unwrap_or_else(std::sync::PoisonError::into_inner)
-                    .put(c, out);
+                let lock = || {
+                    sink.lock()
+                        .unwrap_or_else(std::sync::PoisonError::into_inner)
+                };
+                let buf = lock().buffer();
+                // A worker's first chunk reserves from what the others' made per slab.
+                sc.faces_per_slab = sc.faces_per_slab.max(seen.load(Relaxed));
+                let out = self.chunk(&mut sc, buf, c * per, ((c + 1) * per).min(nslab));
+                seen.fetch_max(sc.faces_per_slab, Relaxed);
+                lock().put(c, out);
             }
         });
         let sink = sink.into_inner().unwrap_or_else(|e| e.into_inner());
@@ -1199,14 +1234,21 @@ impl<T: Sample> Ctx<'_, T> {
         sink.finish()
     }
 
-    fn chunk(&self, sc: &mut Scratch, k0: usize, k1: usize) -> ChunkOut {
+    /// Contours slabs `k0..k1` into `out` (an empty buffer).
+    fn chunk(&self, sc: &mut Scratch, mut out: ChunkOut, k0: usize, k1: usize) -> ChunkOut {
         let [ni, nj, nk] = self.n;
-        let mut out = ChunkOut::pooled();
         // Reserve from what this worker's previous chunk produced per slab (avoids regrowth).
         let est_f = sc.faces_per_slab * (k1 - k0) * 9 / 8;
+        let fresh = out.faces.capacity() == 0;
         out.faces.reserve(est_f);
         out.verts.reserve(est_f / 2 + 16);
         out.norms.reserve(est_f / 2 + 16);
+        if fresh {
+            // a new buffer of a large mesh (pooled ones were advised when they were new)
+            advise_huge_pages(&out.faces);
+            advise_huge_pages(&out.verts);
+            advise_huge_pages(&out.norms);
+        }
         // Planes k0 - 1 (for the validity of plane k0's edges), k0 and k0 + 1.
         for kk in k0.saturating_sub(1)..(k0 + 2).min(nk) {
             let sl = kk % 3;

@@ -57,9 +57,9 @@ fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
         return owned(py, mesh);
     }
     let (nv, nf) = parts.counts();
-    let vertices = PyArray2::<f32>::zeros(py, [nv, 3], false);
-    let normals = PyArray2::<f32>::zeros(py, [nv, 3], false);
-    let faces = PyArray2::<i32>::zeros(py, [nf, 3], false);
+    let vertices = huge_zeros::<f32>(py, nv)?;
+    let normals = huge_zeros::<f32>(py, nv)?;
+    let faces = huge_zeros::<i32>(py, nf)?;
     {
         let (mut v, mut n, mut f) = (vertices.readwrite(), normals.readwrite(), faces.readwrite());
         let (v, n, f) = (v.as_slice_mut()?, n.as_slice_mut()?, f.as_slice_mut()?);
@@ -72,6 +72,32 @@ fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
         run_released(py, || parts.fill(v, n, f))?;
     }
     Ok((vertices, normals, faces))
+}
+
+/// A zeroed `(n, 3)` numpy array. A large one is a view into a slightly larger array (which
+/// numpy backs with huge pages where it can), starting at its first 2 MiB boundary: then every
+/// page the mesh touches is a huge page, where numpy's own array would begin and end with up to
+/// 2 MiB of small pages each (a thousand page faults per array, a tenth of a mid-size call's
+/// time on a virtual machine).
+fn huge_zeros<T: numpy::Element>(py: Python<'_>, n: usize) -> PyResult<Bound<'_, PyArray2<T>>> {
+    const HUGE: usize = 2 << 20;
+    let row = 3 * std::mem::size_of::<T>();
+    if n * row < HUGE {
+        return Ok(PyArray2::<T>::zeros(py, [n, 3], false));
+    }
+    // Rows of slack before and after: the first boundary lies within the first 2 MiB, and the
+    // last huge page the view touches ends within the array.
+    let slack = HUGE.div_ceil(row) + 1;
+    let big = PyArray2::<T>::zeros(py, [n + 2 * slack, 3], false);
+    let at = big.data() as usize;
+    let skip = (at.next_multiple_of(HUGE) - at).div_ceil(row);
+    let view = big.get_item(pyo3::types::PySlice::new(
+        py,
+        skip as isize,
+        (skip + n) as isize,
+        1,
+    ))?;
+    Ok(view.cast_into::<PyArray2<T>>()?)
 }
 
 /// Hands the mesh's own buffers to numpy (no copy).

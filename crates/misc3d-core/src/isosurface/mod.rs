@@ -734,7 +734,8 @@ struct Scratch {
     /// Vertex ids of the slab's z edges.
     z: EdgeIds,
     z_base: u32,
-    cells: Vec<(usize, u8)>,
+    /// The cells of a row that have a marked edge (a bit per cell).
+    act: Vec<u64>,
     /// The 8-bit corner codes of a row of points of the four rows around a row of cells
     /// (two bits per row: sign and validity), and 16 zeros past them (whole vector loads).
     qrow: Vec<u8>,
@@ -751,7 +752,7 @@ impl Scratch {
             planes: [PlaneIds::default(), PlaneIds::default()],
             z: EdgeIds::default(),
             z_base: 0,
-            cells: vec![],
+            act: vec![],
             qrow: vec![0; ni + 16],
             faces_per_slab: 0,
         }
@@ -1275,9 +1276,11 @@ impl<T: Sample> Ctx<'_, T> {
             };
             let (lo, hi) = (k % 3, (k + 1) % 3);
             // The row buffers leave the scratch for the slab, which the cells then only read.
-            let (mut qrow, mut cells) =
-                (std::mem::take(&mut sc.qrow), std::mem::take(&mut sc.cells));
+            let (mut qrow, mut act) = (std::mem::take(&mut sc.qrow), std::mem::take(&mut sc.act));
+            let all_valid = sc.valid[lo] && sc.valid[hi];
             let ids = SlabIds::new(sc, k, wpr);
+            let word = |f: usize, jj: usize, wx: usize| ids.fam[f].bits[jj * wpr + wx];
+            act.resize(wpr, 0);
             for j in 0..nj - 1 {
                 let u = [
                     sc.uni[lo][j],
@@ -1288,41 +1291,58 @@ impl<T: Sample> Ctx<'_, T> {
                 if u.contains(&0) || (u[0] < 4 && u.iter().all(|&x| x == u[0])) {
                     continue;
                 }
+                // The row's cells with a marked edge, 64 at a time: exactly its valid cells
+                // that are neither all below nor all above (such a cell has an edge across,
+                // marked since its ends are valid and a valid cell, this one, uses it), plus,
+                // where a plane has invalid points, cells with an invalid corner.
+                // Cell i has the x edges at i and the y and z edges at i and i + 1.
+                let yz = |wx: usize| {
+                    word(1, j, wx) | word(3, j, wx) | word(4, j, wx) | word(4, j + 1, wx)
+                };
+                let mut count = 0;
+                let mut next = yz(0);
+                for (wx, cells) in act.iter_mut().enumerate() {
+                    let here = next;
+                    next = if wx + 1 < wpr { yz(wx + 1) } else { 0 };
+                    let x =
+                        word(0, j, wx) | word(0, j + 1, wx) | word(2, j, wx) | word(2, j + 1, wx);
+                    *cells = x | here | (here >> 1) | (next << 63);
+                    count += cells.count_ones() as usize;
+                }
+                // (no cell at the last point)
+                act[(ni - 1) / 64] &= !(1u64 << ((ni - 1) % 64));
                 let signs = &sc.signs;
                 let row = |sl: usize, jj: usize| &signs[sl][jj * ni..(jj + 1) * ni];
                 let (a, b, c, d) = (row(lo, j), row(lo, j + 1), row(hi, j), row(hi, j + 1));
-                // Per point of the row, the codes of its four rows (this loop vectorises).
-                for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-                    *q = a | (b << 2) | (c << 4) | (d << 6);
-                }
-                cells.clear();
-                // Sixteen cells at a time: a cell (its corners at points i and i + 1) counts
-                // when its eight corners are valid and neither all below nor all above.
-                let (k55, kaa, zero) = (u8x16::splat(0x55), u8x16::splat(0xAA), u8x16::splat(0));
-                let load = |i: usize| u8x16::from(<[u8; 16]>::try_from(&qrow[i..i + 16]).unwrap());
-                let mut base = 0;
-                while base + 1 < ni {
-                    let (q0, q1) = (load(base), load(base + 1));
-                    let both = q0 & q1;
-                    let valid = (both & kaa).simd_eq(kaa).to_bitmask();
-                    let below = ((q0 | q1) & k55).simd_eq(zero).to_bitmask();
-                    let above = (both & k55).simd_eq(k55).to_bitmask();
-                    let mut m = valid & !(below | above);
-                    if ni - 1 - base < 16 {
-                        m &= (1 << (ni - 1 - base)) - 1;
+                // A cell's eight corner codes (two bits each, sign and validity) in the order
+                // of its corners' numbers: from the four rows' codes per point, made for the
+                // whole row by vector where cells are many, else read per cell.
+                let dense = count * 16 > ni;
+                if dense {
+                    for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+                        *q = a | (b << 2) | (c << 4) | (d << 6);
                     }
-                    while m != 0 {
-                        let i = base + m.trailing_zeros() as usize;
-                        m &= m - 1;
-                        cells.push((i, (qrow[i] & 0x55) | ((qrow[i + 1] & 0x55) << 1)));
-                    }
-                    base += 16;
                 }
-                for &(i, case) in &cells {
-                    self.cell(tb, &ids, &mut out, [i, j, k], case);
+                for (wx, &w) in act.iter().enumerate() {
+                    let mut w = w;
+                    while w != 0 {
+                        let i = wx * 64 + w.trailing_zeros() as usize;
+                        w &= w - 1;
+                        let (q0, q1) = if dense {
+                            (qrow[i], qrow[i + 1])
+                        } else {
+                            let q = |i: usize| a[i] | (b[i] << 2) | (c[i] << 4) | (d[i] << 6);
+                            (q(i), q(i + 1))
+                        };
+                        if !all_valid && q0 & q1 & 0xAA != 0xAA {
+                            continue;
+                        }
+                        let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
+                        self.cell(tb, &ids, &mut out, [i, j, k], case);
+                    }
                 }
             }
-            (sc.qrow, sc.cells) = (qrow, cells);
+            (sc.qrow, sc.act) = (qrow, act);
         }
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
         out

@@ -77,8 +77,8 @@ fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
 /// A zeroed `(n, 3)` numpy array. A large one is a view into a slightly larger array (which
 /// numpy backs with huge pages where it can), starting at its first 2 MiB boundary: then every
 /// page the mesh touches is a huge page, where numpy's own array would begin and end with up to
-/// 2 MiB of small pages each (a thousand page faults per array, a tenth of a mid-size call's
-/// time on a virtual machine).
+/// 2 MiB of small pages each (about a thousand page faults per array when the memory is
+/// fresh; a 256^3 sphere's call went from 2535 to 80 faults).
 fn huge_zeros<T: numpy::Element>(py: Python<'_>, n: usize) -> PyResult<Bound<'_, PyArray2<T>>> {
     const HUGE: usize = 2 << 20;
     let row = 3 * std::mem::size_of::<T>();
@@ -109,9 +109,10 @@ fn owned(py: Python<'_>, mesh: IsoMesh) -> PyResult<MeshArrays<'_>> {
     ))
 }
 
-/// Sets the size of chunk outputs (bytes) past which the kernel gathers a mesh into its own
-/// arrays as it makes it, instead of holding the chunks for numpy's arrays (default 96 MiB),
-/// and returns the previous one. For tests: both ways give the same mesh.
+/// Sets the mesh size (bytes, projected from the chunks made so far) past which the kernel
+/// gathers a mesh into its own arrays as it makes it, instead of holding the chunks for
+/// numpy's arrays (default 96 MiB), and returns the previous one. For tests: both ways give
+/// the same mesh.
 #[pyfunction]
 fn _set_contour_hold_limit(bytes: usize) -> usize {
     misc3d_core::isosurface::set_hold_limit(bytes)

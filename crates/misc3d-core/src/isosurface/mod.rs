@@ -737,7 +737,7 @@ struct Scratch {
     /// The cells of a row that have a marked edge (a bit per cell).
     act: Vec<u64>,
     /// The 8-bit corner codes of a row of points of the four rows around a row of cells
-    /// (two bits per row: sign and validity), and 16 zeros past them (whole vector loads).
+    /// (two bits per row: sign and validity).
     qrow: Vec<u8>,
     faces_per_slab: usize,
 }
@@ -753,7 +753,7 @@ impl Scratch {
             z: EdgeIds::default(),
             z_base: 0,
             act: vec![],
-            qrow: vec![0; ni + 16],
+            qrow: vec![0; ni],
             faces_per_slab: 0,
         }
     }
@@ -933,27 +933,23 @@ impl<T: Sample> Ctx<'_, T> {
     /// internal axis order (kept in registers: no permuted stores in the hot path).
     #[inline(always)]
     fn edge_point(&self, axis: usize, p: [usize; 3]) -> ([f64; 3], [f64; 3]) {
+        let raw = self.edge_point_at(axis, p);
+        (raw.pos, raw.normal(axis))
+    }
+
+    /// [`Ctx::edge_point`] before its normal is normalised, from the grid (any layout, any
+    /// point).
+    #[inline(always)]
+    fn edge_point_at(&self, axis: usize, p: [usize; 3]) -> RawPoint {
         let mut q = p;
         q[axis] += 1;
         let (g0, g1) = (self.grad(p), self.grad(q));
         let (r0, r1) = (self.r(p), self.r(q));
-        self.edge_point_from(axis, p, [g0, g1], [r0, r1])
+        self.edge_point_raw(axis, p, [g0, g1], [r0, r1])
     }
 
-    /// [`Ctx::edge_point`] from the gradients and the values (less the level) at the ends.
-    #[inline(always)]
-    fn edge_point_from(
-        &self,
-        axis: usize,
-        p: [usize; 3],
-        g: [[f64; 3]; 2],
-        r: [f64; 2],
-    ) -> ([f64; 3], [f64; 3]) {
-        let raw = self.edge_point_raw(axis, p, g, r);
-        (raw.pos, raw.normal(axis))
-    }
-
-    /// The position of the edge point and its interpolated, not yet normalised, normal.
+    /// The position of the edge point and its interpolated, not yet normalised, normal, from
+    /// the gradients and the values (less the level) at the ends.
     #[inline(always)]
     fn edge_point_raw(
         &self,
@@ -1130,12 +1126,7 @@ impl<T: Sample> Ctx<'_, T> {
                             let r1 = d[b1].to_f64() - self.level;
                             self.edge_point_raw(axis, p, [g0, g1], [r0, r1])
                         }
-                        _ => {
-                            let mut q = p;
-                            q[axis] += 1;
-                            let g = [self.grad(p), self.grad(q)];
-                            self.edge_point_raw(axis, p, g, [self.r(p), self.r(q)])
-                        }
+                        _ => self.edge_point_at(axis, p),
                     };
                     n += 1;
                 }
@@ -1317,10 +1308,11 @@ impl<T: Sample> Ctx<'_, T> {
                 // A cell's eight corner codes (two bits each, sign and validity) in the order
                 // of its corners' numbers: from the four rows' codes per point, made for the
                 // whole row by vector where cells are many, else read per cell.
+                let code = |a: u8, b: u8, c: u8, d: u8| a | (b << 2) | (c << 4) | (d << 6);
                 let dense = count * 16 > ni;
                 if dense {
                     for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
-                        *q = a | (b << 2) | (c << 4) | (d << 6);
+                        *q = code(a, b, c, d);
                     }
                 }
                 for (wx, &w) in act.iter().enumerate() {
@@ -1331,7 +1323,7 @@ impl<T: Sample> Ctx<'_, T> {
                         let (q0, q1) = if dense {
                             (qrow[i], qrow[i + 1])
                         } else {
-                            let q = |i: usize| a[i] | (b[i] << 2) | (c[i] << 4) | (d[i] << 6);
+                            let q = |i: usize| code(a[i], b[i], c[i], d[i]);
                             (q(i), q(i + 1))
                         };
                         if !all_valid && q0 & q1 & 0xAA != 0xAA {

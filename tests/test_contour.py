@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import threading
@@ -254,6 +255,53 @@ def test_large_meshes_are_handed_over_and_equal_the_gathered_ones():
     # the faces outlive their sibling arrays, intact
     assert faces.min() == 0 and faces.max() == nv - 1
     np.testing.assert_array_equal(faces, expect)
+
+
+def test_large_mesh_arrays_are_reused_after_numpy_frees_them():
+    # A large mesh's arrays (16 MiB or more each) go back to the kernel when numpy frees them
+    # and are written again by the next large mesh; whatever views remain keep them alive.
+    # (A mesh is gathered into arrays of its own past the hold limit, 0 here.)
+    before = native._set_contour_hold_limit(0)
+    try:
+        reuse_checks()
+    finally:
+        native._set_contour_hold_limit(before)
+
+
+def reuse_checks() -> None:
+    native._kept_mesh_bytes(True)
+    v = np.random.default_rng(5).standard_normal((70, 120, 120)).astype(np.float32)
+    g = [np.arange(n, dtype=float) for n in v.shape]
+    first = native.contour3d_mesh(v, 0.0, *g, None)
+    for a in first:
+        assert a.nbytes >= 16 << 20
+        assert type(a.base).__name__ == "LentRows"
+        assert a.flags.c_contiguous and a.flags.writeable
+    del a
+    faces = first[2]
+    expect = [a.copy() for a in first]
+    view = first[1][5:10]
+    del first
+    gc.collect()
+    # the vertex array is back; the faces are still referenced, the normals through `view`
+    kept = native._kept_mesh_bytes()
+    assert expect[0].nbytes <= kept < expect[0].nbytes + expect[2].nbytes
+    np.testing.assert_array_equal(view, expect[1][5:10])
+    del faces
+    gc.collect()
+    assert native._kept_mesh_bytes() >= kept + expect[2].nbytes
+    kept = native._kept_mesh_bytes()
+    second = native.contour3d_mesh(v, 0.0, *g, None)
+    assert native._kept_mesh_bytes() < kept
+    for a, b in zip(second, expect):
+        np.testing.assert_array_equal(a, b)
+    del a, b
+    # writing into a lent array and freeing it is safe; all three come back
+    second[0][:] = 7.0
+    del second, view
+    gc.collect()
+    assert native._kept_mesh_bytes() >= sum(a.nbytes for a in expect)
+    assert native._kept_mesh_bytes(True) == 0
 
 
 def test_gil_is_released():

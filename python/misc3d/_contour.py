@@ -257,9 +257,13 @@ def contour3d(
     triangles at the maximum). Cells with a NaN corner are skipped.
 
     Memory: besides the output, the kernel needs three planes of the volume's sign codes per
-    thread and, while it runs, one more copy of the mesh (each thread's part, joined at the
-    end). Those per-thread buffers are kept for the next call, up to 96 MiB, so that repeated
-    contouring (a level slider) does not pay for fresh memory each time.
+    thread and each thread's part of the mesh while it is made. A mesh of up to 96 MiB is
+    gathered from those parts at the end; a larger one is appended to its own arrays as it is
+    made, so that only a few parts are held at a time. The per-thread buffers are kept for
+    the next call, up to 96 MiB. A large mesh's arrays (16 MiB or more each) are handed to
+    numpy without a copy; once numpy frees them, they are kept for 5 seconds (1 GiB at most)
+    for the next large mesh. Repeated contouring (a level slider, the frames of a 4D array)
+    then writes into memory that is already mapped instead of paying for fresh pages.
     """
     eng = normalize_engine(engine)
     lv = _levels(level)

@@ -1,12 +1,13 @@
 //! Isosurfaces: the marching cubes 33 kernel on a numpy volume of any real dtype and layout.
 
-use misc3d_core::isosurface::{contour_parts, Contoured};
+use misc3d_core::isosurface::{contour_parts, reuse, Contoured};
 use misc3d_core::IsoMesh;
+use numpy::ndarray::ArrayView2;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3};
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::convert::{faces_to_array, to_array3};
+use crate::convert::to_array3;
 use crate::errors::run_released;
 
 type MeshArrays<'py> = (
@@ -100,13 +101,95 @@ fn huge_zeros<T: numpy::Element>(py: Python<'_>, n: usize) -> PyResult<Bound<'_,
     Ok(view.cast_into::<PyArray2<T>>()?)
 }
 
-/// Hands the mesh's own buffers to numpy (no copy).
+/// Hands the mesh's own buffers to numpy (no copy); large ones go back to the kernel's
+/// shelves when numpy frees them (see `misc3d_core::isosurface::reuse`).
 fn owned(py: Python<'_>, mesh: IsoMesh) -> PyResult<MeshArrays<'_>> {
+    let faces: Vec<[i32; 3]> = bytemuck::cast_vec(mesh.faces);
     Ok((
-        to_array3(py, mesh.vertices)?,
-        to_array3(py, mesh.normals)?,
-        faces_to_array(py, mesh.faces)?,
+        lent(py, mesh.vertices)?,
+        lent(py, mesh.normals)?,
+        lent(py, faces)?,
     ))
+}
+
+/// The owner of a large mesh array lent to numpy: it gives the array back for reuse when
+/// numpy lets go of it.
+#[pyclass(frozen, module = "misc3d._misc3d")]
+struct LentRows(Rows);
+
+enum Rows {
+    F32(Vec<[f32; 3]>),
+    I32(Vec<[i32; 3]>),
+}
+
+impl Drop for LentRows {
+    fn drop(&mut self) {
+        match &mut self.0 {
+            Rows::F32(v) => reuse::give(std::mem::take(v)),
+            Rows::I32(v) => reuse::give::<[u32; 3]>(bytemuck::cast_vec(std::mem::take(v))),
+        }
+    }
+}
+
+/// Row types of lent arrays.
+trait LendRow: numpy::Element + Copy {
+    fn wrap(v: Vec<[Self; 3]>) -> Rows;
+    fn unwrap(r: &Rows) -> &[[Self; 3]];
+}
+
+impl LendRow for f32 {
+    fn wrap(v: Vec<[f32; 3]>) -> Rows {
+        Rows::F32(v)
+    }
+    fn unwrap(r: &Rows) -> &[[f32; 3]] {
+        match r {
+            Rows::F32(v) => v,
+            Rows::I32(_) => &[],
+        }
+    }
+}
+
+impl LendRow for i32 {
+    fn wrap(v: Vec<[i32; 3]>) -> Rows {
+        Rows::I32(v)
+    }
+    fn unwrap(r: &Rows) -> &[[i32; 3]] {
+        match r {
+            Rows::I32(v) => v,
+            Rows::F32(_) => &[],
+        }
+    }
+}
+
+/// `v` as an `(n, 3)` numpy array over its own buffer: large ones owned by a [`LentRows`],
+/// small ones by numpy's usual owner (freed as usual).
+fn lent<T: LendRow>(py: Python<'_>, v: Vec<[T; 3]>) -> PyResult<Bound<'_, PyArray2<T>>> {
+    if v.capacity() * 3 * std::mem::size_of::<T>() < reuse::MIN_BYTES {
+        return to_array3(py, v);
+    }
+    let owner = Bound::new(py, LentRows(T::wrap(v)))?;
+    let rows = T::unwrap(&owner.get().0);
+    let view = ArrayView2::from_shape((rows.len(), 3), rows.as_flattened())
+        .map_err(|e| PyValueError::new_err(format!("mesh array: {e}")))?;
+    #[allow(unsafe_code)]
+    // SAFETY: numpy's array points into the buffer of the `Vec` that `owner` holds, and
+    // `owner` becomes the array's base object: the buffer lives as long as the array (it
+    // leaves `owner` only in `Drop`, when numpy has released the array and every view of
+    // it). `owner` is frozen and the `Vec` is never resized or read through Rust while
+    // lent, so writes from Python into the array alias nothing Rust relies on.
+    let a = unsafe { PyArray2::borrow_from_array(&view, owner.clone().into_any()) };
+    Ok(a)
+}
+
+/// The bytes of large mesh arrays kept for reuse now (see `misc3d_core::isosurface::reuse`);
+/// with `release`, frees them first. For tests.
+#[pyfunction]
+#[pyo3(signature = (release=false))]
+fn _kept_mesh_bytes(release: bool) -> usize {
+    if release {
+        reuse::release();
+    }
+    reuse::kept_bytes()
 }
 
 /// Sets the mesh size (bytes, projected from the chunks made so far) past which the kernel
@@ -121,5 +204,7 @@ fn _set_contour_hold_limit(bytes: usize) -> usize {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(contour3d_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(_set_contour_hold_limit, m)?)?;
+    m.add_function(wrap_pyfunction!(_kept_mesh_bytes, m)?)?;
+    m.add_class::<LentRows>()?;
     Ok(())
 }

@@ -22,6 +22,7 @@
 //! chunks before it are; references into the next chunk's first plane are ranks there.
 
 mod interior;
+pub mod reuse;
 pub(crate) mod table;
 
 use ndarray::{s, ArrayView3};
@@ -460,15 +461,12 @@ impl Sink {
             // a first estimate of the whole, from the share made so far (grown as needed)
             let (done, v, f) = (self.next, self.voff[self.next], self.foff[self.next]);
             let est = |n: usize| n / done * total * 9 / 8;
-            let m = IsoMesh {
-                vertices: Vec::with_capacity(est(v)),
-                normals: Vec::with_capacity(est(v)),
-                faces: Vec::with_capacity(est(f)),
-            };
-            advise_huge_pages(&m.vertices);
-            advise_huge_pages(&m.normals);
-            advise_huge_pages(&m.faces);
-            m
+            // Arrays of an earlier large mesh where there are (see `reuse`).
+            IsoMesh {
+                vertices: reuse::take(est(v)),
+                normals: reuse::take(est(v)),
+                faces: reuse::take(est(f)),
+            }
         });
         let first = self.next - self.held.len();
         for (x, o) in self.held.drain(..).enumerate() {

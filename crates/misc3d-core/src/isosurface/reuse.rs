@@ -1,0 +1,286 @@
+//! Large mesh arrays kept for a few seconds after their owner lets them go, so that the next
+//! large mesh is written into memory that is already mapped.
+//!
+//! A mesh of hundreds of megabytes written into fresh memory spends much of its time in the
+//! kernel: every page is faulted in and zeroed first (a 256³ noise volume's 665 MB mesh, one
+//! thread: about a quarter of the call in `clear_page`). Repeated contouring — a level slider,
+//! the frames of a 4D array, a benchmark loop — frees one such mesh just before making the
+//! next. The Python bindings hand a large mesh's arrays to numpy with an owner that gives them
+//! back here ([`give`]) when numpy frees them; the next large mesh takes them ([`take`]).
+//!
+//! Like an allocator's decay of freed memory (jemalloc keeps it 10 s by default), the arrays
+//! are kept for at most [`KEEP`] and [`MAX_BYTES`] in all; a background thread, running only
+//! while something is kept, frees what has not been taken by then. Arrays below
+//! [`MIN_BYTES`] are not kept (the C allocator already reuses those).
+
+use std::sync::{Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+/// How long an array is kept.
+pub const KEEP: Duration = Duration::from_secs(5);
+/// The most memory kept.
+pub const MAX_BYTES: usize = 1 << 30;
+/// The smallest array kept.
+pub const MIN_BYTES: usize = 16 << 20;
+
+/// The rows a mesh array holds: vertices and normals, or faces.
+pub trait Row: Copy + Send + 'static {
+    #[doc(hidden)]
+    fn shelf(shelves: &mut Shelves) -> &mut Vec<Kept<Self>>;
+}
+
+impl Row for [f32; 3] {
+    fn shelf(shelves: &mut Shelves) -> &mut Vec<Kept<Self>> {
+        &mut shelves.f32
+    }
+}
+
+impl Row for [u32; 3] {
+    fn shelf(shelves: &mut Shelves) -> &mut Vec<Kept<Self>> {
+        &mut shelves.u32
+    }
+}
+
+/// A kept array and when it was given back.
+#[doc(hidden)]
+pub struct Kept<T> {
+    buf: Vec<T>,
+    since: Instant,
+}
+
+/// The kept arrays by row type, and whether the thread that frees them runs.
+#[doc(hidden)]
+#[derive(Default)]
+pub struct Shelves {
+    f32: Vec<Kept<[f32; 3]>>,
+    u32: Vec<Kept<[u32; 3]>>,
+    bytes: usize,
+    /// The process whose reaper thread runs (0: none; a forked child has none).
+    reaper: u32,
+}
+
+impl Shelves {
+    /// Takes out the arrays kept since before `cutoff` (all with `None`), oldest first.
+    fn expire(&mut self, cutoff: Option<Instant>) -> Vec<Box<dyn Send>> {
+        let old = |k: &Instant| cutoff.is_none_or(|c| *k <= c);
+        let mut out: Vec<Box<dyn Send>> = Vec::new();
+        for k in self.f32.extract_if(.., |k| old(&k.since)) {
+            self.bytes -= bytes(&k.buf);
+            out.push(Box::new(k.buf));
+        }
+        for k in self.u32.extract_if(.., |k| old(&k.since)) {
+            self.bytes -= bytes(&k.buf);
+            out.push(Box::new(k.buf));
+        }
+        out
+    }
+
+    /// Takes out the oldest array.
+    fn pop_oldest(&mut self) -> Option<Box<dyn Send>> {
+        let f = self.f32.first().map(|k| k.since);
+        let u = self.u32.first().map(|k| k.since);
+        let (size, buf): (usize, Box<dyn Send>) = match (f, u) {
+            (Some(a), Some(b)) if b < a => {
+                let k = self.u32.remove(0);
+                (bytes(&k.buf), Box::new(k.buf))
+            }
+            (Some(_), _) => {
+                let k = self.f32.remove(0);
+                (bytes(&k.buf), Box::new(k.buf))
+            }
+            (None, Some(_)) => {
+                let k = self.u32.remove(0);
+                (bytes(&k.buf), Box::new(k.buf))
+            }
+            (None, None) => return None,
+        };
+        self.bytes -= size;
+        Some(buf)
+    }
+
+    fn oldest(&self) -> Option<Instant> {
+        let f = self.f32.first().map(|k| k.since);
+        let u = self.u32.first().map(|k| k.since);
+        f.into_iter().chain(u).min()
+    }
+}
+
+static SHELVES: Mutex<Shelves> = Mutex::new(Shelves {
+    f32: Vec::new(),
+    u32: Vec::new(),
+    bytes: 0,
+    reaper: 0,
+});
+static WAKE: Condvar = Condvar::new();
+
+fn bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
+/// An empty array with room for at least `want` rows: the smallest kept one that is large
+/// enough but not more than twice that (a larger one would hold its pages for a smaller
+/// mesh), else the largest smaller one grown (a large allocation grows in place: its pages
+/// stay), else a new one (with huge pages asked for, see [`super::advise_huge_pages`]).
+pub fn take<T: Row>(want: usize) -> Vec<T> {
+    let kept = SHELVES.lock().ok().and_then(|mut s| {
+        let shelf = T::shelf(&mut s);
+        let cap = |i: usize| shelf[i].buf.capacity();
+        let fit = (0..shelf.len())
+            .filter(|&i| cap(i) >= want && cap(i) / 2 <= want)
+            .min_by_key(|&i| cap(i))
+            .or_else(|| {
+                (0..shelf.len())
+                    .filter(|&i| cap(i) < want)
+                    .max_by_key(|&i| cap(i))
+            })?;
+        let k = shelf.remove(fit);
+        s.bytes -= bytes(&k.buf);
+        Some(k.buf)
+    });
+    match kept {
+        Some(mut v) => {
+            v.clear();
+            v.reserve(want);
+            v
+        }
+        None => {
+            let v = Vec::with_capacity(want);
+            super::advise_huge_pages(&v);
+            v
+        }
+    }
+}
+
+/// Keeps `buf` (contents dropped, capacity kept) for the next [`take`], if it is large enough;
+/// the oldest arrays make room past [`MAX_BYTES`].
+pub fn give<T: Row>(mut buf: Vec<T>) {
+    let size = bytes(&buf);
+    if !(MIN_BYTES..=MAX_BYTES).contains(&size) {
+        return;
+    }
+    buf.clear();
+    let mut freed = Vec::new();
+    {
+        let Ok(mut s) = SHELVES.lock() else {
+            return;
+        };
+        while s.bytes + size > MAX_BYTES {
+            match s.pop_oldest() {
+                Some(b) => freed.push(b),
+                None => break,
+            }
+        }
+        s.bytes += size;
+        T::shelf(&mut s).push(Kept {
+            buf,
+            since: Instant::now(),
+        });
+        let pid = std::process::id();
+        if s.reaper != pid {
+            let spawned = std::thread::Builder::new()
+                .name("misc3d-reuse".into())
+                .spawn(reap)
+                .is_ok();
+            s.reaper = if spawned { pid } else { 0 };
+        }
+        WAKE.notify_one();
+    }
+    // Freed outside the lock.
+    drop(freed);
+}
+
+/// The thread that frees what was kept longer than [`KEEP`]; it ends when nothing is kept.
+fn reap() {
+    let Ok(mut s) = SHELVES.lock() else {
+        return;
+    };
+    loop {
+        let now = Instant::now();
+        let old = s.expire(now.checked_sub(KEEP));
+        if !old.is_empty() {
+            drop(s);
+            drop(old);
+            s = match SHELVES.lock() {
+                Ok(s) => s,
+                Err(_) => return,
+            };
+            continue;
+        }
+        let Some(first) = s.oldest() else {
+            s.reaper = 0;
+            return;
+        };
+        let wait = (first + KEEP).saturating_duration_since(now);
+        s = match WAKE.wait_timeout(s, wait) {
+            Ok((s, _)) => s,
+            Err(_) => return,
+        };
+    }
+}
+
+/// The bytes kept now.
+pub fn kept_bytes() -> usize {
+    SHELVES.lock().map_or(0, |s| s.bytes)
+}
+
+/// Frees everything kept now.
+pub fn release() {
+    let old = SHELVES.lock().map(|mut s| s.expire(None));
+    drop(old);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    // One test: the shelves are global.
+    #[test]
+    fn keeps_large_arrays_and_frees_them() {
+        release();
+        // Too small: not kept.
+        give(Vec::<[u32; 3]>::with_capacity(1000));
+        assert_eq!(kept_bytes(), 0);
+        let rows = (MIN_BYTES / 12) + 1;
+        let v: Vec<[f32; 3]> = vec![[1.0; 3]; rows];
+        let at = v.as_ptr();
+        give(v);
+        assert_eq!(kept_bytes(), rows * 12);
+        // A much smaller want does not take it.
+        let w: Vec<[f32; 3]> = take(rows / 3);
+        assert_ne!(w.as_ptr(), at);
+        assert_eq!(kept_bytes(), rows * 12);
+        drop(w);
+        // A smaller want takes the kept array back, emptied.
+        let w: Vec<[f32; 3]> = take(rows * 2 / 3);
+        assert_eq!((w.as_ptr(), w.len()), (at, 0));
+        assert!(w.capacity() >= rows);
+        assert_eq!(kept_bytes(), 0);
+        // A larger want grows the largest kept array.
+        give(w);
+        let w: Vec<[f32; 3]> = take(rows * 2);
+        assert!(w.capacity() >= rows * 2 && w.is_empty());
+        assert_eq!(kept_bytes(), 0);
+        // Face arrays are kept apart from vertex arrays.
+        give(w);
+        let f: Vec<[u32; 3]> = take(10);
+        assert_eq!(f.capacity(), 10);
+        assert!(kept_bytes() >= rows * 24);
+        // Past the limit the oldest make room.
+        let big = MAX_BYTES / 12 / 2 + 1;
+        give(Vec::<[u32; 3]>::with_capacity(big));
+        give(Vec::<[u32; 3]>::with_capacity(big));
+        assert!(kept_bytes() <= MAX_BYTES);
+        assert_eq!(kept_bytes(), big * 12);
+        release();
+        assert_eq!(kept_bytes(), 0);
+        // The reaper frees what is kept past KEEP.
+        give(Vec::<[u32; 3]>::with_capacity(rows));
+        assert_eq!(kept_bytes(), rows * 12);
+        let t = Instant::now();
+        while kept_bytes() != 0 && t.elapsed() < KEEP * 3 {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        assert_eq!(kept_bytes(), 0, "freed by the reaper");
+        assert!(t.elapsed() >= KEEP - Duration::from_millis(100));
+    }
+}

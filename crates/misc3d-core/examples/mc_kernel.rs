@@ -1,10 +1,11 @@
 //! Times the MC33 kernel alone on raw float32 C-order cubes:
 //! `cargo run --release --example mc_kernel -- FILE.f32 N LEVEL [REPEATS]` (with `MC_HASH=1`
-//! it also prints a hash of the mesh's bits).
+//! it also prints a hash of the mesh's bits). A large mesh's arrays are given back for reuse
+//! after each call, as the Python bindings do when numpy frees them (`MC_FRESH=1`: not).
 
 use std::time::Instant;
 
-use misc3d_core::isosurface::contour;
+use misc3d_core::isosurface::{contour, reuse};
 use ndarray::ArrayView3;
 
 fn main() {
@@ -32,21 +33,26 @@ fn main() {
         let m = contour(vol, level, [&g, &g, &g], None).expect("contour");
         times.push(t.elapsed().as_secs_f64() * 1e3);
         tris = m.faces.len();
-        if !want_hash {
-            continue;
+        if want_hash {
+            // FNV-1a over the faces' and vertices' bits (`MC_HASH=1`): whether two builds make
+            // the same mesh.
+            let words = m.faces.iter().flatten().copied();
+            let bits = m
+                .vertices
+                .iter()
+                .chain(&m.normals)
+                .flatten()
+                .map(|v| v.to_bits());
+            hash = words.chain(bits).fold(0xcbf2_9ce4_8422_2325, |h, w| {
+                (h ^ u64::from(w)).wrapping_mul(0x0100_0000_01b3)
+            });
         }
-        // FNV-1a over the faces' and vertices' bits (`MC_HASH=1`): whether two builds make
-        // the same mesh.
-        let words = m.faces.iter().flatten().copied();
-        let bits = m
-            .vertices
-            .iter()
-            .chain(&m.normals)
-            .flatten()
-            .map(|v| v.to_bits());
-        hash = words.chain(bits).fold(0xcbf2_9ce4_8422_2325, |h, w| {
-            (h ^ u64::from(w)).wrapping_mul(0x0100_0000_01b3)
-        });
+        // As the Python bindings do when numpy frees a mesh (`MC_FRESH=1`: dropped instead).
+        if std::env::var_os("MC_FRESH").is_none() {
+            reuse::give(m.vertices);
+            reuse::give(m.normals);
+            reuse::give(m.faces);
+        }
     }
     times.sort_by(|x, y| x.total_cmp(y));
     println!(

@@ -583,23 +583,33 @@ impl ChunkOut {
     fn bytes(&self) -> usize {
         self.verts.capacity() * 12 + self.norms.capacity() * 12 + self.faces.capacity() * 12
     }
-    /// A cleared output with capacity from earlier calls, when one is pooled.
+    /// A cleared output with capacity from earlier calls: a pooled one, else the arrays of
+    /// chunks the pool had no room for, kept a few seconds (see [`reuse`]), else new ones.
     fn pooled() -> ChunkOut {
-        OUT_POOL
-            .lock()
-            .ok()
-            .and_then(|mut p| p.pop())
-            .unwrap_or_default()
-    }
-    /// Returns a cleared output to the pool, unless that would hold more than [`POOL_BYTES`].
-    fn recycle(o: ChunkOut) {
-        let Ok(mut pool) = OUT_POOL.lock() else {
-            return;
-        };
-        let total: usize = pool.iter().map(ChunkOut::bytes).sum();
-        if total + o.bytes() <= POOL_BYTES {
-            pool.push(o.cleared());
+        if let Some(o) = OUT_POOL.lock().ok().and_then(|mut p| p.pop()) {
+            return o;
         }
+        ChunkOut {
+            verts: reuse::take_kept(KEPT_CHUNK_BYTES).unwrap_or_default(),
+            norms: reuse::take_kept(KEPT_CHUNK_BYTES).unwrap_or_default(),
+            faces: reuse::take_kept(KEPT_CHUNK_BYTES).unwrap_or_default(),
+        }
+    }
+    /// Returns a cleared output to the pool, or, past [`POOL_BYTES`], its arrays to
+    /// [`reuse`]'s shelves (a large mesh's call has more chunk buffers in flight than the
+    /// pool keeps).
+    fn recycle(o: ChunkOut) {
+        let o = o.cleared();
+        if let Ok(mut pool) = OUT_POOL.lock() {
+            let total: usize = pool.iter().map(ChunkOut::bytes).sum();
+            if total + o.bytes() <= POOL_BYTES {
+                pool.push(o);
+                return;
+            }
+        }
+        reuse::give(o.verts);
+        reuse::give(o.norms);
+        reuse::give(o.faces);
     }
 
     /// `self` emptied, with its capacity.
@@ -617,6 +627,8 @@ impl ChunkOut {
 static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::new());
 /// The most memory [`OUT_POOL`] keeps.
 const POOL_BYTES: usize = 96 << 20;
+/// The largest kept array a chunk takes (a chunk is a sixteenth of the mesh or less).
+const KEPT_CHUNK_BYTES: usize = 64 << 20;
 /// A mesh projected (from its chunks so far) past this many bytes is gathered as it is made.
 static HOLD_BYTES: AtomicUsize = AtomicUsize::new(POOL_BYTES);
 

@@ -11,7 +11,9 @@
 //! Like an allocator's decay of freed memory (jemalloc keeps it 10 s by default), the arrays
 //! are kept for at most [`KEEP`] and [`MAX_BYTES`] in all; a background thread, running only
 //! while something is kept, frees what has not been taken by then. Arrays below
-//! [`MIN_BYTES`] are not kept (the C allocator already reuses those).
+//! [`MIN_BYTES`] are not kept (they cost little to fault in, and the C allocator often reuses
+//! them). The chunk buffers of a large mesh's call that the chunk pool has no room for are
+//! kept here too.
 
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
@@ -21,7 +23,7 @@ pub const KEEP: Duration = Duration::from_secs(5);
 /// The most memory kept.
 pub const MAX_BYTES: usize = 1 << 30;
 /// The smallest array kept.
-pub const MIN_BYTES: usize = 16 << 20;
+pub const MIN_BYTES: usize = 4 << 20;
 
 /// The rows a mesh array holds: vertices and normals, or faces.
 pub trait Row: Copy + Send + 'static {
@@ -151,6 +153,19 @@ pub fn take<T: Row>(want: usize) -> Vec<T> {
     }
 }
 
+/// The largest kept array of at most `max_bytes`, emptied, if there is one.
+pub fn take_kept<T: Row>(max_bytes: usize) -> Option<Vec<T>> {
+    let mut s = SHELVES.lock().ok()?;
+    let shelf = T::shelf(&mut s);
+    let i = (0..shelf.len())
+        .filter(|&i| bytes(&shelf[i].buf) <= max_bytes)
+        .max_by_key(|&i| shelf[i].buf.capacity())?;
+    let mut v = shelf.remove(i).buf;
+    s.bytes -= bytes(&v);
+    v.clear();
+    Some(v)
+}
+
 /// Keeps `buf` (contents dropped, capacity kept) for the next [`take`], if it is large enough;
 /// the oldest arrays make room past [`MAX_BYTES`].
 pub fn give<T: Row>(mut buf: Vec<T>) {
@@ -262,6 +277,8 @@ mod tests {
         assert_eq!(kept_bytes(), 0);
         // Face arrays are kept apart from vertex arrays.
         give(w);
+        assert!(take_kept::<[u32; 3]>(usize::MAX).is_none());
+        assert!(take_kept::<[f32; 3]>(rows * 12).is_none(), "too large");
         let f: Vec<[u32; 3]> = take(10);
         assert_eq!(f.capacity(), 10);
         assert!(kept_bytes() >= rows * 24);

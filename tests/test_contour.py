@@ -233,7 +233,7 @@ def test_memmap_is_read_without_a_copy(tmp_path):
 
 
 def test_large_meshes_are_handed_over_and_equal_the_gathered_ones():
-    # Past the hold limit (96 MiB of chunk outputs by default; 0 here) the kernel appends the
+    # Past the hold limit (4 MiB of chunk outputs by default; 0 here) the kernel appends the
     # chunks to the mesh's own arrays, which numpy takes over; below it, numpy's arrays are
     # filled from the held chunks. Same mesh either way, as ordinary numpy arrays.
     v = np.random.default_rng(3).standard_normal((30, 34, 70)).astype(np.float32)

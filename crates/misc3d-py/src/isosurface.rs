@@ -49,8 +49,8 @@ fn contour3d_mesh<'py>(
     ))
 }
 
-/// The mesh as numpy arrays. A large mesh, gathered by the kernel as it was made, is handed
-/// over as it is (no copy); a small one is gathered into arrays that numpy allocates (it asks
+/// The mesh as numpy arrays. A mesh of 4 MiB or more, gathered by the kernel as it was made,
+/// is handed over as it is (no copy); a small one is gathered into arrays that numpy allocates (it asks
 /// the kernel for huge pages for large arrays, so that writing a mesh costs few page faults),
 /// filled without the GIL.
 fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
@@ -194,7 +194,7 @@ fn _kept_mesh_bytes(release: bool) -> usize {
 
 /// Sets the mesh size (bytes, projected from the chunks made so far) past which the kernel
 /// gathers a mesh into its own arrays as it makes it, instead of holding the chunks for
-/// numpy's arrays (default 96 MiB), and returns the previous one. For tests: both ways give
+/// numpy's arrays (default 4 MiB), and returns the previous one. For tests: both ways give
 /// the same mesh.
 #[pyfunction]
 fn _set_contour_hold_limit(bytes: usize) -> usize {

@@ -629,11 +629,15 @@ static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::ne
 const POOL_BYTES: usize = 96 << 20;
 /// The largest kept array a chunk takes (a chunk is a sixteenth of the mesh or less).
 const KEPT_CHUNK_BYTES: usize = 64 << 20;
-/// A mesh projected (from its chunks so far) past this many bytes is gathered as it is made.
-static HOLD_BYTES: AtomicUsize = AtomicUsize::new(POOL_BYTES);
+/// A mesh projected (from its chunks so far) past this many bytes is gathered as it is made,
+/// into arrays that [`reuse`] can keep. Measured through `contour3d` (15 calls, 256³): the
+/// gyroid's median 57-70 ms with 96 MiB here, 52-57 ms with 4 MiB; the sphere 29-33 ms and
+/// 25-29 ms (no page faults, no gathering pass after the chunks); below 4 MiB, holding is
+/// as fast or faster (nmix3, 3 MB: 11-14 ms either way, 15-17 ms appended at 1 MiB).
+static HOLD_BYTES: AtomicUsize = AtomicUsize::new(reuse::MIN_BYTES);
 
 /// Sets the projected mesh size past which the mesh is gathered as it is made (default
-/// 96 MiB; for tests: both ways give the same mesh) and returns the previous one.
+/// 4 MiB; for tests: both ways give the same mesh) and returns the previous one.
 #[doc(hidden)]
 pub fn set_hold_limit(bytes: usize) -> usize {
     HOLD_BYTES.swap(bytes, Relaxed)

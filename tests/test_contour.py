@@ -258,7 +258,7 @@ def test_large_meshes_are_handed_over_and_equal_the_gathered_ones():
 
 
 def test_large_mesh_arrays_are_reused_after_numpy_frees_them():
-    # A large mesh's arrays (4 MiB or more each) go back to the kernel when numpy frees them
+    # A large mesh's arrays (1 MiB or more each) go back to the kernel when numpy frees them
     # and are written again by the next large mesh; whatever views remain keep them alive.
     # (A mesh is gathered into arrays of its own past the hold limit, 0 here.)
     before = native._set_contour_hold_limit(0)

@@ -49,7 +49,7 @@ fn contour3d_mesh<'py>(
     ))
 }
 
-/// The mesh as numpy arrays. A mesh of 4 MiB or more, gathered by the kernel as it was made,
+/// The mesh as numpy arrays. A mesh past 4 MiB, gathered by the kernel as it was made,
 /// is handed over as it is (no copy); a small one is gathered into arrays that numpy allocates (it asks
 /// the kernel for huge pages for large arrays, so that writing a mesh costs few page faults),
 /// filled without the GIL.

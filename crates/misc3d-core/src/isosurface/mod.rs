@@ -634,7 +634,7 @@ const KEPT_CHUNK_BYTES: usize = 64 << 20;
 /// gyroid's median 57-70 ms with 96 MiB here, 52-57 ms with 4 MiB; the sphere 29-33 ms and
 /// 25-29 ms (no page faults, no gathering pass after the chunks); below 4 MiB, holding is
 /// as fast or faster (nmix3, 3 MB: 11-14 ms either way, 15-17 ms appended at 1 MiB).
-static HOLD_BYTES: AtomicUsize = AtomicUsize::new(reuse::MIN_BYTES);
+static HOLD_BYTES: AtomicUsize = AtomicUsize::new(4 << 20);
 
 /// Sets the projected mesh size past which the mesh is gathered as it is made (default
 /// 4 MiB; for tests: both ways give the same mesh) and returns the previous one.

@@ -5,7 +5,7 @@
 //! kernel: every page is faulted in and zeroed first (a 256³ noise volume's 665 MB mesh, one
 //! thread: about a quarter of the call in `clear_page`). Repeated contouring — a level slider,
 //! the frames of a 4D array, a benchmark loop — frees one such mesh just before making the
-//! next. The Python bindings hand a large mesh's arrays to numpy with an owner that gives them
+//! next (or just after: then the next but one takes it). The Python bindings hand a large mesh's arrays to numpy with an owner that gives them
 //! back here ([`give`]) when numpy frees them; the next large mesh takes them ([`take`]).
 //!
 //! Like an allocator's decay of freed memory (jemalloc keeps it 10 s by default), the arrays
@@ -23,7 +23,7 @@ pub const KEEP: Duration = Duration::from_secs(5);
 /// The most memory kept.
 pub const MAX_BYTES: usize = 1 << 30;
 /// The smallest array kept.
-pub const MIN_BYTES: usize = 4 << 20;
+pub const MIN_BYTES: usize = 1 << 20;
 
 /// The rows a mesh array holds: vertices and normals, or faces.
 pub trait Row: Copy + Send + 'static {

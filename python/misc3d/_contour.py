@@ -262,7 +262,9 @@ def contour3d(
     made, so that only a few parts are held at a time. The per-thread buffers are kept for
     the next call, up to 96 MiB (more of them for 5 seconds). The arrays of a larger mesh
     (1 MiB or more each) are handed to numpy without a copy; once numpy frees them, they are
-    kept for 5 seconds (1 GiB at most in all) for the next large mesh. Repeated contouring (a
+    kept for 5 seconds for the next large mesh: at most 1 GiB in all (a sixteenth of the
+    machine's memory where that is less), and the kernel may take them back at once under
+    memory pressure. Repeated contouring (a
     level slider, the frames of a 4D array) then writes into memory that is already mapped
     instead of paying for fresh pages.
     """

@@ -9,8 +9,9 @@
 //! back here ([`give`]) when numpy frees them; the next large mesh takes them ([`take`]).
 //!
 //! Like an allocator's decay of freed memory (jemalloc keeps it 10 s by default), the arrays
-//! are kept for at most [`KEEP`] and [`MAX_BYTES`] in all; a background thread, running only
-//! while something is kept, frees what has not been taken by then. Arrays below
+//! are kept for at most [`KEEP`] and [`max_bytes`] in all, marked free to reclaim under memory
+//! pressure; a background thread, running only while something is kept, frees what has not
+//! been taken by then. Arrays below
 //! [`MIN_BYTES`] are not kept (they cost little to fault in, and the C allocator often reuses
 //! them). The chunk buffers of a large mesh's call that the chunk pool has no room for are
 //! kept here too.
@@ -20,8 +21,25 @@ use std::time::{Duration, Instant};
 
 /// How long an array is kept.
 pub const KEEP: Duration = Duration::from_secs(5);
-/// The most memory kept.
+/// The most memory kept on any machine (see [`max_bytes`]).
 pub const MAX_BYTES: usize = 1 << 30;
+
+/// The most memory kept here: [`MAX_BYTES`], or a sixteenth of the machine's memory where
+/// that is less (256 MiB on a 4 GiB machine).
+pub fn max_bytes() -> usize {
+    static MAX: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *MAX.get_or_init(|| {
+        let total = std::fs::read_to_string("/proc/meminfo").ok().and_then(|m| {
+            let kib = m.lines().find_map(|l| l.strip_prefix("MemTotal:"))?;
+            kib.trim()
+                .trim_end_matches("kB")
+                .trim()
+                .parse::<usize>()
+                .ok()
+        });
+        total.map_or(MAX_BYTES, |kib| MAX_BYTES.min(kib * 1024 / 16))
+    })
+}
 /// The smallest array kept.
 pub const MIN_BYTES: usize = 1 << 20;
 
@@ -167,19 +185,23 @@ pub fn take_kept<T: Row>(max_bytes: usize) -> Option<Vec<T>> {
 }
 
 /// Keeps `buf` (contents dropped, capacity kept) for the next [`take`], if it is large enough;
-/// the oldest arrays make room past [`MAX_BYTES`].
+/// the oldest arrays make room past [`max_bytes`]. Its pages are marked free to reclaim
+/// (`MADV_FREE`): under memory pressure the kernel takes them back at once; else they stay
+/// mapped, and writing them again costs no page fault.
 pub fn give<T: Row>(mut buf: Vec<T>) {
     let size = bytes(&buf);
-    if !(MIN_BYTES..=MAX_BYTES).contains(&size) {
+    let max = max_bytes();
+    if !(MIN_BYTES..=max).contains(&size) {
         return;
     }
     buf.clear();
+    lazy_free(&buf);
     let mut freed = Vec::new();
     {
         let Ok(mut s) = SHELVES.lock() else {
             return;
         };
-        while s.bytes + size > MAX_BYTES {
+        while s.bytes + size > max {
             match s.pop_oldest() {
                 Some(b) => freed.push(b),
                 None => break,
@@ -202,6 +224,31 @@ pub fn give<T: Row>(mut buf: Vec<T>) {
     }
     // Freed outside the lock.
     drop(freed);
+}
+
+/// Marks the whole pages inside `v`'s allocation as free to reclaim; its contents are no
+/// longer needed (`v` is empty). Best effort: nothing changes where the call fails.
+fn lazy_free<T>(v: &Vec<T>) {
+    #[cfg(target_os = "linux")]
+    {
+        const PAGE: usize = 4096;
+        let at = v.as_ptr() as usize;
+        // Only pages wholly inside the buffer: the allocator's header before it and whatever
+        // follows it keep their contents.
+        let (start, end) = (at.next_multiple_of(PAGE), (at + bytes(v)) & !(PAGE - 1));
+        if end > start {
+            #[allow(unsafe_code)]
+            // SAFETY: `madvise(MADV_FREE)` lets the kernel drop the contents of these pages
+            // (they then read as zeros); they lie wholly inside `v`'s allocation, which is
+            // empty and is written before it is read again (a `Vec` reads only below its
+            // length). The mapping stays valid; a failure (an error return) is harmless.
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_FREE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = v;
 }
 
 /// The thread that frees what was kept longer than [`KEEP`]; it ends when nothing is kept.
@@ -251,6 +298,7 @@ mod tests {
     // One test: the shelves are global.
     #[test]
     fn keeps_large_arrays_and_frees_them() {
+        assert!((MIN_BYTES..=MAX_BYTES).contains(&max_bytes()));
         release();
         // Too small: not kept.
         give(Vec::<[u32; 3]>::with_capacity(1000));
@@ -265,9 +313,12 @@ mod tests {
         assert_ne!(w.as_ptr(), at);
         assert_eq!(kept_bytes(), rows * 12);
         drop(w);
-        // A smaller want takes the kept array back, emptied.
-        let w: Vec<[f32; 3]> = take(rows * 2 / 3);
+        // A smaller want takes the kept array back, emptied; it holds what is written again.
+        let mut w: Vec<[f32; 3]> = take(rows * 2 / 3);
         assert_eq!((w.as_ptr(), w.len()), (at, 0));
+        w.extend((0..rows).map(|i| [i as f32; 3]));
+        assert!(w.iter().enumerate().all(|(i, r)| *r == [i as f32; 3]));
+        w.clear();
         assert!(w.capacity() >= rows);
         assert_eq!(kept_bytes(), 0);
         // A larger want grows the largest kept array.
@@ -283,10 +334,10 @@ mod tests {
         assert_eq!(f.capacity(), 10);
         assert!(kept_bytes() >= rows * 24);
         // Past the limit the oldest make room.
-        let big = MAX_BYTES / 12 / 2 + 1;
+        let big = max_bytes() / 12 / 2 + 1;
         give(Vec::<[u32; 3]>::with_capacity(big));
         give(Vec::<[u32; 3]>::with_capacity(big));
-        assert!(kept_bytes() <= MAX_BYTES);
+        assert!(kept_bytes() <= max_bytes());
         assert_eq!(kept_bytes(), big * 12);
         release();
         assert_eq!(kept_bytes(), 0);

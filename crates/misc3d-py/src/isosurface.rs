@@ -115,61 +115,43 @@ fn owned(py: Python<'_>, mesh: IsoMesh) -> PyResult<MeshArrays<'_>> {
 /// The owner of a large mesh array lent to numpy: it gives the array back for reuse when
 /// numpy lets go of it.
 #[pyclass(frozen, module = "misc3d._misc3d")]
-struct LentRows(Rows);
-
-enum Rows {
-    F32(Vec<[f32; 3]>),
-    I32(Vec<[i32; 3]>),
+struct LentRows {
+    /// The rows' bits (float32 vertices or normals, or int32 faces: 12 bytes a row).
+    bits: Vec<[u32; 3]>,
+    /// Float32 rows, which go back to the vertex shelf (else to the face shelf).
+    float: bool,
 }
 
 impl Drop for LentRows {
     fn drop(&mut self) {
-        match &mut self.0 {
-            Rows::F32(v) => reuse::give(std::mem::take(v)),
-            Rows::I32(v) => reuse::give::<[u32; 3]>(bytemuck::cast_vec(std::mem::take(v))),
-        }
-    }
-}
-
-/// Row types of lent arrays.
-trait LendRow: numpy::Element + Copy {
-    fn wrap(v: Vec<[Self; 3]>) -> Rows;
-    fn unwrap(r: &Rows) -> &[[Self; 3]];
-}
-
-impl LendRow for f32 {
-    fn wrap(v: Vec<[f32; 3]>) -> Rows {
-        Rows::F32(v)
-    }
-    fn unwrap(r: &Rows) -> &[[f32; 3]] {
-        match r {
-            Rows::F32(v) => v,
-            Rows::I32(_) => &[],
-        }
-    }
-}
-
-impl LendRow for i32 {
-    fn wrap(v: Vec<[i32; 3]>) -> Rows {
-        Rows::I32(v)
-    }
-    fn unwrap(r: &Rows) -> &[[i32; 3]] {
-        match r {
-            Rows::I32(v) => v,
-            Rows::F32(_) => &[],
+        let bits = std::mem::take(&mut self.bits);
+        if self.float {
+            reuse::give::<[f32; 3]>(bytemuck::cast_vec(bits));
+        } else {
+            reuse::give(bits);
         }
     }
 }
 
 /// `v` as an `(n, 3)` numpy array over its own buffer: large ones owned by a [`LentRows`],
 /// small ones by numpy's usual owner (freed as usual).
-fn lent<T: LendRow>(py: Python<'_>, v: Vec<[T; 3]>) -> PyResult<Bound<'_, PyArray2<T>>> {
+fn lent<T: numpy::Element + bytemuck::Pod>(
+    py: Python<'_>,
+    v: Vec<[T; 3]>,
+) -> PyResult<Bound<'_, PyArray2<T>>> {
     if v.capacity() * 3 * std::mem::size_of::<T>() < reuse::MIN_BYTES {
         return to_array3(py, v);
     }
-    let owner = Bound::new(py, LentRows(T::wrap(v)))?;
-    let rows = T::unwrap(&owner.get().0);
-    let view = ArrayView2::from_shape((rows.len(), 3), rows.as_flattened())
+    let float = std::any::TypeId::of::<T>() == std::any::TypeId::of::<f32>();
+    let owner = Bound::new(
+        py,
+        LentRows {
+            bits: bytemuck::cast_vec(v),
+            float,
+        },
+    )?;
+    let rows: &[T] = bytemuck::cast_slice(&owner.get().bits);
+    let view = ArrayView2::from_shape((rows.len() / 3, 3), rows)
         .map_err(|e| PyValueError::new_err(format!("mesh array: {e}")))?;
     #[allow(unsafe_code)]
     // SAFETY: numpy's array points into the buffer of the `Vec` that `owner` holds, and

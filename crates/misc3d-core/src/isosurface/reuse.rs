@@ -5,16 +5,16 @@
 //! kernel: every page is faulted in and zeroed first (a 256³ noise volume's 665 MB mesh, one
 //! thread: about a quarter of the call in `clear_page`). Repeated contouring — a level slider,
 //! the frames of a 4D array, a benchmark loop — frees one such mesh just before making the
-//! next (or just after: then the next but one takes it). The Python bindings hand a large mesh's arrays to numpy with an owner that gives them
-//! back here ([`give`]) when numpy frees them; the next large mesh takes them ([`take`]).
+//! next (or just after: then the next but one takes it). The Python bindings hand a large
+//! mesh's arrays to numpy with an owner that gives them back here ([`give`]) when numpy frees
+//! them; the next large mesh takes them ([`take`]). The chunk buffers of a large mesh's call
+//! that the chunk pool has no room for are kept here too.
 //!
 //! Like an allocator's decay of freed memory (jemalloc keeps it 10 s by default), the arrays
 //! are kept for at most [`KEEP`] and [`max_bytes`] in all, marked free to reclaim under memory
 //! pressure; a background thread, running only while something is kept, frees what has not
-//! been taken by then. Arrays below
-//! [`MIN_BYTES`] are not kept (they cost little to fault in, and the C allocator often reuses
-//! them). The chunk buffers of a large mesh's call that the chunk pool has no room for are
-//! kept here too.
+//! been taken by then. Arrays below [`MIN_BYTES`] are not kept (they cost little to fault in,
+//! and the C allocator often reuses them). Kept arrays are empty.
 
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};
@@ -40,6 +40,7 @@ pub fn max_bytes() -> usize {
         total.map_or(MAX_BYTES, |kib| MAX_BYTES.min(kib * 1024 / 16))
     })
 }
+
 /// The smallest array kept.
 pub const MIN_BYTES: usize = 1 << 20;
 
@@ -82,40 +83,39 @@ pub struct Shelves {
 impl Shelves {
     /// Takes out the arrays kept since before `cutoff` (all with `None`), oldest first.
     fn expire(&mut self, cutoff: Option<Instant>) -> Vec<Box<dyn Send>> {
-        let old = |k: &Instant| cutoff.is_none_or(|c| *k <= c);
-        let mut out: Vec<Box<dyn Send>> = Vec::new();
-        for k in self.f32.extract_if(.., |k| old(&k.since)) {
-            self.bytes -= bytes(&k.buf);
-            out.push(Box::new(k.buf));
-        }
-        for k in self.u32.extract_if(.., |k| old(&k.since)) {
-            self.bytes -= bytes(&k.buf);
-            out.push(Box::new(k.buf));
-        }
+        let mut out = Vec::new();
+        self.expire_from::<[f32; 3]>(cutoff, &mut out);
+        self.expire_from::<[u32; 3]>(cutoff, &mut out);
         out
+    }
+
+    /// [`Shelves::expire`] on the shelf of `T`.
+    fn expire_from<T: Row>(&mut self, cutoff: Option<Instant>, out: &mut Vec<Box<dyn Send>>) {
+        let old: Vec<Kept<T>> = T::shelf(self)
+            .extract_if(.., |k| cutoff.is_none_or(|c| k.since <= c))
+            .collect();
+        for k in old {
+            self.bytes -= bytes(&k.buf);
+            out.push(Box::new(k.buf));
+        }
+    }
+
+    /// Takes out entry `i` of the shelf of `T`.
+    fn take_out<T: Row>(&mut self, i: usize) -> Vec<T> {
+        let buf = T::shelf(self).remove(i).buf;
+        self.bytes -= bytes(&buf);
+        buf
     }
 
     /// Takes out the oldest array.
     fn pop_oldest(&mut self) -> Option<Box<dyn Send>> {
         let f = self.f32.first().map(|k| k.since);
         let u = self.u32.first().map(|k| k.since);
-        let (size, buf): (usize, Box<dyn Send>) = match (f, u) {
-            (Some(a), Some(b)) if b < a => {
-                let k = self.u32.remove(0);
-                (bytes(&k.buf), Box::new(k.buf))
-            }
-            (Some(_), _) => {
-                let k = self.f32.remove(0);
-                (bytes(&k.buf), Box::new(k.buf))
-            }
-            (None, Some(_)) => {
-                let k = self.u32.remove(0);
-                (bytes(&k.buf), Box::new(k.buf))
-            }
+        Some(match (f, u) {
             (None, None) => return None,
-        };
-        self.bytes -= size;
-        Some(buf)
+            (Some(a), b) if b.is_none_or(|b| a <= b) => Box::new(self.take_out::<[f32; 3]>(0)),
+            _ => Box::new(self.take_out::<[u32; 3]>(0)),
+        })
     }
 
     fn oldest(&self) -> Option<Instant> {
@@ -153,13 +153,10 @@ pub fn take<T: Row>(want: usize) -> Vec<T> {
                     .filter(|&i| cap(i) < want)
                     .max_by_key(|&i| cap(i))
             })?;
-        let k = shelf.remove(fit);
-        s.bytes -= bytes(&k.buf);
-        Some(k.buf)
+        Some(s.take_out(fit))
     });
     match kept {
         Some(mut v) => {
-            v.clear();
             v.reserve(want);
             v
         }
@@ -178,10 +175,7 @@ pub fn take_kept<T: Row>(max_bytes: usize) -> Option<Vec<T>> {
     let i = (0..shelf.len())
         .filter(|&i| bytes(&shelf[i].buf) <= max_bytes)
         .max_by_key(|&i| shelf[i].buf.capacity())?;
-    let mut v = shelf.remove(i).buf;
-    s.bytes -= bytes(&v);
-    v.clear();
-    Some(v)
+    Some(s.take_out(i))
 }
 
 /// Keeps `buf` (contents dropped, capacity kept) for the next [`take`], if it is large enough;

@@ -923,24 +923,41 @@ impl<T: Sample> Ctx<'_, T> {
                 return g;
             }
         }
-        for (a, ga) in g.iter_mut().enumerate() {
-            let (n, x, c) = (self.n[a], self.g[a], p[a]);
-            let at = |q: usize| {
+        match self.fast {
+            Some((d, st)) => {
+                let b = p[0] * st[0] + p[1] * st[1] + p[2] * st[2];
+                // (the same values as `self.r`, from flat indices)
+                let at = |a: usize, q: usize| {
+                    let f = b + q * st[a] - p[a] * st[a];
+                    d[f].to_f64() - self.level
+                };
+                self.one_sided(p, &mut g, at);
+            }
+            None => self.one_sided(p, &mut g, |a, q| {
                 let mut pp = p;
                 pp[a] = q;
                 self.r(pp)
-            };
-            let central =
-                (c > 0 && c + 1 < n).then(|| (at(c + 1) - at(c - 1)) / (x[c + 1] - x[c - 1]));
-            let fwd = (c + 1 < n).then(|| (at(c + 1) - at(c)) / (x[c + 1] - x[c]));
-            let bwd = (c > 0).then(|| (at(c) - at(c - 1)) / (x[c] - x[c - 1]));
-            *ga = [central, fwd, bwd]
-                .into_iter()
-                .flatten()
-                .find(|v| v.is_finite())
-                .unwrap_or(0.0);
+            }),
         }
         g
+    }
+
+    /// Per axis, the first finite of the central, forward and backward differences at `p`
+    /// (each computed only when the one before it is missing or not finite), else 0; `at(a,
+    /// q)` is the value (less the level) at `p` moved to `q` along axis `a`.
+    #[inline(always)]
+    fn one_sided(&self, p: [usize; 3], g: &mut [f64; 3], at: impl Fn(usize, usize) -> f64) {
+        for (a, ga) in g.iter_mut().enumerate() {
+            let (n, x, c) = (self.n[a], self.g[a], p[a]);
+            let diff = |hi: usize, lo: usize| (at(a, hi) - at(a, lo)) / (x[hi] - x[lo]);
+            let finite = |v: &f64| v.is_finite();
+            *ga = (c > 0 && c + 1 < n)
+                .then(|| diff(c + 1, c - 1))
+                .filter(finite)
+                .or_else(|| (c + 1 < n).then(|| diff(c + 1, c)).filter(finite))
+                .or_else(|| (c > 0).then(|| diff(c, c - 1)).filter(finite))
+                .unwrap_or(0.0);
+        }
     }
 
     /// Position and unit normal of the point on the edge from `p` along `axis`, in the

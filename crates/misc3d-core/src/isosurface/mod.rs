@@ -1397,7 +1397,7 @@ impl<T: Sample> Ctx<'_, T> {
             }
             fb &= am;
         }
-        let key = case as usize * 64 + fb as usize;
+        let key = tb.key(case, am, fb);
         let mut v = tb.hot[key];
         if v.test {
             let cfg = &tb.cfg[key];

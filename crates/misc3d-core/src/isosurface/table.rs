@@ -162,15 +162,21 @@ pub(crate) struct Config {
     pub variants: Vec<Variant>,
 }
 
-/// All configurations, indexed by `signs * 64 + face bits` (bits only on ambiguous faces).
+/// All configurations, by key ([`Tables::key`]: one per sign configuration and subset of its
+/// ambiguous faces, 656 in all).
 #[derive(Debug)]
 pub(crate) struct Tables {
     /// Ambiguous-face mask per sign configuration.
     pub amb: [u8; 256],
-    /// The configurations (unused keys hold an empty default).
+    /// The first key of each sign configuration.
+    off: [u16; 256],
+    /// `PEXT[am * 64 + fb]`: the rank of face bits `fb` among the subsets of `am` (the bits
+    /// of `fb` at `am`'s set bits, packed).
+    pext: Vec<u8>,
+    /// The configurations.
     pub cfg: Vec<Config>,
     /// Per key: the capped variant, marked when an interior test is needed (the hot loop reads
-    /// only this compact array, 12 bytes per key, for the common cells).
+    /// only this compact array, 12 bytes per key, 8 KB in all: it stays in the L1 cache).
     pub hot: Vec<Variant>,
     /// Triangles: vertex ids `0..12` are edges, `12..` extra vertices of the variant.
     pub tris: Vec<[u8; 3]>,
@@ -178,6 +184,20 @@ pub(crate) struct Tables {
     pub tris_flip: Vec<[u8; 3]>,
     /// Extra vertices: the mask of the edges whose points they average.
     pub extras: Vec<u16>,
+}
+
+impl Tables {
+    /// The key of sign configuration `signs` (whose ambiguous faces are `am`) with the face
+    /// bits `fb` (a subset of `am`: the faces whose positive diagonal the decider joins).
+    #[inline(always)]
+    pub fn key(&self, signs: u8, am: u8, fb: u8) -> usize {
+        let r = if am == 0 {
+            0
+        } else {
+            self.pext[am as usize * 64 + fb as usize]
+        };
+        self.off[signs as usize] as usize + r as usize
+    }
 }
 
 /// The tables, generated on first use (a few milliseconds).
@@ -443,19 +463,20 @@ fn ring_tube(a: &[u8], b: &[u8], tris: &mut Vec<[u8; 3]>, extras: &mut Vec<u16>,
 
 fn build() -> Tables {
     let mut amb = [0u8; 256];
-    let mut cfg = vec![Config::default(); 256 * 64];
+    let mut cfg = Vec::new();
+    let mut off = [0u16; 256];
     let mut tris = Vec::new();
     let mut extras = Vec::new();
     for signs in 0..=255u8 {
         let am = ambiguous_faces(signs);
         amb[signs as usize] = am;
+        off[signs as usize] = u16::try_from(cfg.len()).expect("keys fit u16");
         if signs == 0 || signs == 255 {
+            cfg.push(Config::default());
             continue;
         }
-        for fb in 0..64u8 {
-            if fb & !am != 0 {
-                continue;
-            }
+        // The subsets of `am` in increasing order: their ranks are `PEXT`'s.
+        for fb in (0..64u8).filter(|fb| fb & !am == 0) {
             let ls = loops(signs, fb);
             let pos = |c: u8| (signs >> c) & 1 == 1;
             let mut uf = Uf::new();
@@ -537,7 +558,7 @@ fn build() -> Tables {
             for &p in &pairs {
                 c.variants.push(variant(Some(p)));
             }
-            cfg[signs as usize * 64 + fb as usize] = c;
+            cfg.push(c);
         }
     }
     let hot = cfg
@@ -547,8 +568,22 @@ fn build() -> Tables {
             ..c.variants.first().copied().unwrap_or_default()
         })
         .collect();
+    let pext = (0..64 * 64)
+        .map(|k| {
+            let (am, fb) = (k / 64, k % 64);
+            let mut r = 0;
+            for f in (0..6).rev() {
+                if am & (1 << f) != 0 {
+                    r = r << 1 | (fb >> f) & 1;
+                }
+            }
+            r as u8
+        })
+        .collect();
     Tables {
         amb,
+        off,
+        pext,
         cfg,
         hot,
         tris_flip: tris.iter().map(|&[a, b, c]| [a, c, b]).collect(),
@@ -576,11 +611,28 @@ mod tests {
     #[test]
     fn single_corner_triangle_faces_away_from_it() {
         let t = tables();
-        let v = t.cfg[64].variants[0];
+        let v = t.cfg[t.key(1, 0, 0)].variants[0];
         assert_eq!(v.ntri, 1);
         let [a, b, c] = t.tris[v.tri0 as usize].map(edge_mid);
         let n = cross(sub(b, a), sub(c, b));
         assert!(n.iter().all(|&x| x > 0.0), "{n:?}");
+    }
+
+    #[test]
+    fn keys_are_dense_and_distinct() {
+        let t = tables();
+        let mut seen = vec![false; t.cfg.len()];
+        for signs in 0..=255u8 {
+            let am = t.amb[signs as usize];
+            for fb in (0..64u8).filter(|fb| fb & !am == 0) {
+                let k = t.key(signs, am, fb);
+                assert!(!seen[k], "key {k} twice");
+                seen[k] = true;
+            }
+        }
+        assert!(seen.iter().all(|&s| s));
+        assert_eq!(t.cfg.len(), 656);
+        assert_eq!(t.hot.len(), 656);
     }
 
     #[test]
@@ -597,7 +649,7 @@ mod tests {
         ] {
             assert_eq!(t.amb[signs as usize], 0);
             assert_eq!(
-                t.cfg[signs as usize * 64].variants[0].ntri,
+                t.cfg[t.key(signs, 0, 0)].variants[0].ntri,
                 n,
                 "signs {signs}"
             );

@@ -507,6 +507,12 @@ impl Sink {
     }
 }
 
+/// Output axis orders of [`Ctx::emit_in`]: internal axes reversed (a C-order volume), the
+/// same (Fortran order), or another permutation.
+const REVERSED: u8 = 0;
+const SAME: u8 = 1;
+const PERMUTED: u8 = 2;
+
 const FOREIGN: u32 = 1 << 31;
 const NONE: u32 = u32::MAX;
 
@@ -1013,6 +1019,16 @@ impl<T: Sample> Ctx<'_, T> {
         [v[inv[0]] as f32, v[inv[1]] as f32, v[inv[2]] as f32]
     }
 
+    /// [`Ctx::out`] for the output axis order `ORDER` (see [`Ctx::emit_in`]).
+    #[inline(always)]
+    fn out_in<const ORDER: u8>(&self, v: [f64; 3]) -> [f32; 3] {
+        match ORDER {
+            REVERSED => [v[2] as f32, v[1] as f32, v[0] as f32],
+            SAME => [v[0] as f32, v[1] as f32, v[2] as f32],
+            _ => self.out(v),
+        }
+    }
+
     /// The sign codes of plane `k` (bit 0: above the level, bit 1: valid) and per row its
     /// uniform code (4: mixed); returns whether every point is valid.
     fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) -> bool {
@@ -1122,6 +1138,22 @@ impl<T: Sample> Ctx<'_, T> {
     /// rank order.
     /// (Generic in the axis, so that each family's copy has its offsets and branches folded.)
     fn emit<const AXIS: usize>(&self, ids: &EdgeIds, out: &mut ChunkOut, k: usize) {
+        match self.inv_perm {
+            [2, 1, 0] => self.emit_in::<AXIS, REVERSED>(ids, out, k),
+            [0, 1, 2] => self.emit_in::<AXIS, SAME>(ids, out, k),
+            _ => self.emit_in::<AXIS, PERMUTED>(ids, out, k),
+        }
+    }
+
+    /// [`Ctx::emit`] for one output axis order (`ORDER`: [`REVERSED`], C order; [`SAME`],
+    /// Fortran order; else [`PERMUTED`]), so that the common orders' points are written
+    /// with constant indices, from registers.
+    fn emit_in<const AXIS: usize, const ORDER: u8>(
+        &self,
+        ids: &EdgeIds,
+        out: &mut ChunkOut,
+        k: usize,
+    ) {
         let axis = AXIS;
         let ni = self.n[0];
         let wpr = ni.div_ceil(64);
@@ -1162,8 +1194,8 @@ impl<T: Sample> Ctx<'_, T> {
                     n += 1;
                 }
                 for rp in &raw[..n] {
-                    out.verts.push(self.out(rp.pos));
-                    out.norms.push(self.out(rp.normal(axis)));
+                    out.verts.push(self.out_in::<ORDER>(rp.pos));
+                    out.norms.push(self.out_in::<ORDER>(rp.normal(axis)));
                 }
             }
         }

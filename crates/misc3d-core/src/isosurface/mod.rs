@@ -403,6 +403,8 @@ impl Remap {
 struct Sink {
     /// Finished chunks waiting for an earlier one.
     waiting: Vec<Option<ChunkOut>>,
+    /// The chunks' first slabs, and the number of slabs at the end.
+    starts: Vec<usize>,
     /// The next chunk in order.
     next: usize,
     /// Chunks held in order, with the running counts before each (and after the last).
@@ -421,9 +423,10 @@ struct Sink {
 }
 
 impl Sink {
-    fn new(nchunks: usize) -> Self {
+    fn new(starts: &[usize]) -> Self {
         Sink {
-            waiting: (0..nchunks).map(|_| None).collect(),
+            waiting: (1..starts.len()).map(|_| None).collect(),
+            starts: starts.to_vec(),
             voff: vec![0],
             foff: vec![0],
             ..Sink::default()
@@ -443,11 +446,9 @@ impl Sink {
             self.foff.push(f + o.faces.len());
             self.held_bytes += o.len_bytes();
             self.held.push(o);
-            // Held bytes projected to all chunks: a large mesh is appended from its first
+            // Held bytes projected to all slabs: a large mesh is appended from its first
             // chunk on, so its chunk buffers return to the workers at once.
-            let projected = self
-                .held_bytes
-                .max(self.held_bytes / self.next * self.waiting.len());
+            let projected = self.held_bytes.max(self.share(self.held_bytes));
             if self.mesh.is_some() || projected > HOLD_BYTES.load(Relaxed) {
                 self.append_held();
             }
@@ -456,16 +457,15 @@ impl Sink {
 
     /// Appends the held chunks to the mesh.
     fn append_held(&mut self) {
-        let total = self.waiting.len();
+        // a first estimate of the whole, from the slabs made so far (grown as needed)
+        let est = |n: usize| self.share(n) * 9 / 8;
+        let (ev, ef) = (est(self.voff[self.next]), est(self.foff[self.next]));
         let m = self.mesh.get_or_insert_with(|| {
-            // a first estimate of the whole, from the share made so far (grown as needed)
-            let (done, v, f) = (self.next, self.voff[self.next], self.foff[self.next]);
-            let est = |n: usize| n / done * total * 9 / 8;
             // Arrays of an earlier large mesh where there are (see `reuse`).
             IsoMesh {
-                vertices: reuse::take(est(v)),
-                normals: reuse::take(est(v)),
-                faces: reuse::take(est(f)),
+                vertices: reuse::take(ev),
+                normals: reuse::take(ev),
+                faces: reuse::take(ef),
             }
         });
         let first = self.next - self.held.len();
@@ -477,6 +477,12 @@ impl Sink {
             self.spare.push(o.cleared());
         }
         self.held_bytes = 0;
+    }
+
+    /// `n`, made by the chunks passed on so far, projected to all slabs.
+    fn share(&self, n: usize) -> usize {
+        let (done, all) = (self.starts[self.next], self.starts[self.starts.len() - 1]);
+        (n as f64 * all as f64 / done.max(1) as f64) as usize
     }
 
     /// A buffer for the next chunk: a spare one of this call, or one from the pool.
@@ -1254,14 +1260,13 @@ impl<T: Sample> Ctx<'_, T> {
         let [ni, nj, nk] = self.n;
         let nslab = nk - 1;
         // Chunks of slabs fixed by the volume alone (vertex order follows the chunks, so the
-        // mesh does not depend on the thread count), 16 of them: enough to balance the
-        // workers, small enough that the chunks waiting for an earlier one stay few and small.
-        let per = nslab.div_ceil(16).max(1);
-        let nchunks = nslab.div_ceil(per);
+        // mesh does not depend on the thread count).
+        let starts = chunk_starts(nslab);
+        let nchunks = starts.len() - 1;
         let next = AtomicUsize::new(0);
         // The most faces per slab of the chunks so far.
         let seen = AtomicUsize::new(0);
-        let sink = std::sync::Mutex::new(Sink::new(nchunks));
+        let sink = std::sync::Mutex::new(Sink::new(&starts));
         let workers = rayon::current_num_threads().clamp(1, nchunks);
         // Each worker takes the next chunk in order (not rayon's halving of the range, which
         // would leave the second half waiting for the first).
@@ -1279,7 +1284,7 @@ impl<T: Sample> Ctx<'_, T> {
                 let buf = lock().buffer();
                 // A worker's first chunk reserves from what the others' made per slab.
                 sc.faces_per_slab = sc.faces_per_slab.max(seen.load(Relaxed));
-                let out = self.chunk(&mut sc, buf, c * per, ((c + 1) * per).min(nslab));
+                let out = self.chunk(&mut sc, buf, starts[c], starts[c + 1]);
                 seen.fetch_max(sc.faces_per_slab, Relaxed);
                 lock().put(c, out);
             }
@@ -1538,6 +1543,27 @@ const fn edge_origin(e: usize, p: [usize; 3]) -> (usize, [usize; 3]) {
     (axis, q)
 }
 
+/// The first slabs of the chunks of `nslab` slabs, and `nslab` at the end: 24 chunks (or
+/// one per slab) whose sizes fall linearly from about a twelfth of the slabs to one slab, so
+/// that the workers' last chunks are short and they finish together (measured on the noise
+/// volume with 16 equal chunks: one of two workers idle for 8-60 ms of a 600-900 ms call).
+fn chunk_starts(nslab: usize) -> Vec<usize> {
+    const N: usize = 24;
+    let n = N.min(nslab.max(1));
+    // Sizes in proportion to 2 (n - t) - 1 (they sum to n²), rounded down, the slabs left
+    // over one each to the first (largest) chunks: non-increasing; empty ones dropped.
+    let mut sizes: Vec<usize> = (0..n)
+        .map(|t| nslab * (2 * (n - t) - 1) / (n * n))
+        .collect();
+    let left = nslab - sizes.iter().sum::<usize>();
+    sizes.iter_mut().take(left).for_each(|s| *s += 1);
+    let mut starts = vec![0];
+    for s in sizes.into_iter().filter(|&s| s > 0) {
+        starts.push(starts[starts.len() - 1] + s);
+    }
+    starts
+}
+
 /// `1 / (g[i + 1] - g[i - 1])` for the inner points of a grid, 0 at its two ends.
 fn central_reciprocals(g: &[f64]) -> Vec<f64> {
     let n = g.len();
@@ -1565,7 +1591,7 @@ fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
 
 #[cfg(test)]
 mod tests {
-    use super::Sample;
+    use super::{chunk_starts, Sample};
 
     /// The generic codes (the value widened to f64 and compared with the level).
     fn wide(row: &[f32], level: f64) -> Vec<u8> {
@@ -1575,6 +1601,30 @@ mod tests {
                 (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
             })
             .collect()
+    }
+
+    #[test]
+    fn chunks_cover_the_slabs_and_shrink_to_one() {
+        for nslab in [1, 2, 5, 23, 24, 25, 127, 255, 511, 1023] {
+            let st = chunk_starts(nslab);
+            assert_eq!((st[0], *st.last().unwrap()), (0, nslab), "{nslab}");
+            let sizes: Vec<usize> = st.windows(2).map(|w| w[1] - w[0]).collect();
+            assert!(sizes.iter().all(|&s| s >= 1), "{nslab}: {sizes:?}");
+            assert!(sizes.windows(2).all(|w| w[0] >= w[1]), "{nslab}: {sizes:?}");
+            let n = sizes.len();
+            assert!(
+                n <= nslab.min(24) && 2 * n >= nslab.min(24),
+                "{nslab}: {sizes:?}"
+            );
+            if nslab >= 255 {
+                // the last chunk is a slab or two, the first about a twelfth of them
+                assert!(
+                    *sizes.last().unwrap() <= 2 * nslab / 255,
+                    "{nslab}: {sizes:?}"
+                );
+                assert!(sizes[0] <= nslab / 11, "{nslab}: {sizes:?}");
+            }
+        }
     }
 
     #[test]

@@ -723,7 +723,55 @@ const EDGE_FAM: [(u8, u8, u8); 12] = {
     t
 };
 
+/// Per cell edge: the row of [`SlabIds::rows`] that holds its id, and its offset in x.
+const EDGE_ROW: [(u8, u8); 12] = {
+    let mut t = [(0, 0); 12];
+    let mut e = 0;
+    while e < 12 {
+        let (f, di, dj) = EDGE_FAM[e];
+        t[e] = (ROW_OF[f as usize][dj as usize], di);
+        e += 1;
+    }
+    t
+};
+
+/// The rows of [`SlabIds::rows`] of family `f` at the cell's row (`[f][0]`) and the next
+/// (`[f][1]`; the y edges have none there).
+const ROW_OF: [[u8; 2]; 5] = [[0, 1], [2, 2], [3, 4], [5, 5], [6, 7]];
+
+/// Families and row offsets of the eight rows of [`SlabIds::rows`].
+const ROWS: [(usize, usize); 8] = [
+    (0, 0),
+    (0, 1),
+    (1, 0),
+    (2, 0),
+    (2, 1),
+    (3, 0),
+    (4, 0),
+    (4, 1),
+];
+
 impl<'a> SlabIds<'a> {
+    /// Writes into `rows` (8 rows of `ni` ids) the ids of the marked edges of the eight rows
+    /// of edges that the cells of row `j` use ([`ROWS`]); entries of unmarked edges are left
+    /// as they were (no cell reads them).
+    fn rows(&self, j: usize, ni: usize, rows: &mut [u32]) {
+        for (r, &(f, dj)) in ROWS.iter().enumerate() {
+            let fam = self.fam[f];
+            let w0 = (j + dj) * self.wpr;
+            let out = &mut rows[r * ni..(r + 1) * ni];
+            let mut id = self.start[f] + fam.before[w0];
+            for (wx, &word) in fam.bits[w0..w0 + self.wpr].iter().enumerate() {
+                let mut w = word;
+                while w != 0 {
+                    out[wx * 64 + w.trailing_zeros() as usize] = id;
+                    id += 1;
+                    w &= w - 1;
+                }
+            }
+        }
+    }
+
     fn new(sc: &'a Scratch, k: usize, wpr: usize) -> Self {
         let (lo, hi) = (&sc.planes[k & 1], &sc.planes[(k + 1) & 1]);
         // FOREIGN + r == FOREIGN | r: ranks stay below 2^31.
@@ -765,6 +813,8 @@ struct Scratch {
     /// The 8-bit corner codes of a row of points of the four rows around a row of cells
     /// (two bits per row: sign and validity).
     qrow: Vec<u8>,
+    /// The ids of the edges of a row of cells (see [`SlabIds::rows`]).
+    rows: Vec<u32>,
     faces_per_slab: usize,
 }
 
@@ -780,6 +830,7 @@ impl Scratch {
             z_base: 0,
             act: vec![],
             qrow: vec![0; ni],
+            rows: vec![0; 8 * ni],
             faces_per_slab: 0,
         }
     }
@@ -1336,6 +1387,7 @@ impl<T: Sample> Ctx<'_, T> {
             let (lo, hi) = (k % 3, (k + 1) % 3);
             // The row buffers leave the scratch for the slab, which the cells then only read.
             let (mut qrow, mut act) = (std::mem::take(&mut sc.qrow), std::mem::take(&mut sc.act));
+            let mut rows = std::mem::take(&mut sc.rows);
             let all_valid = sc.valid[lo] && sc.valid[hi];
             let ids = SlabIds::new(sc, k, wpr);
             let word = |f: usize, jj: usize, wx: usize| ids.fam[f].bits[jj * wpr + wx];
@@ -1379,6 +1431,10 @@ impl<T: Sample> Ctx<'_, T> {
                 let code = |a: u8, b: u8, c: u8, d: u8| a | (b << 2) | (c << 4) | (d << 6);
                 let dense = count * 16 > ni;
                 if dense {
+                    // The ids of the row's edges, for the cells to read by position.
+                    ids.rows(j, ni, &mut rows);
+                }
+                if dense {
                     for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
                         *q = code(a, b, c, d);
                     }
@@ -1398,11 +1454,21 @@ impl<T: Sample> Ctx<'_, T> {
                             continue;
                         }
                         let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
-                        self.cell(tb, &ids, &mut out, [i, j, k], case);
+                        if dense {
+                            let id = |e: usize| {
+                                let (r, di) = EDGE_ROW[e];
+                                let id = rows[r as usize * ni + i + di as usize];
+                                debug_assert_eq!(id, ids.id(e, i, j), "edge {e} at ({i}, {j})");
+                                id
+                            };
+                            self.cell(tb, id, &mut out, [i, j, k], case);
+                        } else {
+                            self.cell(tb, |e| ids.id(e, i, j), &mut out, [i, j, k], case);
+                        }
                     }
                 }
             }
-            (sc.qrow, sc.act) = (qrow, act);
+            (sc.qrow, sc.act, sc.rows) = (qrow, act, rows);
         }
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
         out
@@ -1412,12 +1478,11 @@ impl<T: Sample> Ctx<'_, T> {
     fn cell(
         &self,
         tb: &table::Tables,
-        ids: &SlabIds<'_>,
+        id: impl Fn(usize) -> u32,
         out: &mut ChunkOut,
         p: [usize; 3],
         case: u8,
     ) {
-        let [i, j, _] = p;
         let am = tb.amb[case as usize];
         // The corner values, and the asymptotic decider on the ambiguous faces, branch-free
         // (on noisy data which faces are ambiguous is a coin toss): bit f when the face's
@@ -1457,7 +1522,7 @@ impl<T: Sample> Ctx<'_, T> {
         while used != 0 {
             let e = used.trailing_zeros() as usize;
             used &= used - 1;
-            local[e] = ids.id(e, i, j);
+            local[e] = id(e);
         }
         // Triangles in output winding (the table's or its mirror, chosen once per volume).
         let tris = if self.flip { &tb.tris_flip } else { &tb.tris };

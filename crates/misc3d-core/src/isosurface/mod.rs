@@ -1369,6 +1369,8 @@ impl<T: Sample> Ctx<'_, T> {
         sc.planes[k0 & 1].base = self.emit_plane(sc, &mut out, k0);
         let tb = table::tables();
         let wpr = ni.div_ceil(64);
+        // Per cell edge, its id's offset in `Scratch::rows` from the cell's x.
+        let eoff = EDGE_ROW.map(|(r, di)| r as usize * ni + di as usize);
         for k in k0..k1 {
             if k + 2 < nk {
                 let sl = (k + 2) % 3;
@@ -1456,8 +1458,7 @@ impl<T: Sample> Ctx<'_, T> {
                         let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
                         if dense {
                             let id = |e: usize| {
-                                let (r, di) = EDGE_ROW[e];
-                                let id = rows[r as usize * ni + i + di as usize];
+                                let id = rows[i + eoff[e]];
                                 debug_assert_eq!(id, ids.id(e, i, j), "edge {e} at ({i}, {j})");
                                 id
                             };

@@ -1657,7 +1657,7 @@ fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
 
 #[cfg(test)]
 mod tests {
-    use super::{chunk_starts, Sample};
+    use super::{chunk_starts, Sample, EDGE_FAM, EDGE_ROW, ROWS};
 
     /// The generic codes (the value widened to f64 and compared with the level).
     fn wide(row: &[f32], level: f64) -> Vec<u8> {
@@ -1667,6 +1667,17 @@ mod tests {
                 (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
             })
             .collect()
+    }
+
+    #[test]
+    fn each_cell_edge_reads_its_family_row() {
+        // The row of `SlabIds::rows` of each cell edge holds the edge's family at its row.
+        for e in 0..12 {
+            let (f, di, dj) = EDGE_FAM[e];
+            let (r, dx) = EDGE_ROW[e];
+            assert_eq!(ROWS[r as usize], (f as usize, dj as usize), "edge {e}");
+            assert_eq!(dx, di, "edge {e}");
+        }
     }
 
     #[test]

@@ -263,8 +263,8 @@ def contour3d(
     the next call, up to 96 MiB (more of them for 5 seconds). The arrays of a larger mesh
     (1 MiB or more each) are handed to numpy without a copy; once numpy frees them, they are
     kept for 5 seconds for the next large mesh: at most 1 GiB in all (a sixteenth of the
-    machine's memory where that is less), and the kernel may take them back at once under
-    memory pressure. Repeated contouring (a level slider, the frames of a 4D array) then
+    machine's memory where that is less), and the kernel may take those of 64 MiB or more
+    back at once under memory pressure. Repeated contouring (a level slider, the frames of a 4D array) then
     writes into memory that is already mapped instead of paying for fresh pages.
     """
     eng = normalize_engine(engine)

@@ -11,9 +11,9 @@
 //! that the chunk pool has no room for are kept here too.
 //!
 //! Like an allocator's decay of freed memory (jemalloc keeps it 10 s by default), the arrays
-//! are kept for at most [`KEEP`] and [`max_bytes`] in all, marked free to reclaim under memory
-//! pressure; a background thread, running only while something is kept, frees what has not
-//! been taken by then. Arrays below [`MIN_BYTES`] are not kept (they cost little to fault in,
+//! are kept for at most [`KEEP`] and [`max_bytes`] in all, the largest ones marked free to
+//! reclaim under memory pressure ([`LAZY_FREE_BYTES`]); a background thread, running only
+//! while something is kept, frees what has not been taken by then. Arrays below [`MIN_BYTES`] are not kept (they cost little to fault in,
 //! and the C allocator often reuses them). Kept arrays are empty.
 
 use std::sync::{Condvar, Mutex};
@@ -43,6 +43,11 @@ pub fn max_bytes() -> usize {
 
 /// The smallest array kept.
 pub const MIN_BYTES: usize = 1 << 20;
+
+/// The smallest kept array whose pages are marked free to reclaim (`MADV_FREE`). Marking
+/// costs more than smaller meshes' calls can spare: giving back the 256³ sphere's three 7 MB
+/// arrays took 0.4-0.8 ms with the marking (of a 25-30 ms call), 0.02-0.04 ms without.
+pub const LAZY_FREE_BYTES: usize = 64 << 20;
 
 /// The rows a mesh array holds: vertices and normals, or faces.
 pub trait Row: Copy + Send + 'static {
@@ -179,9 +184,9 @@ pub fn take_kept<T: Row>(max_bytes: usize) -> Option<Vec<T>> {
 }
 
 /// Keeps `buf` (contents dropped, capacity kept) for the next [`take`], if it is large enough;
-/// the oldest arrays make room past [`max_bytes`]. Its pages are marked free to reclaim
-/// (`MADV_FREE`): under memory pressure the kernel takes them back at once; else they stay
-/// mapped, and writing them again costs no page fault.
+/// the oldest arrays make room past [`max_bytes`]. From [`LAZY_FREE_BYTES`] on, its pages are
+/// marked free to reclaim (`MADV_FREE`): under memory pressure the kernel takes them back at
+/// once; else they stay mapped, and writing them again costs no page fault.
 pub fn give<T: Row>(mut buf: Vec<T>) {
     let size = bytes(&buf);
     let max = max_bytes();
@@ -189,7 +194,9 @@ pub fn give<T: Row>(mut buf: Vec<T>) {
         return;
     }
     buf.clear();
-    lazy_free(&buf);
+    if size >= LAZY_FREE_BYTES {
+        lazy_free(&buf);
+    }
     let mut freed = Vec::new();
     {
         let Ok(mut s) = SHELVES.lock() else {

@@ -639,7 +639,7 @@ impl ChunkOut {
 static OUT_POOL: std::sync::Mutex<Vec<ChunkOut>> = std::sync::Mutex::new(Vec::new());
 /// The most memory [`OUT_POOL`] keeps.
 const POOL_BYTES: usize = 96 << 20;
-/// The largest kept array a chunk takes (a chunk is a sixteenth of the mesh or less).
+/// The largest kept array a chunk takes (a chunk is about a twelfth of the slabs or less).
 const KEPT_CHUNK_BYTES: usize = 64 << 20;
 /// A mesh projected (from its chunks so far) past this many bytes is gathered as it is made,
 /// into arrays that [`reuse`] can keep. Measured through `contour3d` (15 calls, 256³): the

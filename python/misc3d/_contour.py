@@ -264,8 +264,9 @@ def contour3d(
     (1 MiB or more each) are handed to numpy without a copy; once numpy frees them, they are
     kept for 5 seconds for the next large mesh: at most 1 GiB in all (a sixteenth of the
     machine's memory where that is less), and the kernel may take those of 64 MiB or more
-    back at once under memory pressure. Repeated contouring (a level slider, the frames of a 4D array) then
-    writes into memory that is already mapped instead of paying for fresh pages.
+    back at once under memory pressure. Repeated contouring (a level slider, the frames of a
+    4D array) then writes into memory that is already mapped instead of paying for fresh
+    pages.
     """
     eng = normalize_engine(engine)
     lv = _levels(level)

@@ -49,10 +49,10 @@ fn contour3d_mesh<'py>(
     ))
 }
 
-/// The mesh as numpy arrays. A mesh past 4 MiB, gathered by the kernel as it was made,
-/// is handed over as it is (no copy); a small one is gathered into arrays that numpy allocates (it asks
-/// the kernel for huge pages for large arrays, so that writing a mesh costs few page faults),
-/// filled without the GIL.
+/// The mesh as numpy arrays. A mesh past 4 MiB, gathered by the kernel as it was made, is
+/// handed over as it is (no copy); a small one is gathered into arrays that numpy allocates
+/// (it asks the kernel for huge pages for large arrays, so that writing a mesh costs few page
+/// faults), filled without the GIL.
 fn finish(py: Python<'_>, parts: Contoured) -> PyResult<MeshArrays<'_>> {
     if let Contoured::Mesh(mesh) = parts {
         return owned(py, mesh);

@@ -723,21 +723,22 @@ const EDGE_FAM: [(u8, u8, u8); 12] = {
     t
 };
 
-/// Per cell edge: the row of [`SlabIds::rows`] that holds its id, and its offset in x.
+/// Per cell edge: the row of [`SlabIds::rows`] that holds its id (the one of its family and
+/// row offset in [`ROWS`]), and its offset in x.
 const EDGE_ROW: [(u8, u8); 12] = {
     let mut t = [(0, 0); 12];
     let mut e = 0;
     while e < 12 {
         let (f, di, dj) = EDGE_FAM[e];
-        t[e] = (ROW_OF[f as usize][dj as usize], di);
+        let mut r = 0;
+        while ROWS[r].0 != f as usize || ROWS[r].1 != dj as usize {
+            r += 1; // (past the end: a compile error)
+        }
+        t[e] = (r as u8, di);
         e += 1;
     }
     t
 };
-
-/// The rows of [`SlabIds::rows`] of family `f` at the cell's row (`[f][0]`) and the next
-/// (`[f][1]`; the y edges have none there).
-const ROW_OF: [[u8; 2]; 5] = [[0, 1], [2, 2], [3, 4], [5, 5], [6, 7]];
 
 /// Families and row offsets of the eight rows of [`SlabIds::rows`].
 const ROWS: [(usize, usize); 8] = [
@@ -1435,8 +1436,6 @@ impl<T: Sample> Ctx<'_, T> {
                 if dense {
                     // The ids of the row's edges, for the cells to read by position.
                     ids.rows(j, ni, &mut rows);
-                }
-                if dense {
                     for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
                         *q = code(a, b, c, d);
                     }
@@ -1612,7 +1611,8 @@ const fn edge_origin(e: usize, p: [usize; 3]) -> (usize, [usize; 3]) {
 /// The first slabs of the chunks of `nslab` slabs, and `nslab` at the end: 24 chunks (or
 /// one per slab) whose sizes fall linearly from about a twelfth of the slabs to one slab, so
 /// that the workers' last chunks are short and they finish together (measured on the noise
-/// volume with 16 equal chunks: one of two workers idle for 8-60 ms of a 600-900 ms call).
+/// volume: with 16 equal chunks one of two workers sat idle for 5-68 ms at the end of a
+/// 530-730 ms call, with these 3-9 ms).
 fn chunk_starts(nslab: usize) -> Vec<usize> {
     const N: usize = 24;
     let n = N.min(nslab.max(1));

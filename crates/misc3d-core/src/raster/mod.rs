@@ -432,11 +432,13 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     Ok(out)
 }
 
-/// Bins in chunks: for each chunk of primitives (numbered `0..n`, made by `make`), CSR offsets
-/// per band and copies of the primitives, so a band reads its primitives from memory in order.
+/// Bins in chunks: for each chunk of primitives (numbered `0..n`, made by `make`), a list of
+/// copies of its primitives per band, so a band reads its primitives from memory in order.
 /// Bands visit the chunks in order, so primitives keep their drawing order within a band.
+/// (Pushed straight into the band lists: a first pass that collects the primitives with
+/// their bands, counts and scatters them moved every primitive twice more.)
 struct Bins<T> {
-    chunks: Vec<(Vec<u32>, Vec<T>)>,
+    chunks: Vec<Vec<Vec<T>>>,
 }
 
 impl<T: Copy + Send + Sync> Bins<T> {
@@ -445,41 +447,22 @@ impl<T: Copy + Send + Sync> Bins<T> {
         let chunks = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
-                let ids = (c * CHUNK) as u32..(n.min((c + 1) * CHUNK)) as u32;
-                let r: Vec<(T, u32, u32)> = ids
-                    .filter_map(|g| make(g).map(|(t, (b0, b1))| (t, b0 as u32, b1 as u32)))
-                    .collect();
-                let mut off = vec![0u32; nb + 1];
-                for &(_, b0, b1) in &r {
-                    let (b0, b1) = (b0 as usize, b1 as usize);
-                    for o in &mut off[b0 + 1..=b1 + 1] {
-                        *o += 1;
+                let mut bands: Vec<Vec<T>> = (0..nb).map(|_| Vec::new()).collect();
+                for g in (c * CHUNK) as u32..(n.min((c + 1) * CHUNK)) as u32 {
+                    if let Some((t, (b0, b1))) = make(g) {
+                        for band in &mut bands[b0..=b1] {
+                            band.push(t);
+                        }
                     }
                 }
-                for b in 0..nb {
-                    off[b + 1] += off[b];
-                }
-                let mut fill = off.clone();
-                let mut out: Vec<T> = Vec::with_capacity(off[nb] as usize);
-                if let Some(first) = r.first() {
-                    out.resize(off[nb] as usize, first.0);
-                }
-                for &(t, b0, b1) in &r {
-                    for f in &mut fill[b0 as usize..=b1 as usize] {
-                        out[*f as usize] = t;
-                        *f += 1;
-                    }
-                }
-                (off, out)
+                bands
             })
             .collect();
         Bins { chunks }
     }
 
     fn band(&self, b: usize) -> impl Iterator<Item = &T> + '_ {
-        self.chunks
-            .iter()
-            .flat_map(move |(off, v)| v[off[b] as usize..off[b + 1] as usize].iter())
+        self.chunks.iter().flat_map(move |bands| bands[b].iter())
     }
 }
 
@@ -808,15 +791,8 @@ impl Band {
         }
         let (xmin, xmax) = (*x.iter().min().unwrap(), *x.iter().max().unwrap());
         let (ymin, ymax) = (*y.iter().min().unwrap(), *y.iter().max().unwrap());
-        let px0 = (xmin + LO).div_euclid(SUB).max(0);
-        let px1 = (xmax - HI).div_euclid(SUB).min(self.w as i64 - 1);
-        let py0 = (ymin + LO).div_euclid(SUB).max(self.y0 as i64);
-        let py1 = (ymax - HI)
-            .div_euclid(SUB)
-            .min((self.y0 + self.rows) as i64 - 1);
-        if px0 > px1 || py0 > py1 {
-            return;
-        }
+        // (the pixel box found above: `>>` is the floor division by SUB)
+        let (px0, px1, py0, py1) = (px0 as i64, px1 as i64, py0 as i64, py1 as i64);
         // Edge functions relative to the origin O of the clipped box, E(p) = A (p.x - O.x) +
         // B (p.y - O.y) + C, positive inside; the top-left rule is folded into C.
         let (ox, oy) = (px0 * SUB, py0 * SUB);

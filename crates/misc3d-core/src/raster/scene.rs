@@ -119,24 +119,31 @@ pub fn scene_ranges(
         if !in_range {
             return Err(Error::value("faces", "index out of range"));
         }
-        let r = (0..nv)
-            .into_par_iter()
-            .filter(|&i| used[i].load(Ordering::Relaxed))
-            .map(|i| {
-                let v = m.vertices.get(i);
-                [[v[0], v[0]], [v[1], v[1]], [v[2], v[2]]]
-            })
-            .reduce(
-                || [[f64::INFINITY, f64::NEG_INFINITY]; 3],
-                |a, b| {
-                    let mut c = a;
-                    for k in 0..3 {
-                        c[k][0] = a[k][0].min(b[k][0]);
-                        c[k][1] = a[k][1].max(b[k][1]);
+        // In chunks with a plain loop each (per-vertex rayon items cost more than the
+        // comparisons: 1.0 of 1.6 ms for 125k vertices on two threads).
+        const CHUNK: usize = 1 << 14;
+        let empty = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
+        let merge = |mut a: [[f64; 2]; 3], b: [[f64; 2]; 3]| {
+            for k in 0..3 {
+                a[k][0] = a[k][0].min(b[k][0]);
+                a[k][1] = a[k][1].max(b[k][1]);
+            }
+            a
+        };
+        let r = used
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(c, us)| {
+                let mut r = empty;
+                for (j, u) in us.iter().enumerate() {
+                    if u.load(Ordering::Relaxed) {
+                        let v = m.vertices.get(c * CHUNK + j);
+                        r = merge(r, [[v[0], v[0]], [v[1], v[1]], [v[2], v[2]]]);
                     }
-                    c
-                },
-            );
+                }
+                r
+            })
+            .reduce(|| empty, merge);
         upd([r[0][0], r[1][0], r[2][0]]);
         upd([r[0][1], r[1][1], r[2][1]]);
     }
@@ -308,8 +315,8 @@ pub fn prepare(
         }
         let nv = m.vertices.len();
         if m.faces
-            .par_iter()
-            .any(|f| f.iter().any(|&i| i as usize >= nv))
+            .par_chunks(1 << 14)
+            .any(|c| c.iter().flatten().any(|&i| i as usize >= nv))
         {
             return Err(Error::value(
                 "faces",

@@ -369,14 +369,16 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 let mut first = None;
                 let mut n_translucent = 0usize;
                 qs.clear();
-                for t in tri_bins.band(b) {
-                    if t.color[3] == 255 {
-                        let q = bucket(t);
-                        counts[q + 1] += 1;
-                        qs.push(q as u16);
-                        first.get_or_insert(*t);
-                    } else {
-                        n_translucent += 1;
+                for ts in tri_bins.band(b) {
+                    for t in ts {
+                        if t.color[3] == 255 {
+                            let q = bucket(t);
+                            counts[q + 1] += 1;
+                            qs.push(q as u16);
+                            first.get_or_insert(*t);
+                        } else {
+                            n_translucent += 1;
+                        }
                     }
                 }
                 if let Some(first) = first {
@@ -386,12 +388,14 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                     sorted.clear();
                     sorted.resize(qs.len(), first);
                     let mut k = 0;
-                    for t in tri_bins.band(b) {
-                        if t.color[3] == 255 {
-                            let q = qs[k] as usize;
-                            k += 1;
-                            sorted[counts[q] as usize] = *t;
-                            counts[q] += 1;
+                    for ts in tri_bins.band(b) {
+                        for t in ts {
+                            if t.color[3] == 255 {
+                                let q = qs[k] as usize;
+                                k += 1;
+                                sorted[counts[q] as usize] = *t;
+                                counts[q] += 1;
+                            }
                         }
                     }
                     for t in &sorted {
@@ -400,19 +404,19 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 }
                 band.sorted = sorted;
                 band.buckets = qs;
-                for d in disc_bins.band(b) {
+                for d in disc_bins.band(b).flatten() {
                     if d.color[3] == 255 {
                         band.disc(d, true);
                     }
                 }
                 if n_translucent > 0 {
-                    for t in tri_bins.band(b) {
+                    for t in tri_bins.band(b).flatten() {
                         if t.color[3] != 255 {
                             band.tri(t, false);
                         }
                     }
                 }
-                for d in disc_bins.band(b) {
+                for d in disc_bins.band(b).flatten() {
                     if d.color[3] != 255 {
                         band.disc(d, false);
                     }
@@ -461,8 +465,10 @@ impl<T: Copy + Send + Sync> Bins<T> {
         Bins { chunks }
     }
 
-    fn band(&self, b: usize) -> impl Iterator<Item = &T> + '_ {
-        self.chunks.iter().flat_map(move |bands| bands[b].iter())
+    /// Band `b`'s primitives, chunk by chunk (nested plain loops over these slices compile
+    /// to less than one flattened iterator).
+    fn band(&self, b: usize) -> impl Iterator<Item = &[T]> + '_ {
+        self.chunks.iter().map(move |bands| bands[b].as_slice())
     }
 }
 

@@ -516,6 +516,8 @@ impl Prepared {
                         .zip(faces.par_chunks(CHUNK))
                         .enumerate()
                         .for_each(|(ci, (qc, fc))| {
+                            // A copy per chunk: its fields stay in registers across the loop.
+                            let l = l;
                             let i0 = ci * CHUNK;
                             for (j, (c, f)) in qc.iter_mut().zip(fc).enumerate() {
                                 let nn = lighting::face_normal_nan(

@@ -724,6 +724,12 @@ impl Band {
                 }
             }
             if m != 0 {
+                if self.frags.is_empty() {
+                    // The band's first fragment: per pixel counts from zero (see `resolve`).
+                    self.heads.clear();
+                    self.heads.resize(self.w * self.rows + 1, 0);
+                }
+                self.heads[p + 1] += 1;
                 self.frags.push(Frag {
                     key: kc,
                     color,
@@ -1030,11 +1036,7 @@ impl Band {
         let mut grouped = std::mem::take(&mut self.grouped);
         grouped.clear();
         if !self.frags.is_empty() {
-            self.heads.clear();
-            self.heads.resize(npx + 1, 0);
-            for f in &self.frags {
-                self.heads[f.pixel as usize + 1] += 1;
-            }
+            // (`heads[p + 1]` counted pixel p's fragments as they were made)
             for p in 0..npx {
                 self.heads[p + 1] += self.heads[p];
             }
@@ -1046,7 +1048,7 @@ impl Band {
                 *slot += 1;
             }
         }
-        let mut list: Vec<(f32, [f32; 4], u8)> = Vec::new();
+        let mut order: Vec<u64> = Vec::new();
         if self.frags.is_empty() && under.is_none() {
             // Opaque samples only, over the background: a tight loop.
             for (p, px) in out.chunks_exact_mut(4).enumerate().take(npx) {
@@ -1069,16 +1071,23 @@ impl Band {
             let bgp = premul(base_bg);
             let mut acc = [0f32; 4];
             let frs = &grouped[self.heads[p] as usize..self.heads[p + 1] as usize];
-            list.clear();
+            // Far to near, ties in drawing order: the fragments' depth keys in total order
+            // (`f32::total_cmp`'s) above their positions, sorted as integers.
+            order.clear();
             let mut all_full = true;
-            for f in frs {
+            for (x, f) in frs.iter().enumerate() {
                 all_full &= f.mask == FULL;
-                list.push((f.key, premul(f.color), f.mask));
+                let b = f.key.to_bits() as i32;
+                let key = (b ^ (((b >> 31) as u32) >> 1) as i32) as u32 ^ 0x8000_0000;
+                order.push(u64::from(key) << 32 | x as u64);
             }
-            // Far to near; the sort is stable, so ties keep drawing order.
-            if list.len() > 1 {
-                list.sort_by(|a, b| a.0.total_cmp(&b.0));
+            if order.len() > 1 {
+                order.sort_unstable();
             }
+            let list = order.iter().map(|&o| {
+                let f = &frs[o as u32 as usize];
+                (premul(f.color), f.mask)
+            });
             let base = |s: usize| {
                 if samples[s] == f32::NEG_INFINITY {
                     bgp
@@ -1092,7 +1101,7 @@ impl Band {
             if uniform {
                 // Every fragment covers every sample over one base colour: composite once.
                 let mut c = base(0);
-                for (_, fc, _) in &list {
+                for (fc, _) in list {
                     let t = 1.0 - fc[3];
                     for d in 0..4 {
                         c[d] = fc[d] + c[d] * t;
@@ -1105,11 +1114,11 @@ impl Band {
                 // All samples at once, branch-free: a fragment that misses a sample adds
                 // 0 and keeps 1 (exactly the sample's colour).
                 let mut cs = [base(0), base(1), base(2), base(3)];
-                for (_, fc, m) in &list {
+                for (fc, m) in list {
                     let t = 1.0 - fc[3];
                     for (s, c) in cs.iter_mut().enumerate() {
                         let on = (m >> s) & 1 != 0;
-                        let (add, keep) = if on { (*fc, t) } else { ([0.0; 4], 1.0) };
+                        let (add, keep) = if on { (fc, t) } else { ([0.0; 4], 1.0) };
                         for d in 0..4 {
                             c[d] = add[d] + c[d] * keep;
                         }

@@ -517,7 +517,7 @@ impl Prepared {
                         .enumerate()
                         .for_each(|(ci, (qc, fc))| {
                             // A copy per chunk: its fields stay in registers across the loop.
-                            let l = l;
+                            let lit = l;
                             let i0 = ci * CHUNK;
                             for (j, (c, f)) in qc.iter_mut().zip(fc).enumerate() {
                                 let nn = lighting::face_normal_nan(
@@ -525,7 +525,7 @@ impl Prepared {
                                     v[f[1] as usize],
                                     v[f[2] as usize],
                                 );
-                                *c = quantize4(l.at_normal(i0 + j, nn));
+                                *c = quantize4(lit.at_normal(i0 + j, nn));
                             }
                         });
                     if !lazy_z {

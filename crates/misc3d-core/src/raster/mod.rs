@@ -385,8 +385,11 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                     for q in 0..NBUCKET {
                         counts[q + 1] += counts[q];
                     }
-                    sorted.clear();
-                    sorted.resize(qs.len(), first);
+                    // Every slot below `qs.len()` is written below: the buffer only grows
+                    // (no fill pass per band).
+                    if sorted.len() < qs.len() {
+                        sorted.resize(qs.len(), first);
+                    }
                     let mut k = 0;
                     for ts in tri_bins.band(b) {
                         for t in ts {
@@ -398,7 +401,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                             }
                         }
                     }
-                    for t in &sorted {
+                    for t in &sorted[..qs.len()] {
                         band.tri(t, true);
                     }
                 }

@@ -13,8 +13,9 @@
 //! Like an allocator's decay of freed memory (jemalloc keeps it 10 s by default), the arrays
 //! are kept for at most [`KEEP`] and [`max_bytes`] in all, the largest ones marked free to
 //! reclaim under memory pressure ([`LAZY_FREE_BYTES`]); a background thread, running only
-//! while something is kept, frees what has not been taken by then. Arrays below [`MIN_BYTES`] are not kept (they cost little to fault in,
-//! and the C allocator often reuses them). Kept arrays are empty.
+//! while something is kept, frees what has not been taken by then. Arrays below
+//! [`MIN_BYTES`] are not kept (they cost little to fault in, and the C allocator often reuses
+//! them). Kept arrays are empty.
 
 use std::sync::{Condvar, Mutex};
 use std::time::{Duration, Instant};

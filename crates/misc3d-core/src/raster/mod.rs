@@ -468,8 +468,9 @@ impl<T: Copy + Send + Sync> Bins<T> {
         Bins { chunks }
     }
 
-    /// Band `b`'s primitives, chunk by chunk (nested plain loops over these slices compile
-    /// to less than one flattened iterator).
+    /// Band `b`'s primitives, chunk by chunk (the opaque triangles' hot loops run over these
+    /// slices in nested plain loops, which compile to less than one flattened iterator; the
+    /// other passes flatten them).
     fn band(&self, b: usize) -> impl Iterator<Item = &[T]> + '_ {
         self.chunks.iter().map(move |bands| bands[b].as_slice())
     }

@@ -32,3 +32,11 @@ fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     view::register(m)?;
     Ok(())
 }
+
+/// The extension's Rust allocations (meshes, pictures, the renderer's bins) go to mimalloc, not
+/// the C library's malloc: glibc hands the renderer's large buffers back to the kernel when they
+/// are freed, so every repeated `draw_scene` faulted its pages in again (about 1100 page faults
+/// and 2 ms per 251k-triangle picture); mimalloc keeps freed pages for reuse a while.
+/// Python's and numpy's own allocations are not affected.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;

@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 use rayon::prelude::*;
 use std::collections::HashMap;
+use wide::f64x4;
 
 /// Phong material constants (misc3d's `materials.database`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -293,6 +294,125 @@ impl<'a> Lighter<'a> {
         }
         [rgb[0], rgb[1], rgb[2], a]
     }
+}
+
+impl Lighter<'_> {
+    /// Whether [`Lighter::quantized4`] applies: Phong lighting with a whole-number exponent
+    /// (all of misc3d's materials).
+    #[inline]
+    pub fn has_quantized4(&self) -> bool {
+        self.kind == LightingKind::Phong && self.int_exp.is_some()
+    }
+
+    /// Writes `quantize4(self.at_normal(i0 + j, normal(j)))` to `out[j]` for every `j`. Where
+    /// [`Lighter::has_quantized4`], in blocks of 64 triangles: their normals one at a time into
+    /// lanes, then their colours four at a time by [`Lighter::quantized4`] (the same bits); the
+    /// rest one at a time. (Filling the lanes a block ahead keeps the vector loads from
+    /// waiting on the scalar stores that wrote them.)
+    #[inline(always)]
+    pub fn quantized_into(&self, i0: usize, out: &mut [[u8; 4]], normal: impl Fn(usize) -> Vec3) {
+        const B: usize = 64;
+        let mut done = 0;
+        if self.has_quantized4() {
+            let mut lanes = [[[0.0f64; 4]; 3]; B / 4];
+            for (jb, cb) in out.chunks_exact_mut(B).enumerate() {
+                for t in 0..B {
+                    let nn = normal(jb * B + t);
+                    for d in 0..3 {
+                        lanes[t / 4][d][t % 4] = nn[d];
+                    }
+                }
+                for (g, c4) in cb.chunks_exact_mut(4).enumerate() {
+                    let i = i0 + jb * B + 4 * g;
+                    c4.copy_from_slice(&self.quantized4(i, lanes[g].map(f64x4::new)));
+                }
+            }
+            done = out.len() / B * B;
+        }
+        for (j, c) in out.iter_mut().enumerate().skip(done) {
+            *c = quantize4(self.at_normal(i0 + j, normal(j)));
+        }
+    }
+
+    /// `quantize4(self.at_normal(i0 + j, n_j))` for the four triangles `i0..i0 + 4` at once, the
+    /// normals' components in the lanes of `nn`. Only where [`Lighter::has_quantized4`]. The
+    /// same operations in the same order as the one-triangle path (no fused multiply-adds;
+    /// `fast_min`/`fast_max` return their second operand for a NaN, as `f64::min`/`max` return
+    /// the number), so the same colours bit for bit.
+    #[inline(always)]
+    pub fn quantized4(&self, i0: usize, nn: [f64x4; 3]) -> [[u8; 4]; 4] {
+        let (m, v, l, h) = (self.m, self.v, self.l, self.h);
+        let sp = |x: f64| f64x4::splat(x);
+        let dot4 = |a: [f64x4; 3], b: Vec3| a[0] * sp(b[0]) + a[1] * sp(b[1]) + a[2] * sp(b[2]);
+        let front = dot4(nn, v).simd_gt(sp(0.0));
+        let nn = nn.map(|x| front.select(x, -x));
+        // The colours (front or back) and alphas of the four triangles, a channel per vector.
+        let lane = |c: &[[f64; 4]], k: usize| -> f64x4 {
+            if c.len() == 1 {
+                sp(c[0][k])
+            } else {
+                f64x4::new(std::array::from_fn(|j| c[i0 + j][k]))
+            }
+        };
+        let col: [f64x4; 4] = std::array::from_fn(|k| {
+            let f = lane(self.color, k);
+            match self.color2 {
+                Some(c2) => front.select(f, lane(c2, k)),
+                None => f,
+            }
+        });
+        let alpha = if self.alpha.len() == 1 {
+            sp(self.alpha[0])
+        } else {
+            f64x4::new(std::array::from_fn(|j| self.alpha[i0 + j]))
+        };
+        let a = alpha * col[3];
+        let mut pw = dot4(nn, h).abs();
+        let mut is = sp(1.0);
+        let mut k = self.int_exp.unwrap_or(0);
+        loop {
+            if k & 1 != 0 {
+                is *= pw;
+            }
+            k >>= 1;
+            if k == 0 {
+                break;
+            }
+            pw *= pw;
+        }
+        let is = sp(m.specular) * is;
+        let id = sp(m.diffuse) * dot4(nn, l).fast_max(sp(0.0));
+        let base = sp(m.ambient) + id + sp(m.sr) * is;
+        let gloss = sp(1.0 - m.sr) * is;
+        let li = sp(self.li);
+        // `quantize`: NaN to 0, clamped to [0, 1], `(255 x + 0.5) as u8`.
+        let q = |x: f64x4| -> [u8; 4] {
+            let x = x.is_nan().select(sp(0.0), x);
+            let x = x.fast_max(sp(0.0)).fast_min(sp(1.0));
+            (sp(255.0) * x + sp(0.5)).to_array().map(|y| y as u8)
+        };
+        let rgb: [[u8; 4]; 3] = std::array::from_fn(|k| {
+            let x = (li * (base * col[k] + gloss)).fast_min(sp(1.0));
+            q(x)
+        });
+        let qa = q(a);
+        std::array::from_fn(|j| [rgb[0][j], rgb[1][j], rgb[2][j], qa[j]])
+    }
+}
+
+/// [`face_normal_nan`] of four triangles, the coordinates of their corners `a`, `b`, `c` in
+/// lanes: the same operations, the same bits.
+#[inline(always)]
+pub fn face_normals4(a: [f64x4; 3], b: [f64x4; 3], c: [f64x4; 3]) -> [f64x4; 3] {
+    let x = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let y = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
+    let z = [
+        x[1] * y[2] - x[2] * y[1],
+        x[2] * y[0] - x[0] * y[2],
+        x[0] * y[1] - x[1] * y[0],
+    ];
+    let r = f64x4::splat(1.0) / (z[0] * z[0] + z[1] * z[1] + z[2] * z[2]).sqrt();
+    [z[0] * r, z[1] * r, z[2] * r]
 }
 
 /// `x^e`, by repeated multiplication when `e` is the whole number `int_exp` (up to 64; misc3d's
@@ -675,5 +795,87 @@ mod tests {
         for n in &s.normals {
             assert!((dot(*n, *n) - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn four_at_a_time_lighting_equals_one_at_a_time() {
+        use rand_core::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
+        let mut u = || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        let n = 1000;
+        // Normals of every kind: unit, unnormalised, zero, NaN, exactly edge-on to the view,
+        // facing away; per-triangle colours, back colours and alphas over [0, 1.2].
+        let normals: Vec<Vec3> = (0..n)
+            .map(|i| match i % 10 {
+                0 => [0.0, 0.0, 0.0],
+                1 => [f64::NAN, 0.0, 1.0],
+                2 => [u() - 0.5, u() - 0.5, 0.0],
+                3 => [0.0, 0.0, -1.0],
+                _ => unit([u() - 0.5, u() - 0.5, u() - 0.5]),
+            })
+            .collect();
+        let cols = |u: &mut dyn FnMut() -> f64| -> Vec<[f64; 4]> {
+            (0..n).map(|_| [u(), u(), u(), 1.2 * u()]).collect()
+        };
+        let (color, color2) = (cols(&mut u), cols(&mut u));
+        let alpha: Vec<f64> = (0..n).map(|_| u()).collect();
+        let one = [[0.2, 0.5, 0.9, 1.0]];
+        let materials = [
+            Material::DEFAULT,
+            Material::DULL,
+            Material::SHINY,
+            Material::METAL,
+            Material::new(-0.2, 1.5, 2.0, 0.0, 0.3),
+            Material::new(0.1, 0.9, 0.7, 64.0, 1.0),
+        ];
+        let mut checked = 0;
+        for (mi, &mat) in materials.iter().enumerate() {
+            for (ci, (c, c2, a)) in [
+                (&color[..], Some(&color2[..]), &alpha[..]),
+                (&one[..], None, &[0.7][..]),
+                (&color[..], None, &[1.0][..]),
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let light = Light {
+                    dir: [u() - 0.5, u() - 0.5, u() + 0.1],
+                    intensity: 0.5 + u(),
+                };
+                let view = [0.0, 0.0, 1.0];
+                let l = Lighter::new(LightingKind::Phong, &normals, view, light, c, c2, a, mat)
+                    .unwrap();
+                assert!(l.has_quantized4());
+                // A start that is not a multiple of 64 and a length with a tail.
+                let (i0, len) = (3, n - 3 - 5);
+                let mut out = vec![[0u8; 4]; len];
+                l.quantized_into(i0, &mut out, |j| normals[i0 + j]);
+                for (j, q) in out.iter().enumerate() {
+                    let want = quantize4(l.at(i0 + j));
+                    assert_eq!(*q, want, "material {mi}, colours {ci}, triangle {}", i0 + j);
+                    checked += 1;
+                }
+            }
+        }
+        assert_eq!(checked, materials.len() * 3 * (n - 8));
+        // Persp lighting and fractional exponents take the one-at-a-time path.
+        let l = Lighter::new(
+            LightingKind::Persp,
+            &normals,
+            [0.0, 0.0, 1.0],
+            Light::from_slice(&[0.0, 0.0, 1.0]).unwrap(),
+            &one,
+            None,
+            &[1.0],
+            Material::DEFAULT,
+        )
+        .unwrap();
+        assert!(!l.has_quantized4());
+        let mut out = vec![[0u8; 4]; n];
+        l.quantized_into(0, &mut out, |j| normals[j]);
+        assert!(out
+            .iter()
+            .enumerate()
+            .all(|(j, q)| *q == quantize4(l.at(j))));
     }
 }

@@ -519,14 +519,14 @@ impl Prepared {
                             // A copy per chunk: its fields stay in registers across the loop.
                             let lit = l;
                             let i0 = ci * CHUNK;
-                            for (j, (c, f)) in qc.iter_mut().zip(fc).enumerate() {
-                                let nn = lighting::face_normal_nan(
+                            lit.quantized_into(i0, qc, |j| {
+                                let f = fc[j];
+                                lighting::face_normal_nan(
                                     v[f[0] as usize],
                                     v[f[1] as usize],
                                     v[f[2] as usize],
-                                );
-                                *c = quantize4(lit.at_normal(i0 + j, nn));
-                            }
+                                )
+                            });
                         });
                     if !lazy_z {
                         zm.par_iter_mut()
@@ -555,7 +555,11 @@ impl Prepared {
                             Lighter::new(kind, normals, view, light, c, Some(c2), a, m.material)?
                         }
                     };
-                    let q = (0..n).into_par_iter().map(|i| quantize4(l.at(i))).collect();
+                    let mut q = vec![[0u8; 4]; n];
+                    q.par_chunks_mut(4096).enumerate().for_each(|(ci, qc)| {
+                        let i0 = ci * 4096;
+                        l.quantized_into(i0, qc, |j| normals[i0 + j]);
+                    });
                     staged.push((zms(), Some(q)));
                 }
             }

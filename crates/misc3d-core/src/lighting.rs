@@ -400,21 +400,6 @@ impl Lighter<'_> {
     }
 }
 
-/// [`face_normal_nan`] of four triangles, the coordinates of their corners `a`, `b`, `c` in
-/// lanes: the same operations, the same bits.
-#[inline(always)]
-pub fn face_normals4(a: [f64x4; 3], b: [f64x4; 3], c: [f64x4; 3]) -> [f64x4; 3] {
-    let x = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
-    let y = [c[0] - b[0], c[1] - b[1], c[2] - b[2]];
-    let z = [
-        x[1] * y[2] - x[2] * y[1],
-        x[2] * y[0] - x[0] * y[2],
-        x[0] * y[1] - x[1] * y[0],
-    ];
-    let r = f64x4::splat(1.0) / (z[0] * z[0] + z[1] * z[1] + z[2] * z[2]).sqrt();
-    [z[0] * r, z[1] * r, z[2] * r]
-}
-
 /// `x^e`, by repeated multiplication when `e` is the whole number `int_exp` (up to 64; misc3d's
 /// materials use 10, 20 and 25), else `powf`.
 #[inline]

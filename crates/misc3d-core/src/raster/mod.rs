@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 use crate::view::Framing;
 use rayon::prelude::*;
-use wide::{f32x4, i32x4};
+use wide::{f32x4, i32x4, u32x4};
 
 pub mod scene;
 pub mod svg;
@@ -658,7 +658,9 @@ struct Band {
     /// Per pixel, the farthest of its samples' depths (early rejection).
     zmin: Vec<f32>,
     depth: Vec<f32>,
-    color: Vec<[u8; 4]>,
+    /// Per sample, its straight RGBA8 colour as a native-endian `u32` (`to_ne_bytes` gives the
+    /// channels back).
+    color: Vec<u32>,
     heads: Vec<u32>,
     frags: Vec<Frag>,
     grouped: Vec<Frag>,
@@ -667,6 +669,22 @@ struct Band {
 }
 
 const NBUCKET: usize = 256;
+/// Per sample mask (bit `s` for sample `s`), its lanes: all ones where the bit is set.
+const MASK_LANES: [[u32; NS]; 1 << NS] = {
+    let mut t = [[0; NS]; 1 << NS];
+    let mut m = 0;
+    while m < 1 << NS {
+        let mut s = 0;
+        while s < NS {
+            if (m >> s) & 1 != 0 {
+                t[m][s] = u32::MAX;
+            }
+            s += 1;
+        }
+        m += 1;
+    }
+    t
+};
 /// Entries of `Band::zmin` past the band's pixels, so that four can be read from any pixel.
 const ZPAD: usize = 3;
 
@@ -699,7 +717,7 @@ impl Band {
         self.zmin.clear();
         self.zmin.resize(w * rows + ZPAD, f32::NEG_INFINITY);
         // Colours need no clearing: a sample's colour is read only where its depth is set.
-        self.color.resize(n, [0, 0, 0, 0]);
+        self.color.resize(n, 0);
         self.heads.clear();
         self.frags.clear();
     }
@@ -709,17 +727,22 @@ impl Band {
     fn put(&mut self, p: usize, mask: u8, keys: &[f32; NS], kc: f32, color: [u8; 4], opaque: bool) {
         let base = p * NS;
         if opaque {
+            // The four samples at once, branch-free (which are covered and nearer is
+            // unpredictable): a sample takes the key and colour where its lane of the mask is
+            // set and its key is nearer.
             let d = &mut self.depth[base..base + NS];
             let c = &mut self.color[base..base + NS];
-            let mut lo = f32::INFINITY;
-            for s in 0..NS {
-                // Branch-free: which samples are covered is unpredictable.
-                let take = ((mask >> s) & 1 != 0) & (keys[s] > d[s]);
-                d[s] = if take { keys[s] } else { d[s] };
-                c[s] = if take { color } else { c[s] };
-                lo = lo.min(d[s]);
-            }
-            self.zmin[p] = lo;
+            let (dv, kv) = (f32x4::new([d[0], d[1], d[2], d[3]]), f32x4::new(*keys));
+            let take = bytemuck::cast::<_, f32x4>(MASK_LANES[mask as usize]) & kv.simd_gt(dv);
+            let nd = take.select(kv, dv).to_array();
+            d.copy_from_slice(&nd);
+            let tb: u32x4 = bytemuck::cast(take);
+            let cv = u32x4::new([c[0], c[1], c[2], c[3]]);
+            let nc = (tb & u32x4::splat(u32::from_ne_bytes(color))) | (!tb & cv);
+            c.copy_from_slice(&nc.to_array());
+            // The farthest sample (depths are never NaN: a NaN key is never nearer).
+            let near = |a: f32, b: f32| if a < b { a } else { b };
+            self.zmin[p] = near(near(nd[0], nd[1]), near(nd[2], nd[3]));
         } else {
             let mut m = 0u8;
             for (s, &ks) in keys.iter().enumerate() {
@@ -1072,6 +1095,7 @@ impl Band {
             }
             let samples = &self.depth[p * NS..(p + 1) * NS];
             let colors = &self.color[p * NS..(p + 1) * NS];
+            let colors: [[u8; 4]; NS] = std::array::from_fn(|s| colors[s].to_ne_bytes());
             let bgp = premul(base_bg);
             let mut acc = [0f32; 4];
             let frs = &grouped[self.heads[p] as usize..self.heads[p + 1] as usize];
@@ -1146,7 +1170,7 @@ impl Band {
         let c = &self.color[p * NS..(p + 1) * NS];
         if self.zmin[p] != f32::NEG_INFINITY {
             if c[1] == c[0] && c[2] == c[0] && c[3] == c[0] {
-                px.copy_from_slice(&c[0]);
+                px.copy_from_slice(&c[0].to_ne_bytes());
                 return;
             }
         } else if self.depth[p * NS..(p + 1) * NS] == [f32::NEG_INFINITY; NS] {
@@ -1161,6 +1185,7 @@ impl Band {
     fn resolve_mixed(&self, p: usize, px: &mut [u8], bg: [u8; 4]) {
         let samples = &self.depth[p * NS..(p + 1) * NS];
         let colors = &self.color[p * NS..(p + 1) * NS];
+        let colors: [[u8; 4]; NS] = std::array::from_fn(|s| colors[s].to_ne_bytes());
         let covered = samples.iter().filter(|d| **d != f32::NEG_INFINITY).count();
         if covered == NS && colors.iter().all(|c| *c == colors[0]) {
             px.copy_from_slice(&colors[0]);

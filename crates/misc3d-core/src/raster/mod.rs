@@ -454,8 +454,12 @@ impl<T: Copy + Send + Sync> Bins<T> {
         let chunks = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
-                let mut bands: Vec<Vec<T>> = (0..nb).map(|_| Vec::new()).collect();
-                for g in (c * CHUNK) as u32..(n.min((c + 1) * CHUNK)) as u32 {
+                let (g0, g1) = (c * CHUNK, n.min((c + 1) * CHUNK));
+                // Room for a band's share and a quarter more (a band's list grows past it where
+                // the primitives crowd, and most lists never reallocate).
+                let cap = (g1 - g0).div_ceil(nb) * 5 / 4;
+                let mut bands: Vec<Vec<T>> = (0..nb).map(|_| Vec::with_capacity(cap)).collect();
+                for g in g0 as u32..g1 as u32 {
                     if let Some((t, (b0, b1))) = make(g) {
                         for band in &mut bands[b0..=b1] {
                             band.push(t);

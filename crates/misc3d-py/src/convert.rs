@@ -30,7 +30,9 @@ pub(crate) fn faces<'a>(a: &'a PyReadonlyArray2<'_, i32>, arg: &str) -> PyResult
     let s = a
         .as_slice()
         .map_err(|_| PyValueError::new_err(format!("{arg}: array must be C-contiguous")))?;
-    if let Some(i) = s.iter().position(|&k| k < 0) {
+    // The OR of all indices is negative iff one is (a loop that vectorises); then find it.
+    if s.iter().fold(0i32, |acc, &k| acc | k) < 0 {
+        let i = s.iter().position(|&k| k < 0).unwrap_or(0);
         return Err(PyValueError::new_err(format!(
             "{arg}: indices must be non-negative, found {} at flat position {i}",
             s[i]

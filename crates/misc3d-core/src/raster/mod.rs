@@ -1173,6 +1173,12 @@ impl Band {
     fn resolve_opaque(&self, p: usize, px: &mut [u8], bg: [u8; 4]) {
         let c = &self.color[p * NS..(p + 1) * NS];
         if self.zmin[p] != f32::NEG_INFINITY {
+            if bg[3] == 0 {
+                // Four opaque samples over a transparent background: their integer mean,
+                // branch-free (what `resolve_mixed` computes; one colour gives itself).
+                px.copy_from_slice(&mean4(c).to_ne_bytes());
+                return;
+            }
             if c[1] == c[0] && c[2] == c[0] && c[3] == c[0] {
                 px.copy_from_slice(&c[0].to_ne_bytes());
                 return;
@@ -1226,6 +1232,21 @@ impl Band {
         }
         store_premul(px, acc);
     }
+}
+
+/// The rounded mean `(sum + 2) / 4` of four RGBA8 colours (native-endian `u32`s) in each
+/// channel: two channels at a time in the 16-bit halves of a `u32` (a sum is at most 1022).
+#[inline(always)]
+fn mean4(c: &[u32]) -> u32 {
+    const EVEN: u32 = 0x00FF_00FF;
+    let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
+    let even = (c0 & EVEN) + (c1 & EVEN) + (c2 & EVEN) + (c3 & EVEN) + 0x0002_0002;
+    let odd = ((c0 >> 8) & EVEN)
+        + ((c1 >> 8) & EVEN)
+        + ((c2 >> 8) & EVEN)
+        + ((c3 >> 8) & EVEN)
+        + 0x0002_0002;
+    ((even >> 2) & EVEN) | (((odd >> 2) & EVEN) << 8)
 }
 
 /// Straight RGBA8 as premultiplied floats in [0, 1].

@@ -1375,6 +1375,34 @@ mod tests {
     }
 
     #[test]
+    fn mean_of_four_colours_is_the_rounded_mean_per_channel() {
+        // Every channel value against every other in two samples, the rest fixed, plus the
+        // extremes.
+        let mut cases = vec![
+            [[255u8; 4]; 4],
+            [[0; 4]; 4],
+            [[1, 2, 3, 255], [2, 3, 4, 255], [255; 4], [0; 4]],
+        ];
+        for a in (0..=255u8).step_by(3) {
+            for b in (0..=255u8).step_by(5) {
+                cases.push([
+                    [a, b, a, 255],
+                    [b, a, 255, 255],
+                    [7, 250, b, 255],
+                    [a, 0, b, 255],
+                ]);
+            }
+        }
+        for c in cases {
+            let words: Vec<u32> = c.iter().map(|x| u32::from_ne_bytes(*x)).collect();
+            let want: [u8; 4] = std::array::from_fn(|d| {
+                ((c.iter().map(|x| x[d] as u32).sum::<u32>() + 2) / 4) as u8
+            });
+            assert_eq!(mean4(&words).to_ne_bytes(), want, "{c:?}");
+        }
+    }
+
+    #[test]
     fn png_roundtrip() {
         let px: Vec<u8> = (0..4 * 3 * 2).map(|i| i as u8 * 10).collect();
         let png = encode_png(&px, 3, 2).unwrap();

@@ -1167,22 +1167,16 @@ impl Band {
         self.grouped = grouped;
     }
 
-    /// A pixel without fragments over the background `bg`: the common cases (nothing covered,
-    /// all four samples in one colour) first.
+    /// A pixel without fragments over the background `bg`: the common cases (all four samples
+    /// covered, none covered) first.
     #[inline(always)]
     fn resolve_opaque(&self, p: usize, px: &mut [u8], bg: [u8; 4]) {
         let c = &self.color[p * NS..(p + 1) * NS];
         if self.zmin[p] != f32::NEG_INFINITY {
-            if bg[3] == 0 {
-                // Four opaque samples over a transparent background: their integer mean,
-                // branch-free (what `resolve_mixed` computes; one colour gives itself).
-                px.copy_from_slice(&mean4(c).to_ne_bytes());
-                return;
-            }
-            if c[1] == c[0] && c[2] == c[0] && c[3] == c[0] {
-                px.copy_from_slice(&c[0].to_ne_bytes());
-                return;
-            }
+            // Four opaque samples hide the background: their integer mean, branch-free (one
+            // colour gives itself).
+            px.copy_from_slice(&mean4(c).to_ne_bytes());
+            return;
         } else if self.depth[p * NS..(p + 1) * NS] == [f32::NEG_INFINITY; NS] {
             px.copy_from_slice(&bg);
             return;
@@ -1190,17 +1184,17 @@ impl Band {
         self.resolve_mixed(p, px, bg);
     }
 
-    /// [`Band::resolve_opaque`]'s other pixels.
+    /// [`Band::resolve_opaque`]'s other pixels: some samples uncovered, some covered.
     #[inline(never)]
     fn resolve_mixed(&self, p: usize, px: &mut [u8], bg: [u8; 4]) {
         let samples = &self.depth[p * NS..(p + 1) * NS];
         let colors = &self.color[p * NS..(p + 1) * NS];
         let colors: [[u8; 4]; NS] = std::array::from_fn(|s| colors[s].to_ne_bytes());
         let covered = samples.iter().filter(|d| **d != f32::NEG_INFINITY).count();
-        if covered == NS && colors.iter().all(|c| *c == colors[0]) {
-            px.copy_from_slice(&colors[0]);
-            return;
-        }
+        debug_assert!(
+            covered < NS,
+            "fully covered pixels resolve in resolve_opaque"
+        );
         if bg[3] == 0 {
             // Opaque samples over a transparent background: integer average.
             let mut sum = [0u32; 3];

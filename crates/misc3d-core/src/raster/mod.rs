@@ -121,7 +121,10 @@ const NS: usize = 4;
 const SUB: i64 = 256;
 /// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
 const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
-const BAND: usize = 16;
+/// Rows per band (a worker's unit). 24 rows: a band's samples (800 px: 307 KB of depths and
+/// colours) still sit in a core's 512 KB L2, and fewer triangles straddle two bands than with
+/// 16 (251k gyroid, one thread: raster 32.2 -> 31.2 ms; 8 rows: 35.1 ms).
+const BAND: usize = 24;
 /// A box `[lo, hi]` (1/256 px) contains samples of pixel columns `(lo + LO) / SUB ..= (hi - HI) /
 /// SUB` only: the samples lie at 32..=224 (1/256 px) within a pixel.
 const LO: i64 = SUB - 1 - 224;

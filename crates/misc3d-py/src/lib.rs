@@ -12,6 +12,7 @@ mod export;
 mod isosurface;
 mod mesh;
 mod render;
+mod threads;
 #[cfg(feature = "view")]
 mod view;
 mod volume;
@@ -20,6 +21,7 @@ mod volume;
 #[pymodule]
 fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     keep_freed_pages();
+    m.add("PINNED_THREADS", threads::configure())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("HAS_VIEWER", cfg!(feature = "view"))?;
     mesh::register(m)?;

@@ -49,9 +49,9 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 const MI_OPTION_PURGE_DELAY: libmimalloc_sys::mi_option_t =
     libmimalloc_sys::mi_option_use_numa_nodes - 1;
 /// How long freed pages stay with mimalloc before they go back to the kernel, in ms: 10 s, as
-/// jemalloc's default decay. mimalloc's own 1 s let pictures redrawn at a user's pace (and the
-/// benchmark, whose garbage collections between calls take tens of ms) fault in their buffers
-/// again: 251k triangles 28 ms a picture, against 23 ms with 10 s.
+/// jemalloc's default decay. mimalloc's own 1 s lets pictures redrawn at a user's pace fault
+/// their buffers in again: five 251k-triangle pictures 1.5 s apart, 19.4k page faults with 1 s
+/// against 8.0k with 10 s.
 const PURGE_DELAY_MS: std::ffi::c_long = 10_000;
 
 /// Sets mimalloc's purge delay to [`PURGE_DELAY_MS`] (a user's `MIMALLOC_PURGE_DELAY` in the

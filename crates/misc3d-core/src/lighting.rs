@@ -367,20 +367,7 @@ impl Lighter<'_> {
             f64x4::new(std::array::from_fn(|j| self.alpha[i0 + j]))
         };
         let a = alpha * col[3];
-        let mut pw = dot4(nn, h).abs();
-        let mut is = sp(1.0);
-        let mut k = self.int_exp.unwrap_or(0);
-        loop {
-            if k & 1 != 0 {
-                is *= pw;
-            }
-            k >>= 1;
-            if k == 0 {
-                break;
-            }
-            pw *= pw;
-        }
-        let is = sp(m.specular) * is;
+        let is = sp(m.specular) * pow_int(dot4(nn, h).abs(), sp(1.0), self.int_exp.unwrap_or(0));
         let id = sp(m.diffuse) * dot4(nn, l).fast_max(sp(0.0));
         let base = sp(m.ambient) + id + sp(m.sr) * is;
         let gloss = sp(1.0 - m.sr) * is;
@@ -407,20 +394,25 @@ fn spec_pow(x: f64, e: f64, int_exp: Option<u32>) -> f64 {
     match int_exp {
         // Square-and-multiply inline: the same products in the same order as `powi`'s
         // runtime routine (`__powidf2`), without the call.
-        Some(mut k) => {
-            let (mut b, mut r) = (x, 1.0);
-            loop {
-                if k & 1 != 0 {
-                    r *= b;
-                }
-                k >>= 1;
-                if k == 0 {
-                    break r;
-                }
-                b *= b;
-            }
-        }
+        Some(k) => pow_int(x, 1.0, k),
         None => x.powf(e),
+    }
+}
+
+/// `x^k` by square-and-multiply, `one` the multiplicative identity: the products [`spec_pow`]
+/// and [`Lighter::quantized4`] (four lanes at once) both take, in the same order.
+#[inline(always)]
+fn pow_int<T: Copy + std::ops::MulAssign>(x: T, one: T, mut k: u32) -> T {
+    let (mut b, mut r) = (x, one);
+    loop {
+        if k & 1 != 0 {
+            r *= b;
+        }
+        k >>= 1;
+        if k == 0 {
+            break r;
+        }
+        b *= b;
     }
 }
 

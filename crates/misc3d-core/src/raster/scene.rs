@@ -398,6 +398,10 @@ pub fn prepare(
 /// colour of each face (before depth cueing).
 type Staged = (Vec<f64>, Option<Vec<[u8; 4]>>);
 
+/// Triangles per parallel item when lighting: a plain loop per chunk, not rayon's per-item
+/// splitting.
+const LIGHT_CHUNK: usize = 4096;
+
 /// Options of [`Prepared::compose`].
 #[derive(Debug, Clone, Copy)]
 pub struct ComposeOptions {
@@ -510,15 +514,13 @@ impl Prepared {
                     )?;
                     let mut zm = vec![0.0; if lazy_z { 0 } else { n }];
                     let mut q = vec![[0u8; 4]; n];
-                    // In chunks: a plain loop per chunk, not rayon's per-item splitting.
-                    const CHUNK: usize = 4096;
-                    q.par_chunks_mut(CHUNK)
-                        .zip(faces.par_chunks(CHUNK))
+                    q.par_chunks_mut(LIGHT_CHUNK)
+                        .zip(faces.par_chunks(LIGHT_CHUNK))
                         .enumerate()
                         .for_each(|(ci, (qc, fc))| {
                             // A copy per chunk: its fields stay in registers across the loop.
                             let lit = l;
-                            let i0 = ci * CHUNK;
+                            let i0 = ci * LIGHT_CHUNK;
                             lit.quantized_into(i0, qc, |j| {
                                 let f = fc[j];
                                 lighting::face_normal_nan(
@@ -556,10 +558,12 @@ impl Prepared {
                         }
                     };
                     let mut q = vec![[0u8; 4]; n];
-                    q.par_chunks_mut(4096).enumerate().for_each(|(ci, qc)| {
-                        let i0 = ci * 4096;
-                        l.quantized_into(i0, qc, |j| normals[i0 + j]);
-                    });
+                    q.par_chunks_mut(LIGHT_CHUNK)
+                        .enumerate()
+                        .for_each(|(ci, qc)| {
+                            let i0 = ci * LIGHT_CHUNK;
+                            l.quantized_into(i0, qc, |j| normals[i0 + j]);
+                        });
                     staged.push((zms(), Some(q)));
                 }
             }

@@ -17,7 +17,8 @@
 //!
 //! Vertex ids follow Flying Edges: per plane (x and y edges) and per slab (z edges), the edges
 //! that carry a vertex are marked in bitmaps (`EdgeIds`); their owner creates the vertices
-//! in rank order and a cell finds an edge's id as base + rank. Each chunk of slabs writes its
+//! in rank order and writes each one's id at its edge's place in a plane of ids, where the
+//! cells read it (one load per edge: no ranks to count per cell). Each chunk of slabs writes its
 //! own small output (pooled between calls), appended to the mesh in order as soon as the
 //! chunks before it are; references into the next chunk's first plane are ranks there.
 
@@ -655,16 +656,17 @@ pub fn set_hold_limit(bytes: usize) -> usize {
     HOLD_BYTES.swap(bytes, Relaxed)
 }
 
-/// The vertex ids of one family of edges (the x or y edges of a plane, or the z edges of a
-/// slab): a bitmap of the edges that carry a vertex, row by row, with running counts, so that
-/// an edge's id is `base + rank` (its rank among the marked edges in row-major order). The
-/// owner creates the vertices in that order; cells find them in O(1) without a lookup table.
+/// The edges of one family (the x or y edges of a plane, or the z edges of a slab) that carry
+/// a vertex: a bitmap, row by row. The owner creates their vertices in row-major order, so an
+/// edge's id is `base + rank` (its rank among the marked edges), and records each id by
+/// position in [`Scratch::vid`] for the cells. Debug builds also keep the running counts, to
+/// check the cells' ids against the ranks.
 #[derive(Default)]
 struct EdgeIds {
     bits: Vec<u64>,
-    /// Marked edges before each word.
+    /// Marked edges before each word (debug builds).
     before: Vec<u32>,
-    /// Marked edges in all.
+    /// Marked edges in all (debug builds).
     count: u32,
 }
 
@@ -673,8 +675,11 @@ impl EdgeIds {
     fn rank(&self, w: usize, b: usize) -> u32 {
         self.before[w] + (self.bits[w] & ((1u64 << b) - 1)).count_ones()
     }
-    /// Sets the running counts from the bits.
+    /// Sets the running counts from the bits (debug builds: release builds need no ranks).
     fn finish(&mut self) {
+        if !cfg!(debug_assertions) {
+            return;
+        }
         self.before.clear();
         let mut n = 0u32;
         for &w in &self.bits {
@@ -698,9 +703,10 @@ struct PlaneIds {
     base: u32,
 }
 
-/// The vertex ids of a slab's edges, in five families: the x and y edges of its lower plane,
-/// those of its upper plane, and its z edges. A marked edge's id is `start[f]` plus its rank
-/// in its family (`start` is `FOREIGN | …` for a plane of the next chunk).
+/// The marked edges of a slab, in five families: the x and y edges of its lower plane, those
+/// of its upper plane, and its z edges. A marked edge's id is `start[f]` plus its rank in its
+/// family (`start` is `FOREIGN | …` for a plane of the next chunk; debug builds, which check
+/// [`Scratch::vid`] with it).
 struct SlabIds<'a> {
     fam: [&'a EdgeIds; 5],
     start: [u32; 5],
@@ -723,56 +729,7 @@ const EDGE_FAM: [(u8, u8, u8); 12] = {
     t
 };
 
-/// Per cell edge: the row of [`SlabIds::rows`] that holds its id (the one of its family and
-/// row offset in [`ROWS`]), and its offset in x.
-const EDGE_ROW: [(u8, u8); 12] = {
-    let mut t = [(0, 0); 12];
-    let mut e = 0;
-    while e < 12 {
-        let (f, di, dj) = EDGE_FAM[e];
-        let mut r = 0;
-        while ROWS[r].0 != f as usize || ROWS[r].1 != dj as usize {
-            r += 1; // (past the end: a compile error)
-        }
-        t[e] = (r as u8, di);
-        e += 1;
-    }
-    t
-};
-
-/// Families and row offsets of the eight rows of [`SlabIds::rows`].
-const ROWS: [(usize, usize); 8] = [
-    (0, 0),
-    (0, 1),
-    (1, 0),
-    (2, 0),
-    (2, 1),
-    (3, 0),
-    (4, 0),
-    (4, 1),
-];
-
 impl<'a> SlabIds<'a> {
-    /// Writes into `rows` (8 rows of `ni` ids) the ids of the marked edges of the eight rows
-    /// of edges that the cells of row `j` use ([`ROWS`]); entries of unmarked edges are left
-    /// as they were (no cell reads them).
-    fn rows(&self, j: usize, ni: usize, rows: &mut [u32]) {
-        for (r, &(f, dj)) in ROWS.iter().enumerate() {
-            let fam = self.fam[f];
-            let w0 = (j + dj) * self.wpr;
-            let out = &mut rows[r * ni..(r + 1) * ni];
-            let mut id = self.start[f] + fam.before[w0];
-            for (wx, &word) in fam.bits[w0..w0 + self.wpr].iter().enumerate() {
-                let mut w = word;
-                while w != 0 {
-                    out[wx * 64 + w.trailing_zeros() as usize] = id;
-                    id += 1;
-                    w &= w - 1;
-                }
-            }
-        }
-    }
-
     fn new(sc: &'a Scratch, k: usize, wpr: usize) -> Self {
         let (lo, hi) = (&sc.planes[k & 1], &sc.planes[(k + 1) & 1]);
         // FOREIGN + r == FOREIGN | r: ranks stay below 2^31.
@@ -784,7 +741,7 @@ impl<'a> SlabIds<'a> {
         }
     }
 
-    /// The id of cell edge `e` of the cell at `(i, j)`.
+    /// The id of cell edge `e` of the cell at `(i, j)`, from the ranks (debug builds).
     #[inline(always)]
     fn id(&self, e: usize, i: usize, j: usize) -> u32 {
         let (f, di, dj) = EDGE_FAM[e];
@@ -794,6 +751,14 @@ impl<'a> SlabIds<'a> {
         debug_assert!(fam.bits[w] >> b & 1 == 1, "unmarked edge {e} at ({i}, {j})");
         self.start[f as usize] + fam.rank(w, b)
     }
+}
+
+/// The x and y edges' id planes of plane `kk` in [`Scratch::vid`].
+fn vid_planes(vid: &mut [u32], n: [usize; 3], kk: usize) -> [&mut [u32]; 2] {
+    let plane = n[0] * n[1];
+    let at = 2 * (kk & 1) * plane;
+    let (x, y) = vid[at..at + 2 * plane].split_at_mut(plane);
+    [x, y]
 }
 
 /// Per-worker scratch, reused across chunks.
@@ -814,8 +779,10 @@ struct Scratch {
     /// The 8-bit corner codes of a row of points of the four rows around a row of cells
     /// (two bits per row: sign and validity).
     qrow: Vec<u8>,
-    /// The ids of the edges of a row of cells (see [`SlabIds::rows`]).
-    rows: Vec<u32>,
+    /// The vertex ids of marked edges by position (entries of other edges are stale), five
+    /// planes of `ni * nj`: the x then y edges of the planes of each parity, then the slab's
+    /// z edges (see [`vid_planes`]).
+    vid: Vec<u32>,
     faces_per_slab: usize,
 }
 
@@ -831,7 +798,7 @@ impl Scratch {
             z_base: 0,
             act: vec![],
             qrow: vec![0; ni],
-            rows: vec![0; 8 * ni],
+            vid: vec![0; 5 * p],
             faces_per_slab: 0,
         }
     }
@@ -1195,11 +1162,17 @@ impl<T: Sample> Ctx<'_, T> {
     /// Creates the vertices of the marked edges of one family (`axis`, from plane `k`), in
     /// rank order.
     /// (Generic in the axis, so that each family's copy has its offsets and branches folded.)
-    fn emit<const AXIS: usize>(&self, ids: &EdgeIds, out: &mut ChunkOut, k: usize) {
+    fn emit<const AXIS: usize>(
+        &self,
+        ids: &EdgeIds,
+        vid: &mut [u32],
+        out: &mut ChunkOut,
+        k: usize,
+    ) {
         match self.inv_perm {
-            [2, 1, 0] => self.emit_in::<AXIS, REVERSED>(ids, out, k),
-            [0, 1, 2] => self.emit_in::<AXIS, SAME>(ids, out, k),
-            _ => self.emit_in::<AXIS, PERMUTED>(ids, out, k),
+            [2, 1, 0] => self.emit_in::<AXIS, REVERSED>(ids, vid, out, k),
+            [0, 1, 2] => self.emit_in::<AXIS, SAME>(ids, vid, out, k),
+            _ => self.emit_in::<AXIS, PERMUTED>(ids, vid, out, k),
         }
     }
 
@@ -1209,6 +1182,7 @@ impl<T: Sample> Ctx<'_, T> {
     fn emit_in<const AXIS: usize, const ORDER: u8>(
         &self,
         ids: &EdgeIds,
+        vid: &mut [u32],
         out: &mut ChunkOut,
         k: usize,
     ) {
@@ -1231,21 +1205,28 @@ impl<T: Sample> Ctx<'_, T> {
                 let i0 = wx * 64;
                 let mut w = word;
                 let mut n = 0;
+                let first = out.verts.len();
                 while w != 0 {
                     let t = w.trailing_zeros() as usize;
                     w &= w - 1;
                     let i = i0 + t;
                     let p = [i, j, k];
+                    // (the vertex's id: the points go out in this order)
+                    vid[j * ni + i] = (first + n) as u32;
                     raw[n] = match (&row, self.fast) {
                         (Some(fr), Some((d, st))) if i >= 1 && i < i_end => {
-                            let mut q = p;
-                            q[axis] += 1;
                             let (b0, b1) = (fr.row0 + i, fr.row0 + i + fr.far);
-                            let g0 = self.flat_grad(d, st, b0, fr.inv[0], p);
-                            let g1 = self.flat_grad(d, st, b1, fr.inv[1], q);
-                            let r0 = d[b0].to_f64() - self.level;
-                            let r1 = d[b1].to_f64() - self.level;
-                            self.edge_point_raw(axis, p, [g0, g1], [r0, r1])
+                            let (g0, r0) = self.flat_end(d, st, b0, fr.inv[0], i);
+                            let (g1, r1) = self.flat_end(d, st, b1, fr.inv[1], i + di);
+                            // One test for both ends' six differences: the sum is finite
+                            // when they all are. (Where finite ones overflow it, the general
+                            // path makes the same point from the same differences.)
+                            let sum = g0[0] + g0[1] + g0[2] + (g1[0] + g1[1] + g1[2]);
+                            if sum.is_finite() {
+                                self.edge_point_raw(axis, p, [g0, g1], [r0, r1])
+                            } else {
+                                self.edge_point_at(axis, p)
+                            }
                         }
                         _ => self.edge_point_at(axis, p),
                     };
@@ -1277,35 +1258,58 @@ impl<T: Sample> Ctx<'_, T> {
         })
     }
 
-    /// [`Ctx::grad`] at flat index `b` = grid point `p` (x `i`) inside the grid in y and z,
-    /// with `inv` its y and z reciprocals (the same arithmetic, so the same bits).
+    /// The central differences at flat index `b` = a grid point at x `i` inside the grid in
+    /// every axis, with `inv` its y and z reciprocals (the arithmetic of [`Ctx::grad`], so
+    /// the same bits where they are finite), and the value there less the level.
     #[inline(always)]
-    fn flat_grad(
+    fn flat_end(
         &self,
         d: &[T],
         st: [usize; 3],
         b: usize,
         inv: [f64; 2],
-        p: [usize; 3],
-    ) -> [f64; 3] {
+        i: usize,
+    ) -> ([f64; 3], f64) {
+        let x = <[T; 3]>::try_from(&d[b - 1..b + 2]).expect("three values");
         let c = |o: usize| d[b + o].to_f64() - d[b - o].to_f64();
-        let gx = c(1) * self.inv2[0][p[0]];
+        let gx = (x[2].to_f64() - x[0].to_f64()) * self.inv2[0][i];
         let gy = c(st[1]) * inv[0];
         let gz = c(st[2]) * inv[1];
-        if gx.is_finite() && gy.is_finite() && gz.is_finite() {
-            [gx, gy, gz]
-        } else {
-            self.grad_slow(p, true)
-        }
+        ([gx, gy, gz], x[1].to_f64() - self.level)
     }
 
     /// Creates the vertices of plane `kk`'s marked x then y edges; returns the first's id.
-    fn emit_plane(&self, sc: &Scratch, out: &mut ChunkOut, kk: usize) -> u32 {
+    fn emit_plane(&self, sc: &mut Scratch, out: &mut ChunkOut, kk: usize) -> u32 {
         let base = out.verts.len() as u32;
         let pl = &sc.planes[kk & 1];
-        self.emit::<0>(&pl.x, out, kk);
-        self.emit::<1>(&pl.y, out, kk);
+        let [vx, vy] = vid_planes(&mut sc.vid, self.n, kk);
+        self.emit::<0>(&pl.x, vx, out, kk);
+        self.emit::<1>(&pl.y, vy, out, kk);
         base
+    }
+
+    /// Gives the marked x then y edges of plane `kk`, which the next chunk creates, their
+    /// ids here: [`FOREIGN`] and their rank among that chunk's first vertices.
+    fn foreign_plane(&self, sc: &mut Scratch, kk: usize) {
+        let ni = self.n[0];
+        let wpr = ni.div_ceil(64);
+        let pl = &sc.planes[kk & 1];
+        let mut rank = FOREIGN;
+        for (ids, vid) in [&pl.x, &pl.y]
+            .into_iter()
+            .zip(vid_planes(&mut sc.vid, self.n, kk))
+        {
+            for (r, words) in ids.bits.chunks_exact(wpr).enumerate() {
+                for (wx, &word) in words.iter().enumerate() {
+                    let mut w = word;
+                    while w != 0 {
+                        vid[r * ni + wx * 64 + w.trailing_zeros() as usize] = rank;
+                        rank += 1;
+                        w &= w - 1;
+                    }
+                }
+            }
+        }
     }
 
     fn run(&self) -> Contoured {
@@ -1370,8 +1374,6 @@ impl<T: Sample> Ctx<'_, T> {
         sc.planes[k0 & 1].base = self.emit_plane(sc, &mut out, k0);
         let tb = table::tables();
         let wpr = ni.div_ceil(64);
-        // Per cell edge, its id's offset in `Scratch::rows` from the cell's x.
-        let eoff = EDGE_ROW.map(|(r, di)| r as usize * ni + di as usize);
         for k in k0..k1 {
             if k + 2 < nk {
                 let sl = (k + 2) % 3;
@@ -1379,18 +1381,28 @@ impl<T: Sample> Ctx<'_, T> {
             }
             self.mark_z(sc, k);
             sc.z_base = out.verts.len() as u32;
-            self.emit::<2>(&sc.z, &mut out, k);
+            let plane = ni * nj;
+            self.emit::<2>(&sc.z, &mut sc.vid[4 * plane..5 * plane], &mut out, k);
             // The top plane: this chunk's, or the next chunk's first plane.
             self.mark_plane(sc, k + 1);
             sc.planes[(k + 1) & 1].base = if k + 1 < k1 || k1 == nk - 1 {
                 self.emit_plane(sc, &mut out, k + 1)
             } else {
+                self.foreign_plane(sc, k + 1);
                 FOREIGN
             };
             let (lo, hi) = (k % 3, (k + 1) % 3);
             // The row buffers leave the scratch for the slab, which the cells then only read.
             let (mut qrow, mut act) = (std::mem::take(&mut sc.qrow), std::mem::take(&mut sc.act));
-            let mut rows = std::mem::take(&mut sc.rows);
+            let vid = std::mem::take(&mut sc.vid);
+            // Per cell edge, its id's offset in `vid` from the cell's point.
+            let voff = EDGE_FAM.map(|(f, di, dj)| {
+                let slot = match f {
+                    4 => 4,
+                    f => 2 * ((k + usize::from(f >= 2)) & 1) + usize::from(f & 1),
+                };
+                slot * plane + dj as usize * ni + di as usize
+            });
             let all_valid = sc.valid[lo] && sc.valid[hi];
             let ids = SlabIds::new(sc, k, wpr);
             let word = |f: usize, jj: usize, wx: usize| ids.fam[f].bits[jj * wpr + wx];
@@ -1434,8 +1446,6 @@ impl<T: Sample> Ctx<'_, T> {
                 let code = |a: u8, b: u8, c: u8, d: u8| a | (b << 2) | (c << 4) | (d << 6);
                 let dense = count * 16 > ni;
                 if dense {
-                    // The ids of the row's edges, for the cells to read by position.
-                    ids.rows(j, ni, &mut rows);
                     for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
                         *q = code(a, b, c, d);
                     }
@@ -1455,20 +1465,17 @@ impl<T: Sample> Ctx<'_, T> {
                             continue;
                         }
                         let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
-                        if dense {
-                            let id = |e: usize| {
-                                let id = rows[i + eoff[e]];
-                                debug_assert_eq!(id, ids.id(e, i, j), "edge {e} at ({i}, {j})");
-                                id
-                            };
-                            self.cell(tb, id, &mut out, [i, j, k], case);
-                        } else {
-                            self.cell(tb, |e| ids.id(e, i, j), &mut out, [i, j, k], case);
-                        }
+                        let at = j * ni + i;
+                        let id = |e: usize| {
+                            let id = vid[at + voff[e]];
+                            debug_assert_eq!(id, ids.id(e, i, j), "edge {e} at ({i}, {j})");
+                            id
+                        };
+                        self.cell(tb, id, &mut out, [i, j, k], case);
                     }
                 }
             }
-            (sc.qrow, sc.act, sc.rows) = (qrow, act, rows);
+            (sc.qrow, sc.act, sc.vid) = (qrow, act, vid);
         }
         sc.faces_per_slab = out.faces.len() / (k1 - k0).max(1);
         out
@@ -1657,7 +1664,7 @@ fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
 
 #[cfg(test)]
 mod tests {
-    use super::{chunk_starts, Sample, EDGE_FAM, EDGE_ROW, ROWS};
+    use super::{chunk_starts, Sample};
 
     /// The generic codes (the value widened to f64 and compared with the level).
     fn wide(row: &[f32], level: f64) -> Vec<u8> {
@@ -1667,17 +1674,6 @@ mod tests {
                 (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
             })
             .collect()
-    }
-
-    #[test]
-    fn each_cell_edge_reads_its_family_row() {
-        // The row of `SlabIds::rows` of each cell edge holds the edge's family at its row.
-        for e in 0..12 {
-            let (f, di, dj) = EDGE_FAM[e];
-            let (r, dx) = EDGE_ROW[e];
-            assert_eq!(ROWS[r as usize], (f as usize, dj as usize), "edge {e}");
-            assert_eq!(dx, di, "edge {e}");
-        }
     }
 
     #[test]

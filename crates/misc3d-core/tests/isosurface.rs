@@ -448,6 +448,36 @@ fn random_fields_are_manifold() {
 }
 
 #[test]
+fn rows_that_end_at_or_past_a_word_are_manifold() {
+    // The edges of a plane are marked 64 to a word: rows of 63, 64, 65, 127, 128 and 129
+    // points (the last x edge at a word's end, or the last point alone in a word), random
+    // signs everywhere, so the last points are above the level in about half the rows.
+    // Integers (ties at level 0), and values at least 0.25 from the level: nearer ones may
+    // put a vertex within an f32 step of a grid point at x ~ 128 (a zero-area triangle).
+    let mut rng = Rng(11);
+    for ni in [63, 64, 65, 127, 128, 129] {
+        // (C order: the rows run along the last axis)
+        let n = [3, 4, ni];
+        for round in 0..20 {
+            let ints = round % 2 == 0;
+            let mut v = random_field(&mut rng, n, ints);
+            if !ints {
+                v.mapv_inplace(|x| x.signum() * (0.25 + x.abs()));
+            }
+            for level in [0.0, 0.5] {
+                if !ints && level != 0.0 {
+                    continue;
+                }
+                let m = run(v.view(), level);
+                let what = format!("round {round} size {n:?} level {level}");
+                assert_sound(&m, n, ints, &what);
+                assert!(m.faces.len() > 100, "{what}: {} faces", m.faces.len());
+            }
+        }
+    }
+}
+
+#[test]
 fn crack_reproducers_of_misc3d_are_closed() {
     // misc3d-r.md: 3x2x2 grids (R array order) on which misc3d cracks at level 0.
     let grids = [

@@ -39,12 +39,13 @@ pub trait Sample: Copy + Send + Sync {
     fn to_f64(self) -> f64;
 
     /// The sign codes of a row: bit 0 set where the value is above `level`, bit 1 where it
-    /// is not NaN.
+    /// is not NaN; and its bits 0 in `bits`, 64 per word (see [`pack_above`]).
     #[inline]
-    fn codes(row: &[Self], level: f64, out: &mut [u8]) {
+    fn codes(row: &[Self], level: f64, out: &mut [u8], bits: &mut [u64]) {
         for (o, &v) in out.iter_mut().zip(row) {
             *o = sign_code(v, level);
         }
+        pack_above(out, bits);
     }
 }
 
@@ -76,7 +77,7 @@ impl Sample for f32 {
     /// Compares in `f32` (twice the lanes, no conversions): `v > level` exactly when `v` is
     /// above the largest `f32` not above `level`.
     #[inline]
-    fn codes(row: &[f32], level: f64, out: &mut [u8]) {
+    fn codes(row: &[f32], level: f64, out: &mut [u8], bits: &mut [u64]) {
         let mut a = level as f32;
         if f64::from(a) > level {
             a = a.next_down();
@@ -92,17 +93,23 @@ impl Sample for f32 {
             let valid: i32x4 = wide::bytemuck::cast(x.simd_eq(x));
             (valid & two) - above
         };
-        for (o, v) in out[..whole]
+        let one = u8x16::splat(1);
+        bits.fill(0);
+        for (t, (o, v)) in out[..whole]
             .chunks_exact_mut(16)
             .zip(row[..whole].chunks_exact(16))
+            .enumerate()
         {
             let c: [i32x4; 4] = std::array::from_fn(|q| code(&v[4 * q..4 * q + 4]));
             let lo = i16x8::from_i32x8_saturate(wide::bytemuck::cast([c[0], c[1]]));
             let hi = i16x8::from_i32x8_saturate(wide::bytemuck::cast([c[2], c[3]]));
-            o.copy_from_slice(&u8x16::narrow_i16x8(lo, hi).to_array());
+            let x = u8x16::narrow_i16x8(lo, hi);
+            o.copy_from_slice(&x.to_array());
+            bits[t / 4] |= u64::from((x & one).simd_eq(one).to_bitmask()) << (16 * (t % 4));
         }
-        for (o, &v) in out[whole..n].iter_mut().zip(&row[whole..n]) {
+        for (i, (o, &v)) in out[whole..n].iter_mut().zip(&row[whole..n]).enumerate() {
             *o = (v > a) as u8 | ((!v.is_nan() as u8) << 1);
+            bits[(whole + i) / 64] |= u64::from(*o & 1) << ((whole + i) % 64);
         }
     }
 }
@@ -766,6 +773,10 @@ struct Scratch {
     /// Sign codes of three planes (slot = plane % 3: the slab's two and the next one, read
     /// ahead so that the gradients' reads of plane k + 2 find it in cache).
     signs: [Vec<u8>; 3],
+    /// The same planes' above-the-level bits, `ni.div_ceil(64)` words per row (bits past the
+    /// row's end clear): where a plane is valid throughout, its edges are marked from these,
+    /// 64 at a time.
+    above: [Vec<u64>; 3],
     uni: [Vec<u8>; 3],
     /// Whether every point of the plane in that slot is valid (no NaN, not masked).
     valid: [bool; 3],
@@ -791,6 +802,7 @@ impl Scratch {
         let p = ni * nj;
         Scratch {
             signs: [vec![0; p], vec![0; p], vec![0; p]],
+            above: std::array::from_fn(|_| vec![0; ni.div_ceil(64) * nj]),
             uni: [vec![0; nj], vec![0; nj], vec![0; nj]],
             valid: [true; 3],
             planes: [PlaneIds::default(), PlaneIds::default()],
@@ -812,6 +824,71 @@ fn cell_valid(lo: &[u8], hi: &[u8], ni: usize, i: usize, j: usize) -> bool {
     [lo, hi]
         .iter()
         .all(|s| at(s, i, j) && at(s, i + 1, j) && at(s, i, j + 1) && at(s, i + 1, j + 1))
+}
+
+/// Sets `bits` (a row's words) to the above-the-level bits of a row of sign codes (bit 0 of
+/// each), clearing the bits past its end.
+fn pack_above(codes: &[u8], bits: &mut [u64]) {
+    for (word, c64) in bits.iter_mut().zip(codes.chunks(64)) {
+        let mut w = 0u64;
+        let whole = c64.chunks_exact(16);
+        let rest = whole.remainder();
+        for (t, c) in whole.enumerate() {
+            let x = u8x16::from(<[u8; 16]>::try_from(c).expect("16 codes"));
+            let one = u8x16::splat(1);
+            w |= u64::from((x & one).simd_eq(one).to_bitmask()) << (16 * t);
+        }
+        let base = c64.len() - rest.len();
+        for (t, &c) in rest.iter().enumerate() {
+            w |= u64::from(c & 1) << (base + t);
+        }
+        *word = w;
+    }
+}
+
+/// Marks, row by row, the edges between points of opposite sign of a plane valid throughout,
+/// from above-the-level bits: the edges from the points of row `j` of `a` to those of row `j`
+/// of `b` (y edges: `b` is `a` a row on; z edges: the next plane), or with `shift` to the
+/// next point of the same row (x edges). `cols` edges per row.
+fn mark_bits(
+    ids: &mut EdgeIds,
+    a: &[u64],
+    b: &[u64],
+    wpr: usize,
+    rows: usize,
+    cols: usize,
+    shift: bool,
+) {
+    // (every word of the rows is written below)
+    ids.bits.resize(wpr * rows.max(1), 0);
+    if rows == 0 {
+        ids.bits.fill(0);
+    }
+    // the bits of the row's last word that are edges (the bits past the points' end are clear)
+    let last = (cols - 1) / 64;
+    let tail = u64::MAX >> (63 - (cols - 1) % 64);
+    for ((out, ra), rb) in ids
+        .bits
+        .chunks_exact_mut(wpr)
+        .zip(a.chunks_exact(wpr))
+        .zip(b.chunks_exact(wpr))
+        .take(rows)
+    {
+        if shift {
+            let mut next = 0;
+            for (o, &x) in out.iter_mut().zip(ra).rev() {
+                *o = x ^ ((x >> 1) | (next << 63));
+                next = x;
+            }
+        } else {
+            for ((o, &x), &y) in out.iter_mut().zip(ra).zip(rb) {
+                *o = x ^ y;
+            }
+        }
+        out[last] &= tail;
+        out[last + 1..].iter_mut().for_each(|o| *o = 0);
+    }
+    ids.finish();
 }
 
 /// Marks, row by row, the edges from point `(i, j)` of plane `a` to the point `off` codes
@@ -1056,26 +1133,31 @@ impl<T: Sample> Ctx<'_, T> {
 
     /// The sign codes of plane `k` (bit 0: above the level, bit 1: valid) and per row its
     /// uniform code (4: mixed); returns whether every point is valid.
-    fn sign_plane(&self, k: usize, out: &mut [u8], uni: &mut [u8]) -> bool {
+    fn sign_plane(&self, k: usize, sc: &mut Scratch, sl: usize) -> bool {
         let (ni, nj) = (self.n[0], self.n[1]);
+        let wpr = ni.div_ceil(64);
+        let (out, uni, above) = (&mut sc.signs[sl], &mut sc.uni[sl], &mut sc.above[sl]);
         let lev = self.level;
         let mut valid = true;
         for j in 0..nj {
             let o = &mut out[j * ni..(j + 1) * ni];
+            let bits = &mut above[j * wpr..(j + 1) * wpr];
             match self.fast {
                 // a contiguous row of one block: no per-row view
                 Some((d, st)) if st[0] == 1 => {
                     let at = j * st[1] + k * st[2];
-                    T::codes(&d[at..at + ni], lev, o);
+                    T::codes(&d[at..at + ni], lev, o, bits);
                 }
                 _ => {
                     let row = self.v.slice(s![.., j, k]);
                     match row.as_slice() {
-                        Some(sl) => T::codes(sl, lev, o),
-                        None => o
-                            .iter_mut()
-                            .zip(row.iter())
-                            .for_each(|(o, &v)| *o = sign_code(v, lev)),
+                        Some(sl) => T::codes(sl, lev, o, bits),
+                        None => {
+                            o.iter_mut()
+                                .zip(row.iter())
+                                .for_each(|(o, &v)| *o = sign_code(v, lev));
+                            pack_above(o, bits);
+                        }
                     }
                 }
             }
@@ -1112,6 +1194,13 @@ impl<T: Sample> Ctx<'_, T> {
         };
         let uni = &sc.uni[kk % 3];
         let pl = &mut sc.planes[kk & 1];
+        if all_valid {
+            let bits = &sc.above[kk % 3];
+            let wpr = ni.div_ceil(64);
+            mark_bits(&mut pl.x, bits, bits, wpr, nj, ni - 1, true);
+            mark_bits(&mut pl.y, bits, &bits[wpr..], wpr, nj - 1, ni, false);
+            return;
+        }
         let x_used =
             |i: usize, j: usize| (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| cell(i, jj));
         let x_uni = |j: usize| uni[j] != 4;
@@ -1149,6 +1238,11 @@ impl<T: Sample> Ctx<'_, T> {
         let [ni, nj, _] = self.n;
         let (lo, hi) = (&sc.signs[k % 3], &sc.signs[(k + 1) % 3]);
         let all_valid = sc.valid[k % 3] && sc.valid[(k + 1) % 3];
+        if all_valid {
+            let (a, b) = (&sc.above[k % 3], &sc.above[(k + 1) % 3]);
+            mark_bits(&mut sc.z, a, b, ni.div_ceil(64), nj, ni, false);
+            return;
+        }
         let used = |i: usize, j: usize| {
             (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| {
                 (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell_valid(lo, hi, ni, ii, jj))
@@ -1368,7 +1462,7 @@ impl<T: Sample> Ctx<'_, T> {
         // Planes k0 - 1 (for the validity of plane k0's edges), k0 and k0 + 1.
         for kk in k0.saturating_sub(1)..(k0 + 2).min(nk) {
             let sl = kk % 3;
-            sc.valid[sl] = self.sign_plane(kk, &mut sc.signs[sl], &mut sc.uni[sl]);
+            sc.valid[sl] = self.sign_plane(kk, sc, sl);
         }
         self.mark_plane(sc, k0);
         sc.planes[k0 & 1].base = self.emit_plane(sc, &mut out, k0);
@@ -1377,7 +1471,7 @@ impl<T: Sample> Ctx<'_, T> {
         for k in k0..k1 {
             if k + 2 < nk {
                 let sl = (k + 2) % 3;
-                sc.valid[sl] = self.sign_plane(k + 2, &mut sc.signs[sl], &mut sc.uni[sl]);
+                sc.valid[sl] = self.sign_plane(k + 2, sc, sl);
             }
             self.mark_z(sc, k);
             sc.z_base = out.verts.len() as u32;
@@ -1664,7 +1758,78 @@ fn split<'a, X>(v: &'a mut [X], off: &[usize]) -> Vec<&'a mut [X]> {
 
 #[cfg(test)]
 mod tests {
-    use super::{chunk_starts, Sample};
+    use super::{chunk_starts, mark_bits, mark_edges, pack_above, EdgeIds, Sample};
+    use rand_core::{Rng, SeedableRng};
+
+    #[test]
+    fn edges_marked_from_bits_equal_those_marked_from_codes() {
+        // Valid planes of random signs (a few rows uniform), rows that end inside a word or
+        // on a word's end: the x, y and z edges marked 64 at a time from the packed bits are
+        // those marked from the codes 16 at a time.
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(3);
+        let sizes: [(usize, usize); 7] = [
+            (2, 2),
+            (5, 3),
+            (64, 4),
+            (65, 7),
+            (70, 5),
+            (128, 3),
+            (200, 6),
+        ];
+        for (ni, nj) in sizes {
+            let wpr = ni.div_ceil(64);
+            let plane = |rng: &mut rand_pcg::Pcg64Mcg| -> Vec<u8> {
+                (0..ni * nj)
+                    .map(|p| {
+                        let uniform = (p / ni) % 3 == 1;
+                        2 | if uniform {
+                            1
+                        } else {
+                            (rng.next_u32() & 1) as u8
+                        }
+                    })
+                    .collect()
+            };
+            let (a, b) = (plane(&mut rng), plane(&mut rng));
+            let pack = |c: &[u8]| {
+                let mut bits = vec![0; wpr * nj];
+                for (row, out) in c.chunks(ni).zip(bits.chunks_mut(wpr)) {
+                    pack_above(row, out);
+                }
+                bits
+            };
+            let (pa, pb) = (pack(&a), pack(&b));
+            let marked = |f: &dyn Fn(&mut EdgeIds)| {
+                let mut ids = EdgeIds::default();
+                f(&mut ids);
+                ids.bits
+            };
+            let no = |_: usize| false;
+            let all = |_: usize, _: usize| true;
+            let cases: [(&str, Vec<u64>, Vec<u64>); 3] = [
+                (
+                    "x",
+                    marked(&|ids| mark_bits(ids, &pa, &pa, wpr, nj, ni - 1, true)),
+                    marked(&|ids| mark_edges(ids, &a, &a, ni, nj, ni - 1, 1, true, no, all)),
+                ),
+                (
+                    "y",
+                    marked(&|ids| mark_bits(ids, &pa, &pa[wpr..], wpr, nj - 1, ni, false)),
+                    marked(&|ids| mark_edges(ids, &a, &a, ni, nj - 1, ni, ni, true, no, all)),
+                ),
+                (
+                    "z",
+                    marked(&|ids| mark_bits(ids, &pa, &pb, wpr, nj, ni, false)),
+                    marked(&|ids| mark_edges(ids, &a, &b, ni, nj, ni, 0, true, no, all)),
+                ),
+            ];
+            for (what, from_bits, from_codes) in cases {
+                let some = from_codes.iter().any(|&w| w != 0);
+                assert!(some || ni < 64, "{what} {ni}x{nj}: no edges");
+                assert_eq!(from_bits, from_codes, "{what} edges, {ni}x{nj}");
+            }
+        }
+    }
 
     /// The generic codes (the value widened to f64 and compared with the level).
     fn wide(row: &[f32], level: f64) -> Vec<u8> {
@@ -1729,8 +1894,21 @@ mod tests {
             row.rotate_left(1);
             for &l in &levels {
                 let mut out = vec![0u8; row.len()];
-                f32::codes(&row, l, &mut out);
-                assert_eq!(out, wide(&row, l), "level {l}, shift {shift}");
+                let mut bits = vec![u64::MAX; row.len().div_ceil(64)];
+                f32::codes(&row, l, &mut out, &mut bits);
+                let want = wide(&row, l);
+                assert_eq!(out, want, "level {l}, shift {shift}");
+                // bit i: code i's bit 0; past the row's end, clear
+                let from_codes: Vec<u64> = (0..bits.len())
+                    .map(|w| {
+                        want.iter()
+                            .enumerate()
+                            .skip(64 * w)
+                            .take(64)
+                            .fold(0, |b, (i, &c)| b | u64::from(c & 1) << (i % 64))
+                    })
+                    .collect();
+                assert_eq!(bits, from_codes, "level {l}, shift {shift}");
             }
         }
     }

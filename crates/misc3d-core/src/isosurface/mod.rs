@@ -39,14 +39,24 @@ pub trait Sample: Copy + Send + Sync {
     fn to_f64(self) -> f64;
 
     /// The sign codes of a row: bit 0 set where the value is above `level`, bit 1 where it
-    /// is not NaN; and its bits 0 in `bits`, 64 per word (see [`pack_above`]).
+    /// is not NaN; and its bits 0 in `bits`, 64 per word (see [`pack_above`]). Returns the
+    /// AND and the OR of the codes.
     #[inline]
-    fn codes(row: &[Self], level: f64, out: &mut [u8], bits: &mut [u64]) {
+    fn codes(row: &[Self], level: f64, out: &mut [u8], bits: &mut [u64]) -> [u8; 2] {
         for (o, &v) in out.iter_mut().zip(row) {
             *o = sign_code(v, level);
         }
         pack_above(out, bits);
+        and_or(out)
     }
+}
+
+/// The AND and the OR of sign codes (branch-free: they vectorise).
+fn and_or(codes: &[u8]) -> [u8; 2] {
+    [
+        codes.iter().fold(0xFF, |m, &x| m & x),
+        codes.iter().fold(0, |m, &x| m | x),
+    ]
 }
 
 /// The sign code of one value (see [`Sample::codes`]).
@@ -77,7 +87,7 @@ impl Sample for f32 {
     /// Compares in `f32` (twice the lanes, no conversions): `v > level` exactly when `v` is
     /// above the largest `f32` not above `level`.
     #[inline]
-    fn codes(row: &[f32], level: f64, out: &mut [u8], bits: &mut [u64]) {
+    fn codes(row: &[f32], level: f64, out: &mut [u8], bits: &mut [u64]) -> [u8; 2] {
         let mut a = level as f32;
         if f64::from(a) > level {
             a = a.next_down();
@@ -94,6 +104,7 @@ impl Sample for f32 {
             (valid & two) - above
         };
         let one = u8x16::splat(1);
+        let (mut and, mut or) = (u8x16::splat(0xFF), u8x16::splat(0));
         bits.fill(0);
         for (t, (o, v)) in out[..whole]
             .chunks_exact_mut(16)
@@ -105,12 +116,18 @@ impl Sample for f32 {
             let hi = i16x8::from_i32x8_saturate(wide::bytemuck::cast([c[2], c[3]]));
             let x = u8x16::narrow_i16x8(lo, hi);
             o.copy_from_slice(&x.to_array());
+            (and, or) = (and & x, or | x);
             bits[t / 4] |= u64::from((x & one).simd_eq(one).to_bitmask()) << (16 * (t % 4));
         }
         for (i, (o, &v)) in out[whole..n].iter_mut().zip(&row[whole..n]).enumerate() {
             *o = (v > a) as u8 | ((!v.is_nan() as u8) << 1);
             bits[(whole + i) / 64] |= u64::from(*o & 1) << ((whole + i) % 64);
         }
+        let [ta, to] = and_or(&out[whole..n]);
+        [
+            and.to_array().iter().fold(ta, |m, &x| m & x),
+            or.to_array().iter().fold(to, |m, &x| m | x),
+        ]
     }
 }
 
@@ -1142,11 +1159,11 @@ impl<T: Sample> Ctx<'_, T> {
         for j in 0..nj {
             let o = &mut out[j * ni..(j + 1) * ni];
             let bits = &mut above[j * wpr..(j + 1) * wpr];
-            match self.fast {
+            let mut folds = match self.fast {
                 // a contiguous row of one block: no per-row view
                 Some((d, st)) if st[0] == 1 => {
                     let at = j * st[1] + k * st[2];
-                    T::codes(&d[at..at + ni], lev, o, bits);
+                    T::codes(&d[at..at + ni], lev, o, bits)
                 }
                 _ => {
                     let row = self.v.slice(s![.., j, k]);
@@ -1157,20 +1174,21 @@ impl<T: Sample> Ctx<'_, T> {
                                 .zip(row.iter())
                                 .for_each(|(o, &v)| *o = sign_code(v, lev));
                             pack_above(o, bits);
+                            and_or(o)
                         }
                     }
                 }
-            }
+            };
             if let Some(m) = &self.mask {
                 for (o, &b) in o.iter_mut().zip(m.slice(s![.., j, k]).iter()) {
                     if !b {
                         *o = 0;
                     }
                 }
+                folds = and_or(o);
             }
-            // Branch-free summaries (they vectorise): all codes equal iff AND == OR.
-            let and = o.iter().fold(0xFF, |m, &x| m & x);
-            let or = o.iter().fold(0, |m, &x| m | x);
+            // All codes equal iff AND == OR.
+            let [and, or] = folds;
             uni[j] = if and == or { and } else { 4 };
             valid &= and & 2 != 0;
         }
@@ -1520,14 +1538,34 @@ impl<T: Sample> Ctx<'_, T> {
                     word(1, j, wx) | word(3, j, wx) | word(4, j, wx) | word(4, j + 1, wx)
                 };
                 let mut count = 0;
-                let mut next = yz(0);
-                for (wx, cells) in act.iter_mut().enumerate() {
-                    let here = next;
-                    next = if wx + 1 < wpr { yz(wx + 1) } else { 0 };
-                    let x =
-                        word(0, j, wx) | word(0, j + 1, wx) | word(2, j, wx) | word(2, j + 1, wx);
-                    *cells = x | here | (here >> 1) | (next << 63);
-                    count += cells.count_ones() as usize;
+                if all_valid {
+                    // From the corners' above-the-level bits: cells whose eight corners are
+                    // not all above and not all below (a bit per cell: its points i, i + 1).
+                    let bits = |sl: usize, jj: usize| &sc.above[sl][jj * wpr..(jj + 1) * wpr];
+                    let rows = [bits(lo, j), bits(lo, j + 1), bits(hi, j), bits(hi, j + 1)];
+                    let (mut and, mut or) = (0u64, 0u64);
+                    for wx in (0..wpr).rev() {
+                        let (and_on, or_on) = (and, or);
+                        and = rows.iter().fold(u64::MAX, |m, r| m & r[wx]);
+                        or = rows.iter().fold(0, |m, r| m | r[wx]);
+                        // (the next point's bits, at the cell's place)
+                        let and2 = and & ((and >> 1) | (and_on << 63));
+                        let or2 = or | (or >> 1) | (or_on << 63);
+                        act[wx] = or2 & !and2;
+                        count += act[wx].count_ones() as usize;
+                    }
+                } else {
+                    let mut next = yz(0);
+                    for (wx, cells) in act.iter_mut().enumerate() {
+                        let here = next;
+                        next = if wx + 1 < wpr { yz(wx + 1) } else { 0 };
+                        let x = word(0, j, wx)
+                            | word(0, j + 1, wx)
+                            | word(2, j, wx)
+                            | word(2, j + 1, wx);
+                        *cells = x | here | (here >> 1) | (next << 63);
+                        count += cells.count_ones() as usize;
+                    }
                 }
                 // (no cell at the last point)
                 act[(ni - 1) / 64] &= !(1u64 << ((ni - 1) % 64));

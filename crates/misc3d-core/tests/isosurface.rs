@@ -478,6 +478,29 @@ fn rows_that_end_at_or_past_a_word_are_manifold() {
 }
 
 #[test]
+fn scratch_kept_from_other_fields_does_not_change_the_mesh() {
+    // The kernel keeps its per-worker scratch between calls on planes of the same size; what
+    // an earlier field (other signs, NaNs, more vertices) left there must not show.
+    let mut rng = Rng(5);
+    let n = [70, 33, 40];
+    let a = random_field(&mut rng, n, false);
+    let mut b = random_field(&mut rng, n, true);
+    for _ in 0..50 {
+        let p = n.map(|m| (rng.unif() * m as f64) as usize);
+        b[p] = f64::NAN;
+    }
+    let first = run(a.view(), 0.2);
+    for level in [0.0, 0.5, -1.0] {
+        let other = run(b.view(), level);
+        assert!(other.faces.len() > 1000);
+        assert!(
+            run(a.view(), 0.2) == first,
+            "after the other field at {level}"
+        );
+    }
+}
+
+#[test]
 fn crack_reproducers_of_misc3d_are_closed() {
     // misc3d-r.md: 3x2x2 grids (R array order) on which misc3d cracks at level 0.
     let grids = [

@@ -812,9 +812,62 @@ struct Scratch {
     /// z edges (see [`vid_planes`]).
     vid: Vec<u32>,
     faces_per_slab: usize,
+    /// The plane size it was made for.
+    dims: (usize, usize),
 }
 
+/// Scratch of earlier calls, for later ones on planes of the same size (making it anew per
+/// call faulted its pages in again: 2 % of a 256³ sphere's time), at most
+/// [`SCRATCH_POOL_BYTES`] in all.
+static SCRATCH_POOL: std::sync::Mutex<Vec<Scratch>> = std::sync::Mutex::new(Vec::new());
+const SCRATCH_POOL_BYTES: usize = 16 << 20;
+
 impl Scratch {
+    /// A scratch for planes of `ni` by `nj` points: a kept one, else a new one.
+    fn pooled(ni: usize, nj: usize) -> Self {
+        let kept = SCRATCH_POOL.lock().ok().and_then(|mut pool| {
+            let at = pool.iter().position(|sc| sc.dims == (ni, nj))?;
+            Some(pool.swap_remove(at))
+        });
+        match kept {
+            Some(mut sc) => {
+                sc.faces_per_slab = 0;
+                sc
+            }
+            None => Scratch::new(ni, nj),
+        }
+    }
+
+    /// Keeps it for a later call, dropping the oldest kept ones past the budget.
+    fn recycle(self) {
+        let bytes = self.bytes();
+        if bytes > SCRATCH_POOL_BYTES {
+            return;
+        }
+        if let Ok(mut pool) = SCRATCH_POOL.lock() {
+            let mut total = bytes + pool.iter().map(Scratch::bytes).sum::<usize>();
+            while total > SCRATCH_POOL_BYTES && !pool.is_empty() {
+                total -= pool.remove(0).bytes();
+            }
+            pool.push(self);
+        }
+    }
+
+    /// The bytes of its buffers.
+    fn bytes(&self) -> usize {
+        let ids = |e: &EdgeIds| e.bits.capacity() * 8 + e.before.capacity() * 4;
+        let planes: usize = self.planes.iter().map(|p| ids(&p.x) + ids(&p.y)).sum();
+        let rows = |v: &[Vec<u8>; 3]| v.iter().map(Vec::capacity).sum::<usize>();
+        rows(&self.signs)
+            + rows(&self.uni)
+            + self.above.iter().map(|a| a.capacity() * 8).sum::<usize>()
+            + planes
+            + ids(&self.z)
+            + self.act.capacity() * 8
+            + self.qrow.capacity()
+            + self.vid.capacity() * 4
+    }
+
     fn new(ni: usize, nj: usize) -> Self {
         let p = ni * nj;
         Scratch {
@@ -829,6 +882,7 @@ impl Scratch {
             qrow: vec![0; ni],
             vid: vec![0; 5 * p],
             faces_per_slab: 0,
+            dims: (ni, nj),
         }
     }
 }
@@ -1439,7 +1493,7 @@ impl<T: Sample> Ctx<'_, T> {
         // Each worker takes the next chunk in order (not rayon's halving of the range, which
         // would leave the second half waiting for the first).
         (0..workers).into_par_iter().for_each(|_| {
-            let mut sc = Scratch::new(ni, nj);
+            let mut sc = Scratch::pooled(ni, nj);
             loop {
                 let c = next.fetch_add(1, Relaxed);
                 if c >= nchunks {
@@ -1456,6 +1510,7 @@ impl<T: Sample> Ctx<'_, T> {
                 seen.fetch_max(sc.faces_per_slab, Relaxed);
                 lock().put(c, out);
             }
+            sc.recycle();
         });
         let sink = sink.into_inner().unwrap_or_else(|e| e.into_inner());
         debug_assert_eq!(sink.next, nchunks, "every chunk passed on");

@@ -29,7 +29,7 @@ pub(crate) mod table;
 use ndarray::{s, ArrayView3};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
-use wide::{f32x4, i16x8, i32x4, u8x16};
+use wide::{f32x4, i16x8, i32x4, i8x16, u8x16};
 
 use crate::error::{Error, Result};
 
@@ -48,6 +48,31 @@ pub trait Sample: Copy + Send + Sync {
         }
         pack_above(out, bits);
         and_or(out)
+    }
+
+    /// The above-the-level bits of a row alone (as [`Sample::codes`] makes them); returns
+    /// whether no value is NaN.
+    #[inline]
+    fn above(row: &[Self], level: f64, bits: &mut [u64]) -> bool {
+        bits.fill(0);
+        let mut valid = true;
+        for (i, &v) in row.iter().enumerate() {
+            let c = sign_code(v, level);
+            bits[i / 64] |= u64::from(c & 1) << (i % 64);
+            valid &= c & 2 != 0;
+        }
+        valid
+    }
+}
+
+/// The level as the `f32` threshold of `f32` values: `v > level` exactly when `v` is above
+/// the largest `f32` not above `level`.
+fn f32_threshold(level: f64) -> f32 {
+    let a = level as f32;
+    if f64::from(a) > level {
+        a.next_down()
+    } else {
+        a
     }
 }
 
@@ -88,10 +113,7 @@ impl Sample for f32 {
     /// above the largest `f32` not above `level`.
     #[inline]
     fn codes(row: &[f32], level: f64, out: &mut [u8], bits: &mut [u64]) -> [u8; 2] {
-        let mut a = level as f32;
-        if f64::from(a) > level {
-            a = a.next_down();
-        }
+        let a = f32_threshold(level);
         // Sixteen at a time: the codes `2 * (not NaN) + (above)` formed in 32-bit lanes from
         // the comparison masks, then narrowed to bytes with two packs.
         let n = out.len().min(row.len());
@@ -128,6 +150,36 @@ impl Sample for f32 {
             and.to_array().iter().fold(ta, |m, &x| m & x),
             or.to_array().iter().fold(to, |m, &x| m | x),
         ]
+    }
+
+    /// [`Sample::above`] sixteen at a time: four compares narrowed to one byte mask; the NaN
+    /// test is a running sum of the values (NaN when one is, or when infinities of both
+    /// signs meet: then the row is checked value by value).
+    #[inline]
+    fn above(row: &[f32], level: f64, bits: &mut [u64]) -> bool {
+        let a = f32_threshold(level);
+        let av = f32x4::splat(a);
+        let mut sum = f32x4::splat(0.0);
+        bits.fill(0);
+        let whole = row.len() - row.len() % 16;
+        for (t, v) in row[..whole].chunks_exact(16).enumerate() {
+            let x: [f32x4; 4] = std::array::from_fn(|q| {
+                f32x4::from(<[f32; 4]>::try_from(&v[4 * q..4 * q + 4]).expect("4 values"))
+            });
+            let m: [i32x4; 4] = std::array::from_fn(|q| wide::bytemuck::cast(x[q].simd_gt(av)));
+            let lo = i16x8::from_i32x8_saturate(wide::bytemuck::cast([m[0], m[1]]));
+            let hi = i16x8::from_i32x8_saturate(wide::bytemuck::cast([m[2], m[3]]));
+            let b: u8x16 =
+                wide::bytemuck::cast(i8x16::from_i16x16_saturate(wide::bytemuck::cast([lo, hi])));
+            bits[t / 4] |= u64::from(b.to_bitmask()) << (16 * (t % 4));
+            sum += (x[0] + x[1]) + (x[2] + x[3]);
+        }
+        let mut valid = !sum.is_nan().any() || row[..whole].iter().all(|v| !v.is_nan());
+        for (i, &v) in row.iter().enumerate().skip(whole) {
+            bits[i / 64] |= u64::from(v > a) << (i % 64);
+            valid &= !v.is_nan();
+        }
+        valid
     }
 }
 
@@ -790,6 +842,9 @@ struct Scratch {
     /// Sign codes of three planes (slot = plane % 3: the slab's two and the next one, read
     /// ahead so that the gradients' reads of plane k + 2 find it in cache).
     signs: [Vec<u8>; 3],
+    /// Whether the plane in that slot has its codes in `signs` (planes valid throughout get
+    /// only their bits in `above`, until a plane beside them needs codes).
+    coded: [bool; 3],
     /// The same planes' above-the-level bits, `ni.div_ceil(64)` words per row (bits past the
     /// row's end clear): where a plane is valid throughout, its edges are marked from these,
     /// 64 at a time.
@@ -872,6 +927,7 @@ impl Scratch {
         let p = ni * nj;
         Scratch {
             signs: [vec![0; p], vec![0; p], vec![0; p]],
+            coded: [false; 3],
             above: std::array::from_fn(|_| vec![0; ni.div_ceil(64) * nj]),
             uni: [vec![0; nj], vec![0; nj], vec![0; nj]],
             valid: [true; 3],
@@ -1205,6 +1261,11 @@ impl<T: Sample> Ctx<'_, T> {
     /// The sign codes of plane `k` (bit 0: above the level, bit 1: valid) and per row its
     /// uniform code (4: mixed); returns whether every point is valid.
     fn sign_plane(&self, k: usize, sc: &mut Scratch, sl: usize) -> bool {
+        if self.sign_bits(k, sc, sl) {
+            sc.coded[sl] = false;
+            return true;
+        }
+        sc.coded[sl] = true;
         let (ni, nj) = (self.n[0], self.n[1]);
         let wpr = ni.div_ceil(64);
         let (out, uni, above) = (&mut sc.signs[sl], &mut sc.uni[sl], &mut sc.above[sl]);
@@ -1249,12 +1310,73 @@ impl<T: Sample> Ctx<'_, T> {
         valid
     }
 
+    /// The above-the-level bits of plane `k` alone and its rows' uniform codes, for an
+    /// unmasked volume with contiguous rows; returns whether it made them (false: the plane
+    /// has a NaN, or no such rows — [`Ctx::sign_plane`] then makes the codes).
+    fn sign_bits(&self, k: usize, sc: &mut Scratch, sl: usize) -> bool {
+        let (ni, nj) = (self.n[0], self.n[1]);
+        let wpr = ni.div_ceil(64);
+        if self.mask.is_some() {
+            return false;
+        }
+        // the bits of a row's last word that are points
+        let tail = u64::MAX >> (63 - (ni - 1) % 64);
+        let (uni, above) = (&mut sc.uni[sl], &mut sc.above[sl]);
+        for j in 0..nj {
+            let bits = &mut above[j * wpr..(j + 1) * wpr];
+            let valid = match self.fast {
+                Some((d, st)) if st[0] == 1 => {
+                    let at = j * st[1] + k * st[2];
+                    T::above(&d[at..at + ni], self.level, bits)
+                }
+                _ => match self.v.slice(s![.., j, k]).as_slice() {
+                    Some(row) => T::above(row, self.level, bits),
+                    None => return false,
+                },
+            };
+            if !valid {
+                return false;
+            }
+            // (the codes' AND equals their OR: 2 all below, 3 all above)
+            let (last, rest) = bits.split_last().expect("a word per row");
+            uni[j] = if *last == 0 && rest.iter().all(|&w| w == 0) {
+                2
+            } else if *last == tail && rest.iter().all(|&w| w == u64::MAX) {
+                3
+            } else {
+                4
+            };
+        }
+        true
+    }
+
+    /// Makes the byte codes of a plane that [`Ctx::sign_bits`] made as bits (all valid).
+    fn ensure_coded(&self, sc: &mut Scratch, kk: usize) {
+        let sl = kk % 3;
+        if sc.coded[sl] {
+            return;
+        }
+        let (ni, wpr) = (self.n[0], self.n[0].div_ceil(64));
+        for (codes, bits) in sc.signs[sl]
+            .chunks_exact_mut(ni)
+            .zip(sc.above[sl].chunks_exact(wpr))
+        {
+            for (i, c) in codes.iter_mut().enumerate() {
+                *c = 2 | (bits[i / 64] >> (i % 64) & 1) as u8;
+            }
+        }
+        sc.coded[sl] = true;
+    }
+
     /// Marks the x and y edges of plane `kk` that carry a vertex (its sign codes and those of
     /// the planes around it are in `sc.signs`).
     fn mark_plane(&self, sc: &mut Scratch, kk: usize) {
         let [ni, nj, nk] = self.n;
         let near = kk.saturating_sub(1)..(kk + 2).min(nk);
         let all_valid = near.clone().all(|q| sc.valid[q % 3]);
+        if !all_valid {
+            near.clone().for_each(|q| self.ensure_coded(sc, q));
+        }
         let signs = &sc.signs;
         let plane = &signs[kk % 3];
         // Cells (i, j, k') of the slabs beside the plane.
@@ -1308,13 +1430,15 @@ impl<T: Sample> Ctx<'_, T> {
     /// Marks the z edges of slab `k` that carry a vertex.
     fn mark_z(&self, sc: &mut Scratch, k: usize) {
         let [ni, nj, _] = self.n;
-        let (lo, hi) = (&sc.signs[k % 3], &sc.signs[(k + 1) % 3]);
         let all_valid = sc.valid[k % 3] && sc.valid[(k + 1) % 3];
         if all_valid {
             let (a, b) = (&sc.above[k % 3], &sc.above[(k + 1) % 3]);
             mark_bits(&mut sc.z, a, b, ni.div_ceil(64), nj, ni, false);
             return;
         }
+        self.ensure_coded(sc, k);
+        self.ensure_coded(sc, k + 1);
+        let (lo, hi) = (&sc.signs[k % 3], &sc.signs[(k + 1) % 3]);
         let used = |i: usize, j: usize| {
             (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| {
                 (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell_valid(lo, hi, ni, ii, jj))
@@ -1571,6 +1695,10 @@ impl<T: Sample> Ctx<'_, T> {
                 slot * plane + dj as usize * ni + di as usize
             });
             let all_valid = sc.valid[lo] && sc.valid[hi];
+            if !all_valid {
+                self.ensure_coded(sc, k);
+                self.ensure_coded(sc, k + 1);
+            }
             let ids = SlabIds::new(sc, k, wpr);
             let word = |f: usize, jj: usize, wx: usize| ids.fam[f].bits[jj * wpr + wx];
             act.resize(wpr, 0);
@@ -1593,11 +1721,12 @@ impl<T: Sample> Ctx<'_, T> {
                     word(1, j, wx) | word(3, j, wx) | word(4, j, wx) | word(4, j + 1, wx)
                 };
                 let mut count = 0;
+                // The corners' above-the-level bits, in the order of the corners' numbers.
+                let bits = |sl: usize, jj: usize| &sc.above[sl][jj * wpr..(jj + 1) * wpr];
+                let rows = [bits(lo, j), bits(lo, j + 1), bits(hi, j), bits(hi, j + 1)];
                 if all_valid {
-                    // From the corners' above-the-level bits: cells whose eight corners are
-                    // not all above and not all below (a bit per cell: its points i, i + 1).
-                    let bits = |sl: usize, jj: usize| &sc.above[sl][jj * wpr..(jj + 1) * wpr];
-                    let rows = [bits(lo, j), bits(lo, j + 1), bits(hi, j), bits(hi, j + 1)];
+                    // Cells whose eight corners are not all above and not all below (a bit
+                    // per cell: its points i, i + 1).
                     let (mut and, mut or) = (0u64, 0u64);
                     for wx in (0..wpr).rev() {
                         let (and_on, or_on) = (and, or);
@@ -1631,7 +1760,7 @@ impl<T: Sample> Ctx<'_, T> {
                 // of its corners' numbers: from the four rows' codes per point, made for the
                 // whole row by vector where cells are many, else read per cell.
                 let code = |a: u8, b: u8, c: u8, d: u8| a | (b << 2) | (c << 4) | (d << 6);
-                let dense = count * 16 > ni;
+                let dense = !all_valid && count * 16 > ni;
                 if dense {
                     for ((((q, &a), &b), &c), &d) in qrow.iter_mut().zip(a).zip(b).zip(c).zip(d) {
                         *q = code(a, b, c, d);
@@ -1642,16 +1771,28 @@ impl<T: Sample> Ctx<'_, T> {
                     while w != 0 {
                         let i = wx * 64 + w.trailing_zeros() as usize;
                         w &= w - 1;
-                        let (q0, q1) = if dense {
-                            (qrow[i], qrow[i + 1])
+                        let case = if all_valid {
+                            // Points i and i + 1 of each row (the pair may straddle words).
+                            let (w, b) = (i / 64, i % 64);
+                            let pair = |r: &[u64]| {
+                                let next = if b == 63 { r[w + 1] << 1 } else { 0 };
+                                (((r[w] >> b) | next) & 3) as u8
+                            };
+                            rows.iter()
+                                .enumerate()
+                                .fold(0, |c, (q, r)| c | pair(r) << (2 * q))
                         } else {
-                            let q = |i: usize| code(a[i], b[i], c[i], d[i]);
-                            (q(i), q(i + 1))
+                            let (q0, q1) = if dense {
+                                (qrow[i], qrow[i + 1])
+                            } else {
+                                let q = |i: usize| code(a[i], b[i], c[i], d[i]);
+                                (q(i), q(i + 1))
+                            };
+                            if q0 & q1 & 0xAA != 0xAA {
+                                continue;
+                            }
+                            (q0 & 0x55) | ((q1 & 0x55) << 1)
                         };
-                        if !all_valid && q0 & q1 & 0xAA != 0xAA {
-                            continue;
-                        }
-                        let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
                         let at = j * ni + i;
                         let id = |e: usize| {
                             let id = vid[at + voff[e]];
@@ -2002,6 +2143,22 @@ mod tests {
                     })
                     .collect();
                 assert_eq!(bits, from_codes, "level {l}, shift {shift}");
+                // The bits alone, and whether the row has no NaN: with the NaN, and without
+                // it (the infinities of both signs still meet in the running sum).
+                let mut alone = vec![u64::MAX; bits.len()];
+                assert!(
+                    !f32::above(&row, l, &mut alone),
+                    "level {l}, shift {shift}: NaN"
+                );
+                assert_eq!(alone, bits, "level {l}, shift {shift}");
+                let no_nan: Vec<f32> = row
+                    .iter()
+                    .map(|&v| if v.is_nan() { 0.0 } else { v })
+                    .collect();
+                assert!(
+                    f32::above(&no_nan, l, &mut alone),
+                    "level {l}, shift {shift}: no NaN"
+                );
             }
         }
     }

@@ -1532,7 +1532,7 @@ impl<T: Sample> Ctx<'_, T> {
 
     /// The row `(j, k)` of edges along `axis` in a contiguous volume, when both ends of its
     /// edges lie inside the grid in y and z (`None` otherwise).
-    #[inline]
+    #[inline(always)]
     fn edge_row(&self, axis: usize, j: usize, k: usize) -> Option<FlatRow> {
         let (_, st) = self.fast?;
         let [_, nj, nk] = self.n;

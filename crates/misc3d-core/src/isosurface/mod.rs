@@ -125,7 +125,6 @@ impl Sample for f32 {
             let valid: i32x4 = wide::bytemuck::cast(x.simd_eq(x));
             (valid & two) - above
         };
-        let one = u8x16::splat(1);
         let (mut and, mut or) = (u8x16::splat(0xFF), u8x16::splat(0));
         bits.fill(0);
         for (t, (o, v)) in out[..whole]
@@ -139,7 +138,7 @@ impl Sample for f32 {
             let x = u8x16::narrow_i16x8(lo, hi);
             o.copy_from_slice(&x.to_array());
             (and, or) = (and & x, or | x);
-            bits[t / 4] |= u64::from((x & one).simd_eq(one).to_bitmask()) << (16 * (t % 4));
+            bits[t / 4] |= bit0s(x) << (16 * (t % 4));
         }
         for (i, (o, &v)) in out[whole..n].iter_mut().zip(&row[whole..n]).enumerate() {
             *o = (v > a) as u8 | ((!v.is_nan() as u8) << 1);
@@ -953,6 +952,18 @@ fn cell_valid(lo: &[u8], hi: &[u8], ni: usize, i: usize, j: usize) -> bool {
         .all(|s| at(s, i, j) && at(s, i + 1, j) && at(s, i, j + 1) && at(s, i + 1, j + 1))
 }
 
+/// Bit 0 of each of sixteen sign codes, as the low 16 bits.
+#[inline(always)]
+fn bit0s(codes: u8x16) -> u64 {
+    let one = u8x16::splat(1);
+    u64::from((codes & one).simd_eq(one).to_bitmask())
+}
+
+/// The bits of the last word of a row of `len` bits (64 per word) that the row uses.
+fn last_word_mask(len: usize) -> u64 {
+    u64::MAX >> (63 - (len - 1) % 64)
+}
+
 /// Sets `bits` (a row's words) to the above-the-level bits of a row of sign codes (bit 0 of
 /// each), clearing the bits past its end.
 fn pack_above(codes: &[u8], bits: &mut [u64]) {
@@ -961,15 +972,20 @@ fn pack_above(codes: &[u8], bits: &mut [u64]) {
         let whole = c64.chunks_exact(16);
         let rest = whole.remainder();
         for (t, c) in whole.enumerate() {
-            let x = u8x16::from(<[u8; 16]>::try_from(c).expect("16 codes"));
-            let one = u8x16::splat(1);
-            w |= u64::from((x & one).simd_eq(one).to_bitmask()) << (16 * t);
+            w |= bit0s(u8x16::from(<[u8; 16]>::try_from(c).expect("16 codes"))) << (16 * t);
         }
         let base = c64.len() - rest.len();
         for (t, &c) in rest.iter().enumerate() {
             w |= u64::from(c & 1) << (base + t);
         }
         *word = w;
+    }
+}
+
+/// The codes of a row of valid points (`2 |` its bit) from its above-the-level bits.
+fn codes_from_bits(codes: &mut [u8], bits: &[u64]) {
+    for (i, c) in codes.iter_mut().enumerate() {
+        *c = 2 | (bits[i / 64] >> (i % 64) & 1) as u8;
     }
 }
 
@@ -991,9 +1007,8 @@ fn mark_bits(
     if rows == 0 {
         ids.bits.fill(0);
     }
-    // the bits of the row's last word that are edges (the bits past the points' end are clear)
-    let last = (cols - 1) / 64;
-    let tail = u64::MAX >> (63 - (cols - 1) % 64);
+    // the row's last word of edges (the bits past the points' end are clear)
+    let (last, tail) = ((cols - 1) / 64, last_word_mask(cols));
     for ((out, ra), rb) in ids
         .bits
         .chunks_exact_mut(wpr)
@@ -1020,9 +1035,10 @@ fn mark_bits(
 
 /// Marks, row by row, the edges from point `(i, j)` of plane `a` to the point `off` codes
 /// further in plane `b` (x edges: `a == b`, `off == 1`; y edges: `off == ni`; z edges: the
-/// next plane, `off == 0`) whose ends are valid and on opposite sides of the level. Rows with
-/// `uniform(j)` have none. `used(i, j)` (only asked when `all_valid` is false) says whether a
-/// valid cell touches the edge: edges that no cell contours carry no vertex.
+/// next plane, `off == 0`) whose ends are valid and on opposite sides of the level, where a
+/// plane near has invalid points (planes valid throughout: [`mark_bits`]). Rows with
+/// `uniform(j)` have none. `used(i, j)` says whether a valid cell touches the edge: edges that
+/// no cell contours carry no vertex.
 #[allow(clippy::too_many_arguments)]
 fn mark_edges(
     ids: &mut EdgeIds,
@@ -1032,7 +1048,6 @@ fn mark_edges(
     rows: usize,
     cols: usize,
     off: usize,
-    all_valid: bool,
     uniform: impl Fn(usize) -> bool,
     used: impl Fn(usize, usize) -> bool,
 ) {
@@ -1077,15 +1092,13 @@ fn mark_edges(
             }
             *word = w;
         }
-        if !all_valid {
-            for (wi, word) in words.iter_mut().enumerate() {
-                let mut rest = *word;
-                while rest != 0 {
-                    let t = rest.trailing_zeros() as usize;
-                    rest &= rest - 1;
-                    if !used(wi * 64 + t, j) {
-                        *word &= !(1u64 << t);
-                    }
+        for (wi, word) in words.iter_mut().enumerate() {
+            let mut rest = *word;
+            while rest != 0 {
+                let t = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                if !used(wi * 64 + t, j) {
+                    *word &= !(1u64 << t);
                 }
             }
         }
@@ -1261,17 +1274,26 @@ impl<T: Sample> Ctx<'_, T> {
     /// The sign codes of plane `k` (bit 0: above the level, bit 1: valid) and per row its
     /// uniform code (4: mixed); returns whether every point is valid.
     fn sign_plane(&self, k: usize, sc: &mut Scratch, sl: usize) -> bool {
-        if self.sign_bits(k, sc, sl) {
-            sc.coded[sl] = false;
+        let (ni, nj) = (self.n[0], self.n[1]);
+        let start = self.sign_bits(k, sc, sl);
+        sc.coded[sl] = start < nj;
+        if start == nj {
             return true;
         }
-        sc.coded[sl] = true;
-        let (ni, nj) = (self.n[0], self.n[1]);
         let wpr = ni.div_ceil(64);
         let (out, uni, above) = (&mut sc.signs[sl], &mut sc.uni[sl], &mut sc.above[sl]);
+        // The rows the bits pass made (valid throughout) get their codes from their bits; the
+        // codes pass goes on from the first row it could not make, without reading those again.
+        for (codes, bits) in out
+            .chunks_exact_mut(ni)
+            .zip(above.chunks_exact(wpr))
+            .take(start)
+        {
+            codes_from_bits(codes, bits);
+        }
         let lev = self.level;
         let mut valid = true;
-        for j in 0..nj {
+        for j in start..nj {
             let o = &mut out[j * ni..(j + 1) * ni];
             let bits = &mut above[j * wpr..(j + 1) * wpr];
             let mut folds = match self.fast {
@@ -1310,17 +1332,18 @@ impl<T: Sample> Ctx<'_, T> {
         valid
     }
 
-    /// The above-the-level bits of plane `k` alone and its rows' uniform codes, for an
-    /// unmasked volume with contiguous rows; returns whether it made them (false: the plane
-    /// has a NaN, or no such rows — [`Ctx::sign_plane`] then makes the codes).
-    fn sign_bits(&self, k: usize, sc: &mut Scratch, sl: usize) -> bool {
+    /// The above-the-level bits of plane `k` alone and its rows' uniform codes, row by row,
+    /// for an unmasked volume with contiguous rows; returns the first row it could not make
+    /// (one with a NaN, or not contiguous; `nj`: it made them all, and the plane is valid
+    /// throughout), from which [`Ctx::sign_plane`] makes the codes.
+    fn sign_bits(&self, k: usize, sc: &mut Scratch, sl: usize) -> usize {
         let (ni, nj) = (self.n[0], self.n[1]);
         let wpr = ni.div_ceil(64);
         if self.mask.is_some() {
-            return false;
+            return 0;
         }
         // the bits of a row's last word that are points
-        let tail = u64::MAX >> (63 - (ni - 1) % 64);
+        let tail = last_word_mask(ni);
         let (uni, above) = (&mut sc.uni[sl], &mut sc.above[sl]);
         for j in 0..nj {
             let bits = &mut above[j * wpr..(j + 1) * wpr];
@@ -1331,11 +1354,11 @@ impl<T: Sample> Ctx<'_, T> {
                 }
                 _ => match self.v.slice(s![.., j, k]).as_slice() {
                     Some(row) => T::above(row, self.level, bits),
-                    None => return false,
+                    None => return j,
                 },
             };
             if !valid {
-                return false;
+                return j;
             }
             // (the codes' AND equals their OR: 2 all below, 3 all above)
             let (last, rest) = bits.split_last().expect("a word per row");
@@ -1347,7 +1370,7 @@ impl<T: Sample> Ctx<'_, T> {
                 4
             };
         }
-        true
+        nj
     }
 
     /// Makes the byte codes of a plane that [`Ctx::sign_bits`] made as bits (all valid).
@@ -1361,9 +1384,7 @@ impl<T: Sample> Ctx<'_, T> {
             .chunks_exact_mut(ni)
             .zip(sc.above[sl].chunks_exact(wpr))
         {
-            for (i, c) in codes.iter_mut().enumerate() {
-                *c = 2 | (bits[i / 64] >> (i % 64) & 1) as u8;
-            }
+            codes_from_bits(codes, bits);
         }
         sc.coded[sl] = true;
     }
@@ -1373,10 +1394,14 @@ impl<T: Sample> Ctx<'_, T> {
     fn mark_plane(&self, sc: &mut Scratch, kk: usize) {
         let [ni, nj, nk] = self.n;
         let near = kk.saturating_sub(1)..(kk + 2).min(nk);
-        let all_valid = near.clone().all(|q| sc.valid[q % 3]);
-        if !all_valid {
-            near.clone().for_each(|q| self.ensure_coded(sc, q));
+        if near.clone().all(|q| sc.valid[q % 3]) {
+            let (pl, bits) = (&mut sc.planes[kk & 1], &sc.above[kk % 3]);
+            let wpr = ni.div_ceil(64);
+            mark_bits(&mut pl.x, bits, bits, wpr, nj, ni - 1, true);
+            mark_bits(&mut pl.y, bits, &bits[wpr..], wpr, nj - 1, ni, false);
+            return;
         }
+        near.clone().for_each(|q| self.ensure_coded(sc, q));
         let signs = &sc.signs;
         let plane = &signs[kk % 3];
         // Cells (i, j, k') of the slabs beside the plane.
@@ -1388,43 +1413,14 @@ impl<T: Sample> Ctx<'_, T> {
         };
         let uni = &sc.uni[kk % 3];
         let pl = &mut sc.planes[kk & 1];
-        if all_valid {
-            let bits = &sc.above[kk % 3];
-            let wpr = ni.div_ceil(64);
-            mark_bits(&mut pl.x, bits, bits, wpr, nj, ni - 1, true);
-            mark_bits(&mut pl.y, bits, &bits[wpr..], wpr, nj - 1, ni, false);
-            return;
-        }
         let x_used =
             |i: usize, j: usize| (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| cell(i, jj));
         let x_uni = |j: usize| uni[j] != 4;
-        mark_edges(
-            &mut pl.x,
-            plane,
-            plane,
-            ni,
-            nj,
-            ni - 1,
-            1,
-            all_valid,
-            x_uni,
-            x_used,
-        );
+        mark_edges(&mut pl.x, plane, plane, ni, nj, ni - 1, 1, x_uni, x_used);
         let y_used =
             |i: usize, j: usize| (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell(ii, j));
         let y_uni = |j: usize| uni[j] != 4 && uni[j] == uni[j + 1];
-        mark_edges(
-            &mut pl.y,
-            plane,
-            plane,
-            ni,
-            nj - 1,
-            ni,
-            ni,
-            all_valid,
-            y_uni,
-            y_used,
-        );
+        mark_edges(&mut pl.y, plane, plane, ni, nj - 1, ni, ni, y_uni, y_used);
     }
 
     /// Marks the z edges of slab `k` that carry a vertex.
@@ -1446,7 +1442,7 @@ impl<T: Sample> Ctx<'_, T> {
         };
         let (ulo, uhi) = (&sc.uni[k % 3], &sc.uni[(k + 1) % 3]);
         let uniform = |j: usize| ulo[j] != 4 && ulo[j] == uhi[j];
-        mark_edges(&mut sc.z, lo, hi, ni, nj, ni, 0, all_valid, uniform, used);
+        mark_edges(&mut sc.z, lo, hi, ni, nj, ni, 0, uniform, used);
     }
 
     /// Creates the vertices of the marked edges of one family (`axis`, from plane `k`), in
@@ -2044,17 +2040,17 @@ mod tests {
                 (
                     "x",
                     marked(&|ids| mark_bits(ids, &pa, &pa, wpr, nj, ni - 1, true)),
-                    marked(&|ids| mark_edges(ids, &a, &a, ni, nj, ni - 1, 1, true, no, all)),
+                    marked(&|ids| mark_edges(ids, &a, &a, ni, nj, ni - 1, 1, no, all)),
                 ),
                 (
                     "y",
                     marked(&|ids| mark_bits(ids, &pa, &pa[wpr..], wpr, nj - 1, ni, false)),
-                    marked(&|ids| mark_edges(ids, &a, &a, ni, nj - 1, ni, ni, true, no, all)),
+                    marked(&|ids| mark_edges(ids, &a, &a, ni, nj - 1, ni, ni, no, all)),
                 ),
                 (
                     "z",
                     marked(&|ids| mark_bits(ids, &pa, &pb, wpr, nj, ni, false)),
-                    marked(&|ids| mark_edges(ids, &a, &b, ni, nj, ni, 0, true, no, all)),
+                    marked(&|ids| mark_edges(ids, &a, &b, ni, nj, ni, 0, no, all)),
                 ),
             ];
             for (what, from_bits, from_codes) in cases {

@@ -354,13 +354,14 @@ impl Lighter<'_> {
                 f64x4::new(std::array::from_fn(|j| c[i0 + j][k]))
             }
         };
-        let col: [f64x4; 4] = std::array::from_fn(|k| {
+        let mut col = [sp(0.0); 4];
+        for (k, c) in col.iter_mut().enumerate() {
             let f = lane(self.color, k);
-            match self.color2 {
+            *c = match self.color2 {
                 Some(c2) => front.select(f, lane(c2, k)),
                 None => f,
-            }
-        });
+            };
+        }
         let alpha = if self.alpha.len() == 1 {
             sp(self.alpha[0])
         } else {
@@ -372,19 +373,48 @@ impl Lighter<'_> {
         let base = sp(m.ambient) + id + sp(m.sr) * is;
         let gloss = sp(1.0 - m.sr) * is;
         let li = sp(self.li);
-        // `quantize`: NaN to 0, clamped to [0, 1], `(255 x + 0.5) as u8`.
-        let q = |x: f64x4| -> [u8; 4] {
+        // `quantize` up to the conversion: NaN to 0, clamped to [0, 1], `255 x + 0.5` (in
+        // [0.5, 255.5], so the conversion to u8 truncates).
+        let q = |x: f64x4| -> f64x4 {
             let x = x.is_nan().select(sp(0.0), x);
             let x = x.fast_max(sp(0.0)).fast_min(sp(1.0));
-            (sp(255.0) * x + sp(0.5)).to_array().map(|y| y as u8)
+            sp(255.0) * x + sp(0.5)
         };
-        let rgb: [[u8; 4]; 3] = std::array::from_fn(|k| {
-            let x = (li * (base * col[k] + gloss)).fast_min(sp(1.0));
-            q(x)
-        });
-        let qa = q(a);
-        std::array::from_fn(|j| [rgb[0][j], rgb[1][j], rgb[2][j], qa[j]])
+        let ch = |k: usize| q((li * (base * col[k] + gloss)).fast_min(sp(1.0)));
+        rgba_bytes([ch(0), ch(1), ch(2), q(a)])
     }
+}
+
+/// The four triangles' RGBA8 colours from their channels (`c[k]`: channel `k` of the four, each
+/// in [0.5, 255.5]), each value truncated, as `as u8` does: with SSE2, eight conversions, then
+/// packs and unpacks that interleave the channels.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn rgba_bytes(c: [f64x4; 4]) -> [[u8; 4]; 4] {
+    use safe_arch::{
+        m128d, m128i, pack_i16_to_u8_m128i, pack_i32_to_i16_m128i, truncate_m128d_to_m128i,
+        unpack_high_i16_m128i, unpack_low_i16_m128i, unpack_low_i64_m128i,
+    };
+    // Truncated to i32: lanes 0..3 of channel k.
+    let int = |x: f64x4| -> m128i {
+        let [lo, hi]: [m128d; 2] = bytemuck::cast(x);
+        unpack_low_i64_m128i(truncate_m128d_to_m128i(lo), truncate_m128d_to_m128i(hi))
+    };
+    let rg = pack_i32_to_i16_m128i(int(c[0]), int(c[1])); // r0..r3 g0..g3 (i16)
+    let ba = pack_i32_to_i16_m128i(int(c[2]), int(c[3])); // b0..b3 a0..a3
+    let rb = unpack_low_i16_m128i(rg, ba); // r0 b0 r1 b1 r2 b2 r3 b3
+    let ga = unpack_high_i16_m128i(rg, ba); // g0 a0 g1 a1 g2 a2 g3 a3
+    let p01 = unpack_low_i16_m128i(rb, ga); // r0 g0 b0 a0 r1 g1 b1 a1
+    let p23 = unpack_high_i16_m128i(rb, ga); // r2 g2 b2 a2 r3 g3 b3 a3
+    bytemuck::cast(pack_i16_to_u8_m128i(p01, p23))
+}
+
+/// [`rgba_bytes`] elsewhere: one value at a time.
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+fn rgba_bytes(c: [f64x4; 4]) -> [[u8; 4]; 4] {
+    let v = c.map(|x| x.to_array());
+    std::array::from_fn(|j| [v[0][j] as u8, v[1][j] as u8, v[2][j] as u8, v[3][j] as u8])
 }
 
 /// `x^e`, by repeated multiplication when `e` is the whole number `int_exp` (up to 64; misc3d's

@@ -121,10 +121,11 @@ const NS: usize = 4;
 const SUB: i64 = 256;
 /// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
 const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
-/// Rows per band (a worker's unit). 24 rows: a band's samples (800 px: 307 KB of depths and
-/// colours) still sit in a core's 512 KB L2, and fewer triangles straddle two bands than with
-/// 16 (251k gyroid, one thread: raster 32.2 -> 31.2 ms; 8 rows: 35.1 ms).
-const BAND: usize = 24;
+/// Rows per band (a worker's unit). 32 rows: fewer triangles straddle two bands than with 24,
+/// and 25 bands of an 800-pixel picture still balance two workers (251k gyroid, minimum of
+/// interleaved runs: one thread raster 28.8 -> 27.6 ms, two threads 15.0 -> 14.4 ms; 48 rows:
+/// one thread 27.1 ms, but two threads' median worse, 15.5 ms; 16 rows: 29.9 ms).
+const BAND: usize = 32;
 /// A box `[lo, hi]` (1/256 px) contains samples of pixel columns `(lo + LO) / SUB ..= (hi - HI) /
 /// SUB` only: the samples lie at 32..=224 (1/256 px) within a pixel.
 const LO: i64 = SUB - 1 - 224;
@@ -143,7 +144,19 @@ struct Tri {
     x: [i32; 3],
     y: [i32; 3],
     k: [f32; 3],
-    color: [u8; 4],
+    /// Straight RGBA8 as a native-endian `u32` (see [`Tri::alpha`]).
+    color: u32,
+    /// The pixels whose samples the triangle's box can contain, `[x0, x1, y0, y1]`, clipped to
+    /// the picture (set when binned).
+    bx: [i16; 4],
+}
+
+impl Tri {
+    /// The colour's alpha.
+    #[inline(always)]
+    fn alpha(&self) -> u8 {
+        self.color.to_ne_bytes()[3]
+    }
 }
 
 #[derive(Clone, Copy)]
@@ -307,7 +320,8 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     let t1 = t0.elapsed();
     // Binning into bands of BAND rows.
     let nb = h.div_ceil(BAND);
-    let tri_rows = |t: &Tri| -> Option<(usize, usize)> {
+    let (wi, hi32) = (w as i32, h as i32);
+    let tri_rows = move |t: &Tri| -> Option<((usize, usize), [i16; 4])> {
         // The rows and columns of pixels with samples the box can contain.
         // (|coordinates| < 2^28: i32, and `>>` is floor division.)
         let (lo, hi, sh) = (LO as i32, HI as i32, SUB.trailing_zeros());
@@ -315,12 +329,14 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         let y1 = (t.y[0].max(t.y[1]).max(t.y[2]) - hi) >> sh;
         let x0 = (t.x[0].min(t.x[1]).min(t.x[2]) + lo) >> sh;
         let x1 = (t.x[0].max(t.x[1]).max(t.x[2]) - hi) >> sh;
-        if y1 < y0.max(0) || y0 >= h as i32 || x1 < x0.max(0) || x0 >= w as i32 {
+        if y1 < y0.max(0) || y0 >= hi32 || x1 < x0.max(0) || x0 >= wi {
             return None;
         }
-        let b0 = y0.max(0) as usize / BAND;
-        let b1 = (y1 as usize / BAND).min(nb - 1);
-        Some((b0, b1))
+        let (x0, x1, y0, y1) = (x0.max(0), x1.min(wi - 1), y0.max(0), y1.min(hi32 - 1));
+        let band = |y: i32| (y as u32 / BAND as u32) as usize;
+        let rows = (band(y0), band(y1).min(nb - 1));
+        // (`MAX_SIDE` < 2^15)
+        Some((rows, [x0 as i16, x1 as i16, y0 as i16, y1 as i16]))
     };
     let disc_rows = |d: &Disc| -> Option<(usize, usize)> {
         let y0 = (d.cy - d.r).floor() as i64;
@@ -335,23 +351,32 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             ((y1.max(0) as usize) / BAND).min(nb - 1),
         ))
     };
-    let tri_bins = Bins::new(nb, srcs.len(), |g| {
-        let t = srcs.get(g)?;
-        Some((t, tri_rows(&t)?))
-    });
     let (khi32, kscale) = if khi > klo {
         let span = (khi - klo) + 2.0 * bias;
         ((khi + bias) as f32, (NBUCKET as f64 / span) as f32)
     } else {
         (0.0, 0.0)
     };
-    let bucket = |t: &Tri| -> usize {
-        let k = t.k[0].max(t.k[1]).max(t.k[2]);
-        (((khi32 - k) * kscale) as isize).clamp(0, NBUCKET as isize - 1) as usize
-    };
+    // An opaque triangle's key is its depth bucket (nearest first), a translucent one's
+    // `TRANSLUCENT`.
+    let tri_bins = Bins::with_chunks(nb, srcs.len(), |g0, g1, lists| {
+        srcs.each(g0, g1, |mut t| {
+            if let Some((rows, bx)) = tri_rows(&t) {
+                t.bx = bx;
+                let key = if t.alpha() == 255 {
+                    // (clamped before the conversion: the same buckets as converting, then
+                    // clamping)
+                    ((khi32 - max3(t.k)) * kscale).clamp(0.0, (NBUCKET - 1) as f32) as u16
+                } else {
+                    TRANSLUCENT
+                };
+                lists.push(t, key, rows);
+            }
+        })
+    });
     let disc_bins = Bins::new(nb, discs.len(), |i| {
         let d = discs[i as usize];
-        Some((d, disc_rows(&d)?))
+        Some((d, 0, disc_rows(&d)?))
     });
 
     let t2 = t0.elapsed();
@@ -367,49 +392,41 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 // Opaque triangles roughly front to back (a counting sort of the band's copies
                 // on their nearest depth), so hidden ones are rejected before their setup.
                 let mut sorted = std::mem::take(&mut band.sorted);
-                let mut qs = std::mem::take(&mut band.buckets);
                 let mut counts = [0u32; NBUCKET + 1];
-                let mut first = None;
                 let mut n_translucent = 0usize;
-                qs.clear();
-                for ts in tri_bins.band(b) {
-                    for t in ts {
-                        if t.color[3] == 255 {
-                            let q = bucket(t);
-                            counts[q + 1] += 1;
-                            qs.push(q as u16);
-                            first.get_or_insert(*t);
+                for ks in tri_bins.band_keys(b) {
+                    for &q in ks {
+                        if q != TRANSLUCENT {
+                            counts[q as usize + 1] += 1;
                         } else {
                             n_translucent += 1;
                         }
                     }
                 }
-                if let Some(first) = first {
+                let n_opaque = counts.iter().sum::<u32>() as usize;
+                if n_opaque > 0 {
                     for q in 0..NBUCKET {
                         counts[q + 1] += counts[q];
                     }
-                    // Every slot below `qs.len()` is written below: the buffer only grows
+                    // Every slot below `n_opaque` is written below: the buffer only grows
                     // (no fill pass per band).
-                    if sorted.len() < qs.len() {
-                        sorted.resize(qs.len(), first);
+                    if sorted.len() < n_opaque {
+                        sorted.resize(n_opaque, EMPTY_TRI);
                     }
-                    let mut k = 0;
-                    for ts in tri_bins.band(b) {
-                        for t in ts {
-                            if t.color[3] == 255 {
-                                let q = qs[k] as usize;
-                                k += 1;
-                                sorted[counts[q] as usize] = *t;
-                                counts[q] += 1;
+                    for (ts, ks) in tri_bins.band(b).zip(tri_bins.band_keys(b)) {
+                        for (t, &q) in ts.iter().zip(ks) {
+                            if q != TRANSLUCENT {
+                                let slot = &mut counts[q as usize];
+                                sorted[*slot as usize] = *t;
+                                *slot += 1;
                             }
                         }
                     }
-                    for t in &sorted[..qs.len()] {
+                    for t in &sorted[..n_opaque] {
                         band.tri(t, true);
                     }
                 }
                 band.sorted = sorted;
-                band.buckets = qs;
                 for d in disc_bins.band(b).flatten() {
                     if d.color[3] == 255 {
                         band.disc(d, true);
@@ -417,7 +434,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 }
                 if n_translucent > 0 {
                     for t in tri_bins.band(b).flatten() {
-                        if t.color[3] != 255 {
+                        if t.alpha() != 255 {
                             band.tri(t, false);
                         }
                     }
@@ -449,30 +466,67 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
 /// their bands, counts and scatters them moved every primitive twice more.)
 struct Bins<T> {
     chunks: Vec<Vec<Vec<T>>>,
+    /// Beside each list, a key per primitive (the opaque triangles' depth buckets).
+    keys: Vec<Vec<Vec<u16>>>,
+}
+
+/// One chunk's band lists while binning.
+struct Lists<T> {
+    bands: Vec<Vec<T>>,
+    keys: Vec<Vec<u16>>,
+}
+
+impl<T: Copy> Lists<T> {
+    /// Appends `t` with `key` to bands `b0..=b1`.
+    #[inline(always)]
+    fn push(&mut self, t: T, key: u16, (b0, b1): (usize, usize)) {
+        for (band, ks) in self.bands[b0..=b1].iter_mut().zip(&mut self.keys[b0..=b1]) {
+            band.push(t);
+            ks.push(key);
+        }
+    }
 }
 
 impl<T: Copy + Send + Sync> Bins<T> {
-    fn new(nb: usize, n: usize, make: impl Fn(u32) -> Option<(T, (usize, usize))> + Sync) -> Self {
+    fn new(
+        nb: usize,
+        n: usize,
+        make: impl Fn(u32) -> Option<(T, u16, (usize, usize))> + Sync,
+    ) -> Self {
+        Self::with_chunks(nb, n, |g0, g1, lists| {
+            for g in g0..g1 {
+                if let Some((t, key, rows)) = make(g) {
+                    lists.push(t, key, rows);
+                }
+            }
+        })
+    }
+
+    /// Like [`Bins::new`], `fill(g0, g1, lists)` pushing primitives `g0..g1` into their bands'
+    /// lists.
+    fn with_chunks(nb: usize, n: usize, fill: impl Fn(u32, u32, &mut Lists<T>) + Sync) -> Self {
         const CHUNK: usize = 1 << 13;
-        let chunks = (0..n.div_ceil(CHUNK))
+        let (chunks, keys) = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let (g0, g1) = (c * CHUNK, n.min((c + 1) * CHUNK));
                 // Room for a band's share and a quarter more (a band's list grows past it where
                 // the primitives crowd, and most lists never reallocate).
                 let cap = (g1 - g0).div_ceil(nb) * 5 / 4;
-                let mut bands: Vec<Vec<T>> = (0..nb).map(|_| Vec::with_capacity(cap)).collect();
-                for g in g0 as u32..g1 as u32 {
-                    if let Some((t, (b0, b1))) = make(g) {
-                        for band in &mut bands[b0..=b1] {
-                            band.push(t);
-                        }
-                    }
-                }
-                bands
+                let mut lists = Lists {
+                    bands: (0..nb).map(|_| Vec::with_capacity(cap)).collect(),
+                    keys: (0..nb).map(|_| Vec::with_capacity(cap)).collect(),
+                };
+                fill(g0 as u32, g1 as u32, &mut lists);
+                (lists.bands, lists.keys)
             })
-            .collect();
-        Bins { chunks }
+            .unzip();
+        Bins { chunks, keys }
+    }
+
+    /// Band `b`'s keys, chunk by chunk (beside [`Bins::band`]'s slices).
+    fn band_keys(&self, b: usize) -> impl Iterator<Item = &[u16]> + '_ {
+        self.keys.iter().map(move |bands| bands[b].as_slice())
     }
 
     /// Band `b`'s primitives, chunk by chunk (the opaque triangles' hot loops run over these
@@ -526,37 +580,49 @@ impl<'a> Sources<'a> {
         self.start.last().map_or(0, |&n| n as usize)
     }
 
-    /// Triangle `g`, or `None` when it is not drawn (transparent fill, a vertex not drawn).
-    #[inline]
-    fn get(&self, g: u32) -> Option<Tri> {
-        let i = if self.src.len() == 1 {
-            0
-        } else {
-            self.start.partition_point(|&s| s <= g) - 1
-        };
-        let l = (g - self.start[i]) as usize;
-        match &self.src[i] {
-            Source::Faces { pv, faces, fill } => {
-                let c = fill[l];
-                if c[3] == 0 {
-                    return None;
-                }
-                let f = faces[l];
-                let (a, b, d) = (pv[f[0] as usize], pv[f[1] as usize], pv[f[2] as usize]);
-                if a[0] == INVALID || b[0] == INVALID || d[0] == INVALID {
-                    return None;
-                }
-                let k = |v: PxVert| f32::from_bits(v[2] as u32);
-                Some(Tri {
-                    x: [a[0], b[0], d[0]],
-                    y: [a[1], b[1], d[1]],
-                    k: [k(a), k(b), k(d)],
-                    color: c,
-                })
+    /// Calls `f` on each drawn triangle of `g0..g1`, in order (one loop per source).
+    #[inline(always)]
+    fn each(&self, g0: u32, g1: u32, mut f: impl FnMut(Tri)) {
+        for (i, src) in self.src.iter().enumerate() {
+            let (s0, s1) = (self.start[i], self.start[i + 1]);
+            let (a, b) = (g0.max(s0), g1.min(s1));
+            if a >= b {
+                continue;
             }
-            Source::Tris(t) => Some(t[l]),
+            let (la, lb) = ((a - s0) as usize, (b - s0) as usize);
+            match src {
+                Source::Faces { pv, faces, fill } => {
+                    for (face, c) in faces[la..lb].iter().zip(&fill[la..lb]) {
+                        if let Some(t) = face_tri(pv, *face, *c) {
+                            f(t);
+                        }
+                    }
+                }
+                Source::Tris(t) => t[la..lb].iter().for_each(|t| f(*t)),
+            }
         }
     }
+}
+
+/// The triangle of face `f` with fill colour `c` over the projected vertices `pv`, or `None`
+/// when it is not drawn (transparent, or a vertex not drawn).
+#[inline(always)]
+fn face_tri(pv: &[PxVert], f: [u32; 3], c: [u8; 4]) -> Option<Tri> {
+    if c[3] == 0 {
+        return None;
+    }
+    let (a, b, d) = (pv[f[0] as usize], pv[f[1] as usize], pv[f[2] as usize]);
+    if a[0] == INVALID || b[0] == INVALID || d[0] == INVALID {
+        return None;
+    }
+    let k = |v: PxVert| f32::from_bits(v[2] as u32);
+    Some(Tri {
+        x: [a[0], b[0], d[0]],
+        y: [a[1], b[1], d[1]],
+        k: [k(a), k(b), k(d)],
+        color: u32::from_ne_bytes(c),
+        bx: [0; 4],
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -603,7 +669,8 @@ fn line_quad(
             x: [q[i].0[0], q[j].0[0], q[k].0[0]],
             y: [q[i].0[1], q[j].0[1], q[k].0[1]],
             k: [q[i].1, q[j].1, q[k].1],
-            color: c,
+            color: u32::from_ne_bytes(c),
+            bx: [0; 4],
         });
     }
 }
@@ -672,10 +739,19 @@ struct Band {
     frags: Vec<Frag>,
     grouped: Vec<Frag>,
     sorted: Vec<Tri>,
-    buckets: Vec<u16>,
 }
 
 const NBUCKET: usize = 256;
+/// The key of a translucent triangle in [`Bins::keys`] (opaque ones: their bucket).
+const TRANSLUCENT: u16 = u16::MAX;
+/// A placeholder in [`Band::sorted`].
+const EMPTY_TRI: Tri = Tri {
+    x: [0; 3],
+    y: [0; 3],
+    k: [0.0; 3],
+    color: 0,
+    bx: [0; 4],
+};
 /// Per sample mask (bit `s` for sample `s`), its lanes: all ones where the bit is set.
 const MASK_LANES: [[u32; NS]; 1 << NS] = {
     let mut t = [[0; NS]; 1 << NS];
@@ -708,7 +784,6 @@ thread_local! {
         frags: Vec::new(),
         grouped: Vec::new(),
         sorted: Vec::new(),
-        buckets: Vec::new(),
     }) };
 }
 
@@ -740,7 +815,8 @@ impl Band {
             let d = &mut self.depth[base..base + NS];
             let c = &mut self.color[base..base + NS];
             let (dv, kv) = (f32x4::new([d[0], d[1], d[2], d[3]]), f32x4::new(*keys));
-            let take = bytemuck::cast::<_, f32x4>(MASK_LANES[mask as usize]) & kv.simd_gt(dv);
+            let take =
+                bytemuck::cast::<_, f32x4>(MASK_LANES[(mask & FULL) as usize]) & kv.simd_gt(dv);
             let nd = take.select(kv, dv).to_array();
             d.copy_from_slice(&nd);
             let tb: u32x4 = bytemuck::cast(take);
@@ -783,6 +859,17 @@ impl Band {
         let (c0, c1) = (px0 as usize, px1 as usize + 1);
         // The lanes of the last four pixels of a row that lie in the box.
         let last = (1u32 << ((c1 - c0 - 1) % 4 + 1)) - 1;
+        let rows = py0 as usize - self.y0..py1 as usize + 1 - self.y0;
+        if c1 - c0 <= 4 {
+            // One group of four per row (the common case): one slice per row.
+            for r in rows {
+                let z = &self.zmin[r * self.w + c0..][..4];
+                if k.simd_ge(f32x4::new([z[0], z[1], z[2], z[3]])).to_bitmask() & last != 0 {
+                    return true;
+                }
+            }
+            return false;
+        }
         for py in py0 as usize..py1 as usize + 1 {
             let row = (py - self.y0) * self.w;
             let mut i = c0;
@@ -804,23 +891,40 @@ impl Band {
         false
     }
 
+    /// Draws triangle `t` (opaque: into the sample buffers; else as fragments).
+    #[inline(always)]
     fn tri(&mut self, t: &Tri, opaque: bool) {
-        // Early rejection first (most triangles of a deep scene end here): the pixels whose
-        // samples (at 1/8..7/8 of a pixel) the box can contain are all covered by nearer samples.
-        // (|coordinates| < 2^28: i32, and `>>` is floor division.)
-        let (lo, hi, sh) = (LO as i32, HI as i32, SUB.trailing_zeros());
-        let px0 = ((t.x[0].min(t.x[1]).min(t.x[2]) + lo) >> sh).max(0);
-        let px1 = ((t.x[0].max(t.x[1]).max(t.x[2]) - hi) >> sh).min(self.w as i32 - 1);
-        let py0 = ((t.y[0].min(t.y[1]).min(t.y[2]) + lo) >> sh).max(self.y0 as i32);
-        let py1 =
-            ((t.y[0].max(t.y[1]).max(t.y[2]) - hi) >> sh).min((self.y0 + self.rows) as i32 - 1);
+        if opaque {
+            self.tri_as::<true>(t);
+        } else {
+            self.tri_as::<false>(t);
+        }
+    }
+
+    /// Early rejection first, inline (most triangles of a deep scene end here): the pixels
+    /// whose samples (at 1/8..7/8 of a pixel) the box can contain are all covered by nearer
+    /// samples. The others are drawn by [`Band::draw`].
+    #[inline(always)]
+    fn tri_as<const OPAQUE: bool>(&mut self, t: &Tri) {
+        let [px0, px1, py0, py1] = t.bx.map(i32::from);
+        let py0 = py0.max(self.y0 as i32);
+        let py1 = py1.min((self.y0 + self.rows) as i32 - 1);
         if px0 > px1 || py0 > py1 {
             return;
         }
-        let kmax = t.k[0].max(t.k[1]).max(t.k[2]);
+        let kmax = max3(t.k);
         if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 && !self.may_show(px0, px1, py0, py1, kmax) {
             return;
         }
+        self.draw::<OPAQUE>(t, [px0, px1, py0, py1], kmax);
+    }
+
+    /// Draws `t` over the pixels `[px0, px1] × [py0, py1]` of its box within the band; `kmax`
+    /// is its nearest depth key.
+    #[inline(never)]
+    fn draw<const OPAQUE: bool>(&mut self, t: &Tri, bx: [i32; 4], kmax: f32) {
+        let opaque = OPAQUE;
+        let [px0, px1, py0, py1] = bx;
         let (mut x, mut y, mut k) = (
             t.x.map(|v| v as i64),
             t.y.map(|v| v as i64),
@@ -875,6 +979,7 @@ impl Band {
         let span = (xmax - xmin).max(ymax - ymin);
         let (nx, ny) = ((px1 - px0 + 1) as usize, (py1 - py0 + 1) as usize);
         let row0 = (py0 as usize - self.y0) * self.w + px0 as usize;
+        let color = t.color.to_ne_bytes();
         if span < 63 * SUB {
             // Small triangles (< 63 px): exact in i32, branch-free sample tests.
             let e32 = |v: [i64; 3]| v.map(|q| q as i32);
@@ -886,11 +991,11 @@ impl Band {
                 nx,
                 ny,
                 row0,
-                t.color,
+                color,
                 opaque,
             );
         } else {
-            self.scan::<i64>(ea, eb, ec, plane, nx, ny, row0, t.color, opaque);
+            self.scan::<i64>(ea, eb, ec, plane, nx, ny, row0, color, opaque);
         }
     }
 
@@ -922,27 +1027,33 @@ impl Band {
         let sub = SUB as i32;
         let step = ea.map(|a| i32x4::splat(a * sub));
         let mut rowe = ec;
+        // The row's sample masks (`nx` <= 64).
         let mut masks = [0u8; 64];
+        let nx = nx.min(64);
         for j in 0..ny {
             let row = row0 + j * self.w;
             let mut e0 = off[0] + i32x4::splat(rowe[0]);
             let mut e1 = off[1] + i32x4::splat(rowe[1]);
             let mut e2 = off[2] + i32x4::splat(rowe[2]);
-            let zrow = &self.zmin[row..row + nx];
             let mut hits = 0u64;
-            for (i, &z) in zrow.iter().enumerate() {
+            for (i, mi) in masks[..nx].iter_mut().enumerate() {
                 // A sample is inside when no edge function is negative: no sign bit set.
                 let m = ((e0 | e1 | e2).to_bitmask() ^ FULL as u32) as u8;
                 e0 += step[0];
                 e1 += step[1];
                 e2 += step[2];
-                masks[i] = m;
-                hits |= (((m != 0) & (plane.kmax >= z)) as u64) << i;
+                *mi = m;
+                hits |= ((m != 0) as u64) << i;
             }
             let krow = plane.k_o + plane.ky * j as f32;
             while hits != 0 {
                 let i = hits.trailing_zeros() as usize;
                 hits &= hits - 1;
+                // Covered, but hidden: the triangle's nearest key is nearer than none of the
+                // pixel's samples.
+                if plane.kmax < self.zmin[row + i] {
+                    continue;
+                }
                 let kp = krow + plane.kx * i as f32;
                 let keys = koff.map(|k| kp + k);
                 let kc = kp + 0.5 * (plane.kx + plane.ky);
@@ -1084,9 +1195,35 @@ impl Band {
         }
         let mut order: Vec<u64> = Vec::new();
         if self.frags.is_empty() && under.is_none() {
-            // Opaque samples only, over the background: a tight loop.
-            for (p, px) in out.chunks_exact_mut(4).enumerate().take(npx) {
-                self.resolve_opaque(p, px, bg);
+            // Opaque samples only, over the background: four pixels at a time where all
+            // their samples are covered (most of a picture), else one at a time.
+            let inf = f32x4::splat(f32::NEG_INFINITY);
+            let mut p = 0;
+            for (q, px4) in out[..npx * 4].chunks_exact_mut(16).enumerate() {
+                p = 4 * q;
+                let z = &self.zmin[p..p + 4];
+                let bare = f32x4::new([z[0], z[1], z[2], z[3]]).simd_eq(inf);
+                if bare.all()
+                    && self.depth[p * NS..(p + 4) * NS]
+                        .iter()
+                        .all(|d| *d == f32::NEG_INFINITY)
+                {
+                    // No sample covered: the background.
+                    for px in px4.chunks_exact_mut(4) {
+                        px.copy_from_slice(&bg);
+                    }
+                } else if bare.any() {
+                    for (i, px) in px4.chunks_exact_mut(4).enumerate() {
+                        self.resolve_opaque(p + i, px, bg);
+                    }
+                } else {
+                    let c = &self.color[p * NS..(p + 4) * NS];
+                    px4.copy_from_slice(bytemuck::cast_slice(&mean4x4(c).to_array()));
+                }
+                p += 4;
+            }
+            for (i, px) in out[p * 4..npx * 4].chunks_exact_mut(4).enumerate() {
+                self.resolve_opaque(p + i, px, bg);
             }
             self.grouped = grouped;
             return;
@@ -1229,6 +1366,35 @@ impl Band {
         }
         store_premul(px, acc);
     }
+}
+
+/// The largest of three depth keys (never NaN: keys of drawn vertices are finite).
+#[inline(always)]
+fn max3(k: [f32; 3]) -> f32 {
+    let m = if k[1] > k[0] { k[1] } else { k[0] };
+    if k[2] > m {
+        k[2]
+    } else {
+        m
+    }
+}
+
+/// [`mean4`] of four pixels' samples (`c`: 16 colours, four per pixel) at once: lane `i` is
+/// pixel `i`'s.
+#[inline(always)]
+fn mean4x4(c: &[u32]) -> u32x4 {
+    let even_mask = u32x4::splat(0x00FF_00FF);
+    let round = u32x4::splat(0x0002_0002);
+    let px = |i: usize| u32x4::new([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]]);
+    // After the transpose, vector `s` holds sample `s` of the four pixels.
+    let [s0, s1, s2, s3] = u32x4::transpose([px(0), px(1), px(2), px(3)]);
+    let even = (s0 & even_mask) + (s1 & even_mask) + (s2 & even_mask) + (s3 & even_mask) + round;
+    let odd = ((s0 >> 8) & even_mask)
+        + ((s1 >> 8) & even_mask)
+        + ((s2 >> 8) & even_mask)
+        + ((s3 >> 8) & even_mask)
+        + round;
+    ((even >> 2) & even_mask) | (((odd >> 2) & even_mask) << 8)
 }
 
 /// The rounded mean `(sum + 2) / 4` of four RGBA8 colours (native-endian `u32`s) in each

@@ -39,13 +39,6 @@ impl Verts<'_> {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    #[inline]
-    fn get(&self, i: usize) -> Vec3 {
-        match self {
-            Verts::F64(v) => v[i],
-            Verts::F32(v) => v[i].map(|x| x as f64),
-        }
-    }
 }
 
 /// One `Triangles3D` of the scene.
@@ -122,28 +115,10 @@ pub fn scene_ranges(
         // In chunks with a plain loop each (per-vertex rayon items cost more than the
         // comparisons: 1.0 of 1.6 ms for 125k vertices on two threads).
         const CHUNK: usize = 1 << 14;
-        let empty = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
-        let merge = |mut a: [[f64; 2]; 3], b: [[f64; 2]; 3]| {
-            for k in 0..3 {
-                a[k][0] = a[k][0].min(b[k][0]);
-                a[k][1] = a[k][1].max(b[k][1]);
-            }
-            a
+        let r = match m.vertices {
+            Verts::F64(v) => used_range(v, &used, CHUNK),
+            Verts::F32(v) => used_range(v, &used, CHUNK),
         };
-        let r = used
-            .par_chunks(CHUNK)
-            .enumerate()
-            .map(|(c, us)| {
-                let mut r = empty;
-                for (j, u) in us.iter().enumerate() {
-                    if u.load(Ordering::Relaxed) {
-                        let v = m.vertices.get(c * CHUNK + j);
-                        r = merge(r, [[v[0], v[0]], [v[1], v[1]], [v[2], v[2]]]);
-                    }
-                }
-                r
-            })
-            .reduce(|| empty, merge);
         upd([r[0][0], r[1][0], r[2][0]]);
         upd([r[0][1], r[1][1], r[2][1]]);
     }
@@ -160,6 +135,45 @@ pub fn scene_ranges(
         }
     }
     Ok(r)
+}
+
+/// The range `[min, max]` of each axis over the vertices marked in `used` (NaN coordinates
+/// ignored), in chunks of `chunk` with a plain loop each, one loop per element type.
+fn used_range<T: Copy + Into<f64> + Sync>(
+    vertices: &[[T; 3]],
+    used: &[AtomicBool],
+    chunk: usize,
+) -> [[f64; 2]; 3] {
+    let empty = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
+    let merge = |mut a: [[f64; 2]; 3], b: [[f64; 2]; 3]| {
+        for k in 0..3 {
+            a[k][0] = a[k][0].min(b[k][0]);
+            a[k][1] = a[k][1].max(b[k][1]);
+        }
+        a
+    };
+    vertices
+        .par_chunks(chunk)
+        .zip(used.par_chunks(chunk))
+        .map(|(vs, us)| {
+            let mut r = empty;
+            for (p, u) in vs.iter().zip(us) {
+                if u.load(Ordering::Relaxed) {
+                    for k in 0..3 {
+                        // (comparisons are false for NaN: NaN coordinates are ignored)
+                        let x: f64 = p[k].into();
+                        if x < r[k][0] {
+                            r[k][0] = x;
+                        }
+                        if x > r[k][1] {
+                            r[k][1] = x;
+                        }
+                    }
+                }
+            }
+            r
+        })
+        .reduce(|| empty, merge)
 }
 
 /// How to build the view matrix.
@@ -295,6 +309,24 @@ pub struct Prepared {
     pub points: Vec<PreparedPoints>,
 }
 
+/// `vertices` through the view matrix `mat` (`affine`: its last row is `(0, 0, 0, 1)`, so finite
+/// vertices skip the divisions by w). One loop per element type (the vertex type is not
+/// matched per vertex).
+fn to_view<T: Copy + Into<f64> + Sync>(vertices: &[[T; 3]], mat: &Mat4, affine: bool) -> Vec<Vec3> {
+    vertices
+        .par_iter()
+        .with_min_len(1 << 12)
+        .map(|p| {
+            let v = p.map(Into::into);
+            if affine && v.iter().all(|x| x.is_finite()) {
+                view::apply_affine(mat, v)
+            } else {
+                view::apply(mat, v)
+            }
+        })
+        .collect()
+}
+
 /// Transforms every object into view coordinates and computes its lighting normals (for
 /// `smooth` > 0; flat normals are computed when lighting, see [`PreparedMesh::normals`]).
 pub fn prepare(
@@ -326,18 +358,10 @@ pub fn prepare(
         let mat = view.matrix;
         // misc3d's view matrices are affine (w = 1 exactly): skip the divisions by w.
         let affine = mat[3] == [0.0, 0.0, 0.0, 1.0];
-        let verts: Vec<Vec3> = (0..m.vertices.len())
-            .into_par_iter()
-            .with_min_len(1 << 12)
-            .map(|i| {
-                let v = m.vertices.get(i);
-                if affine && v.iter().all(|x| x.is_finite()) {
-                    view::apply_affine(&mat, v)
-                } else {
-                    view::apply(&mat, v)
-                }
-            })
-            .collect();
+        let verts = match m.vertices {
+            Verts::F64(v) => to_view(v, &mat, affine),
+            Verts::F32(v) => to_view(v, &mat, affine),
+        };
         let mut faces = vec![[0u32; 3]; m.faces.len()];
         faces
             .par_chunks_mut(1 << 16)

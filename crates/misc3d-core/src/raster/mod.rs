@@ -376,7 +376,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     });
     let disc_bins = Bins::new(nb, discs.len(), |i| {
         let d = discs[i as usize];
-        Some((d, 0, disc_rows(&d)?))
+        Some((d, (), disc_rows(&d)?))
     });
 
     let t2 = t0.elapsed();
@@ -433,9 +433,11 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                     }
                 }
                 if n_translucent > 0 {
-                    for t in tri_bins.band(b).flatten() {
-                        if t.alpha() != 255 {
-                            band.tri(t, false);
+                    for (ts, ks) in tri_bins.band(b).zip(tri_bins.band_keys(b)) {
+                        for (t, &q) in ts.iter().zip(ks) {
+                            if q == TRANSLUCENT {
+                                band.tri(t, false);
+                            }
                         }
                     }
                 }
@@ -464,22 +466,23 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
 /// Bands visit the chunks in order, so primitives keep their drawing order within a band.
 /// (Pushed straight into the band lists: a first pass that collects the primitives with
 /// their bands, counts and scatters them moved every primitive twice more.)
-struct Bins<T> {
+struct Bins<T, K> {
     chunks: Vec<Vec<Vec<T>>>,
-    /// Beside each list, a key per primitive (the opaque triangles' depth buckets).
-    keys: Vec<Vec<Vec<u16>>>,
+    /// Beside each list, a key per primitive (the triangles' depth buckets; `()` for discs,
+    /// which need none).
+    keys: Vec<Vec<Vec<K>>>,
 }
 
 /// One chunk's band lists while binning.
-struct Lists<T> {
+struct Lists<T, K> {
     bands: Vec<Vec<T>>,
-    keys: Vec<Vec<u16>>,
+    keys: Vec<Vec<K>>,
 }
 
-impl<T: Copy> Lists<T> {
+impl<T: Copy, K: Copy> Lists<T, K> {
     /// Appends `t` with `key` to bands `b0..=b1`.
     #[inline(always)]
-    fn push(&mut self, t: T, key: u16, (b0, b1): (usize, usize)) {
+    fn push(&mut self, t: T, key: K, (b0, b1): (usize, usize)) {
         for (band, ks) in self.bands[b0..=b1].iter_mut().zip(&mut self.keys[b0..=b1]) {
             band.push(t);
             ks.push(key);
@@ -487,11 +490,11 @@ impl<T: Copy> Lists<T> {
     }
 }
 
-impl<T: Copy + Send + Sync> Bins<T> {
+impl<T: Copy + Send + Sync, K: Copy + Send + Sync> Bins<T, K> {
     fn new(
         nb: usize,
         n: usize,
-        make: impl Fn(u32) -> Option<(T, u16, (usize, usize))> + Sync,
+        make: impl Fn(u32) -> Option<(T, K, (usize, usize))> + Sync,
     ) -> Self {
         Self::with_chunks(nb, n, |g0, g1, lists| {
             for g in g0..g1 {
@@ -504,7 +507,7 @@ impl<T: Copy + Send + Sync> Bins<T> {
 
     /// Like [`Bins::new`], `fill(g0, g1, lists)` pushing primitives `g0..g1` into their bands'
     /// lists.
-    fn with_chunks(nb: usize, n: usize, fill: impl Fn(u32, u32, &mut Lists<T>) + Sync) -> Self {
+    fn with_chunks(nb: usize, n: usize, fill: impl Fn(u32, u32, &mut Lists<T, K>) + Sync) -> Self {
         const CHUNK: usize = 1 << 13;
         let (chunks, keys) = (0..n.div_ceil(CHUNK))
             .into_par_iter()
@@ -525,7 +528,7 @@ impl<T: Copy + Send + Sync> Bins<T> {
     }
 
     /// Band `b`'s keys, chunk by chunk (beside [`Bins::band`]'s slices).
-    fn band_keys(&self, b: usize) -> impl Iterator<Item = &[u16]> + '_ {
+    fn band_keys(&self, b: usize) -> impl Iterator<Item = &[K]> + '_ {
         self.keys.iter().map(move |bands| bands[b].as_slice())
     }
 
@@ -1027,9 +1030,8 @@ impl Band {
         let sub = SUB as i32;
         let step = ea.map(|a| i32x4::splat(a * sub));
         let mut rowe = ec;
-        // The row's sample masks (`nx` <= 64).
+        // The row's sample masks (`nx` <= 64: the triangle spans less than 63 px).
         let mut masks = [0u8; 64];
-        let nx = nx.min(64);
         for j in 0..ny {
             let row = row0 + j * self.w;
             let mut e0 = off[0] + i32x4::splat(rowe[0]);
@@ -1198,9 +1200,9 @@ impl Band {
             // Opaque samples only, over the background: four pixels at a time where all
             // their samples are covered (most of a picture), else one at a time.
             let inf = f32x4::splat(f32::NEG_INFINITY);
-            let mut p = 0;
-            for (q, px4) in out[..npx * 4].chunks_exact_mut(16).enumerate() {
-                p = 4 * q;
+            let (quads, tail) = out[..npx * 4].split_at_mut(npx / 4 * 16);
+            for (q, px4) in quads.chunks_exact_mut(16).enumerate() {
+                let p = 4 * q;
                 let z = &self.zmin[p..p + 4];
                 let bare = f32x4::new([z[0], z[1], z[2], z[3]]).simd_eq(inf);
                 if bare.all()
@@ -1220,9 +1222,9 @@ impl Band {
                     let c = &self.color[p * NS..(p + 4) * NS];
                     px4.copy_from_slice(bytemuck::cast_slice(&mean4x4(c).to_array()));
                 }
-                p += 4;
             }
-            for (i, px) in out[p * 4..npx * 4].chunks_exact_mut(4).enumerate() {
+            let p = npx / 4 * 4;
+            for (i, px) in tail.chunks_exact_mut(4).enumerate() {
                 self.resolve_opaque(p + i, px, bg);
             }
             self.grouped = grouped;
@@ -1379,37 +1381,40 @@ fn max3(k: [f32; 3]) -> f32 {
     }
 }
 
-/// [`mean4`] of four pixels' samples (`c`: 16 colours, four per pixel) at once: lane `i` is
-/// pixel `i`'s.
+/// The rounded mean `(sum + 2) / 4` in each channel of four RGBA8 colours `s` (native-endian
+/// `u32`s, or the lanes of `u32x4`s: four pixels at once): two channels at a time in the 16-bit
+/// halves of each 32-bit value (a sum is at most 1022). `even` and `round` are
+/// `0x00FF_00FF` and `0x0002_0002` (splatted for vectors).
 #[inline(always)]
-fn mean4x4(c: &[u32]) -> u32x4 {
-    let even_mask = u32x4::splat(0x00FF_00FF);
-    let round = u32x4::splat(0x0002_0002);
-    let px = |i: usize| u32x4::new([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]]);
-    // After the transpose, vector `s` holds sample `s` of the four pixels.
-    let [s0, s1, s2, s3] = u32x4::transpose([px(0), px(1), px(2), px(3)]);
-    let even = (s0 & even_mask) + (s1 & even_mask) + (s2 & even_mask) + (s3 & even_mask) + round;
-    let odd = ((s0 >> 8) & even_mask)
-        + ((s1 >> 8) & even_mask)
-        + ((s2 >> 8) & even_mask)
-        + ((s3 >> 8) & even_mask)
-        + round;
-    ((even >> 2) & even_mask) | (((odd >> 2) & even_mask) << 8)
+fn mean_of<T>(s: [T; 4], even: T, round: T) -> T
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::BitAnd<Output = T>
+        + std::ops::BitOr<Output = T>
+        + std::ops::Shl<u32, Output = T>
+        + std::ops::Shr<u32, Output = T>,
+{
+    let lo = |x: T| x & even;
+    let hi = |x: T| (x >> 8) & even;
+    let e = lo(s[0]) + lo(s[1]) + lo(s[2]) + lo(s[3]) + round;
+    let o = hi(s[0]) + hi(s[1]) + hi(s[2]) + hi(s[3]) + round;
+    ((e >> 2) & even) | (((o >> 2) & even) << 8)
 }
 
-/// The rounded mean `(sum + 2) / 4` of four RGBA8 colours (native-endian `u32`s) in each
-/// channel: two channels at a time in the 16-bit halves of a `u32` (a sum is at most 1022).
+/// [`mean_of`] the four samples' colours of a pixel (`c`: four native-endian `u32`s).
 #[inline(always)]
 fn mean4(c: &[u32]) -> u32 {
-    const EVEN: u32 = 0x00FF_00FF;
-    let (c0, c1, c2, c3) = (c[0], c[1], c[2], c[3]);
-    let even = (c0 & EVEN) + (c1 & EVEN) + (c2 & EVEN) + (c3 & EVEN) + 0x0002_0002;
-    let odd = ((c0 >> 8) & EVEN)
-        + ((c1 >> 8) & EVEN)
-        + ((c2 >> 8) & EVEN)
-        + ((c3 >> 8) & EVEN)
-        + 0x0002_0002;
-    ((even >> 2) & EVEN) | (((odd >> 2) & EVEN) << 8)
+    mean_of([c[0], c[1], c[2], c[3]], 0x00FF_00FF, 0x0002_0002)
+}
+
+/// [`mean4`] of four pixels at once (`c`: 16 colours, four per pixel): lane `i` is pixel `i`'s.
+#[inline(always)]
+fn mean4x4(c: &[u32]) -> u32x4 {
+    let px = |i: usize| u32x4::new([c[4 * i], c[4 * i + 1], c[4 * i + 2], c[4 * i + 3]]);
+    // After the transpose, vector `s` holds sample `s` of the four pixels.
+    let s = u32x4::transpose([px(0), px(1), px(2), px(3)]);
+    mean_of(s, u32x4::splat(0x00FF_00FF), u32x4::splat(0x0002_0002))
 }
 
 /// Straight RGBA8 as premultiplied floats in [0, 1].
@@ -1556,12 +1561,20 @@ mod tests {
                 ]);
             }
         }
-        for c in cases {
+        for c in &cases {
             let words: Vec<u32> = c.iter().map(|x| u32::from_ne_bytes(*x)).collect();
             let want: [u8; 4] = std::array::from_fn(|d| {
                 ((c.iter().map(|x| x[d] as u32).sum::<u32>() + 2) / 4) as u8
             });
             assert_eq!(mean4(&words).to_ne_bytes(), want, "{c:?}");
+        }
+        // Four pixels at once: each lane is its pixel's mean.
+        for w in cases.windows(4).step_by(7) {
+            let words: Vec<u32> = w.iter().flatten().map(|x| u32::from_ne_bytes(*x)).collect();
+            let lanes = mean4x4(&words).to_array();
+            for (i, px) in words.chunks_exact(4).enumerate() {
+                assert_eq!(lanes[i], mean4(px), "{w:?}, pixel {i}");
+            }
         }
     }
 

@@ -3,10 +3,13 @@
 Both draw the same meshes at 800x800 to a pixel buffer:
 
 * misc3d: ``draw_scene(scene, width=800, height=800).to_numpy()`` (default view and Phong
-  lighting, 4 coverage samples per pixel), warm: one warm-up call, then the median of N;
+  lighting, 4 coverage samples per pixel), warm: one warm-up call, then the median of N (21
+  below 300k triangles, 9 above: a call takes 5-60 ms, and seven calls, 0.14 s at 251k, let
+  one burst of other load on a shared machine move the median);
 * matplotlib: Agg, ``figsize=(8, 8), dpi=100``, ``plot_trisurf(..., shade=True)`` for each mesh
   (alpha for the translucent nmix3 levels), ``fig.canvas.draw()`` and ``buffer_rgba()`` into
-  numpy; a new figure each time (artist creation included), median of N (1 for large meshes).
+  numpy; a new figure each time (artist creation included), median of N (3 below 300k
+  triangles, 1 above).
 
 Meshes: the seed's nested nmix3 contours (n = 40, five levels 0.05..0.2, alpha 0.1..0.5, heat
 colours), misc3d's teapot, and gyroid isosurfaces (sin x cos y + sin y cos z + sin z cos x = 0 on
@@ -93,6 +96,8 @@ def timed(fn, reps: int) -> dict[str, float]:
         "median_ms": statistics.median(ts),
         "min_ms": min(ts),
         "max_ms": max(ts),
+        "p25_ms": float(np.percentile(ts, 25)),
+        "p75_ms": float(np.percentile(ts, 75)),
         "cpu_median_ms": statistics.median(cs),
         "warmup_ms": warm,
         "n": reps,
@@ -134,8 +139,8 @@ def main() -> None:
     rows = []
     for name, meshes in cases:
         ntri = sum(len(m) for m in meshes)
-        ours = timed(lambda m=meshes: misc3d.draw_scene(m, width=800, height=800).to_numpy(), 7 if ntri < 300_000 else 5)
-        mpl = timed(lambda m=meshes: mpl_once(m), 3 if ntri < 100_000 else 1)
+        ours = timed(lambda m=meshes: misc3d.draw_scene(m, width=800, height=800).to_numpy(), 21 if ntri < 300_000 else 9)
+        mpl = timed(lambda m=meshes: mpl_once(m), 3 if ntri < 300_000 else 1)
         rows.append({"scene": name, "triangles": ntri, "misc3d": ours, "mpl_trisurf": mpl,
                      "ratio": mpl["median_ms"] / ours["median_ms"],
                      "cpu_ratio": mpl["cpu_median_ms"] / ours["cpu_median_ms"]})
@@ -165,13 +170,14 @@ def main() -> None:
         "(process time, all threads) is the work done, less sensitive to other processes on a "
         "shared machine.",
         "",
-        "| scene | triangles | misc3d wall ms (min–max) | misc3d CPU ms | matplotlib wall ms | matplotlib CPU ms | speed-up wall | speed-up CPU |",
+        "| scene | triangles | misc3d wall ms: median (quartiles; min–max) | misc3d CPU ms | matplotlib wall ms | matplotlib CPU ms | speed-up wall | speed-up CPU |",
         "|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(
             f"| {r['scene']} | {r['triangles']:,} | {r['misc3d']['median_ms']:.1f} "
-            f"({r['misc3d']['min_ms']:.1f}–{r['misc3d']['max_ms']:.1f}) | {r['misc3d']['cpu_median_ms']:.1f} | "
+            f"({r['misc3d']['p25_ms']:.1f}–{r['misc3d']['p75_ms']:.1f}; "
+            f"{r['misc3d']['min_ms']:.1f}–{r['misc3d']['max_ms']:.1f}) | {r['misc3d']['cpu_median_ms']:.1f} | "
             f"{r['mpl_trisurf']['median_ms']:.0f} | {r['mpl_trisurf']['cpu_median_ms']:.0f} | "
             f"{r['ratio']:.0f}× | {r['cpu_ratio']:.0f}× |"
         )

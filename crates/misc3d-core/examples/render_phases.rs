@@ -4,6 +4,13 @@
 
 use std::time::Instant;
 
+/// The Python module's allocator (see misc3d-py's lib.rs). With the system allocator the
+/// timings include page faults that `draw_scene` does not have: glibc hands the large buffers
+/// back to the kernel between pictures (2,700 faults and 9.5 ms of system time per 251k
+/// picture on one thread).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use misc3d_core::isosurface::contour;
 use misc3d_core::lighting::{Light, LightingKind, Material};
 use misc3d_core::raster::scene::{self, ComposeOptions, MeshInput, Verts, ViewSpec};

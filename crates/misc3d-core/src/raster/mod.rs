@@ -513,9 +513,11 @@ impl<T: Copy + Send + Sync, K: Copy + Send + Sync> Bins<T, K> {
             .into_par_iter()
             .map(|c| {
                 let (g0, g1) = (c * CHUNK, n.min((c + 1) * CHUNK));
-                // Room for a band's share and a quarter more (a band's list grows past it where
-                // the primitives crowd, and most lists never reallocate).
-                let cap = (g1 - g0).div_ceil(nb) * 5 / 4;
+                // Room for three times a band's share: a chunk's primitives are neighbours in
+                // the mesh and crowd into a few bands (with a quarter more than the share,
+                // lists that grew reallocated and copied 9 MB per 251k-triangle picture; an
+                // exact count first cost more than the copies). Only what is filled is touched.
+                let cap = (g1 - g0).div_ceil(nb) * 3;
                 let mut lists = Lists {
                     bands: (0..nb).map(|_| Vec::with_capacity(cap)).collect(),
                     keys: (0..nb).map(|_| Vec::with_capacity(cap)).collect(),

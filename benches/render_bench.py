@@ -3,13 +3,16 @@
 Both draw the same meshes at 800x800 to a pixel buffer:
 
 * misc3d: ``draw_scene(scene, width=800, height=800).to_numpy()`` (default view and Phong
-  lighting, 4 coverage samples per pixel), warm: one warm-up call, then the median of N (21
-  below 300k triangles, 9 above: a call takes 5-60 ms, and seven calls, 0.14 s at 251k, let
-  one burst of other load on a shared machine move the median);
+  lighting, 4 coverage samples per pixel), warm: one warm-up call, then the median of 21 calls
+  below 300k triangles, 9 above;
 * matplotlib: Agg, ``figsize=(8, 8), dpi=100``, ``plot_trisurf(..., shade=True)`` for each mesh
   (alpha for the translucent nmix3 levels), ``fig.canvas.draw()`` and ``buffer_rgba()`` into
-  numpy; a new figure each time (artist creation included), median of N (3 below 300k
-  triangles, 1 above).
+  numpy; a new figure each time (artist creation included), one warm-up call, then the median
+  of 3 calls.
+
+The two alternate, in three rounds of 7 (or 3) misc3d calls and one matplotlib call, so that
+both see the same spells of other load on a shared machine (its speed drifts by a third from
+minute to minute).
 
 Meshes: the seed's nested nmix3 contours (n = 40, five levels 0.05..0.2, alpha 0.1..0.5, heat
 colours), misc3d's teapot, and gyroid isosurfaces (sin x cos y + sin y cos z + sin z cos x = 0 on
@@ -36,6 +39,7 @@ import platform
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -80,18 +84,7 @@ def gyroid_mesh(n: int) -> misc3d.Triangles3D:
     return misc3d.Triangles3D(verts.astype(np.float32), faces, color="#d08850")
 
 
-def timed(fn, reps: int) -> dict[str, float]:
-    t0 = time.perf_counter()
-    fn()
-    warm = (time.perf_counter() - t0) * 1e3
-    ts, cs = [], []
-    for _ in range(reps):
-        gc.collect()
-        t0 = time.perf_counter()
-        c0 = time.process_time()
-        fn()
-        cs.append((time.process_time() - c0) * 1e3)
-        ts.append((time.perf_counter() - t0) * 1e3)
+def summary(ts: list[float], cs: list[float], warm: float) -> dict[str, float]:
     return {
         "median_ms": statistics.median(ts),
         "min_ms": min(ts),
@@ -100,8 +93,33 @@ def timed(fn, reps: int) -> dict[str, float]:
         "p75_ms": float(np.percentile(ts, 75)),
         "cpu_median_ms": statistics.median(cs),
         "warmup_ms": warm,
-        "n": reps,
+        "n": len(ts),
     }
+
+
+def interleaved(fns: list[tuple[Callable[[], object], int]], blocks: int) -> list[dict[str, float]]:
+    """Times each function warm, in `blocks` rounds of `k` calls each in turn.
+
+    Alternating the two renderers lets both see the same spells of other load on a shared
+    machine, so their ratio follows the host's speed less than timing one after the other.
+    """
+    warm = []
+    for fn, _ in fns:
+        t0 = time.perf_counter()
+        fn()
+        warm.append((time.perf_counter() - t0) * 1e3)
+    ts: list[list[float]] = [[] for _ in fns]
+    cs: list[list[float]] = [[] for _ in fns]
+    for _ in range(blocks):
+        for j, (fn, k) in enumerate(fns):
+            for _ in range(k):
+                gc.collect()
+                t0 = time.perf_counter()
+                c0 = time.process_time()
+                fn()
+                cs[j].append((time.process_time() - c0) * 1e3)
+                ts[j].append((time.perf_counter() - t0) * 1e3)
+    return [summary(t, c, w) for t, c, w in zip(ts, cs, warm)]
 
 
 def mpl_once(meshes: list[misc3d.Triangles3D]) -> None:
@@ -139,8 +157,11 @@ def main() -> None:
     rows = []
     for name, meshes in cases:
         ntri = sum(len(m) for m in meshes)
-        ours = timed(lambda m=meshes: misc3d.draw_scene(m, width=800, height=800).to_numpy(), 21 if ntri < 300_000 else 9)
-        mpl = timed(lambda m=meshes: mpl_once(m), 3 if ntri < 300_000 else 1)
+        ours, mpl = interleaved(
+            [(lambda m=meshes: misc3d.draw_scene(m, width=800, height=800).to_numpy(), 7 if ntri < 300_000 else 3),
+             (lambda m=meshes: mpl_once(m), 1)],
+            blocks=3,
+        )
         rows.append({"scene": name, "triangles": ntri, "misc3d": ours, "mpl_trisurf": mpl,
                      "ratio": mpl["median_ms"] / ours["median_ms"],
                      "cpu_ratio": mpl["cpu_median_ms"] / ours["cpu_median_ms"]})

@@ -22,6 +22,7 @@ mod volume;
 fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     keep_freed_pages();
     m.add("PINNED_THREADS", threads::configure())?;
+    m.add("SPREAD_THREADS", threads::spreads())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("HAS_VIEWER", cfg!(feature = "view"))?;
     mesh::register(m)?;

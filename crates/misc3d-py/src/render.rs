@@ -19,7 +19,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
 use crate::convert::{faces, to_array3, to_rows, vec3s};
-use crate::errors::run_released;
+use crate::errors::{run_released, run_released_serial};
 
 fn rows4<'a>(a: &'a PyReadonlyArray2<'_, f64>, arg: &str) -> PyResult<&'a [[f64; 4]]> {
     if a.shape()[1] != 4 {
@@ -287,7 +287,7 @@ impl Prepared {
     fn light_builtin(&mut self, py: Python<'_>, kind: &str, light: Vec<f64>) -> PyResult<()> {
         let kind = kind_of(kind)?;
         let inner = &mut self.inner;
-        run_released(py, || inner.light_builtin(kind, Light::from_slice(&light)?))
+        run_released_serial(py, || inner.light_builtin(kind, Light::from_slice(&light)?))
     }
     /// Sets the lit colours of mesh `i`: an `(n, 4)` float array in [0, 1].
     fn set_lit(
@@ -298,7 +298,7 @@ impl Prepared {
     ) -> PyResult<()> {
         let c = rows4(&colors, "lighting")?.to_vec();
         let inner = &mut self.inner;
-        run_released(py, || inner.set_lit(i, c))
+        run_released_serial(py, || inner.set_lit(i, c))
     }
     /// Perspective, colours and depth cueing: the picture's content.
     fn compose(
@@ -412,7 +412,7 @@ impl Picture {
     ) -> PyResult<String> {
         let opts = raster_opts(width, height, frame, range, background, line_width)?;
         let inner = &self.inner;
-        run_released(py, || Ok(svg::to_svg(inner, &opts)))
+        run_released_serial(py, || Ok(svg::to_svg(inner, &opts)))
     }
     /// Every filled or wire triangle in misc3d's painter's order (mean z ascending, stable):
     /// a dict of `xy` `(n, 6)` plot coordinates, `zmean` `(n,)`, `fill` `(n, 4)` uint8 (alpha 0
@@ -502,14 +502,14 @@ fn png_encode<'py>(
     let s = rgba
         .as_slice()
         .map_err(|_| PyValueError::new_err("rgba: array must be C-contiguous"))?;
-    let png = run_released(py, || raster::encode_png(s, w, h))?;
+    let png = run_released_serial(py, || raster::encode_png(s, w, h))?;
     Ok(PyBytes::new(py, &png))
 }
 
 /// The `(h, w, 4)` uint8 pixels of PNG bytes.
 #[pyfunction]
 fn png_decode<'py>(py: Python<'py>, data: &[u8]) -> PyResult<Bound<'py, PyArray3<u8>>> {
-    let (w, h, px) = run_released(py, || raster::decode_png(data))?;
+    let (w, h, px) = run_released_serial(py, || raster::decode_png(data))?;
     PyArray1::from_vec(py, px).reshape([h as usize, w as usize, 4])
 }
 

@@ -423,7 +423,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                         }
                     }
                     for t in &sorted[..n_opaque] {
-                        band.tri(t, true);
+                        band.tri::<true>(t);
                     }
                 }
                 band.sorted = sorted;
@@ -436,7 +436,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                     for (ts, ks) in tri_bins.band(b).zip(tri_bins.band_keys(b)) {
                         for (t, &q) in ts.iter().zip(ks) {
                             if q == TRANSLUCENT {
-                                band.tri(t, false);
+                                band.tri::<false>(t);
                             }
                         }
                     }
@@ -896,21 +896,12 @@ impl Band {
         false
     }
 
-    /// Draws triangle `t` (opaque: into the sample buffers; else as fragments).
+    /// Draws triangle `t` (`OPAQUE`: into the sample buffers; else as fragments). Early
+    /// rejection first, inline (most triangles of a deep scene end here): the pixels whose
+    /// samples (at 1/8..7/8 of a pixel) the box can contain are all covered by nearer samples.
+    /// The others are drawn by [`Band::draw`].
     #[inline(always)]
-    fn tri(&mut self, t: &Tri, opaque: bool) {
-        if opaque {
-            self.tri_as::<true>(t);
-        } else {
-            self.tri_as::<false>(t);
-        }
-    }
-
-    /// Early rejection first, inline (most triangles of a deep scene end here): the pixels
-    /// whose samples (at 1/8..7/8 of a pixel) the box can contain are all covered by nearer
-    /// samples. The others are drawn by [`Band::draw`].
-    #[inline(always)]
-    fn tri_as<const OPAQUE: bool>(&mut self, t: &Tri) {
+    fn tri<const OPAQUE: bool>(&mut self, t: &Tri) {
         let [px0, px1, py0, py1] = t.bx.map(i32::from);
         let py0 = py0.max(self.y0 as i32);
         let py1 = py1.min((self.y0 + self.rows) as i32 - 1);

@@ -744,7 +744,14 @@ struct Band {
     frags: Vec<Frag>,
     grouped: Vec<Frag>,
     sorted: Vec<Tri>,
+    /// Per row of the buffers (`BAND` rows), the pixel columns `[lo, hi)` that may have been
+    /// written since they were last cleared; outside them every sample is bare (depth -∞).
+    /// Most of a picture can be background: only these are cleared and resolved.
+    span: Vec<[u32; 2]>,
 }
+
+/// An empty [`Band::span`].
+const NO_SPAN: [u32; 2] = [u32::MAX, 0];
 
 const NBUCKET: usize = 256;
 /// The key of a translucent triangle in [`Bins::keys`] (opaque ones: their bucket).
@@ -789,24 +796,51 @@ thread_local! {
         frags: Vec::new(),
         grouped: Vec::new(),
         sorted: Vec::new(),
+        span: Vec::new(),
     }) };
 }
 
 impl Band {
     /// Resets `self` (reusing its buffers) for `rows` rows starting at `y0`.
     fn reset(&mut self, w: usize, rows: usize, y0: usize) {
+        debug_assert!(rows <= BAND);
+        if self.w == w && self.span.len() == BAND {
+            // The same layout: clear what the last band wrote.
+            for (r, s) in self.span.iter_mut().enumerate() {
+                let (lo, hi) = (s[0] as usize, s[1] as usize);
+                if lo < hi {
+                    let p = r * w;
+                    self.depth[(p + lo) * NS..(p + hi) * NS].fill(f32::NEG_INFINITY);
+                    self.zmin[p + lo..p + hi].fill(f32::NEG_INFINITY);
+                }
+                *s = NO_SPAN;
+            }
+        } else {
+            // Room for a whole band, cleared.
+            let n = w * BAND * NS;
+            self.depth.clear();
+            self.depth.resize(n, f32::NEG_INFINITY);
+            self.zmin.clear();
+            self.zmin.resize(w * BAND + ZPAD, f32::NEG_INFINITY);
+            // Colours need no clearing: a sample's colour is read only where its depth is set.
+            self.color.resize(n, 0);
+            self.span.clear();
+            self.span.resize(BAND, NO_SPAN);
+        }
         self.w = w;
         self.rows = rows;
         self.y0 = y0;
-        let n = w * rows * NS;
-        self.depth.clear();
-        self.depth.resize(n, f32::NEG_INFINITY);
-        self.zmin.clear();
-        self.zmin.resize(w * rows + ZPAD, f32::NEG_INFINITY);
-        // Colours need no clearing: a sample's colour is read only where its depth is set.
-        self.color.resize(n, 0);
         self.heads.clear();
         self.frags.clear();
+    }
+
+    /// Marks the pixels `[px0, px1] × [py0, py1]` (within the band) as possibly written.
+    #[inline(always)]
+    fn touch(&mut self, px0: usize, px1: usize, py0: usize, py1: usize) {
+        for s in &mut self.span[py0 - self.y0..=py1 - self.y0] {
+            s[0] = s[0].min(px0 as u32);
+            s[1] = s[1].max(px1 as u32 + 1);
+        }
     }
 
     /// Stores an opaque sample mask or a translucent fragment at pixel `p` (band-local).
@@ -939,6 +973,7 @@ impl Band {
         let (ymin, ymax) = (*y.iter().min().unwrap(), *y.iter().max().unwrap());
         // (the pixel box found above: `>>` is the floor division by SUB)
         let (px0, px1, py0, py1) = (px0 as i64, px1 as i64, py0 as i64, py1 as i64);
+        self.touch(px0 as usize, px1 as usize, py0 as usize, py1 as usize);
         // Edge functions relative to the origin O of the clipped box, E(p) = A (p.x - O.x) +
         // B (p.y - O.y) + C, positive inside; the top-left rule is folded into C.
         let (ox, oy) = (px0 * SUB, py0 * SUB);
@@ -1147,6 +1182,10 @@ impl Band {
         let px1 = ((d.cx + d.r).floor() as i64).min(self.w as i64 - 1);
         let py0 = ((d.cy - d.r).floor() as i64).max(self.y0 as i64);
         let py1 = ((d.cy + d.r).floor() as i64).min((self.y0 + self.rows) as i64 - 1);
+        if px0 > px1 || py0 > py1 {
+            return;
+        }
+        self.touch(px0 as usize, px1 as usize, py0 as usize, py1 as usize);
         let r2 = d.r * d.r;
         let keys = [d.k; NS];
         for py in py0..=py1 {
@@ -1167,6 +1206,14 @@ impl Band {
                 }
             }
         }
+    }
+
+    /// The columns `[lo, hi)` of band row `r` that may hold samples or fragments.
+    #[inline(always)]
+    fn columns(&self, r: usize) -> (usize, usize) {
+        let [lo, hi] = self.span[r];
+        let lo = (lo as usize).min(self.w);
+        (lo, (hi as usize).clamp(lo, self.w))
     }
 
     /// Composites the samples into straight RGBA8 pixels.
@@ -1190,116 +1237,148 @@ impl Band {
         }
         let mut order: Vec<u64> = Vec::new();
         if self.frags.is_empty() && under.is_none() {
-            // Opaque samples only, over the background: four pixels at a time where all
-            // their samples are covered (most of a picture), else one at a time.
+            // Opaque samples only, over the background: row by row, the background outside
+            // the columns written.
             let inf = f32x4::splat(f32::NEG_INFINITY);
-            let (quads, tail) = out[..npx * 4].split_at_mut(npx / 4 * 16);
-            for (q, px4) in quads.chunks_exact_mut(16).enumerate() {
-                let p = 4 * q;
-                let z = &self.zmin[p..p + 4];
-                let bare = f32x4::new([z[0], z[1], z[2], z[3]]).simd_eq(inf);
-                if bare.all()
-                    && self.depth[p * NS..(p + 4) * NS]
-                        .iter()
-                        .all(|d| *d == f32::NEG_INFINITY)
-                {
-                    // No sample covered: the background.
-                    for px in px4.chunks_exact_mut(4) {
-                        px.copy_from_slice(&bg);
-                    }
-                } else if bare.any() {
-                    for (i, px) in px4.chunks_exact_mut(4).enumerate() {
-                        self.resolve_opaque(p + i, px, bg);
-                    }
-                } else {
-                    let c = &self.color[p * NS..(p + 4) * NS];
-                    px4.copy_from_slice(bytemuck::cast_slice(&mean4x4(c).to_array()));
+            let w = self.w;
+            for (r, row) in out[..npx * 4].chunks_exact_mut(w * 4).enumerate() {
+                let (lo, hi) = self.columns(r);
+                let (left, rest) = row.split_at_mut(lo * 4);
+                let (mid, right) = rest.split_at_mut((hi - lo) * 4);
+                // Outside the written columns: the background.
+                for px in left.chunks_exact_mut(4).chain(right.chunks_exact_mut(4)) {
+                    px.copy_from_slice(&bg);
                 }
-            }
-            let p = npx / 4 * 4;
-            for (i, px) in tail.chunks_exact_mut(4).enumerate() {
-                self.resolve_opaque(p + i, px, bg);
+                self.resolve_opaque_run(r * w + lo, mid, bg, inf);
             }
             self.grouped = grouped;
             return;
         }
-        for p in 0..self.w * self.rows {
-            let base_bg = match under {
-                Some(u) => [u[p * 4], u[p * 4 + 1], u[p * 4 + 2], u[p * 4 + 3]],
-                None => bg,
-            };
-            if self.frags.is_empty() || self.heads[p] == self.heads[p + 1] {
-                self.resolve_opaque(p, &mut out[p * 4..p * 4 + 4], base_bg);
-                continue;
-            }
-            let samples = &self.depth[p * NS..(p + 1) * NS];
-            let colors = &self.color[p * NS..(p + 1) * NS];
-            let colors: [[u8; 4]; NS] = std::array::from_fn(|s| colors[s].to_ne_bytes());
-            let bgp = premul(base_bg);
-            let mut acc = [0f32; 4];
-            let frs = &grouped[self.heads[p] as usize..self.heads[p + 1] as usize];
-            // Far to near, ties in drawing order: the fragments' depth keys in total order
-            // (`f32::total_cmp`'s) above their positions, sorted as integers.
-            order.clear();
-            let mut all_full = true;
-            for (x, f) in frs.iter().enumerate() {
-                all_full &= f.mask == FULL;
-                let b = f.key.to_bits() as i32;
-                let key = (b ^ (((b >> 31) as u32) >> 1) as i32) as u32 ^ 0x8000_0000;
-                order.push(u64::from(key) << 32 | x as u64);
-            }
-            if order.len() > 1 {
-                order.sort_unstable();
-            }
-            let list = order.iter().map(|&o| {
-                let f = &frs[o as u32 as usize];
-                (premul(f.color), f.mask)
-            });
-            let base = |s: usize| {
-                if samples[s] == f32::NEG_INFINITY {
-                    bgp
-                } else {
-                    premul(colors[s])
+        let w = self.w;
+        for r in 0..self.rows {
+            let (lo, hi) = self.columns(r);
+            let row = r * w;
+            // Outside the written columns: the background or the underlay.
+            for (x0, x1) in [(0, lo), (hi, w)] {
+                let px = &mut out[(row + x0) * 4..(row + x1) * 4];
+                match under {
+                    Some(u) => px.copy_from_slice(&u[(row + x0) * 4..(row + x1) * 4]),
+                    None => px.chunks_exact_mut(4).for_each(|c| c.copy_from_slice(&bg)),
                 }
-            };
-            let uniform = all_full
-                && (1..NS).all(|s| samples[s].is_finite() == samples[0].is_finite())
-                && (samples[0] == f32::NEG_INFINITY || colors.iter().all(|c| *c == colors[0]));
-            if uniform {
-                // Every fragment covers every sample over one base colour: composite once.
-                let mut c = base(0);
-                for (fc, _) in list {
-                    let t = 1.0 - fc[3];
-                    for d in 0..4 {
-                        c[d] = fc[d] + c[d] * t;
+            }
+            for p in row + lo..row + hi {
+                let base_bg = match under {
+                    Some(u) => [u[p * 4], u[p * 4 + 1], u[p * 4 + 2], u[p * 4 + 3]],
+                    None => bg,
+                };
+                if self.frags.is_empty() || self.heads[p] == self.heads[p + 1] {
+                    self.resolve_opaque(p, &mut out[p * 4..p * 4 + 4], base_bg);
+                    continue;
+                }
+                let samples = &self.depth[p * NS..(p + 1) * NS];
+                let colors = &self.color[p * NS..(p + 1) * NS];
+                let colors: [[u8; 4]; NS] = std::array::from_fn(|s| colors[s].to_ne_bytes());
+                let bgp = premul(base_bg);
+                let mut acc = [0f32; 4];
+                let frs = &grouped[self.heads[p] as usize..self.heads[p + 1] as usize];
+                // Far to near, ties in drawing order: the fragments' depth keys in total order
+                // (`f32::total_cmp`'s) above their positions, sorted as integers.
+                order.clear();
+                let mut all_full = true;
+                for (x, f) in frs.iter().enumerate() {
+                    all_full &= f.mask == FULL;
+                    let b = f.key.to_bits() as i32;
+                    let key = (b ^ (((b >> 31) as u32) >> 1) as i32) as u32 ^ 0x8000_0000;
+                    order.push(u64::from(key) << 32 | x as u64);
+                }
+                if order.len() > 1 {
+                    order.sort_unstable();
+                }
+                let list = order.iter().map(|&o| {
+                    let f = &frs[o as u32 as usize];
+                    (premul(f.color), f.mask)
+                });
+                let base = |s: usize| {
+                    if samples[s] == f32::NEG_INFINITY {
+                        bgp
+                    } else {
+                        premul(colors[s])
                     }
-                }
-                for d in 0..4 {
-                    acc[d] = c[d] * NS as f32;
-                }
-            } else {
-                // All samples at once, branch-free: a fragment that misses a sample adds
-                // 0 and keeps 1 (exactly the sample's colour).
-                let mut cs = [base(0), base(1), base(2), base(3)];
-                for (fc, m) in list {
-                    let t = 1.0 - fc[3];
-                    for (s, c) in cs.iter_mut().enumerate() {
-                        let on = (m >> s) & 1 != 0;
-                        let (add, keep) = if on { (fc, t) } else { ([0.0; 4], 1.0) };
+                };
+                let uniform = all_full
+                    && (1..NS).all(|s| samples[s].is_finite() == samples[0].is_finite())
+                    && (samples[0] == f32::NEG_INFINITY || colors.iter().all(|c| *c == colors[0]));
+                if uniform {
+                    // Every fragment covers every sample over one base colour: composite once.
+                    let mut c = base(0);
+                    for (fc, _) in list {
+                        let t = 1.0 - fc[3];
                         for d in 0..4 {
-                            c[d] = add[d] + c[d] * keep;
+                            c[d] = fc[d] + c[d] * t;
+                        }
+                    }
+                    for d in 0..4 {
+                        acc[d] = c[d] * NS as f32;
+                    }
+                } else {
+                    // All samples at once, branch-free: a fragment that misses a sample adds
+                    // 0 and keeps 1 (exactly the sample's colour).
+                    let mut cs = [base(0), base(1), base(2), base(3)];
+                    for (fc, m) in list {
+                        let t = 1.0 - fc[3];
+                        for (s, c) in cs.iter_mut().enumerate() {
+                            let on = (m >> s) & 1 != 0;
+                            let (add, keep) = if on { (fc, t) } else { ([0.0; 4], 1.0) };
+                            for d in 0..4 {
+                                c[d] = add[d] + c[d] * keep;
+                            }
+                        }
+                    }
+                    for c in &cs {
+                        for d in 0..4 {
+                            acc[d] += c[d];
                         }
                     }
                 }
-                for c in &cs {
-                    for d in 0..4 {
-                        acc[d] += c[d];
-                    }
-                }
+                store_premul(&mut out[p * 4..p * 4 + 4], acc);
             }
-            store_premul(&mut out[p * 4..p * 4 + 4], acc);
         }
         self.grouped = grouped;
+    }
+
+    /// [`Band::resolve_opaque`] of the pixels `p0..p0 + out.len() / 4` (within a row): four
+    /// pixels at a time where all their samples are covered (most of a surface), else one at a
+    /// time.
+    #[inline(always)]
+    fn resolve_opaque_run(&self, p0: usize, out: &mut [u8], bg: [u8; 4], inf: f32x4) {
+        let n = out.len() / 4;
+        let (quads, tail) = out.split_at_mut(n / 4 * 16);
+        for (q, px4) in quads.chunks_exact_mut(16).enumerate() {
+            let p = p0 + 4 * q;
+            let z = &self.zmin[p..p + 4];
+            let bare = f32x4::new([z[0], z[1], z[2], z[3]]).simd_eq(inf);
+            if bare.all()
+                && self.depth[p * NS..(p + 4) * NS]
+                    .iter()
+                    .all(|d| *d == f32::NEG_INFINITY)
+            {
+                // No sample covered: the background.
+                for px in px4.chunks_exact_mut(4) {
+                    px.copy_from_slice(&bg);
+                }
+            } else if bare.any() {
+                for (i, px) in px4.chunks_exact_mut(4).enumerate() {
+                    self.resolve_opaque(p + i, px, bg);
+                }
+            } else {
+                let c = &self.color[p * NS..(p + 4) * NS];
+                px4.copy_from_slice(bytemuck::cast_slice(&mean4x4(c).to_array()));
+            }
+        }
+        let p = p0 + n / 4 * 4;
+        for (i, px) in tail.chunks_exact_mut(4).enumerate() {
+            self.resolve_opaque(p + i, px, bg);
+        }
     }
 
     /// A pixel without fragments over the background `bg`: the common cases (all four samples
@@ -1511,6 +1590,59 @@ mod tests {
             }
         }
         assert_eq!(img[3], 0);
+    }
+
+    /// The band buffers a worker reuses are clean where the next band or picture reads them:
+    /// a small picture drawn after a full one (opaque, translucent and splats, on one worker
+    /// whose buffers serve both bands and both pictures) equals the same picture on fresh
+    /// buffers.
+    #[test]
+    fn reused_band_buffers_start_clean() {
+        let mut full = square(0.0, [255, 0, 0, 255]);
+        for v in &mut full.verts {
+            v[0] *= 4.0;
+            v[1] *= 4.0;
+        }
+        let splats = PointLayer {
+            pos: vec![[-0.8, -0.8, 0.5], [0.8, 0.7, 0.5]],
+            z: vec![0.5, 0.5],
+            radius: vec![0.3],
+            colors: vec![[0, 255, 0, 255]],
+            round: true,
+        };
+        let big = Picture {
+            tris: vec![full, square(0.5, [0, 0, 255, 128])],
+            points: vec![splats],
+        };
+        let mut small = square(0.2, [10, 20, 30, 255]);
+        for v in &mut small.verts {
+            v[0] = v[0] * 0.3 + 0.1;
+            v[1] *= 0.9;
+        }
+        let small = Picture {
+            tris: vec![small, square(0.6, [200, 200, 0, 100])],
+            points: vec![],
+        };
+        let pool = || {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap()
+        };
+        let fresh = pool().install(|| rasterize(&small, &opts(64), None).unwrap());
+        let reused = pool().install(|| {
+            let b = rasterize(&big, &opts(64), None).unwrap();
+            assert!(
+                b.chunks_exact(4).all(|p| p[3] != 0),
+                "the first picture covers all"
+            );
+            rasterize(&small, &opts(64), None).unwrap()
+        });
+        assert!(
+            fresh.chunks_exact(4).any(|p| p[3] == 0),
+            "the second has background"
+        );
+        assert!(fresh == reused, "a reused buffer changed the picture");
     }
 
     #[test]

@@ -380,6 +380,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     });
 
     let t2 = t0.elapsed();
+    // Zeroed: `Band::resolve` leaves a transparent black background as it is.
     let mut out = vec![0u8; w * h * 4];
     let bg = opts.background;
     out.par_chunks_mut(BAND * w * 4)
@@ -1216,7 +1217,7 @@ impl Band {
         (lo, (hi as usize).clamp(lo, self.w))
     }
 
-    /// Composites the samples into straight RGBA8 pixels.
+    /// Composites the samples into straight RGBA8 pixels (`out`: zeroed on entry).
     fn resolve(&mut self, out: &mut [u8], bg: [u8; 4], under: Option<&[u8]>) {
         // Fragments grouped by pixel, in drawing order (a counting sort): `heads[p]..heads[p+1]`.
         let npx = self.w * self.rows;
@@ -1246,9 +1247,8 @@ impl Band {
                 let (left, rest) = row.split_at_mut(lo * 4);
                 let (mid, right) = rest.split_at_mut((hi - lo) * 4);
                 // Outside the written columns: the background.
-                for px in left.chunks_exact_mut(4).chain(right.chunks_exact_mut(4)) {
-                    px.copy_from_slice(&bg);
-                }
+                fill_background(left, bg);
+                fill_background(right, bg);
                 self.resolve_opaque_run(r * w + lo, mid, bg, inf);
             }
             self.grouped = grouped;
@@ -1263,7 +1263,7 @@ impl Band {
                 let px = &mut out[(row + x0) * 4..(row + x1) * 4];
                 match under {
                     Some(u) => px.copy_from_slice(&u[(row + x0) * 4..(row + x1) * 4]),
-                    None => px.chunks_exact_mut(4).for_each(|c| c.copy_from_slice(&bg)),
+                    None => fill_background(px, bg),
                 }
             }
             for p in row + lo..row + hi {
@@ -1439,6 +1439,15 @@ impl Band {
             }
         }
         store_premul(px, acc);
+    }
+}
+
+/// Fills the zeroed RGBA8 pixels `px` with `bg` (nothing to do for transparent black, the
+/// default background).
+#[inline]
+fn fill_background(px: &mut [u8], bg: [u8; 4]) {
+    if bg != [0; 4] {
+        px.chunks_exact_mut(4).for_each(|c| c.copy_from_slice(&bg));
     }
 }
 

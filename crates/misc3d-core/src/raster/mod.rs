@@ -867,12 +867,10 @@ impl Band {
             let near = |a: f32, b: f32| if a < b { a } else { b };
             self.zmin[p] = near(near(nd[0], nd[1]), near(nd[2], nd[3]));
         } else {
-            let mut m = 0u8;
-            for (s, &ks) in keys.iter().enumerate() {
-                if mask & (1 << s) != 0 && ks > self.depth[base + s] {
-                    m |= 1 << s;
-                }
-            }
+            // The covered samples where the fragment is nearer than the opaque sample.
+            let d = &self.depth[base..base + NS];
+            let nearer = f32x4::new(*keys).simd_gt(f32x4::new([d[0], d[1], d[2], d[3]]));
+            let m = nearer.to_bitmask() as u8 & mask;
             if m != 0 {
                 if self.frags.is_empty() {
                     // The band's first fragment: per pixel counts from zero (see `resolve`).
@@ -1321,20 +1319,19 @@ impl Band {
                         acc[d] = c[d] * NS as f32;
                     }
                 } else {
-                    // All samples at once, branch-free: a fragment that misses a sample adds
-                    // 0 and keeps 1 (exactly the sample's colour).
-                    let mut cs = [base(0), base(1), base(2), base(3)];
+                    // All samples at once, a sample's four channels in the lanes of a vector,
+                    // branch-free: a sample the fragment misses keeps its colour.
+                    let mut cs = [base(0), base(1), base(2), base(3)].map(f32x4::new);
                     for (fc, m) in list {
-                        let t = 1.0 - fc[3];
-                        for (s, c) in cs.iter_mut().enumerate() {
-                            let on = (m >> s) & 1 != 0;
-                            let (add, keep) = if on { (fc, t) } else { ([0.0; 4], 1.0) };
-                            for d in 0..4 {
-                                c[d] = add[d] + c[d] * keep;
-                            }
+                        let t = f32x4::splat(1.0 - fc[3]);
+                        let fc = f32x4::new(fc);
+                        for (c, &on) in cs.iter_mut().zip(&MASK_LANES[m as usize]) {
+                            let sel: f32x4 = bytemuck::cast(u32x4::splat(on));
+                            *c = sel.select(fc + *c * t, *c);
                         }
                     }
                     for c in &cs {
+                        let c = c.to_array();
                         for d in 0..4 {
                             acc[d] += c[d];
                         }

@@ -1277,7 +1277,7 @@ impl Band {
                 let colors = &self.color[p * NS..(p + 1) * NS];
                 let colors: [[u8; 4]; NS] = std::array::from_fn(|s| colors[s].to_ne_bytes());
                 let bgp = premul(base_bg);
-                let mut acc = [0f32; 4];
+                let mut acc = f32x4::splat(0.0);
                 let frs = &grouped[self.heads[p] as usize..self.heads[p + 1] as usize];
                 // Far to near, ties in drawing order: the fragments' depth keys in total order
                 // (`f32::total_cmp`'s) above their positions, sorted as integers.
@@ -1310,34 +1310,26 @@ impl Band {
                     // Every fragment covers every sample over one base colour: composite once.
                     let mut c = base(0);
                     for (fc, _) in list {
-                        let t = 1.0 - fc[3];
-                        for d in 0..4 {
-                            c[d] = fc[d] + c[d] * t;
-                        }
+                        let t = f32x4::splat(1.0 - fc.to_array()[3]);
+                        c = fc + c * t;
                     }
-                    for d in 0..4 {
-                        acc[d] = c[d] * NS as f32;
-                    }
+                    acc = c * f32x4::splat(NS as f32);
                 } else {
                     // All samples at once, a sample's four channels in the lanes of a vector,
                     // branch-free: a sample the fragment misses keeps its colour.
-                    let mut cs = [base(0), base(1), base(2), base(3)].map(f32x4::new);
+                    let mut cs = [base(0), base(1), base(2), base(3)];
                     for (fc, m) in list {
-                        let t = f32x4::splat(1.0 - fc[3]);
-                        let fc = f32x4::new(fc);
+                        let t = f32x4::splat(1.0 - fc.to_array()[3]);
                         for (c, &on) in cs.iter_mut().zip(&MASK_LANES[m as usize]) {
                             let sel: f32x4 = bytemuck::cast(u32x4::splat(on));
                             *c = sel.select(fc + *c * t, *c);
                         }
                     }
-                    for c in &cs {
-                        let c = c.to_array();
-                        for d in 0..4 {
-                            acc[d] += c[d];
-                        }
+                    for c in cs {
+                        acc += c;
                     }
                 }
-                store_premul(&mut out[p * 4..p * 4 + 4], acc);
+                store_premul(&mut out[p * 4..p * 4 + 4], acc.to_array());
             }
         }
         self.grouped = grouped;
@@ -1424,18 +1416,15 @@ impl Band {
             return;
         }
         let bgp = premul(bg);
-        let mut acc = [0f32; 4];
+        let mut acc = f32x4::splat(0.0);
         for s in 0..NS {
-            let c = if samples[s] == f32::NEG_INFINITY {
+            acc += if samples[s] == f32::NEG_INFINITY {
                 bgp
             } else {
                 premul(colors[s])
             };
-            for d in 0..4 {
-                acc[d] += c[d];
-            }
         }
-        store_premul(px, acc);
+        store_premul(px, acc.to_array());
     }
 }
 
@@ -1497,15 +1486,11 @@ fn mean4x4(c: &[u32]) -> u32x4 {
 
 /// Straight RGBA8 as premultiplied floats in [0, 1].
 #[inline]
-fn premul(c: [u8; 4]) -> [f32; 4] {
+fn premul(c: [u8; 4]) -> f32x4 {
     let inv = 1.0 / 255.0;
     let a = c[3] as f32 * inv;
-    [
-        c[0] as f32 * inv * a,
-        c[1] as f32 * inv * a,
-        c[2] as f32 * inv * a,
-        a,
-    ]
+    // The colour lanes are `(c * inv) * a`, the alpha lane `a * 1`.
+    f32x4::new(c.map(f32::from)) * f32x4::splat(inv) * f32x4::new([a, a, a, 1.0])
 }
 
 /// Writes the mean of `NS` premultiplied sample colours (their sum `acc`) as straight RGBA8.

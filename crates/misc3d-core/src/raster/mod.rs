@@ -1242,12 +1242,8 @@ impl Band {
             let w = self.w;
             for (r, row) in out[..npx * 4].chunks_exact_mut(w * 4).enumerate() {
                 let (lo, hi) = self.columns(r);
-                let (left, rest) = row.split_at_mut(lo * 4);
-                let (mid, right) = rest.split_at_mut((hi - lo) * 4);
-                // Outside the written columns: the background.
-                fill_background(left, bg);
-                fill_background(right, bg);
-                self.resolve_opaque_run(r * w + lo, mid, bg, inf);
+                fill_outside(row, None, lo, hi, bg);
+                self.resolve_opaque_run(r * w + lo, &mut row[lo * 4..hi * 4], bg, inf);
             }
             self.grouped = grouped;
             return;
@@ -1256,14 +1252,14 @@ impl Band {
         for r in 0..self.rows {
             let (lo, hi) = self.columns(r);
             let row = r * w;
-            // Outside the written columns: the background or the underlay.
-            for (x0, x1) in [(0, lo), (hi, w)] {
-                let px = &mut out[(row + x0) * 4..(row + x1) * 4];
-                match under {
-                    Some(u) => px.copy_from_slice(&u[(row + x0) * 4..(row + x1) * 4]),
-                    None => fill_background(px, bg),
-                }
-            }
+            let bytes = row * 4..(row + w) * 4;
+            fill_outside(
+                &mut out[bytes.clone()],
+                under.map(|u| &u[bytes]),
+                lo,
+                hi,
+                bg,
+            );
             for p in row + lo..row + hi {
                 let base_bg = match under {
                     Some(u) => [u[p * 4], u[p * 4 + 1], u[p * 4 + 2], u[p * 4 + 3]],
@@ -1292,9 +1288,12 @@ impl Band {
                 if order.len() > 1 {
                     order.sort_unstable();
                 }
+                // Each fragment's premultiplied colour, what it keeps of the colour behind (one
+                // minus its alpha) and its sample mask.
                 let list = order.iter().map(|&o| {
                     let f = &frs[o as u32 as usize];
-                    (premul(f.color), f.mask)
+                    let fc = premul(f.color);
+                    (fc, f32x4::splat(1.0 - fc.to_array()[3]), f.mask)
                 });
                 let base = |s: usize| {
                     if samples[s] == f32::NEG_INFINITY {
@@ -1309,8 +1308,7 @@ impl Band {
                 if uniform {
                     // Every fragment covers every sample over one base colour: composite once.
                     let mut c = base(0);
-                    for (fc, _) in list {
-                        let t = f32x4::splat(1.0 - fc.to_array()[3]);
+                    for (fc, t, _) in list {
                         c = fc + c * t;
                     }
                     acc = c * f32x4::splat(NS as f32);
@@ -1318,8 +1316,7 @@ impl Band {
                     // All samples at once, a sample's four channels in the lanes of a vector,
                     // branch-free: a sample the fragment misses keeps its colour.
                     let mut cs = [base(0), base(1), base(2), base(3)];
-                    for (fc, m) in list {
-                        let t = f32x4::splat(1.0 - fc.to_array()[3]);
+                    for (fc, t, m) in list {
                         for (c, &on) in cs.iter_mut().zip(&MASK_LANES[m as usize]) {
                             let sel: f32x4 = bytemuck::cast(u32x4::splat(on));
                             *c = sel.select(fc + *c * t, *c);
@@ -1352,9 +1349,7 @@ impl Band {
                     .all(|d| *d == f32::NEG_INFINITY)
             {
                 // No sample covered: the background.
-                for px in px4.chunks_exact_mut(4) {
-                    px.copy_from_slice(&bg);
-                }
+                fill_background(px4, bg);
             } else if bare.any() {
                 for (i, px) in px4.chunks_exact_mut(4).enumerate() {
                     self.resolve_opaque(p + i, px, bg);
@@ -1425,6 +1420,18 @@ impl Band {
             };
         }
         store_premul(px, acc.to_array());
+    }
+}
+
+/// Fills the zeroed RGBA8 row `row` outside its columns `lo..hi` with the underlay's row
+/// `under`, else with `bg`.
+#[inline]
+fn fill_outside(row: &mut [u8], under: Option<&[u8]>, lo: usize, hi: usize, bg: [u8; 4]) {
+    for bytes in [0..lo * 4, hi * 4..row.len()] {
+        match under {
+            Some(u) => row[bytes.clone()].copy_from_slice(&u[bytes]),
+            None => fill_background(&mut row[bytes], bg),
+        }
     }
 }
 

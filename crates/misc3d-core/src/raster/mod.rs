@@ -131,6 +131,8 @@ const BAND: usize = 32;
 const LO: i64 = SUB - 1 - 224;
 const HI: i64 = 32;
 const FULL: u8 = (1 << NS) - 1;
+/// Boxes of at most `BLK` × `BLK` pixels are drawn by [`Band::scan_block`].
+const BLK: usize = 8;
 
 #[inline]
 fn sample_xy(s: usize) -> (i64, i64) {
@@ -168,7 +170,7 @@ struct Disc {
     color: [u8; 4],
 }
 
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Frag {
     key: f32,
     color: [u8; 4],
@@ -322,17 +324,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     let nb = h.div_ceil(BAND);
     let (wi, hi32) = (w as i32, h as i32);
     let tri_rows = move |t: &Tri| -> Option<((usize, usize), [i16; 4])> {
-        // The rows and columns of pixels with samples the box can contain.
-        // (|coordinates| < 2^28: i32, and `>>` is floor division.)
-        let (lo, hi, sh) = (LO as i32, HI as i32, SUB.trailing_zeros());
-        let y0 = (t.y[0].min(t.y[1]).min(t.y[2]) + lo) >> sh;
-        let y1 = (t.y[0].max(t.y[1]).max(t.y[2]) - hi) >> sh;
-        let x0 = (t.x[0].min(t.x[1]).min(t.x[2]) + lo) >> sh;
-        let x1 = (t.x[0].max(t.x[1]).max(t.x[2]) - hi) >> sh;
-        if y1 < y0.max(0) || y0 >= hi32 || x1 < x0.max(0) || x0 >= wi {
-            return None;
-        }
-        let (x0, x1, y0, y1) = (x0.max(0), x1.min(wi - 1), y0.max(0), y1.min(hi32 - 1));
+        let [x0, x1, y0, y1] = pixel_box(t, wi, hi32)?;
         let band = |y: i32| (y as u32 / BAND as u32) as usize;
         let rows = (band(y0), band(y1).min(nb - 1));
         // (`MAX_SIDE` < 2^15)
@@ -460,6 +452,22 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         );
     }
     Ok(out)
+}
+
+/// The pixels `[x0, x1, y0, y1]` of a `w` × `h` picture with samples that triangle `t`'s box can
+/// contain, or `None` when there are none.
+#[inline(always)]
+fn pixel_box(t: &Tri, w: i32, h: i32) -> Option<[i32; 4]> {
+    // (|coordinates| < 2^28: i32, and `>>` is floor division.)
+    let (lo, hi, sh) = (LO as i32, HI as i32, SUB.trailing_zeros());
+    let y0 = (t.y[0].min(t.y[1]).min(t.y[2]) + lo) >> sh;
+    let y1 = (t.y[0].max(t.y[1]).max(t.y[2]) - hi) >> sh;
+    let x0 = (t.x[0].min(t.x[1]).min(t.x[2]) + lo) >> sh;
+    let x1 = (t.x[0].max(t.x[1]).max(t.x[2]) - hi) >> sh;
+    if y1 < y0.max(0) || y0 >= h || x1 < x0.max(0) || x0 >= w {
+        return None;
+    }
+    Some([x0.max(0), x1.min(w - 1), y0.max(0), y1.min(h - 1)])
 }
 
 /// Bins in chunks: for each chunk of primitives (numbered `0..n`, made by `make`), a list of
@@ -702,6 +710,19 @@ impl Plane {
     }
 }
 
+/// For edge functions `A x + B y + C` (`ea`, `eb`: the three edges' `A` and `B`), per edge the
+/// change from a pixel's corner to each of its samples, and from a pixel to the next in a row.
+#[inline(always)]
+fn sample_edges(ea: [i32; 3], eb: [i32; 3]) -> ([i32x4; 3], [i32x4; 3]) {
+    let off = std::array::from_fn(|e| {
+        i32x4::new(std::array::from_fn(|s| {
+            let (sx, sy) = sample_xy(s);
+            ea[e] * sx as i32 + eb[e] * sy as i32
+        }))
+    });
+    (off, ea.map(|a| i32x4::splat(a * SUB as i32)))
+}
+
 /// The integer type of the edge functions (i32 for small triangles, i64 otherwise).
 trait EdgeInt: Copy + PartialOrd + std::ops::Add<Output = Self> + std::ops::Mul<Output = Self> {
     const ZERO: Self;
@@ -781,12 +802,17 @@ const MASK_LANES: [[u32; NS]; 1 << NS] = {
     }
     t
 };
-/// Entries of `Band::zmin` past the band's pixels, so that four can be read from any pixel.
-const ZPAD: usize = 3;
+/// Entries of `Band::zmin` past the band's pixels, so that [`BLK`] can be read from any pixel.
+const ZPAD: usize = BLK - 1;
 
 thread_local! {
     /// Each worker thread reuses one set of band buffers across bands and pictures.
-    static BAND_BUF: std::cell::RefCell<Band> = const { std::cell::RefCell::new(Band {
+    static BAND_BUF: std::cell::RefCell<Band> = const { std::cell::RefCell::new(Band::EMPTY) };
+}
+
+impl Band {
+    /// No buffers yet ([`Band::reset`] sizes them).
+    const EMPTY: Band = Band {
         w: 0,
         rows: 0,
         y0: 0,
@@ -798,10 +824,8 @@ thread_local! {
         grouped: Vec::new(),
         sorted: Vec::new(),
         span: Vec::new(),
-    }) };
-}
+    };
 
-impl Band {
     /// Resets `self` (reusing its buffers) for `rows` rows starting at `y0`.
     fn reset(&mut self, w: usize, rows: usize, y0: usize) {
         debug_assert!(rows <= BAND);
@@ -942,16 +966,53 @@ impl Band {
             return;
         }
         let kmax = max3(t.k);
-        if (px1 - px0 + 1) * (py1 - py0 + 1) <= 64 && !self.may_show(px0, px1, py0, py1, kmax) {
+        let (nx, ny) = ((px1 - px0 + 1) as usize, (py1 - py0 + 1) as usize);
+        if nx <= BLK && ny <= BLK {
+            // Small boxes (most of a fine mesh's): which pixels may show it, all at once.
+            let vis = self.visible_block(px0, py0, nx, ny, kmax);
+            if vis != 0 {
+                self.draw::<OPAQUE, true>(t, [px0, px1, py0, py1], kmax, vis);
+            }
             return;
         }
-        self.draw::<OPAQUE>(t, [px0, px1, py0, py1], kmax);
+        if nx * ny <= 64 && !self.may_show(px0, px1, py0, py1, kmax) {
+            return;
+        }
+        self.draw::<OPAQUE, false>(t, [px0, px1, py0, py1], kmax, 0);
+    }
+
+    /// The pixels of the box of `nx` × `ny` (at most [`BLK`] each) pixels from `(px0, py0)`
+    /// whose farthest sample is not nearer than `kmax`, as bits `8 j + i` for pixel `(i, j)`
+    /// of the box. Eight pixels of a row per two compares, one branch per row (`zmin` has
+    /// [`ZPAD`] entries past the band).
+    #[inline(always)]
+    fn visible_block(&self, px0: i32, py0: i32, nx: usize, ny: usize, kmax: f32) -> u64 {
+        let k = f32x4::splat(kmax);
+        let cols = (1u64 << nx) - 1;
+        let base = (py0 as usize - self.y0) * self.w + px0 as usize;
+        let mut vis = 0u64;
+        for j in 0..ny {
+            let z = &self.zmin[base + j * self.w..][..BLK];
+            let lo = k.simd_ge(f32x4::new([z[0], z[1], z[2], z[3]])).to_bitmask();
+            let hi = k.simd_ge(f32x4::new([z[4], z[5], z[6], z[7]])).to_bitmask();
+            vis |= ((lo | hi << 4) as u64 & cols) << (BLK * j);
+        }
+        vis
     }
 
     /// Draws `t` over the pixels `[px0, px1] × [py0, py1]` of its box within the band; `kmax`
     /// is its nearest depth key.
+    ///
+    /// `BLOCK`: the box is at most [`BLK`] × [`BLK`] pixels and `vis` has its pixels that may
+    /// show the triangle ([`Band::visible_block`]).
     #[inline(never)]
-    fn draw<const OPAQUE: bool>(&mut self, t: &Tri, bx: [i32; 4], kmax: f32) {
+    fn draw<const OPAQUE: bool, const BLOCK: bool>(
+        &mut self,
+        t: &Tri,
+        bx: [i32; 4],
+        kmax: f32,
+        vis: u64,
+    ) {
         let opaque = OPAQUE;
         let [px0, px1, py0, py1] = bx;
         let (mut x, mut y, mut k) = (
@@ -982,10 +1043,11 @@ impl Band {
         for e in 0..3 {
             let (i, j) = (e, (e + 1) % 3);
             let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
-            let top_left = dy > 0 || (dy == 0 && dx < 0);
+            // (branch-free: an edge's orientation is unpredictable)
+            let not_top_left = !((dy > 0) | ((dy == 0) & (dx < 0))) as i64;
             ea[e] = -dy;
             eb[e] = dx;
-            ec[e] = -dy * (ox - x[i]) + dx * (oy - y[i]) - if top_left { 0 } else { 1 };
+            ec[e] = -dy * (ox - x[i]) + dx * (oy - y[i]) - not_top_left;
         }
         // Depth plane in pixel units relative to O.
         let fx = |v: i64| v as f64 / SUB as f64;
@@ -1013,6 +1075,20 @@ impl Band {
         if span < 63 * SUB {
             // Small triangles (< 63 px): exact in i32, branch-free sample tests.
             let e32 = |v: [i64; 3]| v.map(|q| q as i32);
+            if BLOCK {
+                self.scan_block(
+                    e32(ea),
+                    e32(eb),
+                    e32(ec),
+                    plane,
+                    ny,
+                    row0,
+                    color,
+                    opaque,
+                    vis,
+                );
+                return;
+            }
             self.scan_small(
                 e32(ea),
                 e32(eb),
@@ -1047,15 +1123,9 @@ impl Band {
         color: [u8; 4],
         opaque: bool,
     ) {
-        let off: [i32x4; 3] = std::array::from_fn(|e| {
-            i32x4::new(std::array::from_fn(|s| {
-                let (sx, sy) = sample_xy(s);
-                ea[e] * sx as i32 + eb[e] * sy as i32
-            }))
-        });
+        let (off, step) = sample_edges(ea, eb);
         let koff = plane.sample_offsets();
         let sub = SUB as i32;
-        let step = ea.map(|a| i32x4::splat(a * sub));
         let mut rowe = ec;
         // The row's sample masks (`nx` <= 64: the triangle spans less than 63 px).
         let mut masks = [0u8; 64];
@@ -1091,6 +1161,68 @@ impl Band {
             rowe[0] += eb[0] * sub;
             rowe[1] += eb[1] * sub;
             rowe[2] += eb[2] * sub;
+        }
+    }
+
+    /// The scan of a box of at most [`BLK`] × [`BLK`] pixels: the sample masks of its rows as
+    /// in [`Band::scan_small`], then one pass over the covered pixels of `vis` (bits as
+    /// [`Band::visible_block`]'s), so a small triangle costs one data-dependent loop, not one
+    /// per row.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scan_block(
+        &mut self,
+        ea: [i32; 3],
+        eb: [i32; 3],
+        ec: [i32; 3],
+        plane: Plane,
+        ny: usize,
+        row0: usize,
+        color: [u8; 4],
+        opaque: bool,
+        vis: u64,
+    ) {
+        let (off, step) = sample_edges(ea, eb);
+        let sub = SUB as i32;
+        let mut rowe = ec;
+        // Row `j`'s masks at `BLK * j..`; the rest stay 0 (not covered).
+        let mut masks = [0u8; BLK * BLK];
+        let mut cover = 0u64;
+        for j in 0..ny {
+            let mut e0 = off[0] + i32x4::splat(rowe[0]);
+            let mut e1 = off[1] + i32x4::splat(rowe[1]);
+            let mut e2 = off[2] + i32x4::splat(rowe[2]);
+            let row = &mut masks[BLK * j..BLK * (j + 1)];
+            // (all BLK columns: a loop of fixed length has no mispredicted exit; `vis` has
+            // no bits past the box)
+            for mi in row.iter_mut() {
+                // A sample is inside when no edge function is negative: no sign bit set.
+                *mi = ((e0 | e1 | e2).to_bitmask() ^ FULL as u32) as u8;
+                e0 += step[0];
+                e1 += step[1];
+                e2 += step[2];
+            }
+            // The row's covered pixels as bits: a byte's high bit is set by adding 0x7f to a
+            // nonzero mask (masks are below 16: no carries), and the multiply gathers the
+            // eight high bits, byte i's as bit i, into the top byte.
+            let g = u64::from_le_bytes((&*row).try_into().unwrap());
+            let nz = (g + 0x7f7f_7f7f_7f7f_7f7f) & 0x8080_8080_8080_8080;
+            cover |= ((nz >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) << (BLK * j);
+            rowe[0] += eb[0] * sub;
+            rowe[1] += eb[1] * sub;
+            rowe[2] += eb[2] * sub;
+        }
+        let koff = plane.sample_offsets();
+        let mut hits = cover & vis;
+        while hits != 0 {
+            let b = hits.trailing_zeros() as usize;
+            hits &= hits - 1;
+            let (j, i) = (b / BLK, b % BLK);
+            let krow = plane.k_o + plane.ky * j as f32;
+            let kp = krow + plane.kx * i as f32;
+            let keys = koff.map(|k| kp + k);
+            let kc = kp + 0.5 * (plane.kx + plane.ky);
+            self.put(row0 + j * self.w + i, masks[b], &keys, kc, color, opaque);
         }
     }
 
@@ -1588,6 +1720,75 @@ mod tests {
             }
         }
         assert_eq!(img[3], 0);
+    }
+
+    /// The block scan of small boxes ([`Band::visible_block`], then [`Band::scan_block`])
+    /// stores what the row scan stores: random triangles of boxes up to 9 × 9 pixels (most
+    /// within [`BLK`]), opaque and translucent, at random depths, some crossing the picture's
+    /// edges, drawn into one band through [`Band::tri`] and into another by the row scan alone.
+    #[test]
+    fn block_scan_matches_row_scan() {
+        let (w, rows) = (37usize, BAND);
+        let mut s = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rnd = move |n: u64| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s % n) as i32
+        };
+        let (mut a, mut b) = (Band::EMPTY, Band::EMPTY);
+        a.reset(w, rows, 0);
+        b.reset(w, rows, 0);
+        let (mut n_block, mut n_drawn) = (0, 0);
+        for i in 0..4000 {
+            let (cx, cy) = (
+                rnd((w as u64 + 8) * 256) - 4 * 256,
+                rnd((rows as u64 + 8) * 256) - 4 * 256,
+            );
+            let size = 1 + rnd(9 * 256) as u64;
+            let x = [0, 1, 2].map(|_| cx + rnd(size));
+            let y = [0, 1, 2].map(|_| cy + rnd(size));
+            // (few depths: many ties, and many flat triangles)
+            let k = [0, 1, 2].map(|_| rnd(8) as f32 / 8.0);
+            let opaque = i % 4 != 0;
+            let alpha = if opaque { 255 } else { 128 };
+            let color = u32::from_ne_bytes([rnd(256) as u8, 7, 9, alpha]);
+            let mut t = Tri {
+                x,
+                y,
+                k,
+                color,
+                bx: [0; 4],
+            };
+            let Some(bx) = pixel_box(&t, w as i32, rows as i32) else {
+                continue;
+            };
+            t.bx = bx.map(|v| v as i16);
+            let (nx, ny) = (bx[1] - bx[0] + 1, bx[3] - bx[2] + 1);
+            n_block += (nx as usize <= BLK && ny as usize <= BLK) as usize;
+            let kmax = max3(t.k);
+            let before = b.frags.len() + b.depth.iter().filter(|d| d.is_finite()).count();
+            if opaque {
+                a.tri::<true>(&t);
+                b.draw::<true, false>(&t, bx, kmax, 0);
+            } else {
+                a.tri::<false>(&t);
+                b.draw::<false, false>(&t, bx, kmax, 0);
+            }
+            n_drawn += (b.frags.len() + b.depth.iter().filter(|d| d.is_finite()).count() > before)
+                as usize;
+        }
+        assert!(n_block > 2000 && n_drawn > 500, "{n_block} {n_drawn}");
+        assert_eq!(
+            a.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(),
+            b.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(a.color, b.color);
+        assert_eq!(a.zmin, b.zmin);
+        assert_eq!(a.frags, b.frags);
+        assert_eq!(a.heads, b.heads);
+        assert_eq!(a.span, b.span);
+        assert!(!a.frags.is_empty());
     }
 
     /// The band buffers a worker reuses are clean where the next band or picture reads them:

@@ -1049,24 +1049,26 @@ impl Band {
             eb[e] = dx;
             ec[e] = -dy * (ox - x[i]) + dx * (oy - y[i]) - not_top_left;
         }
-        // Depth plane in pixel units relative to O.
-        let fx = |v: i64| v as f64 / SUB as f64;
-        let (x1, y1, x2, y2) = (
-            fx(x[1] - x[0]),
-            fx(y[1] - y[0]),
-            fx(x[2] - x[0]),
-            fx(y[2] - y[0]),
-        );
-        let inv_det = 1.0 / (x1 * y2 - x2 * y1);
-        let (k1, k2) = (k[1] - k[0], k[2] - k[0]);
-        let kx = (k1 * y2 - k2 * y1) * inv_det;
-        let ky = (k2 * x1 - k1 * x2) * inv_det;
-        let k_o = k[0] + kx * fx(ox - x[0]) + ky * fx(oy - y[0]);
-        let plane = Plane {
-            k_o: k_o as f32,
-            kx: kx as f32,
-            ky: ky as f32,
-            kmax,
+        // Depth plane in pixel units relative to O (made only where a pixel is stored).
+        let plane = || {
+            let fx = |v: i64| v as f64 / SUB as f64;
+            let (x1, y1, x2, y2) = (
+                fx(x[1] - x[0]),
+                fx(y[1] - y[0]),
+                fx(x[2] - x[0]),
+                fx(y[2] - y[0]),
+            );
+            let inv_det = 1.0 / (x1 * y2 - x2 * y1);
+            let (k1, k2) = (k[1] - k[0], k[2] - k[0]);
+            let kx = (k1 * y2 - k2 * y1) * inv_det;
+            let ky = (k2 * x1 - k1 * x2) * inv_det;
+            let k_o = k[0] + kx * fx(ox - x[0]) + ky * fx(oy - y[0]);
+            Plane {
+                k_o: k_o as f32,
+                kx: kx as f32,
+                ky: ky as f32,
+                kmax,
+            }
         };
         let span = (xmax - xmin).max(ymax - ymin);
         let (nx, ny) = ((px1 - px0 + 1) as usize, (py1 - py0 + 1) as usize);
@@ -1093,7 +1095,7 @@ impl Band {
                 e32(ea),
                 e32(eb),
                 e32(ec),
-                plane,
+                plane(),
                 nx,
                 ny,
                 row0,
@@ -1101,7 +1103,7 @@ impl Band {
                 opaque,
             );
         } else {
-            self.scan::<i64>(ea, eb, ec, plane, nx, ny, row0, color, opaque);
+            self.scan::<i64>(ea, eb, ec, plane(), nx, ny, row0, color, opaque);
         }
     }
 
@@ -1167,7 +1169,7 @@ impl Band {
     /// The scan of a box of at most [`BLK`] × [`BLK`] pixels: the sample masks of its rows as
     /// in [`Band::scan_small`], then one pass over the covered pixels of `vis` (bits as
     /// [`Band::visible_block`]'s), so a small triangle costs one data-dependent loop, not one
-    /// per row.
+    /// per row. The depth plane is made (`plane()`) only when some pixel is stored.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn scan_block(
@@ -1175,7 +1177,7 @@ impl Band {
         ea: [i32; 3],
         eb: [i32; 3],
         ec: [i32; 3],
-        plane: Plane,
+        plane: impl FnOnce() -> Plane,
         ny: usize,
         row0: usize,
         color: [u8; 4],
@@ -1212,8 +1214,12 @@ impl Band {
             rowe[1] += eb[1] * sub;
             rowe[2] += eb[2] * sub;
         }
-        let koff = plane.sample_offsets();
         let mut hits = cover & vis;
+        if hits == 0 {
+            return;
+        }
+        let plane = plane();
+        let koff = plane.sample_offsets();
         while hits != 0 {
             let b = hits.trailing_zeros() as usize;
             hits &= hits - 1;

@@ -708,19 +708,78 @@ impl Plane {
             self.kx * (sx as f32 / SUB as f32) + self.ky * (sy as f32 / SUB as f32)
         })
     }
+
+    /// The key at the corner of the box's first pixel in row `j`.
+    #[inline(always)]
+    fn row_key(&self, j: usize) -> f32 {
+        self.k_o + self.ky * j as f32
+    }
+
+    /// The keys of the samples of pixel `i` of a row whose [`Plane::row_key`] is `krow`
+    /// (`koff`: [`Plane::sample_offsets`]), and the key at the pixel's centre (a translucent
+    /// fragment's).
+    #[inline(always)]
+    fn pixel_keys(&self, koff: &[f32; NS], krow: f32, i: usize) -> ([f32; NS], f32) {
+        let kp = krow + self.kx * i as f32;
+        (koff.map(|k| kp + k), kp + 0.5 * (self.kx + self.ky))
+    }
 }
 
-/// For edge functions `A x + B y + C` (`ea`, `eb`: the three edges' `A` and `B`), per edge the
-/// change from a pixel's corner to each of its samples, and from a pixel to the next in a row.
-#[inline(always)]
-fn sample_edges(ea: [i32; 3], eb: [i32; 3]) -> ([i32x4; 3], [i32x4; 3]) {
-    let off = std::array::from_fn(|e| {
-        i32x4::new(std::array::from_fn(|s| {
-            let (sx, sy) = sample_xy(s);
-            ea[e] * sx as i32 + eb[e] * sy as i32
-        }))
-    });
-    (off, ea.map(|a| i32x4::splat(a * SUB as i32)))
+/// The three edge functions `A x + B y + C` of a small triangle (`i32`) at the samples of a
+/// box's pixels, row by row: [`EdgeRows::next_row`] gives a row's first pixel, and
+/// [`EdgeRows::mask`] a pixel's sample mask, stepping to the next pixel.
+struct EdgeRows {
+    /// Per edge, the change from a pixel's corner to each of its samples.
+    off: [i32x4; 3],
+    /// Per edge, the change from a pixel to the next in its row.
+    step: [i32x4; 3],
+    /// Per edge, the change from a row to the next.
+    down: [i32; 3],
+    /// The edge functions at the corner of the next row's first pixel.
+    rowe: [i32; 3],
+}
+
+impl EdgeRows {
+    /// `ea`, `eb`, `ec`: the three edges' `A`, `B` and `C` (at the box's first pixel).
+    #[inline(always)]
+    fn new(ea: [i32; 3], eb: [i32; 3], ec: [i32; 3]) -> Self {
+        let off = std::array::from_fn(|e| {
+            i32x4::new(std::array::from_fn(|s| {
+                let (sx, sy) = sample_xy(s);
+                ea[e] * sx as i32 + eb[e] * sy as i32
+            }))
+        });
+        let sub = SUB as i32;
+        EdgeRows {
+            off,
+            step: ea.map(|a| i32x4::splat(a * sub)),
+            down: eb.map(|b| b * sub),
+            rowe: ec,
+        }
+    }
+
+    /// The edge functions at the samples of the next row's first pixel (the row after the one
+    /// before, from the box's first).
+    #[inline(always)]
+    fn next_row(&mut self) -> [i32x4; 3] {
+        let e = std::array::from_fn(|k| self.off[k] + i32x4::splat(self.rowe[k]));
+        for k in 0..3 {
+            self.rowe[k] += self.down[k];
+        }
+        e
+    }
+
+    /// The sample mask of the pixel whose samples' edge functions are `e`, then `e` moved to
+    /// the next pixel of the row.
+    #[inline(always)]
+    fn mask(&self, e: &mut [i32x4; 3]) -> u8 {
+        // A sample is inside when no edge function is negative: no sign bit set.
+        let m = ((e[0] | e[1] | e[2]).to_bitmask() ^ FULL as u32) as u8;
+        for k in 0..3 {
+            e[k] += self.step[k];
+        }
+        m
+    }
 }
 
 /// The integer type of the edge functions (i32 for small triangles, i64 otherwise).
@@ -1125,28 +1184,20 @@ impl Band {
         color: [u8; 4],
         opaque: bool,
     ) {
-        let (off, step) = sample_edges(ea, eb);
+        let mut edges = EdgeRows::new(ea, eb, ec);
         let koff = plane.sample_offsets();
-        let sub = SUB as i32;
-        let mut rowe = ec;
         // The row's sample masks (`nx` <= 64: the triangle spans less than 63 px).
         let mut masks = [0u8; 64];
         for j in 0..ny {
             let row = row0 + j * self.w;
-            let mut e0 = off[0] + i32x4::splat(rowe[0]);
-            let mut e1 = off[1] + i32x4::splat(rowe[1]);
-            let mut e2 = off[2] + i32x4::splat(rowe[2]);
+            let mut e = edges.next_row();
             let mut hits = 0u64;
             for (i, mi) in masks[..nx].iter_mut().enumerate() {
-                // A sample is inside when no edge function is negative: no sign bit set.
-                let m = ((e0 | e1 | e2).to_bitmask() ^ FULL as u32) as u8;
-                e0 += step[0];
-                e1 += step[1];
-                e2 += step[2];
+                let m = edges.mask(&mut e);
                 *mi = m;
                 hits |= ((m != 0) as u64) << i;
             }
-            let krow = plane.k_o + plane.ky * j as f32;
+            let krow = plane.row_key(j);
             while hits != 0 {
                 let i = hits.trailing_zeros() as usize;
                 hits &= hits - 1;
@@ -1155,14 +1206,9 @@ impl Band {
                 if plane.kmax < self.zmin[row + i] {
                     continue;
                 }
-                let kp = krow + plane.kx * i as f32;
-                let keys = koff.map(|k| kp + k);
-                let kc = kp + 0.5 * (plane.kx + plane.ky);
+                let (keys, kc) = plane.pixel_keys(&koff, krow, i);
                 self.put(row + i, masks[i], &keys, kc, color, opaque);
             }
-            rowe[0] += eb[0] * sub;
-            rowe[1] += eb[1] * sub;
-            rowe[2] += eb[2] * sub;
         }
     }
 
@@ -1184,25 +1230,17 @@ impl Band {
         opaque: bool,
         vis: u64,
     ) {
-        let (off, step) = sample_edges(ea, eb);
-        let sub = SUB as i32;
-        let mut rowe = ec;
+        let mut edges = EdgeRows::new(ea, eb, ec);
         // Row `j`'s masks at `BLK * j..`; the rest stay 0 (not covered).
         let mut masks = [0u8; BLK * BLK];
         let mut cover = 0u64;
         for j in 0..ny {
-            let mut e0 = off[0] + i32x4::splat(rowe[0]);
-            let mut e1 = off[1] + i32x4::splat(rowe[1]);
-            let mut e2 = off[2] + i32x4::splat(rowe[2]);
+            let mut e = edges.next_row();
             let row = &mut masks[BLK * j..BLK * (j + 1)];
             // (all BLK columns: a loop of fixed length has no mispredicted exit; `vis` has
             // no bits past the box)
             for mi in row.iter_mut() {
-                // A sample is inside when no edge function is negative: no sign bit set.
-                *mi = ((e0 | e1 | e2).to_bitmask() ^ FULL as u32) as u8;
-                e0 += step[0];
-                e1 += step[1];
-                e2 += step[2];
+                *mi = edges.mask(&mut e);
             }
             // The row's covered pixels as bits: a byte's high bit is set by adding 0x7f to a
             // nonzero mask (masks are below 16: no carries), and the multiply gathers the
@@ -1210,9 +1248,6 @@ impl Band {
             let g = u64::from_le_bytes((&*row).try_into().unwrap());
             let nz = (g + 0x7f7f_7f7f_7f7f_7f7f) & 0x8080_8080_8080_8080;
             cover |= ((nz >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) << (BLK * j);
-            rowe[0] += eb[0] * sub;
-            rowe[1] += eb[1] * sub;
-            rowe[2] += eb[2] * sub;
         }
         let mut hits = cover & vis;
         if hits == 0 {
@@ -1224,10 +1259,7 @@ impl Band {
             let b = hits.trailing_zeros() as usize;
             hits &= hits - 1;
             let (j, i) = (b / BLK, b % BLK);
-            let krow = plane.k_o + plane.ky * j as f32;
-            let kp = krow + plane.kx * i as f32;
-            let keys = koff.map(|k| kp + k);
-            let kc = kp + 0.5 * (plane.kx + plane.ky);
+            let (keys, kc) = plane.pixel_keys(&koff, plane.row_key(j), i);
             self.put(row0 + j * self.w + i, masks[b], &keys, kc, color, opaque);
         }
     }
@@ -1266,11 +1298,10 @@ impl Band {
         let sub = T::from_i64(SUB);
         let step = [ea[0] * sub, ea[1] * sub, ea[2] * sub];
         let mut rowe = ec;
-        let mut keys = [0f32; NS];
         for j in 0..ny {
             let mut e = rowe;
             let row = row0 + j * self.w;
-            let krow = plane.k_o + plane.ky * j as f32;
+            let krow = plane.row_key(j);
             for i in 0..nx {
                 let cur = e;
                 e[0] = e[0] + step[0];
@@ -1301,11 +1332,7 @@ impl Band {
                     }
                     m
                 };
-                let kp = krow + plane.kx * i as f32;
-                for s in 0..NS {
-                    keys[s] = kp + koff[s];
-                }
-                let kc = kp + 0.5 * (plane.kx + plane.ky);
+                let (keys, kc) = plane.pixel_keys(&koff, krow, i);
                 self.put(row + i, mask, &keys, kc, color, opaque);
             }
             rowe[0] = rowe[0] + eb[0] * sub;

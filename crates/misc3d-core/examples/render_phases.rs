@@ -1,6 +1,7 @@
 //! Times the standard engine's phases on a gyroid isosurface at 800×800:
 //! `cargo run --release --example render_phases -- N [REPEATS]`
-//! (N = 94, 128, 188 give about 250k, 470k and 1M triangles).
+//! (N = 94, 128, 188 give about 250k, 470k and 1M triangles). `ORDER=reverse` or
+//! `ORDER=shuffle` draws the faces in reverse or shuffled order instead of the mesher's.
 
 use std::time::Instant;
 
@@ -30,7 +31,22 @@ fn main() {
         let (x, y, z) = (g[i], g[j], g[k]);
         (x.sin() * y.cos() + y.sin() * z.cos() + z.sin() * x.cos()) as f32
     });
-    let m = contour(vol.view(), 0.0, [&g, &g, &g], None).expect("contour");
+    let mut m = contour(vol.view(), 0.0, [&g, &g, &g], None).expect("contour");
+    if let Ok(v) = std::env::var("ORDER") {
+        let n = m.faces.len();
+        let mut s: u64 = 12345;
+        if v == "shuffle" {
+            for i in (1..n).rev() {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let j = (s >> 33) as usize % (i + 1);
+                m.faces.swap(i, j);
+            }
+        } else {
+            m.faces.reverse();
+        }
+    }
     let color = [[0.8156, 0.5333, 0.3137, 1.0]];
     let alpha = [1.0];
     let input = MeshInput {

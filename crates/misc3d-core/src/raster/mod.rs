@@ -323,12 +323,14 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     // Binning into bands of BAND rows.
     let nb = h.div_ceil(BAND);
     let (wi, hi32) = (w as i32, h as i32);
+    let band_of = |y: i32| y as usize / BAND;
     let tri_rows = move |t: &Tri| -> Option<((usize, usize), [i16; 4])> {
         let [x0, x1, y0, y1] = pixel_box(t, wi, hi32)?;
-        let band = |y: i32| (y as u32 / BAND as u32) as usize;
-        let rows = (band(y0), band(y1).min(nb - 1));
         // (`MAX_SIDE` < 2^15)
-        Some((rows, [x0 as i16, x1 as i16, y0 as i16, y1 as i16]))
+        Some((
+            (band_of(y0), band_of(y1)),
+            [x0 as i16, x1 as i16, y0 as i16, y1 as i16],
+        ))
     };
     let disc_rows = |d: &Disc| -> Option<(usize, usize)> {
         let y0 = (d.cy - d.r).floor() as i64;
@@ -349,26 +351,29 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     } else {
         (0.0, 0.0)
     };
-    // An opaque triangle's key is its depth bucket (nearest first), a translucent one's
+    // An opaque triangle's slot is its depth bucket (nearest first), a translucent one's
     // `TRANSLUCENT`.
-    let tri_bins = Bins::with_chunks(nb, srcs.len(), |g0, g1, lists| {
+    let tri_bins = Bins::new(nb, NBUCKET + 1, srcs.len(), |g0, g1, st| {
         srcs.each(g0, g1, |mut t| {
             if let Some((rows, bx)) = tri_rows(&t) {
                 t.bx = bx;
-                let key = if t.alpha() == 255 {
+                let slot = if t.alpha() == 255 {
                     // (clamped before the conversion: the same buckets as converting, then
                     // clamping)
-                    ((khi32 - max3(t.k)) * kscale).clamp(0.0, (NBUCKET - 1) as f32) as u16
+                    ((khi32 - max3(t.k)) * kscale).clamp(0.0, (NBUCKET - 1) as f32) as u8
                 } else {
                     TRANSLUCENT
                 };
-                lists.push(t, key, rows);
+                st.push(t, slot, rows);
             }
         })
     });
-    let disc_bins = Bins::new(nb, discs.len(), |i| {
-        let d = discs[i as usize];
-        Some((d, (), disc_rows(&d)?))
+    let disc_bins = Bins::new(nb, 2, discs.len(), |g0, g1, st| {
+        for d in &discs[g0 as usize..g1 as usize] {
+            if let Some(rows) = disc_rows(d) {
+                st.push(*d, (d.color[3] != 255) as u8, rows);
+            }
+        }
     });
 
     let t2 = t0.elapsed();
@@ -382,62 +387,23 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
             let y0 = b * BAND;
             BAND_BUF.with_borrow_mut(|band| {
                 band.reset(w, rows, y0);
-                // Opaque triangles roughly front to back (a counting sort of the band's copies
-                // on their nearest depth), so hidden ones are rejected before their setup.
-                let mut sorted = std::mem::take(&mut band.sorted);
-                let mut counts = [0u32; NBUCKET + 1];
-                let mut n_translucent = 0usize;
-                for ks in tri_bins.band_keys(b) {
-                    for &q in ks {
-                        if q != TRANSLUCENT {
-                            counts[q as usize + 1] += 1;
-                        } else {
-                            n_translucent += 1;
+                // Opaque triangles roughly front to back (binned by their nearest depth), so
+                // hidden ones are rejected before their setup.
+                for q in 0..NBUCKET as u8 {
+                    for ts in tri_bins.slot(b, q) {
+                        for t in ts {
+                            band.tri::<true>(t);
                         }
                     }
                 }
-                let n_opaque = counts.iter().sum::<u32>() as usize;
-                if n_opaque > 0 {
-                    for q in 0..NBUCKET {
-                        counts[q + 1] += counts[q];
-                    }
-                    // Every slot below `n_opaque` is written below: the buffer only grows
-                    // (no fill pass per band).
-                    if sorted.len() < n_opaque {
-                        sorted.resize(n_opaque, EMPTY_TRI);
-                    }
-                    for (ts, ks) in tri_bins.band(b).zip(tri_bins.band_keys(b)) {
-                        for (t, &q) in ts.iter().zip(ks) {
-                            if q != TRANSLUCENT {
-                                let slot = &mut counts[q as usize];
-                                sorted[*slot as usize] = *t;
-                                *slot += 1;
-                            }
-                        }
-                    }
-                    for t in &sorted[..n_opaque] {
-                        band.tri::<true>(t);
-                    }
+                for d in disc_bins.slot(b, 0).flatten() {
+                    band.disc(d, true);
                 }
-                band.sorted = sorted;
-                for d in disc_bins.band(b).flatten() {
-                    if d.color[3] == 255 {
-                        band.disc(d, true);
-                    }
+                for t in tri_bins.slot(b, TRANSLUCENT).flatten() {
+                    band.tri::<false>(t);
                 }
-                if n_translucent > 0 {
-                    for (ts, ks) in tri_bins.band(b).zip(tri_bins.band_keys(b)) {
-                        for (t, &q) in ts.iter().zip(ks) {
-                            if q == TRANSLUCENT {
-                                band.tri::<false>(t);
-                            }
-                        }
-                    }
-                }
-                for d in disc_bins.band(b).flatten() {
-                    if d.color[3] != 255 {
-                        band.disc(d, false);
-                    }
+                for d in disc_bins.slot(b, 1).flatten() {
+                    band.disc(d, false);
                 }
                 let under = underlay.map(|u| &u[y0 * w * 4..(y0 + rows) * w * 4]);
                 band.resolve(chunk, bg, under);
@@ -470,84 +436,104 @@ fn pixel_box(t: &Tri, w: i32, h: i32) -> Option<[i32; 4]> {
     Some([x0.max(0), x1.min(w - 1), y0.max(0), y1.min(h - 1)])
 }
 
-/// Bins in chunks: for each chunk of primitives (numbered `0..n`, made by `make`), a list of
-/// copies of its primitives per band, so a band reads its primitives from memory in order.
-/// Bands visit the chunks in order, so primitives keep their drawing order within a band.
-/// (Pushed straight into the band lists: a first pass that collects the primitives with
-/// their bands, counts and scatters them moved every primitive twice more.)
-struct Bins<T, K> {
-    chunks: Vec<Vec<Vec<T>>>,
-    /// Beside each list, a key per primitive (the triangles' depth buckets; `()` for discs,
-    /// which need none).
-    keys: Vec<Vec<Vec<K>>>,
+/// Primitives (numbered `0..n`) binned by band and slot, in chunks: for each chunk, a copy of
+/// each primitive per band it meets, grouped by band, then by slot (a stable counting sort),
+/// so a band reads a slot's primitives from memory in order, chunk by chunk, in drawing order.
+/// The triangles' slots are depth buckets and [`TRANSLUCENT`], the discs' opaque and
+/// translucent. (Sorted here, while a chunk's primitives are in the cache: a counting sort of
+/// each band's copies moved every triangle once more; without it the raster phase of the 251k
+/// gyroid takes 19.6 ms instead of 20.9 on one thread, medians of interleaved runs.)
+struct Bins<T> {
+    nslot: usize,
+    chunks: Vec<Chunk<T>>,
 }
 
-/// One chunk's band lists while binning.
-struct Lists<T, K> {
-    bands: Vec<Vec<T>>,
-    keys: Vec<Vec<K>>,
+/// One chunk's copies: band `b`, slot `q` is `items[start[b * nslot + q]..start[b * nslot + q
+/// + 1]]`.
+struct Chunk<T> {
+    items: Vec<T>,
+    start: Vec<u32>,
 }
 
-impl<T: Copy, K: Copy> Lists<T, K> {
-    /// Appends `t` with `key` to bands `b0..=b1`.
+/// A chunk's primitives while binning, each with its lists (see [`Staged::push`]).
+struct Staged<T> {
+    nslot: usize,
+    items: Vec<T>,
+    lists: Vec<[u32; 2]>,
+}
+
+impl<T> Staged<T> {
+    /// Stages `t` for slot `slot` of bands `b0..=b1`.
     #[inline(always)]
-    fn push(&mut self, t: T, key: K, (b0, b1): (usize, usize)) {
-        for (band, ks) in self.bands[b0..=b1].iter_mut().zip(&mut self.keys[b0..=b1]) {
-            band.push(t);
-            ks.push(key);
-        }
+    fn push(&mut self, t: T, slot: u8, (b0, b1): (usize, usize)) {
+        self.items.push(t);
+        let l0 = b0 * self.nslot + slot as usize;
+        self.lists
+            .push([l0 as u32, (l0 + (b1 - b0 + 1) * self.nslot) as u32]);
     }
 }
 
-impl<T: Copy + Send + Sync, K: Copy + Send + Sync> Bins<T, K> {
+impl<T: Copy + Send + Sync> Bins<T> {
+    /// `fill(g0, g1, staged)` pushes primitives `g0..g1` that are drawn, in order, with their
+    /// slots (below `nslot`) and bands (below `nb`).
     fn new(
         nb: usize,
+        nslot: usize,
         n: usize,
-        make: impl Fn(u32) -> Option<(T, K, (usize, usize))> + Sync,
+        fill: impl Fn(u32, u32, &mut Staged<T>) + Sync,
     ) -> Self {
-        Self::with_chunks(nb, n, |g0, g1, lists| {
-            for g in g0..g1 {
-                if let Some((t, key, rows)) = make(g) {
-                    lists.push(t, key, rows);
-                }
-            }
-        })
-    }
-
-    /// Like [`Bins::new`], `fill(g0, g1, lists)` pushing primitives `g0..g1` into their bands'
-    /// lists.
-    fn with_chunks(nb: usize, n: usize, fill: impl Fn(u32, u32, &mut Lists<T, K>) + Sync) -> Self {
+        // (fewer than 2^16 per chunk: `u16` places below)
         const CHUNK: usize = 1 << 13;
-        let (chunks, keys) = (0..n.div_ceil(CHUNK))
+        let chunks = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let (g0, g1) = (c * CHUNK, n.min((c + 1) * CHUNK));
-                // Room for three times a band's share: a chunk's primitives are neighbours in
-                // the mesh and crowd into a few bands (with a quarter more than the share,
-                // lists that grew reallocated and copied 9 MB per 251k-triangle picture; an
-                // exact count first cost more than the copies). Only what is filled is touched.
-                let cap = (g1 - g0).div_ceil(nb) * 3;
-                let mut lists = Lists {
-                    bands: (0..nb).map(|_| Vec::with_capacity(cap)).collect(),
-                    keys: (0..nb).map(|_| Vec::with_capacity(cap)).collect(),
+                let mut st = Staged {
+                    nslot,
+                    items: Vec::with_capacity(g1 - g0),
+                    lists: Vec::with_capacity(g1 - g0),
                 };
-                fill(g0 as u32, g1 as u32, &mut lists);
-                (lists.bands, lists.keys)
+                fill(g0 as u32, g1 as u32, &mut st);
+                // Each primitive's lists `l0, l0 + nslot, ..` below `l1` (plain loops: an
+                // iterator here ran 2% more instructions per picture).
+                let mut start = vec![0u32; nb * nslot + 1];
+                for &[l0, l1] in &st.lists {
+                    let mut l = l0 as usize;
+                    while l < l1 as usize {
+                        start[l + 1] += 1;
+                        l += nslot;
+                    }
+                }
+                for i in 0..nb * nslot {
+                    start[i + 1] += start[i];
+                }
+                // Which primitive goes to each place, then the copies in the places' order
+                // (as fast as writing each copy to its place, and no unsafe code for an
+                // uninitialised buffer).
+                let mut next = start.clone();
+                let mut src = vec![0u16; start[nb * nslot] as usize];
+                for (i, &[l0, l1]) in st.lists.iter().enumerate() {
+                    let mut l = l0 as usize;
+                    while l < l1 as usize {
+                        src[next[l] as usize] = i as u16;
+                        next[l] += 1;
+                        l += nslot;
+                    }
+                }
+                let items = src.iter().map(|&i| st.items[i as usize]).collect();
+                Chunk { items, start }
             })
-            .unzip();
-        Bins { chunks, keys }
+            .collect();
+        Bins { nslot, chunks }
     }
 
-    /// Band `b`'s keys, chunk by chunk (beside [`Bins::band`]'s slices).
-    fn band_keys(&self, b: usize) -> impl Iterator<Item = &[K]> + '_ {
-        self.keys.iter().map(move |bands| bands[b].as_slice())
-    }
-
-    /// Band `b`'s primitives, chunk by chunk (the opaque triangles' hot loops run over these
-    /// slices in nested plain loops, which compile to less than one flattened iterator; the
-    /// other passes flatten them).
-    fn band(&self, b: usize) -> impl Iterator<Item = &[T]> + '_ {
-        self.chunks.iter().map(move |bands| bands[b].as_slice())
+    /// Band `b`'s primitives of slot `q`, chunk by chunk.
+    #[inline(always)]
+    fn slot(&self, b: usize, q: u8) -> impl Iterator<Item = &[T]> + '_ {
+        let l = b * self.nslot + q as usize;
+        self.chunks
+            .iter()
+            .map(move |c| &c.items[c.start[l] as usize..c.start[l + 1] as usize])
     }
 }
 
@@ -824,7 +810,6 @@ struct Band {
     heads: Vec<u32>,
     frags: Vec<Frag>,
     grouped: Vec<Frag>,
-    sorted: Vec<Tri>,
     /// Per row of the buffers (`BAND` rows), the pixel columns `[lo, hi)` that may have been
     /// written since they were last cleared; outside them every sample is bare (depth -∞).
     /// Most of a picture can be background: only these are cleared and resolved.
@@ -834,17 +819,13 @@ struct Band {
 /// An empty [`Band::span`].
 const NO_SPAN: [u32; 2] = [u32::MAX, 0];
 
-const NBUCKET: usize = 256;
-/// The key of a translucent triangle in [`Bins::keys`] (opaque ones: their bucket).
-const TRANSLUCENT: u16 = u16::MAX;
-/// A placeholder in [`Band::sorted`].
-const EMPTY_TRI: Tri = Tri {
-    x: [0; 3],
-    y: [0; 3],
-    k: [0.0; 3],
-    color: 0,
-    bx: [0; 4],
-};
+/// Depth buckets of the opaque triangles (their [`Bins`] slots, nearest first). 16: the
+/// 251k gyroid in its marching-cubes order draws as fast as with 256 (with none, in the
+/// reverse order, 12.4 -> 27.7 ms); faces shuffled, 16 buckets draw 0.2 ms slower than 32,
+/// but in the mesh's order, 0.3 ms faster.
+const NBUCKET: usize = 16;
+/// The [`Bins`] slot of translucent triangles.
+const TRANSLUCENT: u8 = NBUCKET as u8;
 /// Per sample mask (bit `s` for sample `s`), its lanes: all ones where the bit is set.
 const MASK_LANES: [[u32; NS]; 1 << NS] = {
     let mut t = [[0; NS]; 1 << NS];
@@ -881,7 +862,6 @@ impl Band {
         heads: Vec::new(),
         frags: Vec::new(),
         grouped: Vec::new(),
-        sorted: Vec::new(),
         span: Vec::new(),
     };
 
@@ -1931,6 +1911,36 @@ mod tests {
             let lanes = mean4x4(&words).to_array();
             for (i, px) in words.chunks_exact(4).enumerate() {
                 assert_eq!(lanes[i], mean4(px), "{w:?}, pixel {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn bins_keep_drawing_order_per_band_and_slot() {
+        // Primitives over several chunks, some in more than one band, some not drawn.
+        let (nb, nslot, n) = (5, 3, 20_000u32);
+        let place = |g: u32| {
+            let h = g.wrapping_mul(2_654_435_761);
+            let b0 = (h >> 8) as usize % nb;
+            let b1 = (b0 + (h >> 16) as usize % 3).min(nb - 1);
+            (!h.is_multiple_of(7)).then_some(((h >> 4) as u8 % nslot as u8, (b0, b1)))
+        };
+        let bins = Bins::new(nb, nslot, n as usize, |g0, g1, st| {
+            for g in g0..g1 {
+                if let Some((q, rows)) = place(g) {
+                    st.push(g, q, rows);
+                }
+            }
+        });
+        assert!(bins.chunks.len() > 1);
+        for b in 0..nb {
+            for q in 0..nslot as u8 {
+                let got: Vec<u32> = bins.slot(b, q).flatten().copied().collect();
+                let want: Vec<u32> = (0..n)
+                    .filter(|&g| matches!(place(g), Some((p, (b0, b1))) if p == q && (b0..=b1).contains(&b)))
+                    .collect();
+                assert!(!want.is_empty());
+                assert_eq!(got, want, "band {b} slot {q}");
             }
         }
     }

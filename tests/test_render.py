@@ -224,6 +224,19 @@ def test_non_square_keeps_aspect() -> None:
     assert (xs.max() - xs.min()) == pytest.approx(ys.max() - ys.min(), abs=2)
 
 
+def test_mesh_without_faces_draws_nothing() -> None:
+    # Its vertices are not referenced: they take no part in the frame (misc3d ranges over the
+    # triangles' corners), and the other meshes draw as without it.
+    empty = misc3d.Triangles3D(np.full((3, 3), 9.0), np.zeros((0, 3), dtype=np.int64))
+    t = datasets.teapot()
+    alone = misc3d.draw_scene(empty, width=64, height=64)
+    assert not alone.to_numpy().any()
+    with_it = misc3d.draw_scene([t, empty], width=64, height=64)
+    without = misc3d.draw_scene(t, width=64, height=64)
+    np.testing.assert_array_equal(with_it.to_numpy(), without.to_numpy())
+    np.testing.assert_array_equal(with_it.transform, without.transform)
+
+
 # -- add, files --------------------------------------------------------------------------------
 
 

@@ -821,8 +821,8 @@ const NO_SPAN: [u32; 2] = [u32::MAX, 0];
 
 /// Depth buckets of the opaque triangles (their [`Bins`] slots, nearest first). 16: the
 /// 251k gyroid in its marching-cubes order draws as fast as with 256 (with none, in the
-/// reverse order, 12.4 -> 27.7 ms); faces shuffled, 16 buckets draw 0.2 ms slower than 32,
-/// but in the mesh's order, 0.3 ms faster.
+/// reverse order, 12.4 -> 27.7 ms); faces shuffled, 16 buckets draw 0.5 ms slower than 32,
+/// but in the mesh's order, 0.2 ms faster.
 const NBUCKET: usize = 16;
 /// The [`Bins`] slot of translucent triangles.
 const TRANSLUCENT: u8 = NBUCKET as u8;

@@ -72,17 +72,13 @@ fn main() {
     let mut tmin = [f64::INFINITY; 4];
     for r in 0..reps + 2 {
         let t0 = Instant::now();
-        let ranges = scene::scene_ranges(&[input], &[], [None; 3]).unwrap();
-        let ta = t0.elapsed().as_secs_f64();
-        let view = scene::make_view(&ranges, &spec).unwrap();
-        let mut prep = scene::prepare(&[input], &[], view).unwrap();
         if std::env::var("MISC3D_PROFILE").is_ok() {
-            eprintln!(
-                "ranges {:.2} ms, prepare {:.2} ms",
-                ta * 1e3,
-                (t0.elapsed().as_secs_f64() - ta) * 1e3
-            );
+            // The ranges alone (`prepare_scene` below computes them again).
+            scene::scene_ranges(&[input], &[], [None; 3]).unwrap();
+            eprintln!("ranges {:.2} ms", t0.elapsed().as_secs_f64() * 1e3);
         }
+        let t0 = Instant::now();
+        let mut prep = scene::prepare_scene(&[input], &[], [None; 3], &spec).unwrap();
         let t1 = t0.elapsed().as_secs_f64();
         prep.light_builtin(
             LightingKind::Phong,

@@ -228,11 +228,7 @@ fn render_prepare(
         distance,
     };
     let lims = lims.map(|l| l.map(|(a, b)| [a, b]));
-    let inner = run_released(py, || {
-        let ranges = scene::scene_ranges(&inputs, &pin, lims)?;
-        let view = scene::make_view(&ranges, &spec)?;
-        scene::prepare(&inputs, &pin, view)
-    })?;
+    let inner = run_released(py, || scene::prepare_scene(&inputs, &pin, lims, &spec))?;
     Ok(Prepared { inner })
 }
 

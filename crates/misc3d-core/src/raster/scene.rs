@@ -95,7 +95,7 @@ pub fn scene_ranges(
             }
         }
     };
-    for m in meshes {
+    for (k, m) in meshes.iter().enumerate() {
         let nv = m.vertices.len();
         // Only referenced vertices count (misc3d ranges over v1, v2, v3). First the range of
         // all the vertices, with a vertex at each end of each axis; when the faces reference
@@ -125,7 +125,7 @@ pub fn scene_ranges(
             })
             .reduce(|| (0, 0), |a, b| (a.0.max(b.0), a.1 | b.1));
         if !m.faces.is_empty() && top as usize >= nv {
-            return Err(Error::value("faces", "index out of range"));
+            return Err(face_index_error(k));
         }
         // (an axis without numbers has no ends to find)
         let missing = ends
@@ -428,6 +428,37 @@ pub fn prepare(
     points: &[PointsInput<'_>],
     view: View,
 ) -> Result<Prepared> {
+    prepare_with(meshes, points, view, true)
+}
+
+/// [`scene_ranges`], [`make_view`] and [`prepare`] in one: what `drawScene` does before
+/// lighting. The face indices are checked once (by the ranges).
+pub fn prepare_scene(
+    meshes: &[MeshInput<'_>],
+    points: &[PointsInput<'_>],
+    lims: [Option<[f64; 2]>; 3],
+    spec: &ViewSpec,
+) -> Result<Prepared> {
+    let ranges = scene_ranges(meshes, points, lims)?;
+    let view = make_view(&ranges, spec)?;
+    prepare_with(meshes, points, view, false)
+}
+
+/// The error for a face index past mesh `k`'s vertices.
+fn face_index_error(k: usize) -> Error {
+    Error::value(
+        "faces",
+        format!("scene element {k}: a face index is out of range"),
+    )
+}
+
+/// [`prepare`]; `check_faces` false where [`scene_ranges`] has checked the face indices.
+fn prepare_with(
+    meshes: &[MeshInput<'_>],
+    points: &[PointsInput<'_>],
+    view: View,
+    check_faces: bool,
+) -> Result<Prepared> {
     let mut out = Vec::with_capacity(meshes.len());
     for (k, m) in meshes.iter().enumerate() {
         let n = m.faces.len();
@@ -440,14 +471,12 @@ pub fn prepare(
             check_len(cm, n, "col_mesh")?;
         }
         let nv = m.vertices.len();
-        if m.faces
-            .par_chunks(1 << 14)
-            .any(|c| c.iter().flatten().any(|&i| i as usize >= nv))
+        if check_faces
+            && m.faces
+                .par_chunks(1 << 14)
+                .any(|c| c.iter().flatten().any(|&i| i as usize >= nv))
         {
-            return Err(Error::value(
-                "faces",
-                format!("scene element {k}: a face index is out of range"),
-            ));
+            return Err(face_index_error(k));
         }
         let mat = view.matrix;
         // misc3d's view matrices are affine (w = 1 exactly): skip the divisions by w.
@@ -456,11 +485,9 @@ pub fn prepare(
             Verts::F64(v) => to_view(v, &mat, affine),
             Verts::F32(v) => to_view(v, &mat, affine),
         };
-        let mut faces = vec![[0u32; 3]; m.faces.len()];
-        faces
-            .par_chunks_mut(1 << 16)
-            .zip(m.faces.par_chunks(1 << 16))
-            .for_each(|(d, s)| d.copy_from_slice(s));
+        // (collected in parallel straight into the new buffer: zeroing it first and copying
+        // into it wrote it twice, 0.42 ms for 251k faces on one thread)
+        let faces: Vec<[u32; 3]> = m.faces.par_iter().copied().with_min_len(1 << 14).collect();
         let flat = m.smooth == 0;
         let shaded = if flat {
             // Flat normals are computed when lighting (see `PreparedMesh::normals`).
@@ -915,7 +942,20 @@ mod tests {
             distance: 0.0,
         };
         let view = make_view(&r, &spec).unwrap();
+        // `prepare_scene` does the three steps: the same view and mesh.
+        let one = prepare_scene(&[mesh], &[], [None; 3], &spec).unwrap();
+        assert_eq!(one.view.matrix, view.matrix);
         let mut p = prepare(&[mesh], &[], view).unwrap();
+        assert_eq!(one.meshes[0].shaded.vertices, p.meshes[0].shaded.vertices);
+        assert_eq!(one.meshes[0].shaded.faces, p.meshes[0].shaded.faces);
+        // A bad index in the second mesh: named with its element, by either path.
+        let bad = red_mesh(&v, &[[0, 1, 3]]);
+        for e in [
+            prepare_scene(&[mesh, bad], &[], [None; 3], &spec).unwrap_err(),
+            prepare(&[mesh, bad], &[], make_view(&r, &spec).unwrap()).unwrap_err(),
+        ] {
+            assert!(e.to_string().contains("scene element 1"), "{e}");
+        }
         p.light_builtin(
             LightingKind::Phong,
             Light::from_slice(&[0.0, 0.0, 1.0]).unwrap(),

@@ -84,7 +84,18 @@ def gyroid_mesh(n: int) -> misc3d.Triangles3D:
     return misc3d.Triangles3D(verts.astype(np.float32), faces, color="#d08850")
 
 
-def summary(ts: list[float], cs: list[float], warm: float) -> dict[str, float]:
+def steal_ms() -> float:
+    """The machine's steal time so far (time its virtual CPUs waited for the host), in ms, from
+    ``/proc/stat`` (0 where there is none)."""
+    try:
+        with open("/proc/stat") as fh:
+            fields = fh.readline().split()
+        return float(fields[8]) * 1e3 / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return 0.0
+
+
+def summary(ts: list[float], cs: list[float], warm: float, steal: float) -> dict[str, float]:
     return {
         "median_ms": statistics.median(ts),
         "min_ms": min(ts),
@@ -94,6 +105,8 @@ def summary(ts: list[float], cs: list[float], warm: float) -> dict[str, float]:
         "cpu_median_ms": statistics.median(cs),
         "warmup_ms": warm,
         "n": len(ts),
+        # Steal time of both CPUs during the timed calls, per call (10 ms resolution in all).
+        "steal_per_call_ms": steal / len(ts),
     }
 
 
@@ -110,16 +123,19 @@ def interleaved(fns: list[tuple[Callable[[], object], int]], blocks: int) -> lis
         warm.append((time.perf_counter() - t0) * 1e3)
     ts: list[list[float]] = [[] for _ in fns]
     cs: list[list[float]] = [[] for _ in fns]
+    steal = [0.0 for _ in fns]
     for _ in range(blocks):
         for j, (fn, k) in enumerate(fns):
             for _ in range(k):
                 gc.collect()
+                s0 = steal_ms()
                 t0 = time.perf_counter()
                 c0 = time.process_time()
                 fn()
                 cs[j].append((time.process_time() - c0) * 1e3)
                 ts[j].append((time.perf_counter() - t0) * 1e3)
-    return [summary(t, c, w) for t, c, w in zip(ts, cs, warm)]
+                steal[j] += steal_ms() - s0
+    return [summary(t, c, w, st) for t, c, w, st in zip(ts, cs, warm, steal)]
 
 
 def mpl_once(meshes: list[misc3d.Triangles3D]) -> None:
@@ -167,7 +183,8 @@ def main() -> None:
                      "cpu_ratio": mpl["cpu_median_ms"] / ours["cpu_median_ms"]})
         print(f"{name:32s} {ntri:9d} tri  misc3d {ours['median_ms']:8.1f} ms (cpu {ours['cpu_median_ms']:.1f})  "
               f"matplotlib {mpl['median_ms']:9.1f} ms (cpu {mpl['cpu_median_ms']:.1f})  "
-              f"x{rows[-1]['ratio']:.0f} wall, x{rows[-1]['cpu_ratio']:.0f} cpu", flush=True)
+              f"x{rows[-1]['ratio']:.0f} wall, x{rows[-1]['cpu_ratio']:.0f} cpu, steal per call "
+              f"{ours['steal_per_call_ms']:.1f} / {mpl['steal_per_call_ms']:.0f} ms", flush=True)
         misc3d.draw_scene(meshes, width=400, height=400).save(OUT / f"render_{name.split()[0]}_{ntri}.png")
     info = {
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
@@ -189,10 +206,11 @@ def main() -> None:
         "",
         f"Load average at the start: {info['load']}. Wall time is what a user waits; CPU time "
         "(process time, all threads) is the work done, less sensitive to other processes on a "
-        "shared machine.",
+        "shared machine. Steal time (from `/proc/stat`, both CPUs, 10 ms resolution) is time the "
+        "virtual machine's CPUs waited for its host during the timed calls.",
         "",
-        "| scene | triangles | misc3d wall ms: median (quartiles; min–max) | misc3d CPU ms | matplotlib wall ms | matplotlib CPU ms | speed-up wall | speed-up CPU |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|",
+        "| scene | triangles | misc3d wall ms: median (quartiles; min–max) | misc3d CPU ms | matplotlib wall ms | matplotlib CPU ms | speed-up wall | speed-up CPU | steal ms per call: misc3d, matplotlib |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(
@@ -200,7 +218,8 @@ def main() -> None:
             f"({r['misc3d']['p25_ms']:.1f}–{r['misc3d']['p75_ms']:.1f}; "
             f"{r['misc3d']['min_ms']:.1f}–{r['misc3d']['max_ms']:.1f}) | {r['misc3d']['cpu_median_ms']:.1f} | "
             f"{r['mpl_trisurf']['median_ms']:.0f} | {r['mpl_trisurf']['cpu_median_ms']:.0f} | "
-            f"{r['ratio']:.0f}× | {r['cpu_ratio']:.0f}× |"
+            f"{r['ratio']:.0f}× | {r['cpu_ratio']:.0f}× | "
+            f"{r['misc3d']['steal_per_call_ms']:.1f}, {r['mpl_trisurf']['steal_per_call_ms']:.0f} |"
         )
     lines += [
         "",

@@ -36,6 +36,7 @@ import gc
 import json
 import math
 import platform
+import resource
 import statistics
 import sys
 import time
@@ -95,7 +96,9 @@ def steal_ms() -> float:
         return 0.0
 
 
-def summary(ts: list[float], cs: list[float], warm: float, steal: float) -> dict[str, float]:
+def summary(
+    ts: list[float], cs: list[float], warm: float, steal: float, sys_ms: list[float], faults: list[int]
+) -> dict[str, float]:
     return {
         "median_ms": statistics.median(ts),
         "min_ms": min(ts),
@@ -107,6 +110,11 @@ def summary(ts: list[float], cs: list[float], warm: float, steal: float) -> dict
         "n": len(ts),
         # Steal time of both CPUs during the timed calls, per call (10 ms resolution in all).
         "steal_per_call_ms": steal / len(ts),
+        # The process's system time and minor page faults per call (the kernel zeroing pages
+        # that an allocator took back or never had).
+        "sys_median_ms": statistics.median(sys_ms),
+        "faults_median": float(statistics.median(faults)),
+        "faults_max": float(max(faults)),
     }
 
 
@@ -124,18 +132,26 @@ def interleaved(fns: list[tuple[Callable[[], object], int]], blocks: int) -> lis
     ts: list[list[float]] = [[] for _ in fns]
     cs: list[list[float]] = [[] for _ in fns]
     steal = [0.0 for _ in fns]
+    sy: list[list[float]] = [[] for _ in fns]
+    fl: list[list[int]] = [[] for _ in fns]
     for _ in range(blocks):
         for j, (fn, k) in enumerate(fns):
             for _ in range(k):
                 gc.collect()
                 s0 = steal_ms()
+                r0 = resource.getrusage(resource.RUSAGE_SELF)
                 t0 = time.perf_counter()
                 c0 = time.process_time()
                 fn()
                 cs[j].append((time.process_time() - c0) * 1e3)
                 ts[j].append((time.perf_counter() - t0) * 1e3)
+                r1 = resource.getrusage(resource.RUSAGE_SELF)
                 steal[j] += steal_ms() - s0
-    return [summary(t, c, w, st) for t, c, w, st in zip(ts, cs, warm, steal)]
+                sy[j].append((r1.ru_stime - r0.ru_stime) * 1e3)
+                fl[j].append(r1.ru_minflt - r0.ru_minflt)
+    return [
+        summary(t, c, w, st, y, f) for t, c, w, st, y, f in zip(ts, cs, warm, steal, sy, fl)
+    ]
 
 
 def mpl_once(meshes: list[misc3d.Triangles3D]) -> None:
@@ -184,7 +200,9 @@ def main() -> None:
         print(f"{name:32s} {ntri:9d} tri  misc3d {ours['median_ms']:8.1f} ms (cpu {ours['cpu_median_ms']:.1f})  "
               f"matplotlib {mpl['median_ms']:9.1f} ms (cpu {mpl['cpu_median_ms']:.1f})  "
               f"x{rows[-1]['ratio']:.0f} wall, x{rows[-1]['cpu_ratio']:.0f} cpu, steal per call "
-              f"{ours['steal_per_call_ms']:.1f} / {mpl['steal_per_call_ms']:.0f} ms", flush=True)
+              f"{ours['steal_per_call_ms']:.1f} / {mpl['steal_per_call_ms']:.0f} ms, misc3d sys "
+              f"{ours['sys_median_ms']:.1f} ms, faults {ours['faults_median']:.0f} "
+              f"(max {ours['faults_max']:.0f})", flush=True)
         misc3d.draw_scene(meshes, width=400, height=400).save(OUT / f"render_{name.split()[0]}_{ntri}.png")
     info = {
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
@@ -209,8 +227,8 @@ def main() -> None:
         "shared machine. Steal time (from `/proc/stat`, both CPUs, 10 ms resolution) is time the "
         "virtual machine's CPUs waited for its host during the timed calls.",
         "",
-        "| scene | triangles | misc3d wall ms: median (quartiles; min–max) | misc3d CPU ms | matplotlib wall ms | matplotlib CPU ms | speed-up wall | speed-up CPU | steal ms per call: misc3d, matplotlib |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| scene | triangles | misc3d wall ms: median (quartiles; min–max) | misc3d CPU ms | matplotlib wall ms | matplotlib CPU ms | speed-up wall | speed-up CPU | steal ms per call: misc3d, matplotlib | misc3d per call: system ms, page faults (max) |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for r in rows:
         lines.append(
@@ -219,7 +237,9 @@ def main() -> None:
             f"{r['misc3d']['min_ms']:.1f}–{r['misc3d']['max_ms']:.1f}) | {r['misc3d']['cpu_median_ms']:.1f} | "
             f"{r['mpl_trisurf']['median_ms']:.0f} | {r['mpl_trisurf']['cpu_median_ms']:.0f} | "
             f"{r['ratio']:.0f}× | {r['cpu_ratio']:.0f}× | "
-            f"{r['misc3d']['steal_per_call_ms']:.1f}, {r['mpl_trisurf']['steal_per_call_ms']:.0f} |"
+            f"{r['misc3d']['steal_per_call_ms']:.1f}, {r['mpl_trisurf']['steal_per_call_ms']:.0f} | "
+            f"{r['misc3d']['sys_median_ms']:.1f}, {r['misc3d']['faults_median']:.0f} "
+            f"({r['misc3d']['faults_max']:.0f}) |"
         )
     lines += [
         "",

@@ -154,20 +154,17 @@ pub fn scene_ranges(
         };
         // (an axis without referenced numbers leaves the range as it is: merging its empty
         // range `[inf, -inf]` as two points made it infinite)
-        upd(std::array::from_fn(|k| {
-            if r[k][0] <= r[k][1] {
-                r[k][0]
-            } else {
-                f64::NAN
-            }
-        }));
-        upd(std::array::from_fn(|k| {
-            if r[k][0] <= r[k][1] {
-                r[k][1]
-            } else {
-                f64::NAN
-            }
-        }));
+        let end = |e: usize| {
+            std::array::from_fn(|k| {
+                if r[k][0] <= r[k][1] {
+                    r[k][e]
+                } else {
+                    f64::NAN
+                }
+            })
+        };
+        upd(end(0));
+        upd(end(1));
     }
     for p in points {
         for &v in p.positions {

@@ -19,6 +19,11 @@ colours), misc3d's teapot, and gyroid isosurfaces (sin x cos y + sin y cos z + s
 [-3π, 3π]³) of about 250k, 470k and 1M triangles from scikit-image's marching cubes (extraction
 not timed).
 
+After each timed call (not timed) a host-speed probe, an integer loop timed alone on each of two
+CPUs and then on both at once, tells the calls made at the host's full speed from those made
+while it ran other load on the cores under this virtual machine or ran its two CPUs on one core
+(`render_spells.py`; needs Linux and a C compiler, else left out).
+
 Run: ``python benches/render_bench.py`` (writes benches/results/render.json and render.md).
 """
 
@@ -32,16 +37,22 @@ import os
 # as they are (measured: 876-946 ms for the 251k gyroid either way).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
+import ctypes
 import gc
 import json
 import math
 import platform
 import resource
+import shutil
 import statistics
+import subprocess
 import sys
+import tempfile
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -118,11 +129,95 @@ def summary(
     }
 
 
-def interleaved(fns: list[tuple[Callable[[], object], int]], blocks: int) -> list[dict[str, float]]:
+C_SOURCE = r"""
+#include <time.h>
+static volatile unsigned long sink;
+double spin(long n) {
+    struct timespec a, b;
+    unsigned long p = 1, q = 2, r = 3, s = 4, u = 5, v = 6;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    for (long i = 0; i < n; i++) {
+        p = p * 3 + q; q ^= p >> 3; r += s * 5; s ^= r << 1; u += v ^ p; v = (v << 3) | (u >> 61);
+    }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    sink = p + q + r + s + u + v;
+    return (b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) * 1e-6;
+}
+"""
+
+
+def load_probe() -> ctypes.CDLL:
+    """Compiles and loads the integer loop (needs ``cc``)."""
+    cc = shutil.which("cc") or shutil.which("gcc")
+    if cc is None:
+        raise OSError("the host-speed probe needs a C compiler (cc)")
+    d = Path(tempfile.mkdtemp())
+    (d / "spin.c").write_text(C_SOURCE)
+    subprocess.run(
+        [cc, "-O2", "-shared", "-fPIC", "-o", str(d / "spin.so"), str(d / "spin.c")], check=True
+    )
+    lib = ctypes.CDLL(str(d / "spin.so"))
+    lib.spin.restype = ctypes.c_double
+    lib.spin.argtypes = [ctypes.c_long]
+    return lib
+
+
+def probe(lib: ctypes.CDLL, cpus: list[int], n: int = 1_000_000) -> tuple[list[float], list[float]]:
+    """The loop's time (ms) on each CPU alone, then on all of them at once."""
+
+    def run(c: int, out: list[float], bar: threading.Barrier | None) -> None:
+        os.sched_setaffinity(0, {c})
+        lib.spin(1000)
+        if bar is not None:
+            bar.wait()
+        out[cpus.index(c)] = lib.spin(n)
+
+    alone = [0.0] * len(cpus)
+    for c in cpus:
+        t = threading.Thread(target=run, args=(c, alone, None))
+        t.start()
+        t.join()
+    both = [0.0] * len(cpus)
+    bar = threading.Barrier(len(cpus))
+    ts = [threading.Thread(target=run, args=(c, both, bar)) for c in cpus]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    return alone, both
+
+
+Probe = Callable[[], tuple[float, float]]
+
+
+def make_probe() -> Probe | None:
+    """The host-speed probe (an integer loop timed alone on each of two CPUs, then on both at
+    once, see ``render_spells.py``), or None where it cannot run (no C compiler, not Linux, one
+    CPU). The probe returns (its slowest time alone in ms, its largest slow-down on both CPUs at
+    once)."""
+    if not hasattr(os, "sched_getaffinity") or len(os.sched_getaffinity(0)) < 2:
+        return None
+    try:
+        lib = load_probe()
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    cpus = sorted(os.sched_getaffinity(0))[:2]
+
+    def run() -> tuple[float, float]:
+        alone, both = probe(lib, cpus)
+        return max(alone), max(b / a for a, b in zip(alone, both))
+
+    return run
+
+
+def interleaved(
+    fns: list[tuple[Callable[[], object], int]], blocks: int, host: Probe | None = None
+) -> list[dict[str, Any]]:
     """Times each function warm, in `blocks` rounds of `k` calls each in turn.
 
     Alternating the two renderers lets both see the same spells of other load on a shared
     machine, so their ratio follows the host's speed less than timing one after the other.
+    With `host`, the host-speed probe runs after each timed call (not timed).
     """
     warm = []
     for fn, _ in fns:
@@ -134,6 +229,7 @@ def interleaved(fns: list[tuple[Callable[[], object], int]], blocks: int) -> lis
     steal = [0.0 for _ in fns]
     sy: list[list[float]] = [[] for _ in fns]
     fl: list[list[int]] = [[] for _ in fns]
+    pr: list[list[tuple[float, float]]] = [[] for _ in fns]
     for _ in range(blocks):
         for j, (fn, k) in enumerate(fns):
             for _ in range(k):
@@ -149,9 +245,15 @@ def interleaved(fns: list[tuple[Callable[[], object], int]], blocks: int) -> lis
                 steal[j] += steal_ms() - s0
                 sy[j].append((r1.ru_stime - r0.ru_stime) * 1e3)
                 fl[j].append(r1.ru_minflt - r0.ru_minflt)
-    return [
-        summary(t, c, w, st, y, f) for t, c, w, st, y, f in zip(ts, cs, warm, steal, sy, fl)
-    ]
+                if host is not None:
+                    pr[j].append(host())
+    out: list[dict[str, Any]] = []
+    for t, c, w, st, y, f, p in zip(ts, cs, warm, steal, sy, fl, pr):
+        d: dict[str, Any] = dict(summary(t, c, w, st, y, f))
+        d["calls_ms"] = t
+        d["probe"] = p
+        out.append(d)
+    return out
 
 
 def mpl_once(meshes: list[misc3d.Triangles3D]) -> None:
@@ -186,6 +288,9 @@ def main() -> None:
         ("gyroid n=128", [gyroid_mesh(128)]),
         ("gyroid n=188", [gyroid_mesh(188)]),
     ]
+    host = make_probe()
+    # The probe's full speed: its fastest time alone (lowered by any faster one later).
+    fast = min(host()[0] for _ in range(5)) if host is not None else math.nan
     rows = []
     for name, meshes in cases:
         ntri = sum(len(m) for m in meshes)
@@ -193,7 +298,9 @@ def main() -> None:
             [(lambda m=meshes: misc3d.draw_scene(m, width=800, height=800).to_numpy(), 7 if ntri < 300_000 else 3),
              (lambda m=meshes: mpl_once(m), 1)],
             blocks=3,
+            host=host,
         )
+        fast = min([fast] + [a for d in (ours, mpl) for a, _ in d["probe"]])
         rows.append({"scene": name, "triangles": ntri, "misc3d": ours, "mpl_trisurf": mpl,
                      "ratio": mpl["median_ms"] / ours["median_ms"],
                      "cpu_ratio": mpl["cpu_median_ms"] / ours["cpu_median_ms"]})
@@ -204,6 +311,13 @@ def main() -> None:
               f"{ours['sys_median_ms']:.1f} ms, faults {ours['faults_median']:.0f} "
               f"(max {ours['faults_max']:.0f})", flush=True)
         misc3d.draw_scene(meshes, width=400, height=400).save(OUT / f"render_{name.split()[0]}_{ntri}.png")
+    for r in rows:
+        for key in ("misc3d", "mpl_trisurf"):
+            d = r[key]
+            # Calls after which the probe ran at full speed, alone and on both CPUs at once.
+            full = [t for t, (a, b) in zip(d["calls_ms"], d["probe"]) if a / fast < 1.1 and b < 1.1]
+            d["full_speed_calls"] = len(full)
+            d["full_speed_median_ms"] = statistics.median(full) if full else math.nan
     info = {
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "python": sys.version.split()[0],
@@ -241,6 +355,33 @@ def main() -> None:
             f"{r['misc3d']['sys_median_ms']:.1f}, {r['misc3d']['faults_median']:.0f} "
             f"({r['misc3d']['faults_max']:.0f}) |"
         )
+    if host is not None:
+        lines += [
+            "",
+            "Host speed during the calls: after each timed call an integer loop ran alone on each "
+            "CPU, then on both at once (`render_spells.py`). A call counts as at full host speed "
+            f"when the loop took under 1.1× its fastest time alone ({fast:.2f} ms) and under 1.1× "
+            "that on both CPUs at once. Slower, the host was running other load on the cores "
+            "under these virtual CPUs, or ran the two on one core, neither of which steal time "
+            "shows.",
+            "",
+            "| scene | misc3d calls at full host speed | their median ms | matplotlib calls at "
+            "full host speed | their median ms | speed-up of these medians |",
+            "|---|---:|---:|---:|---:|---:|",
+        ]
+
+        def med(d: dict[str, Any], spec: str) -> str:
+            return format(d["full_speed_median_ms"], spec) if d["full_speed_calls"] else "–"
+
+        for r in rows:
+            o, m = r["misc3d"], r["mpl_trisurf"]
+            both = o["full_speed_calls"] and m["full_speed_calls"]
+            lines.append(
+                f"| {r['scene']} | {o['full_speed_calls']} of {o['n']} | {med(o, '.1f')} | "
+                f"{m['full_speed_calls']} of {m['n']} | {med(m, '.0f')} | "
+                + (f"{m['full_speed_median_ms'] / o['full_speed_median_ms']:.0f}×" if both else "–")
+                + " |"
+            )
     lines += [
         "",
         "VTK off-screen on llvmpipe (same machine, earlier run, `/work/shared/bench/results/peers-render.md`): "

@@ -151,12 +151,15 @@ def load_probe() -> ctypes.CDLL:
     cc = shutil.which("cc") or shutil.which("gcc")
     if cc is None:
         raise OSError("the host-speed probe needs a C compiler (cc)")
-    d = Path(tempfile.mkdtemp())
-    (d / "spin.c").write_text(C_SOURCE)
-    subprocess.run(
-        [cc, "-O2", "-shared", "-fPIC", "-o", str(d / "spin.so"), str(d / "spin.c")], check=True
-    )
-    lib = ctypes.CDLL(str(d / "spin.so"))
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        (d / "spin.c").write_text(C_SOURCE)
+        subprocess.run(
+            [cc, "-O2", "-shared", "-fPIC", "-o", str(d / "spin.so"), str(d / "spin.c")],
+            check=True,
+        )
+        # (loaded before the directory goes: the mapping outlives the file)
+        lib = ctypes.CDLL(str(d / "spin.so"))
     lib.spin.restype = ctypes.c_double
     lib.spin.argtypes = [ctypes.c_long]
     return lib
@@ -187,6 +190,22 @@ def probe(lib: ctypes.CDLL, cpus: list[int], n: int = 1_000_000) -> tuple[list[f
     return alone, both
 
 
+def slowdown(alone: list[float], both: list[float]) -> float:
+    """The probe's largest slow-down on all CPUs at once against its time alone."""
+    return max(b / a for a, b in zip(alone, both))
+
+
+# A call is at the host's full speed when the probe after it took under this many times its
+# fastest time alone, alone and on both CPUs at once.
+FULL_SPEED = 1.1
+
+
+def at_full_speed(alone_max: float, slow: float, fast: float) -> bool:
+    """Whether a probe (its slowest time alone, its :func:`slowdown`) ran at full speed, its
+    fastest time alone being `fast`."""
+    return alone_max / fast < FULL_SPEED and slow < FULL_SPEED
+
+
 Probe = Callable[[], tuple[float, float]]
 
 
@@ -205,7 +224,7 @@ def make_probe() -> Probe | None:
 
     def run() -> tuple[float, float]:
         alone, both = probe(lib, cpus)
-        return max(alone), max(b / a for a, b in zip(alone, both))
+        return max(alone), slowdown(alone, both)
 
     return run
 
@@ -315,7 +334,7 @@ def main() -> None:
         for key in ("misc3d", "mpl_trisurf"):
             d = r[key]
             # Calls after which the probe ran at full speed, alone and on both CPUs at once.
-            full = [t for t, (a, b) in zip(d["calls_ms"], d["probe"]) if a / fast < 1.1 and b < 1.1]
+            full = [t for t, p in zip(d["calls_ms"], d["probe"]) if at_full_speed(*p, fast)]
             d["full_speed_calls"] = len(full)
             d["full_speed_median_ms"] = statistics.median(full) if full else math.nan
     info = {
@@ -360,7 +379,8 @@ def main() -> None:
             "",
             "Host speed during the calls: after each timed call an integer loop ran alone on each "
             "CPU, then on both at once (`render_spells.py`). A call counts as at full host speed "
-            f"when the loop took under 1.1× its fastest time alone ({fast:.2f} ms) and under 1.1× "
+            f"when the loop took under {FULL_SPEED}× its fastest time alone ({fast:.2f} ms) and "
+            f"under {FULL_SPEED}× "
             "that on both CPUs at once. Slower, the host was running other load on the cores "
             "under these virtual CPUs, or ran the two on one core, neither of which steal time "
             "shows.",

@@ -30,7 +30,15 @@ import misc3d
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from render_bench import gyroid_mesh, load_probe, mpl_once, probe  # noqa: E402
+from render_bench import (  # noqa: E402
+    FULL_SPEED,
+    at_full_speed,
+    gyroid_mesh,
+    load_probe,
+    mpl_once,
+    probe,
+    slowdown,
+)
 
 
 def thread_times() -> dict[str, tuple[float, float]]:
@@ -38,7 +46,8 @@ def thread_times() -> dict[str, tuple[float, float]]:
     out = {}
     for tid in os.listdir("/proc/self/task"):
         try:
-            run, wait = open(f"/proc/self/task/{tid}/schedstat").read().split()[:2]
+            with open(f"/proc/self/task/{tid}/schedstat") as fh:
+                run, wait = fh.read().split()[:2]
         except OSError:
             continue
         out[tid] = (int(run) / 1e6, int(wait) / 1e6)
@@ -91,7 +100,7 @@ def main() -> None:
                     "workers": workers,
                     "alone": alone,
                     "both": both,
-                    "ratio": max(x / y for x, y in zip(both, alone)),
+                    "ratio": slowdown(alone, both),
                 }
             )
             print(
@@ -108,11 +117,11 @@ def main() -> None:
     groups = [
         (
             "probe at full speed, alone and on both CPUs",
-            [x for x in rows if x["slow_alone"] < 1.1 and x["ratio"] < 1.1],
+            [x for x in rows if at_full_speed(max(x["alone"]), x["ratio"], fast)],
         ),
         (
             "probe slower on both CPUs at once (the two CPUs share a core)",
-            [x for x in rows if x["slow_alone"] < 1.1 and x["ratio"] >= 1.2],
+            [x for x in rows if x["slow_alone"] < FULL_SPEED and x["ratio"] >= 1.2],
         ),
         (
             "probe slower alone too (other load on the host)",
@@ -126,7 +135,7 @@ def main() -> None:
         f"{args.calls} calls after {'a matplotlib call' if args.mpl else f'{args.gap} s idle'}. "
         f"After each call an integer loop ran alone on each CPU, then on both at once; its "
         f"fastest time alone in this run ({fast:.2f} ms) is its full speed. Calls between the "
-        "groups' bounds (1.1-1.2) are left out.",
+        f"groups' bounds ({FULL_SPEED}-1.2) are left out.",
         "",
         "| after the call | calls | misc3d wall ms median | misc3d CPU ms median | "
         "probe alone / full speed | probe on both / alone |",

@@ -20,7 +20,7 @@ class Example:
     name: str
     r_code: str
     run: Callable[[], Any]
-    ref: str | None = None  # misc3d's picture in shared/reference/images/
+    ref: str | None = None  # misc3d's picture in tests/reference/images/
 
 
 def dnorm(x: np.ndarray, m: float, s: float) -> np.ndarray:

@@ -2,15 +2,14 @@
 
 Usage: ``python examples/gallery.py [OUTDIR]`` (default ``gallery``). For each example it prints
 the meshes' statistics, exports the scene (``OUTDIR/meshes/NAME.glb``), renders it with the
-software renderer (``OUTDIR/NAME.png``) and writes ``OUTDIR/index.html`` with misc3d's picture
-(from ``shared/reference/images``) beside ours. Exits with status 1 if any example fails.
+software renderer (``OUTDIR/NAME.png``) and writes ``OUTDIR/index.html`` (and ``OUTDIR/index.md`` for the documentation) with misc3d's picture
+(from ``tests/reference/images``) beside ours. Exits with status 1 if any example fails.
 """
 
 from __future__ import annotations
 
 import html
 import importlib
-import os
 import shutil
 import sys
 import time
@@ -34,8 +33,8 @@ TOPICS = [
 
 
 def _reference_images() -> Path | None:
-    env = os.environ.get("MISC3D_SHARED")
-    p = (Path(env) if env else HERE.parents[1] / "shared") / "reference" / "images"
+    """misc3d's own pictures (``tests/reference/images``, 600 x 600, drawn by misc3d 0.9-1)."""
+    p = HERE.parent / "tests" / "reference" / "images"
     return p if p.is_dir() else None
 
 
@@ -60,6 +59,7 @@ def main(argv: list[str]) -> int:
     (out / "misc3d").mkdir(exist_ok=True)
     refs = _reference_images()
     rows: list[str] = []
+    md: list[str] = []
     failures = 0
     for topic in TOPICS:
         mod = importlib.import_module(topic)
@@ -86,9 +86,16 @@ def main(argv: list[str]) -> int:
                 traceback.print_exc()
                 continue
             ref_html = "<td>(no misc3d picture)</td>"
+            ref_md = "(no picture by misc3d)"
             if refs is not None and ex.ref and (refs / ex.ref).exists():
                 shutil.copy(refs / ex.ref, out / "misc3d" / ex.ref)
                 ref_html = f'<td><img src="misc3d/{html.escape(ex.ref)}" width="300"></td>'
+                ref_md = f"![misc3d 0.9-1's picture of {ex.name}](misc3d/{ex.ref})"
+            md.append(
+                f"## {ex.name}\n\n```{{code-block}} r\n:force:\n\n{ex.r_code}\n```\n\n{stats}\n\n"
+                f"| misc3d (Python) | misc3d 0.9-1 (R) |\n|---|---|\n"
+                f"| ![{ex.name}]({ex.name}.png) | {ref_md} |\n"
+            )
             rows.append(
                 f"<tr><td><b>{html.escape(ex.name)}</b><pre>{html.escape(ex.r_code)}</pre>"
                 f"<small>{html.escape(stats)}</small></td>"
@@ -99,6 +106,12 @@ def main(argv: list[str]) -> int:
         "<h1>misc3d gallery: the seed manual's examples</h1>"
         "<table border='1' cellpadding='4'><tr><th>example</th><th>misc3d (Python)</th>"
         "<th>misc3d 0.9-1 (R)</th></tr>" + "".join(rows) + "</table>"
+    )
+    (out / "index.md").write_text(
+        "# Gallery\n\nEvery example of misc3d's manual, drawn by this package's software "
+        "renderer (left) beside the picture misc3d 0.9-1 draws in R (right). The R code is "
+        "misc3d's; each example's Python is in the repository's `examples/` folder.\n\n"
+        + "\n".join(md)
     )
     n = len(rows)
     print(f"{n} examples rendered, {failures} failed; open {out / 'index.html'}")

@@ -1,29 +1,34 @@
-"""Shared test fixtures: where the reference material lives."""
+"""Shared test fixtures and the reference material the tests carry (``tests/reference/``)."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-
-def shared_dir() -> Path:
-    """The project's ``shared/`` folder (the repository's sibling, or ``$MISC3D_SHARED``)."""
-    env = os.environ.get("MISC3D_SHARED")
-    p = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
-    if not (p / "reference").is_dir():
-        raise RuntimeError(
-            f"reference material not found at {p}; set MISC3D_SHARED to the shared/ folder"
-        )
-    return p
+#: misc3d's own outputs, copied into the repository (provenance in ``reference/README.md``).
+REFERENCE = Path(__file__).resolve().parent / "reference"
 
 
-SHARED = shared_dir()
-REFERENCE = SHARED / "reference"
+def soup_rows(name: str) -> np.ndarray:
+    """misc3d's triangle soup ``reference/meshes/NAME.gz``: one row ``x1,y1,z1,...,z3`` each.
+
+    ``name`` is the file's name without the ``.gz`` (``"a_ball_len20.csv"``) or with it.
+    """
+    path = REFERENCE / "meshes" / (name if name.endswith(".gz") else name + ".gz")
+    return np.loadtxt(path, delimiter=",", skiprows=1)
+
+
+def soup_mesh(name: str, **kw: object):  # type: ignore[no-untyped-def]
+    """misc3d's soup welded into an indexed ``Triangles3D`` (identical corners merged)."""
+    import misc3d
+
+    verts, inv = np.unique(soup_rows(name).reshape(-1, 3), axis=0, return_inverse=True)
+    return misc3d.Triangles3D(verts, inv.reshape(-1, 3).astype(np.int32), **kw)
 
 
 @pytest.fixture(scope="session")
 def reference() -> Path:
-    """``shared/reference``."""
+    """``tests/reference``."""
     return REFERENCE

@@ -2,19 +2,11 @@
 
 from __future__ import annotations
 
-import csv
-
 import numpy as np
 import pytest
 
 import misc3d
-from conftest import REFERENCE
-
-
-def _soup(path: str) -> np.ndarray:
-    rows = list(csv.reader((REFERENCE / "meshes" / path).open()))
-    start = 1 if not rows[0][0].lstrip("-").replace(".", "").replace("e", "").isdigit() else 0
-    return np.array(rows[start:], dtype=float)
+from conftest import soup_rows
 
 
 def test_surface_triangles_paraboloid_parity() -> None:
@@ -26,7 +18,7 @@ def test_surface_triangles_paraboloid_parity() -> None:
     c = s.edge_census()
     assert (c["boundary"], c["manifold"], c["inconsistent"], c["euler"]) == (116, 2465, 0, 1)
     # misc3d's own triangle soup, row for row (same order, same corners)
-    ref = _soup("f_surfaceTriangles_paraboloid.csv")
+    ref = soup_rows("f_surfaceTriangles_paraboloid.csv")
     got = np.c_[s.v1, s.v2, s.v3]
     np.testing.assert_allclose(got, ref, atol=1e-12)
     # the matrix form gives the same mesh
@@ -57,11 +49,7 @@ def test_parametric_revolution_parity() -> None:
     assert p.area() == pytest.approx(20.56983671, abs=1e-7)
     assert p.signed_volume() == pytest.approx(4.451045578, abs=1e-8)
     np.testing.assert_array_equal(p.color, [[1, 1, 1, 1]])
-    import gzip
-
-    with gzip.open(REFERENCE / "meshes" / "e_parametric3d_revolution.csv.gz", "rt") as fh:
-        rows = list(csv.reader(fh))
-    ref = np.array(rows[1:] if not rows[0][0][0].isdigit() and rows[0][0][0] != "-" else rows, float)
+    ref = soup_rows("e_parametric3d_revolution.csv.gz")
     np.testing.assert_allclose(np.c_[p.v1, p.v2, p.v3], ref, atol=1e-9)
 
 

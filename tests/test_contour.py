@@ -4,28 +4,18 @@ from __future__ import annotations
 
 import gc
 import json
-import os
 import threading
 import time
 import tracemalloc
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import misc3d
+from conftest import REFERENCE, soup_rows
 from misc3d import _misc3d as native
 
-
-def shared_dir() -> Path:
-    env = os.environ.get("MISC3D_SHARED")
-    p = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
-    if not (p / "reference").is_dir():
-        pytest.fail(f"shared data not found at {p} (set MISC3D_SHARED)")
-    return p
-
-
-REF = json.loads((shared_dir() / "reference" / "misc3d-r.json").read_text())
+REF = json.loads((REFERENCE / "misc3d-r.json").read_text())
 
 
 def ball(x, y, z):
@@ -45,7 +35,7 @@ def nmix3(x, y, z, m=0.5, s=0.5):
 
 
 def soup_vertices(name: str) -> np.ndarray:
-    a = np.loadtxt(shared_dir() / "reference" / "meshes" / name, delimiter=",", skiprows=1)
+    a = soup_rows(name)
     return np.unique(np.round(a.reshape(-1, 3), 6), axis=0)
 
 

@@ -17,28 +17,13 @@ import pytest
 from PIL import Image
 
 import misc3d
+from conftest import soup_mesh
 from misc3d import view as mview
 
 
-def _shared() -> Path:
-    env = os.environ.get("MISC3D_SHARED")
-    p = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
-    assert p.is_dir(), f"shared data not found at {p} (set MISC3D_SHARED)"
-    return p
-
-
-def _soup(name: str, **kw: object) -> misc3d.Triangles3D:
-    rows = np.loadtxt(_shared() / "reference" / "meshes" / name, delimiter=",", skiprows=1)
-    corners = rows.reshape(-1, 3)
-    verts, inv = np.unique(corners, axis=0, return_inverse=True)
-    return misc3d.Triangles3D(verts, inv.reshape(-1, 3).astype(np.int32), **kw)  # type: ignore[arg-type]
-
-
 def _teapot(**kw: object) -> misc3d.Triangles3D:
-    d = _shared() / "data"
-    v = np.loadtxt(d / "teapot_vertices.csv", delimiter=",")
-    f = np.loadtxt(d / "teapot_triangles.csv", delimiter=",").astype(np.int32)
-    return misc3d.Triangles3D(v, f, **kw)  # type: ignore[arg-type]
+    t = misc3d.datasets.teapot()
+    return misc3d.Triangles3D(t.vertices, t.faces, **kw)  # type: ignore[arg-type]
 
 
 @pytest.fixture
@@ -58,7 +43,7 @@ def _rgb(path: Path) -> np.ndarray:
 
 
 def test_viewer_lifecycle_add_screenshot_close(offscreen: None, tmp_path: Path) -> None:
-    ball = _soup("a_ball_len20.csv", color="red")
+    ball = soup_mesh("a_ball_len20.csv", color="red")
     v = misc3d.draw_scene(ball, engine="view")
     assert isinstance(v, mview.Viewer) and v.is_open()
     info = v.info()
@@ -87,7 +72,7 @@ def test_viewer_lifecycle_add_screenshot_close(offscreen: None, tmp_path: Path) 
 
 
 def test_add_true_joins_the_last_window(offscreen: None, tmp_path: Path) -> None:
-    ball = _soup("a_ball_len20.csv", color="red")
+    ball = soup_mesh("a_ball_len20.csv", color="red")
     v = mview.draw_scene_view(ball)
     try:
         w = mview.draw_scene_view(_teapot(color="green"), add=True)
@@ -109,7 +94,7 @@ def test_points_are_drawn(offscreen: None, tmp_path: Path) -> None:
 
 
 def test_crashed_viewer_is_an_exception_not_a_hang(offscreen: None) -> None:
-    v = mview.draw_scene_view(_soup("a_ball_len20.csv"))
+    v = mview.draw_scene_view(soup_mesh("a_ball_len20.csv"))
     os.kill(v.pid, signal.SIGKILL)
     time.sleep(0.2)
     t0 = time.monotonic()
@@ -124,7 +109,7 @@ def test_crashed_viewer_is_an_exception_not_a_hang(offscreen: None) -> None:
 def test_hung_viewer_times_out(
     offscreen: None, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
 ) -> None:
-    v = mview.draw_scene_view(_soup("a_ball_len20.csv"))
+    v = mview.draw_scene_view(soup_mesh("a_ball_len20.csv"))
     monkeypatch.setenv("MISC3D_VIEW_TIMEOUT", "1.5")
     os.kill(v.pid, signal.SIGSTOP)
     try:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import gzip
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -18,21 +17,15 @@ import pytest
 from PIL import Image, ImageDraw
 
 import misc3d
+from conftest import REFERENCE, soup_mesh
 from misc3d import view as mview
 
 S = 240
 BG = (128, 128, 128)
 
 
-def _shared() -> Path:
-    env = os.environ.get("MISC3D_SHARED")
-    p = Path(env) if env else Path(__file__).resolve().parents[2] / "shared"
-    assert p.is_dir(), f"shared data not found at {p} (set MISC3D_SHARED)"
-    return p
-
-
 def _misc3d_picture(name: str) -> np.ndarray:
-    ref = _shared() / "reference" / "render"
+    ref = REFERENCE / "render"
     usr = json.loads((ref / "render_reference.json").read_text())[name]["par_usr"]
     img = Image.new("RGB", (S, S), BG)
     draw = ImageDraw.Draw(img)
@@ -63,23 +56,15 @@ def _viewer_picture(scene: object, screen: object, scale: bool, tmp: Path) -> np
     return np.asarray(Image.open(p).convert("RGB"), dtype=np.int16)
 
 
-def _soup(name: str, **kw: object) -> misc3d.Triangles3D:
-    rows = np.loadtxt(_shared() / "reference" / "meshes" / name, delimiter=",", skiprows=1)
-    verts, inv = np.unique(rows.reshape(-1, 3), axis=0, return_inverse=True)
-    return misc3d.Triangles3D(verts, inv.reshape(-1, 3).astype(np.int32), **kw)  # type: ignore[arg-type]
-
-
 def _teapot() -> misc3d.Triangles3D:
-    d = _shared() / "data"
-    v = np.loadtxt(d / "teapot_vertices.csv", delimiter=",")
-    f = np.loadtxt(d / "teapot_triangles.csv", delimiter=",").astype(np.int32)
-    return misc3d.Triangles3D(v, f, color="red", color2="green")
+    t = misc3d.datasets.teapot()
+    return misc3d.Triangles3D(t.vertices, t.faces, color="red", color2="green")
 
 
 CASES = {
     "teapot_default": (_teapot, [("y", -30), ("x", 40)], False),
     "ball20_corner_red_white": (
-        lambda: _soup("c_ball_len20_corner_masked.csv", color="red", color2="white"),
+        lambda: soup_mesh("c_ball_len20_corner_masked.csv", color="red", color2="white"),
         [("x", 290), ("y", -20)],
         True,
     ),
@@ -111,7 +96,7 @@ def test_viewer_matches_misc3d_polygons(
 
 
 def _volcano() -> misc3d.Triangles3D:
-    z = 2 * np.loadtxt(_shared() / "data" / "volcano.csv", delimiter=",")
+    z = 2 * misc3d.datasets.volcano()
     nx, ny = z.shape
     x, y = np.meshgrid(10.0 * np.arange(1, nx + 1), 10.0 * np.arange(1, ny + 1), indexing="ij")
     v = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
@@ -124,7 +109,7 @@ def _volcano() -> misc3d.Triangles3D:
 
 
 def _nested() -> list[misc3d.Triangles3D]:
-    outer = _soup("d_nmix3_len40_level3_0.125.csv", color="yellow", alpha=0.35)
+    outer = soup_mesh("d_nmix3_len40_level3_0.125.csv", color="yellow", alpha=0.35)
     v = np.asarray(outer.vertices)
     c = v.mean(axis=0)
     inner = misc3d.Triangles3D(c + 0.6 * (v - c), np.asarray(outer.faces), color="red")
@@ -132,7 +117,7 @@ def _nested() -> list[misc3d.Triangles3D]:
 
 
 SOFT = {
-    "ball": lambda: _soup("a_ball_len20.csv", color="red"),
+    "ball": lambda: soup_mesh("a_ball_len20.csv", color="red"),
     "teapot": lambda: misc3d.Triangles3D(
         _teapot().vertices, _teapot().faces, color="red", color2="green"
     ),

@@ -107,6 +107,27 @@ def surface_triangles(
     Triangles3D
         ``2 (nx - 1)(ny - 1)`` triangles in misc3d's order; triangles touching a NaN height
         are dropped with a ``RuntimeWarning`` saying how many.
+
+    Examples
+    --------
+    misc3d's paraboloid (``drawScene(surfaceTriangles(...))``):
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-1, 1, 30)
+    >>> s = misc3d.surface_triangles(x, x, lambda x, y: x**2 + y**2, color2="green")
+    >>> len(s), len(s.vertices), round(s.area(), 6)
+    (1682, 900, 7.443705)
+
+    A height matrix, as for R's ``volcano``:
+
+    >>> z = 2 * misc3d.datasets.volcano()
+    >>> vtri = misc3d.surface_triangles(10 * np.arange(1, 88), 10 * np.arange(1, 62), z,
+    ...                                 color="green3")
+    >>> img = misc3d.draw_scene(vtri, screen={"x": 40, "y": -40, "z": -135}, scale=False,
+    ...                         width=200, height=200)
+    >>> img.width, img.height
+    (200, 200)
     """
     xv = as_grid_vector(x, "x")
     yv = as_grid_vector(y, "y")
@@ -191,6 +212,21 @@ def parametric3d(
         The mesh for ``engine="none"``/``draw=False``, else what the engine returns. The
         ``u``/``v`` seams are not welded (as in misc3d); triangles touching NaN are dropped
         with a ``RuntimeWarning``.
+
+    Examples
+    --------
+    A torus, whose area is ``4 pi^2 R r``:
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> R, r = 2.0, 0.5
+    >>> torus = misc3d.parametric3d(
+    ...     lambda u, v: (R + r * np.cos(v)) * np.cos(u),
+    ...     lambda u, v: (R + r * np.cos(v)) * np.sin(u),
+    ...     lambda u, v: r * np.sin(v),
+    ...     umin=0, umax=2 * np.pi, vmin=0, vmax=2 * np.pi, n=100, engine="none")
+    >>> len(torus), round(torus.area() / (4 * np.pi**2 * R * r), 3)
+    (19602, 0.999)
     """
     eng = normalize_engine(engine)
     for name, fn in (("fx", fx), ("fy", fy), ("fz", fz)):

@@ -125,34 +125,159 @@ def _n_arg(n: int) -> int:
 
 
 def heat_colors(n: int, alpha: float | None = None) -> list[str]:
-    """R's ``heat.colors(n)``: ``n`` hex colours from red through yellow to white."""
+    """R's ``heat.colors(n)``: ``n`` hex colours from red through yellow to white.
+
+    Parameters
+    ----------
+    n : int
+        How many colours (``n >= 0``).
+    alpha : float, optional
+        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
+
+    Returns
+    -------
+    list of str
+        ``n`` hex colours, exactly R's.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.heat_colors(3)
+    ['#FF0000', '#FF8000', '#FFFF00']
+    >>> misc3d.heat_colors(2, alpha=0.5)
+    ['#FF000080', '#FFFF0080']
+    """
     return list(_native.palette("heat", _n_arg(n), _alpha_arg(alpha)))
 
 
 def terrain_colors(n: int, alpha: float | None = None) -> list[str]:
-    """R's ``terrain.colors(n)``."""
+    """R's ``terrain.colors(n)``: ``n`` hex colours, green through brown to white.
+
+    Parameters
+    ----------
+    n : int
+        How many colours (``n >= 0``).
+    alpha : float, optional
+        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
+
+    Returns
+    -------
+    list of str
+        ``n`` hex colours, exactly R's.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.terrain_colors(4)
+    ['#00A600', '#E6E600', '#ECB176', '#F2F2F2']
+    """
     return list(_native.palette("terrain", _n_arg(n), _alpha_arg(alpha)))
 
 
 def topo_colors(n: int, alpha: float | None = None) -> list[str]:
-    """R's ``topo.colors(n)``."""
+    """R's ``topo.colors(n)``: ``n`` hex colours, blue through green and yellow to tan.
+
+    Parameters
+    ----------
+    n : int
+        How many colours (``n >= 0``).
+    alpha : float, optional
+        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
+
+    Returns
+    -------
+    list of str
+        ``n`` hex colours, exactly R's.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.topo_colors(4)
+    ['#4C00FF', '#00E5FF', '#00FF4D', '#FFFF00']
+    """
     return list(_native.palette("topo", _n_arg(n), _alpha_arg(alpha)))
 
 
 def rainbow(n: int, alpha: float | None = None) -> list[str]:
-    """R's ``rainbow(n)``."""
+    """R's ``rainbow(n)``: ``n`` hex colours, hues around the colour wheel, red first.
+
+    Parameters
+    ----------
+    n : int
+        How many colours (``n >= 0``).
+    alpha : float, optional
+        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
+
+    Returns
+    -------
+    list of str
+        ``n`` hex colours, exactly R's.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.rainbow(4)
+    ['#FF0000', '#80FF00', '#00FFFF', '#8000FF']
+    """
     return list(_native.palette("rainbow", _n_arg(n), _alpha_arg(alpha)))
 
 
 def cm_colors(n: int, alpha: float | None = None) -> list[str]:
-    """R's ``cm.colors(n)``: cyan to magenta."""
+    """R's ``cm.colors(n)``: ``n`` hex colours, cyan through white to magenta.
+
+    Parameters
+    ----------
+    n : int
+        How many colours (``n >= 0``).
+    alpha : float, optional
+        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
+
+    Returns
+    -------
+    list of str
+        ``n`` hex colours, exactly R's.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.cm_colors(4)
+    ['#80FFFF', '#BFFFFF', '#FFBFFF', '#FF80FF']
+    """
     return list(_native.palette("cm", _n_arg(n), _alpha_arg(alpha)))
 
 
 def gray_colors(
     n: int, start: float = 0.3, end: float = 0.9, gamma: float = 2.2, alpha: float | None = None
 ) -> list[str]:
-    """R's ``gray.colors(n, start, end, gamma)``: gamma-corrected greys."""
+    """R's ``gray.colors(n, start, end, gamma)``: gamma-corrected greys.
+
+    Parameters
+    ----------
+    n : int
+        How many colours (``n >= 0``).
+    start, end : float
+        The first and last grey level, in [0, 1] (before the gamma correction).
+    gamma : float
+        The gamma of the correction.
+    alpha : float, optional
+        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``.
+
+    Returns
+    -------
+    list of str
+        ``n`` hex colours, exactly R's.
+
+    Raises
+    ------
+    ValueError
+        If ``start`` or ``end`` lies outside [0, 1].
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.gray_colors(3)
+    ['#4D4D4D', '#AEAEAE', '#E6E6E6']
+    """
     for name, x in (("start", start), ("end", end)):
         if not 0.0 <= x <= 1.0:
             raise ValueError(f"{name}: must lie in [0, 1], got {x}")
@@ -160,7 +285,21 @@ def gray_colors(
 
 
 def color_names() -> list[str]:
-    """Every colour name misc3d knows (R's 657 and the CSS names R lacks)."""
+    """Every colour name misc3d knows (R's 657 and the CSS names R lacks).
+
+    Returns
+    -------
+    list of str
+        The names, each usable wherever a colour is accepted (R's meaning wins where CSS
+        differs: ``"green"`` is ``#00FF00``).
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> names = misc3d.color_names()
+    >>> "green3" in names and "steelblue" in names
+    True
+    """
     return list(_native.color_names())
 
 

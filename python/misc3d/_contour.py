@@ -267,6 +267,31 @@ def contour3d(
     back at once under memory pressure. Repeated contouring (a level slider, the frames of a
     4D array) then writes into memory that is already mapped instead of paying for fresh
     pages.
+
+    Examples
+    --------
+    The seed's ball: the level surface ``x^2 + y^2 + z^2 = 4``, a sphere of radius 2.
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-2, 2, 20)
+    >>> ball = misc3d.contour3d(lambda x, y, z: x**2 + y**2 + z**2, 4, x, x, x, engine="none")
+    >>> len(ball), round(ball.area(), 2)
+    (3308, 50.03)
+
+    Several levels give one mesh each, with their own colours and opacities:
+
+    >>> v = np.add.outer(np.add.outer(x**2, x**2), x**2)
+    >>> shells = misc3d.contour3d(v, [1, 2, 3], x, x, x, color=["red", "green", "blue"],
+    ...                           alpha=[0.3, 0.5, 1], engine="none")
+    >>> [len(s) > 0 for s in shells]
+    [True, True, True]
+
+    A picture with the software renderer (``engine="view"``, the default, opens a window):
+
+    >>> img = misc3d.contour3d(v, 3, x, x, x, engine="standard", width=200, height=200)
+    >>> img.to_numpy().shape
+    (200, 200, 4)
     """
     eng = normalize_engine(engine)
     lv = _levels(level)
@@ -282,7 +307,7 @@ def contour3d(
     smooths = _recycle(smooth, nlev, "smooth", _is_scalar)
     meshes: list[Triangles3D] = []
     for i, lev in enumerate(lv):
-        v, n, fc = _native.contour3d_mesh(vol, float(lev), *grids, masks[i])
+        v, n, fc = _native.contour3d_mesh(vol, float(lev), grids[0], grids[1], grids[2], masks[i])
         props = {
             "color": colors[i],
             "color2": colors2[i],
@@ -331,6 +356,18 @@ def compute_contour3d(
     -------
     ndarray of shape (3N, 3), float64
         The triangles' corners, rows in threes, wound toward decreasing values.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-2, 2, 20)
+    >>> vol = np.add.outer(np.add.outer(x**2, x**2), x**2)
+    >>> corners = misc3d.compute_contour3d(vol, level=4, x=x, y=x, z=x)
+    >>> corners.shape
+    (9924, 3)
+    >>> bool(np.allclose(np.linalg.norm(corners, axis=1), 2, atol=0.05))
+    True
     """
     if level is None:
         raise ValueError("level: required")
@@ -341,5 +378,5 @@ def compute_contour3d(
         raise ValueError(f"maxvol: expected a finite number, got {maxvol!r}")
     vol_, grids = _volume_and_grids(_check_volume(vol, "vol"), x, y, z)
     m = _masks(mask, 1, vol_.shape, grids)[0]
-    v, _, fc = _native.contour3d_mesh(vol_, float(lv[0]), *grids, m)
+    v, _, fc = _native.contour3d_mesh(vol_, float(lv[0]), grids[0], grids[1], grids[2], m)
     return np.ascontiguousarray(v[fc].reshape(-1, 3), dtype=np.float64)

@@ -143,6 +143,19 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
         Unknown ``format``, or no ``format`` and a ``path`` suffix that names none.
     OSError
         The file cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import misc3d
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> tea = misc3d.datasets.teapot()
+    >>> misc3d.export_scene(tea, d / "teapot.glb").endswith("teapot.glb")
+    True
+    >>> misc3d.export_scene(tea, d / "teapot", "OFF").endswith("teapot.off")  # misc3d's form
+    True
+    >>> sorted(p.name for p in d.iterdir())
+    ['teapot.glb', 'teapot.off']
     """
     items = scene_list(scene)
     p = os.fspath(path)

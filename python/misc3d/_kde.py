@@ -73,7 +73,7 @@ def kde3d(
         Coordinates of the data points (finite, equal lengths).
     h : float or sequence of up to 3 floats, optional
         Bandwidths (kernel standard deviations) per axis, recycled to 3. Default: misc3d's,
-        ``MASS::bandwidth.nrd(.) / 6`` per axis (see :func:`bandwidth_nrd`).
+        ``MASS::bandwidth.nrd(.) / 6`` per axis (``misc3d._kde.bandwidth_nrd``).
     n : int or sequence of up to 3 ints
         Grid points per axis (each >= 2), recycled to 3.
     lims : sequence of 2 or 6 floats, optional
@@ -95,8 +95,11 @@ def kde3d(
 
     Examples
     --------
+    >>> import misc3d
     >>> q = misc3d.datasets.quakes()
     >>> gx, gy, gz, d = misc3d.kde3d(q["long"], q["lat"], -q["depth"], n=40)
+    >>> d.shape, gx.shape
+    ((40, 40, 40), (40,))
     """
     xs, ys, zs = _data(x, "x"), _data(y, "y"), _data(z, "z")
     for arr, name in ((ys, "y"), (zs, "z")):

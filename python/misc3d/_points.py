@@ -25,6 +25,18 @@ class Points3D:
         Sprite radius in data units.
     sprites : bool
         Round sprites of ``radius`` (True) or points (False).
+
+    Examples
+    --------
+    :func:`image3d` makes them; a scene may mix points and meshes:
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-2, 2, 20)
+    >>> v = np.exp(-np.add.outer(np.add.outer(x**2, x**2), x**2))
+    >>> pts = misc3d.image3d(v, x, x, x, engine="none")
+    >>> isinstance(pts, misc3d.Points3D), pts.positions.shape[1]
+    (True, 3)
     """
 
     __slots__ = ("positions", "colors", "alphas", "radius", "sprites")

@@ -48,6 +48,18 @@ class Image:
     -----
     Pictures made by :func:`draw_scene` also remember what they show, so ``add=True`` (or
     ``add=image``) redraws the old and the new objects together with correct occlusion.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import misc3d
+    >>> img = misc3d.draw_scene(misc3d.datasets.teapot(), width=120, height=80)
+    >>> img.to_numpy().shape, img.to_numpy().dtype
+    ((80, 120, 4), dtype('uint8'))
+    >>> img.transform.shape
+    (4, 4)
+    >>> img.png_bytes()[:4]
+    b'\x89PNG'
     """
 
     __slots__ = ("_rgba", "_transform", "_picture", "_ctx", "_underlay")
@@ -337,6 +349,27 @@ def draw_scene(
     ------
     ValueError, TypeError
         For bad arguments; the message names the argument.
+
+    Examples
+    --------
+    misc3d's teapot as in its manual:
+
+    >>> import misc3d
+    >>> ttri = misc3d.datasets.teapot(color="red", color2="green")
+    >>> img = misc3d.draw_scene(ttri, screen=[("y", -30), ("x", 40)], scale=False,
+    ...                         width=300, height=300)
+    >>> img.width, img.height
+    (300, 300)
+
+    Several meshes in one scene, with perspective and depth cueing, saved to a file:
+
+    >>> import tempfile, pathlib
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "teapots.png"
+    >>> inner = misc3d.scale_triangles(ttri, 0.5).update(color="steelblue")
+    >>> img = misc3d.draw_scene([ttri.update(fill=False), inner], perspective=True, depth=0.4,
+    ...                         width=300, height=300, file=out)
+    >>> out.exists()
+    True
     """
     global _current
     from ._engines import normalize_engine
@@ -558,7 +591,7 @@ def _lighting(
     mat = resolve_material(material)
     return np.asarray(
         _native.lighting_eval(
-            kind, n, [float(x) for x in v], lt, c, c2, a, tuple(float(x) for x in mat.as_tuple())
+            kind, n, [float(x) for x in v], lt, c, c2, a, mat.as_tuple()
         )
     )
 
@@ -596,6 +629,17 @@ def phong_lighting(
         Straight RGBA in [0, 1]: ``min(LI((ambient + Id + sr Is) C + (1 - sr) Is), 1)``
         with ``Id = diffuse max(N·L, 0)``, ``Is = specular |N·H|^exponent``. (misc3d returns
         colour strings.)
+
+    Examples
+    --------
+    A face turned to the light and the viewer is lit at its brightest:
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> normals = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
+    >>> rgba = misc3d.phong_lighting(normals, (0, 0, 1), (0, 0, 1), "red", "green", 1.0)
+    >>> rgba.round(3).tolist()
+    [[1.0, 0.1, 0.1, 1.0], [0.1, 1.0, 0.1, 1.0]]
     """
     return _lighting("phong", normals, view, light, color, color2, alpha, material)
 
@@ -612,6 +656,32 @@ def persp_lighting(
     """misc3d's ``perspLighting``: ``I = (max(1 + N·L, 0) / 2) ^ (exponent · 3 / 40)``,
     colour ``I · LI · C`` (clamped to [0, 1], where misc3d raises an error).
 
-    Parameters and return value as :func:`phong_lighting`.
+    Parameters
+    ----------
+    normals : (N, 3) array_like of float
+        The triangles' normals.
+    view : (3,) array_like of float
+        The direction to the viewer.
+    light : (3,) or (4,) array_like of float
+        The direction to the light, with an optional intensity.
+    color, color2 : colour spec
+        Front and back colours (one, or one per normal).
+    alpha : float or (N,) array_like
+        Opacity in [0, 1].
+    material : str, Material or mapping
+        ``"default"``, ``"dull"``, ``"shiny"``, ``"metal"`` or the constants.
+
+    Returns
+    -------
+    (N, 4) ndarray of float64
+        Straight RGBA in [0, 1].
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import misc3d
+    >>> normals = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+    >>> misc3d.persp_lighting(normals, (0, 0, 1), (0, 0, 1), "white", None, 1.0).round(3).tolist()
+    [[1.0, 1.0, 1.0, 1.0], [0.595, 0.595, 0.595, 1.0]]
     """
     return _lighting("persp", normals, view, light, color, color2, alpha, material)

@@ -67,6 +67,17 @@ def points_tetrahedra(
     ------
     ValueError
         Mismatched lengths, non-finite coordinates, ``size`` not positive.
+
+    Examples
+    --------
+    misc3d 0.9-1's quakes example: each event a small tetrahedron.
+
+    >>> import misc3d
+    >>> q = misc3d.datasets.quakes()
+    >>> tets = misc3d.points_tetrahedra(q["long"], q["lat"], -q["depth"] / 100, size=0.1,
+    ...                                 color="red")
+    >>> len(tets), len(tets.vertices)
+    (4000, 4000)
     """
     xs, ys, zs = (np.atleast_1d(_coords(a, n)).ravel() for a, n in ((x, "x"), (y, "y"), (z, "z")))
     for arr, name in ((ys, "y"), (zs, "z")):
@@ -132,6 +143,19 @@ def lines_tetrahedra(
     misc3d moves every axis by ``delta[0]`` (its ``ifelse`` returns only the first element), so
     its lines bend whenever the deltas differ. Here each axis moves by its own ``delta``: with
     one ``delta`` for all axes the points are misc3d's, otherwise they follow the segment.
+
+    Examples
+    --------
+    Two segments, each drawn as a chain of small tetrahedra:
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.array([[0.0, 1.0], [0.0, 0.0]])
+    >>> y = np.array([[0.0, 0.0], [0.0, 1.0]])
+    >>> z = np.array([[0.0, 0.0], [0.0, 1.0]])
+    >>> lines = misc3d.lines_tetrahedra(x, y, z, delta=0.1, lwd=0.02, color="blue")
+    >>> len(lines) % 4, bool(len(lines) > 8)
+    (0, True)
     """
     xs, ys, zs = _segments(x, "x"), _segments(y, "y"), _segments(z, "z")
     for arr, name in ((ys, "y"), (zs, "z")):

@@ -29,7 +29,7 @@ __all__ = [
 class Material:
     """Phong material constants, as in misc3d's ``materials.database``.
 
-    Attributes
+    Parameters
     ----------
     ambient, diffuse, specular : float
         Reflection coefficients.
@@ -39,6 +39,14 @@ class Material:
         Mix of the specular colour between white (0) and the surface colour (1).
     name : str
         The material's name (``"custom"`` for a mapping).
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.datasets.teapot().update(material="metal").material.as_tuple()
+    (0.45, 0.45, 1.5, 25.0, 0.5)
+    >>> misc3d.Material(ambient=0.2, diffuse=0.6, specular=0.8, exponent=30.0).name
+    'default'
     """
 
     ambient: float = 0.3
@@ -150,8 +158,39 @@ class Triangles3D:
     ``None`` = none for filled meshes), ``smooth`` (int >= 0) and ``material``.
 
     Use :func:`make_triangles` to build one from misc3d's three input forms. Meshes are
-    immutable in practice: :meth:`update`, :meth:`translate`, :meth:`scale` and
-    :meth:`transform` return new meshes that share unchanged arrays.
+    immutable in practice: ``update``, ``translate``, ``scale`` and ``transform`` return new
+    meshes that share unchanged arrays.
+
+    Parameters
+    ----------
+    vertices : (V, 3) array_like of float
+        The vertex positions (finite).
+    faces : (N, 3) array_like of int
+        0-based vertex indices of each triangle, in misc3d's winding.
+    normals : (V, 3) array_like of float, optional
+        Per-vertex normals; computed from the faces when needed if omitted.
+    color, color2, col_mesh : colour spec or callable
+        A colour, ``N`` colours, or ``f(x, y, z)`` of the ``(N,)`` triangle midpoints.
+    alpha : float or (N,) array_like
+        Opacity in [0, 1].
+    fill : bool
+        ``False`` for a wire frame.
+    smooth : int
+        Shading level (0 flat, 1 vertex normals, k > 1 subdivided).
+    material : str, Material or mapping
+        ``"default"``, ``"dull"``, ``"shiny"``, ``"metal"`` or a mapping of constants.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import misc3d
+    >>> v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float)
+    >>> f = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    >>> tet = misc3d.Triangles3D(v, f, color="steelblue")
+    >>> len(tet), tet.edge_census()["boundary"]
+    (4, 0)
+    >>> round(abs(tet.signed_volume()), 6)
+    0.166667
     """
 
     __slots__ = (
@@ -504,6 +543,25 @@ def make_triangles(
     ------
     ValueError
         Shapes that fit none of the forms, mismatched lengths, non-finite vertices.
+
+    Examples
+    --------
+    Three corner arrays (misc3d's ``makeTriangles(v1, v2, v3)``): shared corners are welded.
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> v1 = np.array([[0, 0, 0], [1, 1, 0]], float)
+    >>> v2 = np.array([[1, 0, 0], [0, 1, 0]], float)
+    >>> v3 = np.array([[0, 1, 0], [1, 0, 0]], float)
+    >>> sq = misc3d.make_triangles(v1, v2, v3, color="red", color2="green")
+    >>> len(sq), len(sq.vertices), sq.area()
+    (2, 4, 1.0)
+
+    A ``(3, V)`` vertex matrix with a ``(3, N)`` 0-based index matrix (the teapot's form):
+
+    >>> t = misc3d.datasets.teapot()
+    >>> len(misc3d.make_triangles(t.vertices.T, t.faces.T))
+    3751
     """
     props: dict[str, Any] = {
         "color": color,
@@ -555,6 +613,16 @@ def update_triangles(triangles: Triangles3D, **props: Any) -> Triangles3D:
     Returns
     -------
     Triangles3D
+        A new mesh sharing the geometry of ``triangles``.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> t = misc3d.datasets.teapot()
+    >>> shiny = misc3d.update_triangles(t, material="metal", color2=misc3d.heat_colors(len(t)),
+    ...                                 smooth=2)
+    >>> shiny.material.name, shiny.smooth, shiny.color2.shape
+    ('metal', 2, (3751, 4))
     """
     return _check_tri(triangles).update(**props)
 
@@ -562,14 +630,58 @@ def update_triangles(triangles: Triangles3D, **props: Any) -> Triangles3D:
 def translate_triangles(
     triangles: Triangles3D, x: float = 0.0, y: float = 0.0, z: float = 0.0
 ) -> Triangles3D:
-    """A copy of ``triangles`` moved by ``(x, y, z)``."""
+    """A copy of ``triangles`` moved by ``(x, y, z)`` (misc3d's ``translateTriangles``).
+
+    Parameters
+    ----------
+    triangles : Triangles3D
+        The mesh to move.
+    x, y, z : float
+        The amounts added to each coordinate.
+
+    Returns
+    -------
+    Triangles3D
+        The moved mesh, with the properties of ``triangles``.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> t = misc3d.datasets.teapot()
+    >>> moved = misc3d.translate_triangles(t, 1.0, 0.0, -2.0)
+    >>> (moved.vertices - t.vertices).max(axis=0).round(12).tolist()
+    [1.0, 0.0, -2.0]
+    """
     return _check_tri(triangles).translate(x, y, z)
 
 
 def scale_triangles(
     triangles: Triangles3D, x: float = 1.0, y: float | None = None, z: float | None = None
 ) -> Triangles3D:
-    """A copy of ``triangles`` scaled by ``(x, y, z)``; ``y`` and ``z`` default to ``x``."""
+    """A copy of ``triangles`` scaled by ``(x, y, z)`` (misc3d's ``scaleTriangles``).
+
+    Parameters
+    ----------
+    triangles : Triangles3D
+        The mesh to scale (about the origin).
+    x : float
+        The factor of the x coordinates.
+    y, z : float, optional
+        The factors of the y and z coordinates; they default to ``x``.
+
+    Returns
+    -------
+    Triangles3D
+        The scaled mesh, with the properties of ``triangles``.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> t = misc3d.datasets.teapot()
+    >>> half = misc3d.scale_triangles(t, 0.5)
+    >>> round(half.area() / t.area(), 12)
+    0.25
+    """
     return _check_tri(triangles).scale(x, y, z)
 
 
@@ -577,6 +689,30 @@ def transform_triangles(triangles: Triangles3D, R: ArrayLike) -> Triangles3D:  #
     """A copy of ``triangles`` with vertices mapped by the 4×4 homogeneous matrix ``R``.
 
     Each vertex ``(x, y, z)`` becomes ``(R @ (x, y, z, 1))[:3] / w`` as in misc3d.
+
+    Parameters
+    ----------
+    triangles : Triangles3D
+        The mesh to transform.
+    R : (4, 4) array_like of float
+        The homogeneous transformation matrix.
+
+    Returns
+    -------
+    Triangles3D
+        The transformed mesh, with the properties of ``triangles``.
+
+    Examples
+    --------
+    A quarter turn about the z axis:
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> R = np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], float)
+    >>> t = misc3d.datasets.teapot()
+    >>> turned = misc3d.transform_triangles(t, R)
+    >>> np.allclose(turned.vertices[:, 0], -t.vertices[:, 1])
+    True
     """
     return _check_tri(triangles).transform(R)
 

@@ -149,7 +149,7 @@ def image3d(
         Round sprites of ``radius`` (True) or points (False).
     jitter : bool or int
         Add uniform noise of a fifth of the smallest grid step (R's ``jitter()`` amount); an int
-        is the seed (``True`` uses :data:`JITTER_SEED`), so pictures are reproducible.
+        is the seed (``True`` uses the fixed seed ``20070101``), so pictures are reproducible.
     radius : float, optional
         Sprite radius; default the smallest grid step (1 for a one-point grid).
     add : bool or scene
@@ -169,6 +169,22 @@ def image3d(
     ValueError
         For a non-3D ``v``, grids of the wrong length, ``breaks`` of the wrong length, alphas
         outside [0, 1], bad ``vlim``.
+
+    Examples
+    --------
+    The seed's example, a density shown as translucent sprites:
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-2, 2, 30)
+    >>> g = np.meshgrid(x, x, x, indexing="ij")
+    >>> v = np.exp(-0.5 * (g[0]**2 + g[1]**2 + g[2]**2))
+    >>> pts = misc3d.image3d(v, x, x, x, engine="none")
+    >>> bool(pts.positions.shape[0] > 0)
+    True
+    >>> img = misc3d.image3d(v, x, x, x, jitter=True, engine="standard", width=200, height=200)
+    >>> img.width
+    200
     """
     from ._engines import normalize_engine, render
 
@@ -326,6 +342,8 @@ def slices3d(
         the y-z planes upper right and the x-z planes upper left, clockwise the other way round.
     spacing : (dx, dy, dz) or three grids, optional
         Voxel size, so anisotropic volumes keep their proportions.
+    vol, col : optional
+        The seed manual's (misc3d 0.4-1) names of ``vol1`` and ``col1``, accepted as keywords.
     engine : {"view", "standard"}
         ``"view"``: the interactive panel (a ``Viewer``); ``"standard"``: an ``Image``.
     index : (i, j, k) or (i, j, k, t), optional
@@ -346,6 +364,21 @@ def slices3d(
     ValueError
         For arrays that are not 3D/4D, an overlay of another shape, bad limits, ``alpha``
         outside [0, 1], an unknown ``layout``, bad ``spacing`` or ``index``.
+
+    Examples
+    --------
+    The three planes of a volume, with an overlay where its values exceed 0.5 (the standard engine
+    returns the picture; ``engine="view"``, the default, opens the interactive panel):
+
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-2, 2, 40)
+    >>> g = np.meshgrid(x, x, x, indexing="ij")
+    >>> vol = g[0] + g[1] + g[2]
+    >>> blob = np.exp(-(g[0]**2 + g[1]**2 + g[2]**2))
+    >>> img = misc3d.slices3d(vol, blob, rlim2=(0.5, np.inf), engine="standard")
+    >>> img.to_numpy().ndim
+    3
     """
     from ._engines import normalize_engine
 
@@ -414,7 +447,7 @@ def slices3d(
         lim2,
         alpha,
         bool(cross),
-        opts["main"],
+        str(opts["main"]),
         bgc,
         sp,
         str(layout),

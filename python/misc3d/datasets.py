@@ -34,7 +34,7 @@ def _teapot_arrays() -> tuple[NDArray[np.float64], NDArray[np.int32]]:
 
 
 def teapot(color: str = "red", color2: str | None = None) -> Triangles3D:
-    """misc3d's Utah teapot as a :class:`Triangles3D` (1976 vertices, 3751 triangles).
+    """misc3d's Utah teapot as a :class:`~misc3d.Triangles3D` (1976 vertices, 3751 triangles).
 
     Parameters
     ----------
@@ -45,13 +45,33 @@ def teapot(color: str = "red", color2: str | None = None) -> Triangles3D:
     -------
     Triangles3D
         The open mesh (307 boundary edges, 3 components), consistently wound.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> ttri = misc3d.datasets.teapot(color="red", color2="green")
+    >>> len(ttri), len(ttri.vertices), ttri.edge_census()["boundary"]
+    (3751, 1976, 307)
     """
     v, f = _teapot_arrays()
     return Triangles3D(v, f, color=color, color2=color2)
 
 
 def volcano() -> NDArray[np.float64]:
-    """R's ``volcano`` height matrix, shape ``(87, 61)``, metres (row i = x index)."""
+    """R's ``volcano`` height matrix, shape ``(87, 61)``, metres (row i = x index).
+
+    Returns
+    -------
+    (87, 61) ndarray of float64
+        Heights in metres of Maunga Whau on a 10 m grid.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> z = misc3d.datasets.volcano()
+    >>> z.shape, float(z.max())
+    ((87, 61), 195.0)
+    """
     v = _load("volcano.csv", 0)
     if v.shape != (87, 61):
         # The CSV may carry a header row.
@@ -60,6 +80,20 @@ def volcano() -> NDArray[np.float64]:
 
 
 def quakes() -> dict[str, NDArray[np.float64]]:
-    """R's ``quakes``: a dict of 1-D arrays ``lat, long, depth, mag`` (1000 events)."""
+    """R's ``quakes``: a dict of 1-D arrays ``lat, long, depth, mag`` (1000 events).
+
+    Returns
+    -------
+    dict of str to (1000,) ndarray of float64
+        ``lat`` and ``long`` in degrees, ``depth`` in km, ``mag`` on the Richter scale: the
+        events near Fiji since 1964.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> q = misc3d.datasets.quakes()
+    >>> sorted(q), len(q["depth"])
+    (['depth', 'lat', 'long', 'mag'], 1000)
+    """
     a = _load("quakes.csv", 1)
     return {"lat": a[:, 0], "long": a[:, 1], "depth": a[:, 2], "mag": a[:, 3]}

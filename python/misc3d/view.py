@@ -175,6 +175,17 @@ class Viewer:
     ----------
     offscreen : bool, optional
         Run headless (default: ``MISC3D_VIEW=offscreen``).
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> v = misc3d.draw_scene_view(misc3d.datasets.teapot())  # a window, or headless
+    >>> v = v.add(misc3d.scale_triangles(misc3d.datasets.teapot(color="blue"), 0.5))
+    >>> import tempfile, pathlib
+    >>> shot = v.screenshot(pathlib.Path(tempfile.mkdtemp()) / "shot.png", 160, 120)
+    >>> shot.exists()
+    True
+    >>> v.close()
     """
 
     def __init__(self, offscreen: bool | None = None) -> None:
@@ -449,6 +460,17 @@ def draw_scene_view(
     Viewer or Image
         The window's handle; where no display can be opened (and ``MISC3D_VIEW`` is not
         ``offscreen``) a warning and the software renderer's ``Image`` instead.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-2, 2, 20)
+    >>> ball = misc3d.contour3d(lambda x, y, z: x**2 + y**2 + z**2, 4, x, x, x, engine="none")
+    >>> v = misc3d.draw_scene_view(ball, screen={"x": 290, "y": -20})
+    >>> v.is_open()
+    True
+    >>> v.close()
     """
     global _WARNED
     unknown = set(kwargs) - _IGNORED
@@ -540,7 +562,17 @@ def register_window(window: Any) -> None:
 
 def show() -> None:
     """Blocks until every viewer window is closed, slices3d's windows included (returns at
-    once for offscreen viewers)."""
+    once for offscreen viewers).
+
+    Examples
+    --------
+    In a script, keep the windows until the user closes them:
+
+    >>> import misc3d
+    >>> v = misc3d.draw_scene_view(misc3d.datasets.teapot())
+    >>> v.close()
+    >>> misc3d.show()  # returns once every window is closed
+    """
     for v in list(_OPEN):
         if v.offscreen:
             continue

@@ -169,6 +169,11 @@ pub fn load_view(o: &Options) -> Result<Option<View>, String> {
 
 /// Runs the viewer with command line `args` (without the program name); returns the exit code.
 pub fn run(args: Vec<String>) -> i32 {
+    if args.iter().any(|a| a == "--version" || a == "-V") {
+        // the workspace's version, as misc3d.__version__ and `python -m misc3d --version`
+        println!("misc3d-view {}", env!("CARGO_PKG_VERSION"));
+        return 0;
+    }
     if args.first().is_some_and(|a| a == "--slices") {
         return slices::run_cli(&args[1..]);
     }

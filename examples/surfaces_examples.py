@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import tempfile
+from pathlib import Path
+
 import numpy as np
 
 import misc3d
 from _common import example
+from misc3d._misc3d import png_decode  # the viewer's screenshot back into an Image
 
 
 def vtri() -> misc3d.Triangles3D:
@@ -51,6 +55,25 @@ def volcano_depth():
 def paraboloid():
     x = np.linspace(-1, 1, 30)
     return misc3d.surface_triangles(x, x, lambda x, y: x**2 + y**2, color2="green"), {}
+
+
+@example("surfaceTriangles_paraboloid_rgl",
+         "drawScene.rgl(surfaceTriangles(seq(-1, 1, len = 30), seq(-1, 1, len = 30),\n"
+         '                               function(x, y) (x^2 + y^2), color2 = "green"))\n'
+         "(the interactive viewer's picture: a screenshot, headless where there is no display)",
+         "surfaceTriangles_paraboloid.png")
+def paraboloid_rgl():
+    x = np.linspace(-1, 1, 30)
+    s = misc3d.surface_triangles(x, x, lambda x, y: x**2 + y**2, color2="green")
+    v = misc3d.draw_scene_view(s)
+    if isinstance(v, misc3d.Image):  # no display, and MISC3D_VIEW is not "offscreen"
+        return v
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            png = v.screenshot(Path(d) / "viewer.png", 600, 600).read_bytes()
+    finally:
+        v.close()
+    return misc3d.Image(png_decode(png))
 
 
 def _rou_normal(u, v):
@@ -136,4 +159,5 @@ def revolution_shiny():
 
 
 EXAMPLES = [volcano_default, volcano_screen, volcano_persp, volcano_depth, paraboloid,
+            paraboloid_rgl,
             rou_normal_grid, rou_normal_qc, rou_t_grid, rou_t_qc, revolution, revolution_shiny]

@@ -110,17 +110,21 @@ def test_off_trimesh_geometry_and_text_header(scene, tmp_path):
 
     lines = Path(path).read_text().splitlines()
     assert lines[0] == "OFF"
-    nv, nf, ne = map(int, lines[1].split())
+    assert lines[1].startswith("# misc3d: face colours")
+    nv, nf, ne = map(int, lines[2].split())
     edges = np.sort(np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]]), axis=1)
     assert (nv, nf) == (len(v), len(f))
     assert ne == len(np.unique(edges, axis=0)) != 3 * nf  # misc3d's header bug: 3 * nf
-    body = np.array([ln.split() for ln in lines[2 + nv :]], dtype=float)
-    assert body.shape == (nf, 8)
+    # plain faces (meshio and PyVista read them), the colours as '#c' comments after them
+    body = np.array([ln.split() for ln in lines[3 + nv : 3 + nv + nf]], dtype=float)
+    assert body.shape == (nf, 4)
     np.testing.assert_array_equal(body[:, 0], 3)
     np.testing.assert_array_equal(body[:, 1:4], f)
-    np.testing.assert_array_equal(body[:, 4:], c)
+    cols = np.array([ln.split()[1:] for ln in lines[3 + nv + nf :]], dtype=float)
+    assert all(ln.startswith("#c ") for ln in lines[3 + nv + nf :])
+    np.testing.assert_array_equal(cols, c)
     np.testing.assert_array_equal(
-        np.array([ln.split() for ln in lines[2 : 2 + nv]], dtype=float), v
+        np.array([ln.split() for ln in lines[3 : 3 + nv]], dtype=float), v
     )
 
 
@@ -135,8 +139,12 @@ def test_off_format_name_appends_the_extension(tmp_path):
 # -- PLY ---------------------------------------------------------------------------------------
 
 
+# The writers' checks below keep misc3d's winding (orientation="keep"); the outward default of
+# PLY, OBJ, STL and GLB is tested in test_ecosystem.py.
+
+
 def test_ply_trimesh_and_meshio(scene, tmp_path):
-    path = export_scene(scene, tmp_path / "s.ply")
+    path = export_scene(scene, tmp_path / "s.ply", orientation="keep")
     assert Path(path).read_bytes().startswith(b"ply\nformat binary_little_endian 1.0\n")
     m = trimesh.load(path, process=False)
     got = m.vertices[m.faces]
@@ -165,7 +173,7 @@ def test_ply_trimesh_and_meshio(scene, tmp_path):
 
 
 def test_stl_trimesh_and_meshio(scene, tmp_path):
-    path = export_scene(scene, tmp_path / "s.stl")
+    path = export_scene(scene, tmp_path / "s.stl", orientation="keep")
     want = triangles(scene)
     data = Path(path).read_bytes()
     assert len(data) == 84 + 50 * len(want)
@@ -186,7 +194,7 @@ def test_stl_trimesh_and_meshio(scene, tmp_path):
 
 
 def test_obj_trimesh_materials_and_meshio_geometry(scene, tmp_path):
-    path = export_scene(scene, tmp_path / "s.obj")
+    path = export_scene(scene, tmp_path / "s.obj", orientation="keep")
     assert (tmp_path / "s.mtl").exists()
     sc = trimesh.load(path, process=False)
     assert isinstance(sc, trimesh.Scene)
@@ -233,7 +241,7 @@ def _accessor(gl: pygltflib.GLTF2, blob: bytes, i: int) -> np.ndarray:
 
 
 def test_glb_pygltflib_colours_alpha_and_geometry(scene, tmp_path):
-    path = export_scene(scene, tmp_path / "s.glb")
+    path = export_scene(scene, tmp_path / "s.glb", orientation="keep")
     gl = pygltflib.GLTF2().load(path)
     blob = gl.binary_blob()
     assert gl.asset.version == "2.0"
@@ -273,7 +281,7 @@ def test_glb_pygltflib_colours_alpha_and_geometry(scene, tmp_path):
 
 
 def test_glb_trimesh_scene_geometry(scene, tmp_path):
-    path = export_scene(scene, tmp_path / "s.glb")
+    path = export_scene(scene, tmp_path / "s.glb", orientation="keep")
     sc = trimesh.load(path, process=False)
     assert len(sc.geometry) == 3
     # The root node turns z-up into y-up: (x, y, z) -> (x, z, -y).
@@ -481,9 +489,9 @@ def test_method_pathlike_and_return_value(tmp_path):
 def test_empty_and_nested_scenes(tmp_path):
     t = tetra_scene()
     out = export_scene([[t], [t]], tmp_path / "n.off")
-    assert Path(out).read_text().splitlines()[1] == f"{2 * len(t.vertices)} {2 * len(t)} {2 * 18}"
+    assert Path(out).read_text().splitlines()[2] == f"{2 * len(t.vertices)} {2 * len(t)} {2 * 18}"
     empty = Triangles3D(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int32))
-    gl = pygltflib.GLTF2().load(export_scene([empty, t], tmp_path / "e.glb"))
+    gl = pygltflib.GLTF2().load(export_scene([empty, t], tmp_path / "e.glb", orientation="keep"))
     assert len(gl.meshes) == 1
 
 

@@ -127,7 +127,7 @@ def test_bad_input_names_the_argument() -> None:
         tet().update(color=["red", "blue"])
     with pytest.raises(ValueError, match="smooth"):
         tet().update(smooth=-1)
-    with pytest.raises(TypeError, match="update: unknown properties"):
+    with pytest.raises(TypeError, match=r"Triangles3D.update\(\) got an unexpected keyword argument .colour.; did you mean .color.\?"):
         tet().update(colour="red")
     with pytest.raises(ValueError, match="matrix: expected a 4x4"):
         tet().transform(np.eye(3))

@@ -6,6 +6,8 @@ its 2007 manual are aliases (the table ``ALIASES`` below is the one place they a
 
 from __future__ import annotations
 
+import inspect as _inspect
+
 from . import (
     _cpu,  # noqa: F401 - first: refuses a CPU the native code cannot run on
     datasets,
@@ -21,6 +23,8 @@ from ._colors import (
     topo_colors,
 )
 from ._contour import compute_contour3d, contour3d
+from ._convert import read_mesh
+from ._engines import strict_keywords as _strict_keywords
 from ._export import export_scene
 from ._kde import kde3d
 from ._misc3d import __version__
@@ -37,7 +41,19 @@ from ._triangles import (
     update_triangles,
 )
 from ._volume import image3d, slices3d
-from .view import Viewer, draw_scene_view, show
+from .view import SoftwareViewer, Viewer, draw_scene_view, show
+
+# Unknown keywords raise a TypeError naming the function and the nearest valid name (the
+# functions with **kwargs check theirs themselves).
+for _fn in (
+    cm_colors, compute_contour3d, draw_scene, draw_scene_view, export_scene, gray_colors,
+    heat_colors, image3d, kde3d, lines_tetrahedra, make_triangles, persp_lighting,
+    phong_lighting, points_tetrahedra, rainbow, read_mesh, scale_triangles, slices3d,
+    surface_triangles, terrain_colors, topo_colors, transform_triangles, translate_triangles,
+):  # fmt: skip
+    if not any(p.kind == p.VAR_KEYWORD for p in _inspect.signature(_fn).parameters.values()):
+        globals()[_fn.__name__] = _strict_keywords(_fn)
+del _fn, _inspect
 
 #: misc3d's own names (camelCase) and the seed manual's spellings -> canonical names.
 ALIASES: dict[str, str] = {
@@ -76,6 +92,7 @@ __all__ = [
     "Image",
     "Material",
     "Points3D",
+    "SoftwareViewer",
     "Triangles3D",
     "Viewer",
     "cm_colors",
@@ -97,6 +114,7 @@ __all__ = [
     "phong_lighting",
     "points_tetrahedra",
     "rainbow",
+    "read_mesh",
     "scale_triangles",
     "show",
     "slices3d",

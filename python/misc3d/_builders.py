@@ -4,14 +4,19 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
-from ._engines import normalize_engine, render
+from ._colors import ColorArg
+from ._engines import check_render_args, normalize_engine, render, user_stacklevel
 from ._triangles import MaterialSpec, Triangles3D
+
+if TYPE_CHECKING:
+    from ._render import Image
+    from .view import Viewer
 
 __all__ = ["surface_triangles", "parametric3d", "eval_callable", "as_grid_vector"]
 
@@ -74,7 +79,7 @@ def _grid_triangles(
             f"{who}: dropped {dropped} of {2 * (nx - 1) * (ny - 1)} triangles that touch "
             "NaN or infinite values",
             RuntimeWarning,
-            stacklevel=3,
+            stacklevel=user_stacklevel(),
         )
     return Triangles3D(verts, faces, **props)
 
@@ -82,12 +87,12 @@ def _grid_triangles(
 def surface_triangles(
     x: ArrayLike,
     y: ArrayLike,
-    f: ArrayLike | Callable[..., Any],
-    color: Any = "red",
-    color2: Any = None,
+    f: ArrayLike | Callable[..., ArrayLike],
+    color: ColorArg = "red",
+    color2: ColorArg | None = None,
     alpha: float | ArrayLike = 1.0,
     fill: bool = True,
-    col_mesh: Any = None,
+    col_mesh: ColorArg | None = None,
     smooth: int = 0,
     material: MaterialSpec = "default",
 ) -> Triangles3D:
@@ -139,10 +144,11 @@ def _param_vector(
     return np.linspace(float(lo), float(hi), int(n))
 
 
+@overload
 def parametric3d(
-    fx: Callable[..., Any],
-    fy: Callable[..., Any],
-    fz: Callable[..., Any],
+    fx: Callable[..., ArrayLike],
+    fy: Callable[..., ArrayLike],
+    fz: Callable[..., ArrayLike],
     u: ArrayLike | None = None,
     v: ArrayLike | None = None,
     umin: float | None = None,
@@ -150,18 +156,150 @@ def parametric3d(
     vmin: float | None = None,
     vmax: float | None = None,
     n: int = 100,
-    color: Any = "white",
-    color2: Any = None,
+    color: ColorArg = "white",
+    color2: ColorArg | None = None,
     alpha: float | ArrayLike = 1.0,
     fill: bool = True,
-    col_mesh: Any = None,
+    col_mesh: ColorArg | None = None,
     smooth: int = 0,
     material: MaterialSpec = "default",
-    add: Any = False,
+    add: bool | Image | Viewer = False,
+    *,
+    draw: bool = True,
+    engine: Literal["none"],
+    **render_args: Any,
+) -> Triangles3D: ...
+
+
+@overload
+def parametric3d(
+    fx: Callable[..., ArrayLike],
+    fy: Callable[..., ArrayLike],
+    fz: Callable[..., ArrayLike],
+    u: ArrayLike | None = None,
+    v: ArrayLike | None = None,
+    umin: float | None = None,
+    umax: float | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    n: int = 100,
+    color: ColorArg = "white",
+    color2: ColorArg | None = None,
+    alpha: float | ArrayLike = 1.0,
+    fill: bool = True,
+    col_mesh: ColorArg | None = None,
+    smooth: int = 0,
+    material: MaterialSpec = "default",
+    add: bool | Image | Viewer = False,
+    *,
+    draw: Literal[False],
+    engine: str = ...,
+    **render_args: Any,
+) -> Triangles3D: ...
+
+
+@overload
+def parametric3d(
+    fx: Callable[..., ArrayLike],
+    fy: Callable[..., ArrayLike],
+    fz: Callable[..., ArrayLike],
+    u: ArrayLike | None = None,
+    v: ArrayLike | None = None,
+    umin: float | None = None,
+    umax: float | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    n: int = 100,
+    color: ColorArg = "white",
+    color2: ColorArg | None = None,
+    alpha: float | ArrayLike = 1.0,
+    fill: bool = True,
+    col_mesh: ColorArg | None = None,
+    smooth: int = 0,
+    material: MaterialSpec = "default",
+    add: bool | Image | Viewer = False,
+    *,
+    draw: Literal[True] = True,
+    engine: Literal["standard", "grid"],
+    **render_args: Any,
+) -> Image: ...
+
+
+@overload
+def parametric3d(
+    fx: Callable[..., ArrayLike],
+    fy: Callable[..., ArrayLike],
+    fz: Callable[..., ArrayLike],
+    u: ArrayLike | None = None,
+    v: ArrayLike | None = None,
+    umin: float | None = None,
+    umax: float | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    n: int = 100,
+    color: ColorArg = "white",
+    color2: ColorArg | None = None,
+    alpha: float | ArrayLike = 1.0,
+    fill: bool = True,
+    col_mesh: ColorArg | None = None,
+    smooth: int = 0,
+    material: MaterialSpec = "default",
+    add: bool | Image | Viewer = False,
+    draw: Literal[True] = True,
+    engine: Literal["view", "rgl"] = "view",
+    **render_args: Any,
+) -> Viewer: ...
+
+
+@overload
+def parametric3d(
+    fx: Callable[..., ArrayLike],
+    fy: Callable[..., ArrayLike],
+    fz: Callable[..., ArrayLike],
+    u: ArrayLike | None = None,
+    v: ArrayLike | None = None,
+    umin: float | None = None,
+    umax: float | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    n: int = 100,
+    color: ColorArg = "white",
+    color2: ColorArg | None = None,
+    alpha: float | ArrayLike = 1.0,
+    fill: bool = True,
+    col_mesh: ColorArg | None = None,
+    smooth: int = 0,
+    material: MaterialSpec = "default",
+    add: bool | Image | Viewer = False,
     draw: bool = True,
     engine: str = "view",
     **render_args: Any,
-) -> Any:
+) -> Triangles3D | Image | Viewer: ...
+
+
+def parametric3d(
+    fx: Callable[..., ArrayLike],
+    fy: Callable[..., ArrayLike],
+    fz: Callable[..., ArrayLike],
+    u: ArrayLike | None = None,
+    v: ArrayLike | None = None,
+    umin: float | None = None,
+    umax: float | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+    n: int = 100,
+    color: ColorArg = "white",
+    color2: ColorArg | None = None,
+    alpha: float | ArrayLike = 1.0,
+    fill: bool = True,
+    col_mesh: ColorArg | None = None,
+    smooth: int = 0,
+    material: MaterialSpec = "default",
+    add: bool | Image | Viewer = False,
+    draw: bool = True,
+    engine: str = "view",
+    **render_args: Any,
+) -> Triangles3D | Image | Viewer:
     """Draw (or build) the two-parameter surface ``(fx(u, v), fy(u, v), fz(u, v))``.
 
     Parameters
@@ -193,6 +331,7 @@ def parametric3d(
         with a ``RuntimeWarning``.
     """
     eng = normalize_engine(engine)
+    check_render_args(parametric3d, render_args, engine)
     for name, fn in (("fx", fx), ("fy", fy), ("fz", fz)):
         if not callable(fn):
             raise TypeError(f"{name}: expected a vectorised function of (u, v)")
@@ -207,4 +346,4 @@ def parametric3d(
     tri = _grid_triangles(xs, ys, zs, "parametric3d", props)
     if not draw or eng == "none":
         return tri
-    return render(tri, eng, add, **render_args)
+    return render(tri, eng, add, **render_args)  # type: ignore[return-value]

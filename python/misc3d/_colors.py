@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, Union
 
 import numpy as np
@@ -11,6 +11,8 @@ from numpy.typing import NDArray
 from . import _misc3d as _native
 
 __all__ = [
+    "ColorArg",
+    "ColorFunction",
     "ColorSpec",
     "to_rgba",
     "resolve_colors",
@@ -24,6 +26,15 @@ __all__ = [
 ]
 
 ColorSpec = Union[str, Sequence[float], Sequence[Any], NDArray[Any]]
+
+#: A colour function ``f(x, y, z)`` of the triangle midpoints returning one colour or one per
+#: triangle; a matplotlib ``Colormap`` (also callable) or one of the palette functions.
+ColorFunction = Callable[..., Any]
+
+#: What a mesh's ``color``, ``color2`` and ``col_mesh`` take: a colour, a sequence of colours,
+#: a colour function or a colour map (a matplotlib ``Colormap`` or its name, or a palette
+#: function such as :func:`heat_colors`).
+ColorArg = Union[ColorSpec, ColorFunction]
 
 
 def _from_array(arr: NDArray[Any], arg: str) -> NDArray[np.float64]:
@@ -93,7 +104,20 @@ def resolve_colors(
     midpoints: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
     """Resolves a colour spec for a mesh of ``n`` triangles into a ``(1, 4)`` or ``(n, 4)``
-    array; a callable is evaluated at the ``(n, 3)`` triangle midpoints."""
+    array.
+
+    A callable is evaluated at the triangle midpoints, ``spec(x, y, z)`` with three ``(n,)``
+    arrays, and returns one colour or ``n``. A colour map (a matplotlib ``Colormap`` or its
+    name, or a palette function such as :func:`heat_colors`) colours each triangle by the
+    ``z`` of its midpoint, normalised over the mesh's range (as matplotlib's ``plot_surface``
+    does with ``cmap``)."""
+    from ._interop import colormap, colormap_colors
+
+    cmap = colormap(spec)
+    if cmap is not None:
+        if midpoints is None:
+            raise ValueError(f"{arg}: a colour map needs the triangle midpoints")
+        return colormap_colors(cmap, midpoints[:, 2])
     if callable(spec) and not isinstance(spec, str):
         if midpoints is None:
             raise ValueError(f"{arg}: a colour function needs the triangle midpoints")

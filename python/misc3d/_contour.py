@@ -10,14 +10,29 @@ arguments.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
-from ._engines import normalize_engine, render
-from ._triangles import Material, Triangles3D
+from ._colors import ColorArg
+from ._engines import check_render_args, normalize_engine, render
+from ._interop import colormap, colormap_colors, from_dataarray, is_dataarray, split_masked
+from ._triangles import Material, MaterialSpec, Triangles3D
+
+if TYPE_CHECKING:
+    from ._render import Image
+    from .view import Viewer
+
+#: ``level``: one number or several.
+LevelSpec = Union[float, Sequence[float], NDArray[Any]]
+
+#: ``f``: a 3-D array (numpy, masked, xarray) or a vectorised function of ``x, y, z``.
+VolumeSpec = Union[ArrayLike, Callable[..., ArrayLike]]
+
+#: ``mask``: booleans of the volume's shape, a function of ``x, y, z``, or one per level.
+MaskSpec = Union[ArrayLike, Callable[..., ArrayLike], Sequence[Any], None]
 
 __all__ = ["contour3d", "compute_contour3d"]
 
@@ -81,6 +96,30 @@ def _check_volume(vol: Any, arg: str = "f") -> NDArray[Any]:
 
 def _volume_and_grids(
     f: Any, x: ArrayLike | None, y: ArrayLike | None, z: ArrayLike | None
+) -> tuple[NDArray[Any], list[NDArray[np.float64]]]:
+    vol, grids, _ = _volume_grids_mask(f, x, y, z)
+    return vol, grids
+
+
+def _volume_grids_mask(
+    f: Any, x: ArrayLike | None, y: ArrayLike | None, z: ArrayLike | None, arg: str = "f"
+) -> tuple[NDArray[Any], list[NDArray[np.float64]], NDArray[np.bool_] | None]:
+    """The volume, its grids and the validity mask of a ``numpy.ma.MaskedArray`` volume
+    (``True`` where not masked; ``None`` for other volumes). An ``xarray.DataArray`` gives its
+    coordinates as the grids not given."""
+    if is_dataarray(f):
+        f, x, y, z = from_dataarray(f, x, y, z, arg)
+    if not callable(f):
+        data, valid = split_masked(f)
+        vol = _check_volume(data, arg)
+        grids = [_grid(g, n, name) for g, n, name in zip((x, y, z), vol.shape, _AXES)]
+        return vol, grids, valid
+    vol, grids = _function_volume(f, x, y, z)
+    return vol, grids, None
+
+
+def _function_volume(
+    f: Callable[..., Any], x: ArrayLike | None, y: ArrayLike | None, z: ArrayLike | None
 ) -> tuple[NDArray[Any], list[NDArray[np.float64]]]:
     if callable(f):
         if x is None or y is None or z is None:
@@ -176,6 +215,12 @@ def _levels(level: Any) -> NDArray[np.float64]:
     if level is None:
         raise ValueError("level: required (one number or several)")
     try:
+        kind = np.asarray(level).dtype.kind
+    except (TypeError, ValueError):
+        kind = "O"
+    if isinstance(level, (str, bytes)) or kind in "USOb":
+        raise TypeError(f"level: expected a number or a sequence of numbers, got {level!r}")
+    try:
         lv = np.atleast_1d(np.asarray(level, dtype=np.float64)).ravel()
     except (TypeError, ValueError):
         raise TypeError(f"level: expected numbers, got {level!r}") from None
@@ -186,26 +231,144 @@ def _levels(level: Any) -> NDArray[np.float64]:
     return lv
 
 
+@overload
 def contour3d(
-    f: Any,
-    level: Any,
+    f: VolumeSpec,
+    level: LevelSpec,
     x: ArrayLike | None = None,
     y: ArrayLike | None = None,
     z: ArrayLike | None = None,
-    mask: Any = None,
-    color: Any = "white",
-    color2: Any = None,
-    alpha: Any = 1,
-    fill: Any = True,
-    col_mesh: Any = None,
-    material: Any = "default",
-    smooth: Any = 0,
-    add: Any = False,
+    mask: MaskSpec = None,
+    color: ColorArg | Sequence[ColorArg] = "white",
+    color2: ColorArg | Sequence[ColorArg] | None = None,
+    alpha: float | Sequence[float] = 1,
+    fill: bool | Sequence[bool] = True,
+    col_mesh: ColorArg | Sequence[ColorArg] | None = None,
+    material: MaterialSpec | Sequence[MaterialSpec] = "default",
+    smooth: int | Sequence[int] = 0,
+    add: bool | Image | Viewer = False,
+    *,
+    draw: bool = True,
+    engine: Literal["none"],
+    separate: bool = False,
+    **render_args: Any,
+) -> Triangles3D | list[Triangles3D]: ...
+
+
+@overload
+def contour3d(
+    f: VolumeSpec,
+    level: LevelSpec,
+    x: ArrayLike | None = None,
+    y: ArrayLike | None = None,
+    z: ArrayLike | None = None,
+    mask: MaskSpec = None,
+    color: ColorArg | Sequence[ColorArg] = "white",
+    color2: ColorArg | Sequence[ColorArg] | None = None,
+    alpha: float | Sequence[float] = 1,
+    fill: bool | Sequence[bool] = True,
+    col_mesh: ColorArg | Sequence[ColorArg] | None = None,
+    material: MaterialSpec | Sequence[MaterialSpec] = "default",
+    smooth: int | Sequence[int] = 0,
+    add: bool | Image | Viewer = False,
+    *,
+    draw: Literal[False],
+    engine: str = ...,
+    separate: bool = False,
+    **render_args: Any,
+) -> Triangles3D | list[Triangles3D]: ...
+
+
+@overload
+def contour3d(
+    f: VolumeSpec,
+    level: LevelSpec,
+    x: ArrayLike | None = None,
+    y: ArrayLike | None = None,
+    z: ArrayLike | None = None,
+    mask: MaskSpec = None,
+    color: ColorArg | Sequence[ColorArg] = "white",
+    color2: ColorArg | Sequence[ColorArg] | None = None,
+    alpha: float | Sequence[float] = 1,
+    fill: bool | Sequence[bool] = True,
+    col_mesh: ColorArg | Sequence[ColorArg] | None = None,
+    material: MaterialSpec | Sequence[MaterialSpec] = "default",
+    smooth: int | Sequence[int] = 0,
+    add: bool | Image | Viewer = False,
+    *,
+    draw: Literal[True] = True,
+    engine: Literal["standard", "grid"],
+    separate: bool = False,
+    **render_args: Any,
+) -> Image: ...
+
+
+@overload
+def contour3d(
+    f: VolumeSpec,
+    level: LevelSpec,
+    x: ArrayLike | None = None,
+    y: ArrayLike | None = None,
+    z: ArrayLike | None = None,
+    mask: MaskSpec = None,
+    color: ColorArg | Sequence[ColorArg] = "white",
+    color2: ColorArg | Sequence[ColorArg] | None = None,
+    alpha: float | Sequence[float] = 1,
+    fill: bool | Sequence[bool] = True,
+    col_mesh: ColorArg | Sequence[ColorArg] | None = None,
+    material: MaterialSpec | Sequence[MaterialSpec] = "default",
+    smooth: int | Sequence[int] = 0,
+    add: bool | Image | Viewer = False,
+    draw: Literal[True] = True,
+    engine: Literal["view", "rgl"] = "view",
+    separate: bool = False,
+    **render_args: Any,
+) -> Viewer: ...
+
+
+@overload
+def contour3d(
+    f: VolumeSpec,
+    level: LevelSpec,
+    x: ArrayLike | None = None,
+    y: ArrayLike | None = None,
+    z: ArrayLike | None = None,
+    mask: MaskSpec = None,
+    color: ColorArg | Sequence[ColorArg] = "white",
+    color2: ColorArg | Sequence[ColorArg] | None = None,
+    alpha: float | Sequence[float] = 1,
+    fill: bool | Sequence[bool] = True,
+    col_mesh: ColorArg | Sequence[ColorArg] | None = None,
+    material: MaterialSpec | Sequence[MaterialSpec] = "default",
+    smooth: int | Sequence[int] = 0,
+    add: bool | Image | Viewer = False,
     draw: bool = True,
     engine: str = "view",
     separate: bool = False,
     **render_args: Any,
-) -> Any:
+) -> Triangles3D | list[Triangles3D] | Image | Viewer: ...
+
+
+def contour3d(
+    f: VolumeSpec,
+    level: LevelSpec,
+    x: ArrayLike | None = None,
+    y: ArrayLike | None = None,
+    z: ArrayLike | None = None,
+    mask: MaskSpec = None,
+    color: ColorArg | Sequence[ColorArg] = "white",
+    color2: ColorArg | Sequence[ColorArg] | None = None,
+    alpha: float | Sequence[float] = 1,
+    fill: bool | Sequence[bool] = True,
+    col_mesh: ColorArg | Sequence[ColorArg] | None = None,
+    material: MaterialSpec | Sequence[MaterialSpec] = "default",
+    smooth: int | Sequence[int] = 0,
+    add: bool | Image | Viewer = False,
+    draw: bool = True,
+    engine: str = "view",
+    separate: bool = False,
+    **render_args: Any,
+) -> Triangles3D | list[Triangles3D] | Image | Viewer:
     """Isosurfaces of a function or 3D array (marching cubes 33), as in misc3d.
 
     Parameters
@@ -214,9 +377,13 @@ def contour3d(
         The volume (any real dtype: float32/64, integers, bool; C or Fortran order, any
         strides, numpy memmaps; read in place without a copy), axis 0 along ``x``. Or a
         vectorised function ``f(x, y, z)``, called once with the three ``(nx, ny, nz)`` arrays
-        of ``np.meshgrid(x, y, z, indexing="ij")``.
+        of ``np.meshgrid(x, y, z, indexing="ij")``. A ``numpy.ma.MaskedArray`` contours
+        only the cells whose eight corners are unmasked (its mask combines with ``mask``). An
+        ``xarray.DataArray`` gives its coordinates as ``x``, ``y`` and ``z`` (in the order of
+        its dimensions; a decreasing coordinate is flipped) unless they are given.
     level : float or sequence of float
-        The levels. A level outside the data's range gives a mesh with no triangles.
+        The levels (numbers; strings are refused). A level outside the data's range gives a
+        mesh with no triangles.
     x, y, z : array_like, optional
         Strictly increasing grids (uneven spacing allowed), ``0..n-1`` by default (misc3d's
         default is ``1..n``). Required with a function ``f``.
@@ -226,7 +393,12 @@ def contour3d(
     color, color2, alpha, fill, col_mesh, material, smooth
         Properties of the meshes (see :class:`Triangles3D`), each recycled over the levels, so
         every level gets its own (misc3d used the first material and smooth for all).
-        Colours may be functions of the triangle midpoints ``color(x, y, z)``.
+        Colours may be functions of the triangle midpoints ``color(x, y, z)`` (three ``(N,)``
+        arrays; one colour or ``N`` back). A colour map (a matplotlib ``Colormap`` such as
+        ``plt.cm.viridis``, its name ``"viridis"``, or a palette function such as
+        :func:`heat_colors`) as ``color`` colours each level by its value over several levels
+        (lowest to highest, as matplotlib's ``contour`` does), and the triangles of a single
+        level by the ``z`` of their midpoints.
     add : bool or Image
         Passed to the engine (draw over the current picture or into the open viewer).
     draw : bool
@@ -236,7 +408,9 @@ def contour3d(
     separate : bool
         Split each level into its connected components; returns one flat list of meshes.
     **render_args
-        Passed to the engine (e.g. :func:`draw_scene` arguments).
+        Passed to the engine: :func:`draw_scene`'s arguments (and ``bbox`` for the viewer).
+        An unknown keyword raises a ``TypeError`` that suggests the nearest valid name, also
+        with ``engine="none"``.
 
     Returns
     -------
@@ -269,10 +443,17 @@ def contour3d(
     pages.
     """
     eng = normalize_engine(engine)
+    check_render_args(contour3d, render_args, engine)
     lv = _levels(level)
-    vol, grids = _volume_and_grids(f, x, y, z)
+    vol, grids, valid = _volume_grids_mask(f, x, y, z)
     nlev = len(lv)
     masks = _masks(mask, nlev, vol.shape, grids)
+    if valid is not None:
+        masks = [valid if m is None else (m & valid) for m in masks]
+    cmap = colormap(color)
+    if cmap is not None and nlev > 1:
+        # a colour map over several levels colours each level by its value
+        color = list(colormap_colors(cmap, lv))
     colors = _recycle(color, nlev, "color", _is_single_color)
     colors2 = _recycle(color2, nlev, "color2", _is_single_color)
     cmesh = _recycle(col_mesh, nlev, "col_mesh", _is_single_color)
@@ -296,20 +477,20 @@ def contour3d(
             meshes.extend(_fast_mesh(a, b, c, props) for a, b, c in _split_components(v, n, fc))
         else:
             meshes.append(_fast_mesh(v, n, fc, props))
-    scene: Any = meshes[0] if (nlev == 1 and not separate) else meshes
+    scene: Triangles3D | list[Triangles3D] = meshes[0] if (nlev == 1 and not separate) else meshes
     if not draw or eng == "none":
         return scene
-    return render(scene, engine, add, **render_args)
+    return render(scene, engine, add, **render_args)  # type: ignore[return-value]
 
 
 def compute_contour3d(
-    vol: Any,
+    vol: ArrayLike,
     maxvol: float | None = None,
     level: float | None = None,
     x: ArrayLike | None = None,
     y: ArrayLike | None = None,
     z: ArrayLike | None = None,
-    mask: Any = None,
+    mask: MaskSpec = None,
 ) -> NDArray[np.float64]:
     """The raw triangles of one level of a 3D array (misc3d's ``computeContour3d``).
 
@@ -339,7 +520,11 @@ def compute_contour3d(
         raise ValueError(f"level: compute_contour3d takes one level, got {len(lv)}")
     if maxvol is not None and not np.isfinite(float(maxvol)):
         raise ValueError(f"maxvol: expected a finite number, got {maxvol!r}")
-    vol_, grids = _volume_and_grids(_check_volume(vol, "vol"), x, y, z)
+    if callable(vol):
+        raise TypeError("vol: expected a 3D array (compute_contour3d takes no function)")
+    vol_, grids, valid = _volume_grids_mask(vol, x, y, z, "vol")
     m = _masks(mask, 1, vol_.shape, grids)[0]
+    if valid is not None:
+        m = valid if m is None else (m & valid)
     v, _, fc = _native.contour3d_mesh(vol_, float(lv[0]), *grids, m)
     return np.ascontiguousarray(v[fc].reshape(-1, 3), dtype=np.float64)

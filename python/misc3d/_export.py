@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import _misc3d as _native
+from ._convert import ORIENTATIONS, orient
 from ._points import Points3D
 from ._triangles import Triangles3D, scene_list
+
+if TYPE_CHECKING:
+    from ._render import SceneSpec
 
 __all__ = ["export_scene", "FORMATS"]
 
@@ -85,7 +89,26 @@ def _resolve(path: str, format: str | None) -> tuple[str, str]:
     )
 
 
-def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = None) -> str:
+#: Each format's default ``orientation``: misc3d's three keep misc3d's winding (their files
+#: match R's); the others are read by tools that expect outward normals (3D printing, glTF
+#: viewers that cull back faces, trimesh, MeshLab).
+DEFAULT_ORIENTATION: dict[str, str] = {
+    "off": "keep",
+    "idtf": "keep",
+    "asy": "keep",
+    "ply": "outward",
+    "obj": "outward",
+    "stl": "outward",
+    "glb": "outward",
+}
+
+
+def export_scene(
+    scene: SceneSpec,
+    path: str | os.PathLike[str],
+    format: str | None = None,
+    orientation: str | None = None,
+) -> str:
     """Write a scene of triangle meshes to a file (misc3d's ``exportScene``, and more formats).
 
     Parameters
@@ -98,6 +121,14 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
         ``"OFF"``, ``"IDTF"``, ``"ASY"`` (misc3d's three), or ``"PLY"``, ``"OBJ"``, ``"STL"``,
         ``"GLB"`` (any case). The extension is appended to ``path`` as misc3d does, unless
         ``path`` already ends with it.
+    orientation : {"keep", "outward", "inward"}, optional
+        The winding written. ``"keep"`` writes misc3d's (an isosurface's triangles face
+        decreasing values, so a ball encloses a negative signed volume, as in R);
+        ``"outward"`` turns each mesh whose signed volume about its centroid is negative
+        over, so closed meshes enclose a positive volume (what STL for 3D printing, glTF and
+        trimesh expect). Default: ``"keep"`` for OFF, IDTF and ASY (misc3d's formats, as R
+        writes them), ``"outward"`` for PLY, OBJ, STL and GLB. Normals (STL's facet normals
+        included) always agree with the winding written.
 
     Returns
     -------
@@ -107,8 +138,10 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
 
     Notes
     -----
-    What each format holds (colours carry each triangle's ``color`` with its alpha multiplied
-    by ``alpha``; ``color2``, ``fill`` and ``col_mesh`` are not exported):
+    What each format holds (colours carry each triangle's colour on the side the file's
+    winding faces, with its alpha multiplied by ``alpha``: a mesh turned over by
+    ``orientation="outward"`` exports its ``color2``, the colour its outside shows in the
+    picture; ``fill`` and ``col_mesh`` are not exported):
 
     - ``.off``: all meshes merged; header ``vertices faces edges`` with the true edge count
       (misc3d writes ``3 × faces``); per-face ``r g b a`` floats after the indices.
@@ -149,10 +182,13 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
     if not isinstance(p, str):
         raise TypeError(f"path: expected a str or os.PathLike of str, got {type(p).__name__}")
     p, name = _resolve(p, format)
+    orient_to = DEFAULT_ORIENTATION[name] if orientation is None else orientation
+    if orient_to not in ORIENTATIONS:
+        raise ValueError(f"orientation: expected one of {ORIENTATIONS}, got {orientation!r}")
     meshes, points = [], []
     for i, t in enumerate(items):
         if isinstance(t, Triangles3D):
-            meshes.append(_mesh_args(t))
+            meshes.append(_mesh_args(orient(t, orient_to)))
         elif isinstance(t, Points3D) and name in POINT_FORMATS:
             points.append(_point_args(t))
         else:

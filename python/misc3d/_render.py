@@ -17,19 +17,29 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, Union
+from typing import TYPE_CHECKING, Any, Literal, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
-from ._colors import to_rgba
+from ._colors import ColorSpec, to_rgba
 from ._points import Points3D
 from ._triangles import Material, MaterialSpec, Triangles3D, resolve_material, scene_list
 
 __all__ = ["Image", "draw_scene", "phong_lighting", "persp_lighting", "current_image"]
 
+if TYPE_CHECKING:
+    from .view import Viewer
+
 ScreenSpec = Union[Mapping[str, float], Sequence[tuple[str, float]]]
+
+#: A scene: a mesh, a point set, or a (nested) list of them.
+SceneSpec = Union[Triangles3D, Points3D, Sequence[Any]]
+
+#: A lighting function ``f(normals, view, light, color, color2, alpha, material)`` returning
+#: ``(N, 4)`` RGBA in [0, 1] (:func:`phong_lighting`, :func:`persp_lighting` or your own).
+LightingFunction = Callable[..., ArrayLike]
 
 _MAX_SIDE = 16384
 
@@ -129,6 +139,23 @@ class Image:
 
     def _repr_png_(self) -> bytes:
         return self.png_bytes()
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> NDArray[Any]:
+        """The ``(H, W, 4)`` uint8 RGBA pixels, so that ``np.asarray(img)`` and
+        ``plt.imshow(img)`` work (a copy only where ``dtype`` or ``copy=True`` asks for one)."""
+        if copy is True:
+            return np.array(self._rgba, dtype=dtype, copy=True)
+        if dtype is not None and np.dtype(dtype) != self._rgba.dtype:
+            if copy is False:
+                raise ValueError(f"Image: cannot give dtype {np.dtype(dtype)} without a copy")
+            return self._rgba.astype(dtype)
+        return self._rgba
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(height, width, 4)``, the shape of the pixel array."""
+        h, w, c = self._rgba.shape
+        return (int(h), int(w), int(c))
 
     def __repr__(self) -> str:
         return f"Image({self.width}x{self.height})"
@@ -247,8 +274,9 @@ def _points_dict(p: Points3D) -> dict[str, Any]:
     }
 
 
+@overload
 def draw_scene(
-    scene: Any,
+    scene: SceneSpec,
     light: ArrayLike = (0, 0, 1),
     screen: ScreenSpec | None = None,
     scale: bool = True,
@@ -260,17 +288,126 @@ def draw_scene(
     ylim: ArrayLike | None = None,
     zlim: ArrayLike | None = None,
     aspect: ArrayLike = (1, 1),
-    col_mesh: Any = None,
+    col_mesh: ColorSpec | None = None,
     polynum: int = 100,
-    lighting: Callable[..., Any] | None = None,
+    lighting: LightingFunction | None = None,
     add: bool | Image = False,
-    engine: str = "standard",
-    col_bg: Any = "transparent",
+    *,
+    engine: Literal["none"],
+    col_bg: ColorSpec = "transparent",
     depth: float = 0,
     width: int = 800,
     height: int = 800,
     file: str | os.PathLike[str] | None = None,
-) -> Any:
+) -> SceneSpec: ...
+
+
+@overload
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    *,
+    engine: Literal["view", "rgl"],
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+) -> Viewer: ...
+
+
+@overload
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    engine: Literal["standard", "grid"] = "standard",
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+) -> Image: ...
+
+
+@overload
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    engine: str = "standard",
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+) -> Image | Viewer | SceneSpec: ...
+
+
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    engine: str = "standard",
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+) -> Image | Viewer | SceneSpec:
     """Render a scene of meshes and point sets (misc3d's ``drawScene``).
 
     Parameters
@@ -347,28 +484,13 @@ def draw_scene(
     if eng == "view":
         from .view import draw_scene_view
 
-        kw = {
-            k: v
-            for k, v in dict(
-                light=light,
-                screen=screen,
-                scale=scale,
-                r_mat=r_mat,
-                perspective=perspective,
-                distance=distance,
-                fill=fill,
-                xlim=xlim,
-                ylim=ylim,
-                zlim=zlim,
-                aspect=aspect,
-                col_mesh=col_mesh,
-                lighting=lighting,
-                col_bg=col_bg,
-                depth=depth,
-            ).items()
-            if v is not None
-        }
-        return draw_scene_view(scene, add=isinstance(add, Image) or bool(add), **kw)
+        return draw_scene_view(
+            scene, add=isinstance(add, Image) or bool(add), light=light, screen=screen,
+            scale=scale, r_mat=r_mat, perspective=perspective, distance=distance, fill=fill,
+            xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect, col_mesh=col_mesh, polynum=polynum,
+            lighting=lighting, col_bg=col_bg, depth=depth, width=width, height=height,
+            file=file,
+        )  # fmt: skip
     frame = "grid" if engine == "grid" else "standard"
 
     objects = scene_list(scene)

@@ -32,6 +32,20 @@ def _triple(v: Any, arg: str) -> list[float]:
     return out
 
 
+_PROPS = ("color2", "alpha", "fill", "col_mesh", "smooth", "material")
+
+
+def _check_props(props: dict[str, Any], fn: Any) -> None:
+    from ._engines import unexpected_keyword
+
+    for k in props:
+        if k not in _PROPS:
+            import inspect
+
+            names = set(inspect.signature(fn).parameters) | set(_PROPS)
+            raise unexpected_keyword(fn.__name__, k, names - {"props"})
+
+
 def points_tetrahedra(
     x: ArrayLike,
     y: ArrayLike,
@@ -77,6 +91,7 @@ def points_tetrahedra(
             )
     pts = np.ascontiguousarray(np.column_stack([xs, ys, zs]))
     v, f = _native.tetra_points(pts, _triple(size, "size"))
+    _check_props(props, points_tetrahedra)
     return Triangles3D(v, f, color=color, **props)
 
 
@@ -141,4 +156,5 @@ def lines_tetrahedra(
     ends = np.ascontiguousarray(np.column_stack([xs[:, 1], ys[:, 1], zs[:, 1]]))
     d = None if delta is None else _triple(delta, "delta")
     v, f = _native.tetra_lines(starts, ends, _triple(lwd, "lwd"), d)
+    _check_props(props, lines_tetrahedra)
     return Triangles3D(v, f, color=color, **props)

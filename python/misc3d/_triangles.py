@@ -4,13 +4,18 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable, Mapping
-from typing import Any, Union
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
 from ._colors import ColorSpec, resolve_colors
+
+if TYPE_CHECKING:
+    import meshio
+    import pyvista
+    import trimesh
 
 __all__ = [
     "Material",
@@ -138,6 +143,16 @@ def _per_triangle(values: NDArray[Any], n: int, arg: str) -> NDArray[Any]:
     return values
 
 
+def _needs_midpoints(spec: object) -> bool:
+    if callable(spec):
+        return True
+    if isinstance(spec, str):
+        from ._interop import colormap
+
+        return colormap(spec) is not None
+    return False
+
+
 class Triangles3D:
     """A triangle mesh with rendering properties: misc3d's ``Triangles3D``.
 
@@ -233,7 +248,7 @@ class Triangles3D:
 
     def _set_props(self, **props: Any) -> None:
         n = len(self._faces)
-        need_mid = any(callable(props.get(k)) for k in ("color", "color2", "col_mesh"))
+        need_mid = any(_needs_midpoints(props.get(k)) for k in ("color", "color2", "col_mesh"))
         mid = self.midpoints() if need_mid else None
         if "color" in props:
             self._color = _per_triangle(resolve_colors(props["color"], n, "color", mid), n, "color")
@@ -422,11 +437,7 @@ class Triangles3D:
 
     def update(self, **props: Any) -> Triangles3D:
         """A copy with some properties replaced (see :func:`update_triangles`)."""
-        unknown = set(props) - _PROPERTIES
-        if unknown:
-            raise TypeError(
-                f"update: unknown properties {sorted(unknown)}; allowed {sorted(_PROPERTIES)}"
-            )
+        _check_properties(props, "Triangles3D.update")
         return self._with(**props)
 
     def transform(self, matrix: ArrayLike) -> Triangles3D:
@@ -453,11 +464,73 @@ class Triangles3D:
         z = x if z is None else z
         return self.transform(np.diag([x, y, z, 1.0]))
 
-    def export(self, path: str, format: str | None = None) -> str:
+    def export(
+        self, path: str, format: str | None = None, orientation: str | None = None
+    ) -> str:
         """Writes the mesh to a file; see :func:`misc3d.export_scene`."""
         from ._export import export_scene
 
-        return export_scene(self, path, format=format)
+        return export_scene(self, path, format=format, orientation=orientation)
+
+    # -- other packages -----------------------------------------------------------------------
+
+    def oriented(self, orientation: str = "outward") -> Triangles3D:
+        """The mesh wound ``"outward"`` (a closed mesh then encloses a positive signed volume),
+        ``"inward"``, or as it is (``"keep"``). A mesh turned over swaps ``color`` and
+        ``color2`` and negates its normals, so it draws the same picture."""
+        from ._convert import orient
+
+        return orient(self, orientation)
+
+    def to_trimesh(self, orientation: str = "outward") -> trimesh.Trimesh:
+        """A ``trimesh.Trimesh``: vertices, faces, vertex normals and per-face RGBA colours
+        (the outside's, alpha folded in). ``orientation`` as in :meth:`oriented`; the default
+        ``"outward"`` gives a positive ``volume`` for a closed mesh. Needs ``trimesh``."""
+        from ._convert import to_trimesh
+
+        return to_trimesh(self, orientation)
+
+    def to_pyvista(self, orientation: str = "outward") -> pyvista.PolyData:
+        """A ``pyvista.PolyData``: points, triangles, point data ``"Normals"`` and uint8 cell
+        data ``"RGBA"`` (the active scalars; ``mesh.plot(rgba=True)``). Needs ``pyvista``."""
+        from ._convert import to_pyvista
+
+        return to_pyvista(self, orientation)
+
+    def to_meshio(self, orientation: str = "outward") -> meshio.Mesh:
+        """A ``meshio.Mesh``: points, a ``"triangle"`` block, point data ``"Normals"`` and
+        float cell data ``"RGBA"`` in [0, 1]. Needs ``meshio``."""
+        from ._convert import to_meshio
+
+        return to_meshio(self, orientation)
+
+    @classmethod
+    def from_trimesh(cls, mesh: trimesh.Trimesh, **props: Any) -> Triangles3D:
+        """A mesh from a ``trimesh.Trimesh``: vertices, faces, and its face (or vertex)
+        colours as ``color``; the winding is kept. ``props`` (``color``, ``material``, ...)
+        win over the colours."""
+        from ._convert import from_trimesh
+
+        _check_properties(props, "Triangles3D.from_trimesh")
+        return from_trimesh(mesh, **props)
+
+    @classmethod
+    def from_pyvista(cls, mesh: pyvista.PolyData, **props: Any) -> Triangles3D:
+        """A mesh from a ``pyvista.PolyData`` (triangulated where needed), with RGB(A) cell
+        or point data as ``color``; the winding is kept."""
+        from ._convert import from_pyvista
+
+        _check_properties(props, "Triangles3D.from_pyvista")
+        return from_pyvista(mesh, **props)
+
+    @classmethod
+    def from_meshio(cls, mesh: meshio.Mesh, **props: Any) -> Triangles3D:
+        """A mesh from a ``meshio.Mesh`` (its triangle cells), with ``"RGBA"``/``"RGB"`` cell
+        or point data as ``color``; the winding is kept."""
+        from ._convert import from_meshio
+
+        _check_properties(props, "Triangles3D.from_meshio")
+        return from_meshio(mesh, **props)
 
     def _repr_png_(self) -> bytes | None:
         from ._engines import repr_png
@@ -556,6 +629,7 @@ def update_triangles(triangles: Triangles3D, **props: Any) -> Triangles3D:
     -------
     Triangles3D
     """
+    _check_properties(props, "update_triangles")
     return _check_tri(triangles).update(**props)
 
 
@@ -579,6 +653,14 @@ def transform_triangles(triangles: Triangles3D, R: ArrayLike) -> Triangles3D:  #
     Each vertex ``(x, y, z)`` becomes ``(R @ (x, y, z, 1))[:3] / w`` as in misc3d.
     """
     return _check_tri(triangles).transform(R)
+
+
+def _check_properties(props: Mapping[str, Any], func: str) -> None:
+    from ._engines import unexpected_keyword
+
+    for k in props:
+        if k not in _PROPERTIES:
+            raise unexpected_keyword(func, k, _PROPERTIES)
 
 
 def _check_tri(t: object) -> Triangles3D:

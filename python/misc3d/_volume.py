@@ -11,14 +11,19 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
-from ._colors import gray_colors, heat_colors, palette_colors, to_rgba
+from ._colors import ColorSpec, gray_colors, heat_colors, palette_colors, to_rgba
+from ._engines import user_stacklevel
 from ._points import Points3D
+
+if TYPE_CHECKING:
+    from ._render import Image
+    from .view import Viewer
 
 __all__ = ["image3d", "slices3d", "plane_layout", "image3d_bins"]
 
@@ -63,6 +68,20 @@ def _volume(v: Any, arg: str, ndims: tuple[int, ...]) -> NDArray[Any]:
     if 0 in a.shape:
         raise ValueError(f"{arg}: empty axis in shape {a.shape}")
     return a
+
+
+def _labelled(
+    v: Any, x: ArrayLike | None, y: ArrayLike | None, z: ArrayLike | None, arg: str
+) -> tuple[Any, ArrayLike | None, ArrayLike | None, ArrayLike | None]:
+    """An ``xarray.DataArray``'s values and coordinates (as the grids not given); a
+    ``numpy.ma.MaskedArray``'s values with NaN where masked (not drawn)."""
+    from ._interop import from_dataarray, is_dataarray
+
+    if is_dataarray(v):
+        v, x, y, z = from_dataarray(v, x, y, z, arg)
+    if isinstance(v, np.ma.MaskedArray):
+        v = np.ma.filled(v.astype(np.float64), np.nan)
+    return v, x, y, z
 
 
 def _grid(g: ArrayLike | None, n: int, arg: str) -> NDArray[np.float64]:
@@ -113,17 +132,17 @@ def image3d(
     y: ArrayLike | None = None,
     z: ArrayLike | None = None,
     vlim: Sequence[float] | None = None,
-    col: Any = None,
+    col: ColorSpec | None = None,
     alpha_power: float = 2,
     alpha: ArrayLike | None = None,
     breaks: Sequence[float] | None = None,
     sprites: bool = True,
     jitter: bool | int = False,
     radius: float | None = None,
-    add: Any = False,
+    add: bool | Image | Viewer = False,
     engine: str = "view",
     **render_args: Any,
-) -> Any:
+) -> Points3D | Image | Viewer:
     """Points or round sprites at the grid points of a 3D array whose values lie in ``vlim``,
     coloured and made transparent by value (misc3d's ``image3d``).
 
@@ -170,9 +189,11 @@ def image3d(
         For a non-3D ``v``, grids of the wrong length, ``breaks`` of the wrong length, alphas
         outside [0, 1], bad ``vlim``.
     """
-    from ._engines import normalize_engine, render
+    from ._engines import check_render_args, normalize_engine, render
 
     eng = normalize_engine(engine)
+    check_render_args(image3d, render_args, engine)
+    v, x, y, z = _labelled(v, x, y, z, "v")
     a = _volume(v, "v", (3,))
     gx, gy, gz = (_grid(g, n, name) for g, n, name in zip((x, y, z), a.shape, "xyz"))
     cols = palette_colors(heat_colors(256) if col is None else col, "col")
@@ -207,7 +228,7 @@ def image3d(
         steps = [float(np.min(np.diff(g))) for g in (gx, gy, gz) if len(g) > 1]
         radius = min(steps) if steps else 1.0
     pts = Points3D(pos, cols[bins] if len(bins) else cols[:1], alphas[bins] if len(bins) else alphas[:1], radius, sprites)
-    return render(pts, eng, add, **render_args)
+    return render(pts, eng, add, **render_args)  # type: ignore[return-value]
 
 
 def plane_layout(
@@ -266,7 +287,7 @@ def _index(index: Any, shape: tuple[int, ...]) -> list[int]:
     return idx
 
 
-def _make_image(rgba: NDArray[np.uint8]) -> Any:
+def _make_image(rgba: NDArray[np.uint8]) -> Image:
     """The ``Image`` the standard engine returns (the software renderer's class)."""
     from ._render import Image
 
@@ -279,21 +300,21 @@ def slices3d(
     *,
     rlim1: Sequence[float] = (-math.inf, math.inf),
     rlim2: Sequence[float] | None = None,
-    col1: Any = None,
-    col2: Any = None,
+    col1: ColorSpec | None = None,
+    col2: ColorSpec | None = None,
     main: str = "Three Planes View",
     scale: float = 0.8,
     alpha: float = 1,
     cross: bool = True,
     layout: str = "counterclockwise",
-    spacing: Any = None,
+    spacing: float | Sequence[float] | Sequence[ArrayLike] | None = None,
     engine: str = "view",
     index: Sequence[int] | None = None,
     width: int | None = None,
-    bg: Any = "white",
+    bg: ColorSpec = "white",
     vol: ArrayLike | None = None,
-    col: Any = None,
-) -> Any:
+    col: ColorSpec | None = None,
+) -> SlicesWindow | Viewer | Image:
     """The three orthogonal planes of a 3D or 4D volume through a point (misc3d's
     ``slices3d``), with an optional overlay volume.
 
@@ -362,6 +383,15 @@ def slices3d(
     eng = normalize_engine(engine)
     if eng == "none":
         raise ValueError('engine: slices3d draws; use "view" or "standard"')
+    from ._interop import is_dataarray
+
+    if is_dataarray(vol1) and spacing is None and np.ndim(vol1) == 3:
+        # the coordinates set the voxel size (slices3d's spacing takes three grids)
+        vol1, gx, gy, gz = _labelled(vol1, None, None, None, "vol1")
+        spacing = [1.0 if g is None else g for g in (gx, gy, gz)]
+    vol1, _, _, _ = _labelled(vol1, None, None, None, "vol1")
+    if vol2 is not None:
+        vol2, _, _, _ = _labelled(vol2, None, None, None, "vol2")
     a1 = _volume(vol1, "vol1", (3, 4))
     a2 = None if vol2 is None else _volume(vol2, "vol2", (3, 4))
     if a2 is not None and (
@@ -483,7 +513,7 @@ class SlicesWindow:
 
 def _open_viewer(
     a1: NDArray[Any], a2: NDArray[Any] | None, idx: list[int], opts: dict[str, Any]
-) -> Any:
+) -> SlicesWindow | Viewer | None:
     """Opens the viewer's slices panel, or returns None (after one warning) where no window can
     be opened (no viewer built, no display, or ``MISC3D_VIEW=offscreen``: the panel has no
     headless screenshots, the standard picture is the same layout), so the caller falls back
@@ -522,7 +552,7 @@ def _open_viewer(
         warnings.warn(
             f"slices3d: the viewer is unavailable ({reason}); drawing with engine='standard'",
             RuntimeWarning,
-            stacklevel=3,
+            stacklevel=user_stacklevel(),
         )
         _WARNED = True
     return None

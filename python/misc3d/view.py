@@ -19,11 +19,22 @@ import sys
 import tempfile
 import warnings
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, TYPE_CHECKING, Any
 
 import numpy as np
 
-__all__ = ["Viewer", "ViewerError", "draw_scene_view", "slices3d_view", "show", "main"]
+if TYPE_CHECKING:
+    from ._render import Image
+
+__all__ = [
+    "SoftwareViewer",
+    "Viewer",
+    "ViewerError",
+    "draw_scene_view",
+    "slices3d_view",
+    "show",
+    "main",
+]
 
 _OPEN: list[Viewer] = []
 _WARNED = False
@@ -175,13 +186,17 @@ class Viewer:
     ----------
     offscreen : bool, optional
         Run headless (default: ``MISC3D_VIEW=offscreen``).
+    size : (int, int), optional
+        The window's drawing area, width and height in pixels (default 800 x 800).
     """
 
-    def __init__(self, offscreen: bool | None = None) -> None:
+    def __init__(self, offscreen: bool | None = None, size: tuple[int, int] | None = None) -> None:
         self.offscreen = _offscreen() if offscreen is None else bool(offscreen)
         cmd = [sys.executable, "-m", "misc3d.view", "--serve"]
         if self.offscreen:
             cmd.append("--offscreen")
+        if size is not None:
+            cmd += ["--size", f"{int(size[0])}x{int(size[1])}"]
         self._stderr: IO[bytes] = tempfile.TemporaryFile()
         self._proc = subprocess.Popen(
             cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr
@@ -344,6 +359,106 @@ class Viewer:
         return f"<misc3d Viewer {kind}pid={self._proc.pid} {state}>"
 
 
+def _standard(scene: Any, **args: Any) -> Image:
+    from ._render import Image, draw_scene
+
+    img = draw_scene(scene, engine="standard", **args)
+    assert isinstance(img, Image)
+    return img
+
+
+class SoftwareViewer(Viewer):
+    """What ``engine="view"`` returns where no window can be opened: a :class:`Viewer` whose
+    pictures come from the software renderer (``engine="standard"``), so that code written
+    for the viewer keeps working headless: :meth:`add` draws more objects into the same
+    picture, :meth:`screenshot` saves it (at any size), :meth:`close` ends it. In a notebook
+    it shows as the picture; :attr:`image` is the :class:`~misc3d.Image` itself and
+    ``np.asarray(viewer)`` its RGBA pixels.
+
+    Parameters
+    ----------
+    scene : Triangles3D, Points3D or list of them
+        The first objects.
+    args : dict
+        :func:`draw_scene`'s arguments (``width`` and ``height`` set the picture's size).
+    """
+
+    def __init__(self, scene: Any, args: dict[str, Any]) -> None:  # noqa: D107
+        self.offscreen = True
+        self._closed = False
+        self._args: dict[str, Any] = {
+            k: v for k, v in args.items() if k not in ("add", "engine", "file")
+        }
+        self._scenes: list[Any] = [scene]
+        self.image = _standard(scene, **self._args)
+        _OPEN.append(self)
+
+    @property
+    def pid(self) -> int:
+        """0: no process draws this picture."""
+        return 0
+
+    def is_open(self) -> bool:
+        """Whether :meth:`close` has not been called."""
+        return not self._closed
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ViewerError("viewer was closed")
+
+    def show_scene(self, scene: Any, add: bool = False, **opts: Any) -> Viewer:  # type: ignore[override]
+        """Draws ``scene`` (replacing the picture, or into it with ``add=True``)."""
+        self._check_open()
+        args = dict(self._args)
+        args.update(opts)
+        if add:
+            self._scenes.append(scene)
+            self.image = _standard(scene, add=self.image)
+        else:
+            self._scenes = [scene]
+            self._args = args
+            self.image = _standard(scene, **args)
+        return self
+
+    def add(self, scene: Any) -> Viewer:
+        """Draws ``scene`` into the picture (with correct occlusion)."""
+        return self.show_scene(scene, add=True)
+
+    def screenshot(self, path: str | os.PathLike[str], width: int = 800, height: int = 800) -> Path:
+        """Draws everything shown so far at ``width`` x ``height`` into the PNG ``path``."""
+        self._check_open()
+        p = Path(path).resolve()
+        if p.suffix.lower() != ".png":
+            raise ValueError(f"path: unsupported file type {p.suffix!r}; expected '.png'")
+        args = dict(self._args, width=width, height=height)
+        _standard(self._scenes, **args).save(p)
+        return p
+
+    def info(self) -> str:
+        """Says that the software renderer draws (no GPU adapter is used)."""
+        return "misc3d software renderer (no display; engine='standard')"
+
+    def close(self, timeout: float = 10.0) -> None:
+        """Ends the viewer (there is no window to close)."""
+        self._closed = True
+        if self in _OPEN:
+            _OPEN.remove(self)
+
+    def wait(self) -> None:
+        """Returns at once (no window waits for the user)."""
+        self.close()
+
+    def _repr_png_(self) -> bytes:
+        return self.image.png_bytes()
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> Any:
+        return self.image.__array__(dtype, copy)
+
+    def __repr__(self) -> str:
+        state = "open" if self.is_open() else "closed"
+        return f"<misc3d SoftwareViewer {self.image.width}x{self.image.height} {state}>"
+
+
 def _screen_list(screen: Any) -> list[tuple[str, float]]:
     """misc3d's ``screen``: a dict or a sequence of ``(axis, degrees)`` pairs, in order."""
     if screen is None:
@@ -391,15 +506,134 @@ def _distance(perspective: Any, distance: Any) -> float:
     return _unit("distance", distance)
 
 
-_IGNORED = {
-    "r_mat", "xlim", "ylim", "zlim", "aspect",
-    "polynum", "lighting", "width", "height", "file", "newpage", "engine",
-}  # fmt: skip
+def _view_transform(
+    scene: Any,
+    screen: Any,
+    scale: bool,
+    r_mat: Any,
+    xlim: Any,
+    ylim: Any,
+    zlim: Any,
+    aspect: Any,
+) -> tuple[Any, Any]:
+    """The standard engine's data-to-view matrix for these arguments (misc3d's
+    ``makeViewTransform``: limits, aspect, ``r_mat``, then ``screen``) and the corners of the
+    box the picture is framed on, in view coordinates."""
+    from . import _misc3d as _native
+    from ._points import Points3D
+    from ._render import _as_lim, _as_screen, _mesh_dict, _points_dict
+    from ._triangles import Triangles3D, scene_list
+
+    items = scene_list(scene)
+    meshes = [o for o in items if isinstance(o, Triangles3D)]
+    points = [o for o in items if isinstance(o, Points3D)]
+    asp = np.asarray(aspect, dtype=np.float64)
+    if asp.shape != (2,) or not (np.isfinite(asp).all() and (asp > 0).all()):
+        raise ValueError(f"aspect: expected two positive numbers, got {aspect!r}")
+    lims = [_as_lim(xlim, "xlim"), _as_lim(ylim, "ylim"), _as_lim(zlim, "zlim")]
+    rm = np.eye(4) if r_mat is None else np.asarray(r_mat, dtype=np.float64)
+    if rm.shape != (4, 4) or not np.isfinite(rm).all():
+        raise ValueError(f"r_mat: expected a finite 4x4 matrix, got shape {rm.shape}")
+    scr = _as_screen({"z": 40, "x": -60} if screen is None else screen)
+    prep = _native.render_prepare(
+        [_mesh_dict(m) for m in meshes],
+        [_points_dict(p) for p in points],
+        lims,
+        scr,
+        bool(scale),
+        (float(asp[0]), float(asp[1])),
+        np.ascontiguousarray(rm, dtype=np.float64),
+        False,
+        0.0,
+    )
+    view = np.asarray(prep.view_matrix(), dtype=np.float64)
+    # the box: the limits where given, else the data's range (over the vertices faces use)
+    pts = [np.asarray(m.vertices, dtype=np.float64)[np.unique(m.faces)] for m in meshes]
+    pts += [np.asarray(p.positions, dtype=np.float64) for p in points]
+    allp = np.concatenate(pts) if pts else np.zeros((0, 3))
+    lo = allp.min(axis=0) if len(allp) else np.full(3, -1.0)
+    hi = allp.max(axis=0) if len(allp) else np.full(3, 1.0)
+    for k, lim in enumerate(lims):
+        if lim is not None:
+            lo[k], hi[k] = lim
+    corners = np.array(
+        [[(lo, hi)[i & 1][0], (lo, hi)[(i >> 1) & 1][1], (lo, hi)[(i >> 2) & 1][2]] for i in range(8)]
+    )
+    return view, _apply(view, corners)
+
+
+def _apply(m: Any, v: Any) -> Any:
+    """Points ``v`` (n, 3) through the 4x4 homogeneous matrix ``m``."""
+    v = np.asarray(v, dtype=np.float64)
+    h = v @ m[:3, :3].T + m[:3, 3]
+    w = v @ m[3, :3] + m[3, 3]
+    return h / w[:, None]
+
+
+def _in_view_space(scene: Any, view: Any, corners: Any) -> list[Any]:
+    """The scene with its coordinates mapped into the standard engine's view space, and a
+    mesh of eight zero-area triangles at the box's corners (they draw nothing; they make the
+    viewer frame the box as the standard engine does)."""
+    from ._points import Points3D
+    from ._triangles import Triangles3D, scene_list
+
+    out: list[Any] = []
+    nmat = np.linalg.inv(view[:3, :3]).T
+    for o in scene_list(scene):
+        if isinstance(o, Triangles3D):
+            v = _apply(view, o.vertices)
+            n = None
+            if o.smooth > 0:
+                n = np.asarray(o.normals, dtype=np.float64) @ nmat.T
+                n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+            out.append(o._with(vertices=np.ascontiguousarray(v), normals=n))
+        elif isinstance(o, Points3D):
+            out.append(Points3D(_apply(view, o.positions), o.colors, o.alphas, o.radius, o.sprites))
+    frame = Triangles3D(corners, np.repeat(np.arange(8, dtype=np.int32)[:, None], 3, axis=1))
+    out.append(frame.update(alpha=0.0))
+    return out
+
+
+def _bake_lighting(scene: Any, lighting: Any, light: Any, view: Any) -> list[Any]:
+    """The scene with every mesh's colours lit by ``lighting`` once, on the CPU, per triangle
+    in view space (as the standard engine does), and a material that shows them unchanged."""
+    from ._render import _as_light
+    from ._triangles import Material, Triangles3D, scene_list
+
+    lt = np.asarray(_as_light(light))
+    flat = Material(1.0, 0.0, 0.0, 1.0, 0.0, "baked")
+    out: list[Any] = []
+    for o in scene_list(scene):
+        if not isinstance(o, Triangles3D):
+            out.append(o)
+            continue
+        v = _apply(view, o.vertices)
+        f = np.asarray(o.faces)
+        a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+        n = np.cross(b - a, c - b)
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+        res = lighting(n, np.array([0.0, 0.0, 1.0]), lt, o.color, o.color2, o.alpha, o.material)
+        try:
+            arr = np.asarray(res, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(
+                "lighting: the lighting function must return an (N, 4) float RGBA array, got "
+                f"{type(res).__name__}"
+            ) from None
+        if arr.shape != (len(f), 4) or not (np.isfinite(arr).all() and (arr >= 0).all() and (arr <= 1).all()):
+            raise ValueError(
+                f"lighting: the lighting function must return an ({len(f)}, 4) RGBA array in "
+                f"[0, 1], got shape {arr.shape}"
+            )
+        out.append(
+            o.update(color=arr, color2=arr, alpha=1.0, material=flat, smooth=0)
+        )
+    return out
 
 
 def draw_scene_view(
     scene: Any,
-    add: Any = False,
+    add: bool | Viewer = False,
     light: Any = (0, 0, 1),
     col_bg: Any = "white",
     fill: bool = True,
@@ -410,8 +644,17 @@ def draw_scene_view(
     perspective: bool = False,
     distance: float | None = None,
     depth: float = 0,
-    **kwargs: Any,
-) -> Any:
+    r_mat: Any = None,
+    xlim: Any = None,
+    ylim: Any = None,
+    zlim: Any = None,
+    aspect: Any = (1, 1),
+    polynum: int = 100,
+    lighting: Any = None,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+) -> Viewer:
     """``draw_scene(..., engine="view")``: shows ``scene`` in a viewer window.
 
     Parameters
@@ -440,43 +683,87 @@ def draw_scene_view(
         Amount of perspective (misc3d's: the eye sits at ``1 / distance``; 0 = orthographic).
     depth : float in [0, 1]
         Depth cueing: triangles fade towards the background with depth (0 = off).
-    **kwargs
-        Other ``draw_scene`` arguments are accepted; the viewer's camera starts at
-        ``draw_scene``'s default view.
+    r_mat, xlim, ylim, zlim, aspect
+        As in :func:`draw_scene`: the first view is the standard engine's (the scene is sent
+        in the standard engine's view coordinates, framed on the box of the limits, so the
+        window starts with the picture ``engine="standard"`` draws; nothing is clipped).
+        With any of them, ``bbox`` ticks show view coordinates.
+    polynum : int
+        Checked, no effect (as in :func:`draw_scene`).
+    lighting : callable, optional
+        :func:`phong_lighting` (the default; the viewer lights on the GPU and the light
+        follows the camera). Any other lighting function (:func:`persp_lighting` included) is
+        evaluated once on the CPU, per triangle, for the first view as the standard engine
+        does; the window then shows those colours unchanged as it turns.
+    width, height : int
+        Size of a new window (and of the screenshot ``file``).
+    file : str or path, optional
+        Save a screenshot of the first view (``.png``).
 
     Returns
     -------
-    Viewer or Image
-        The window's handle; where no display can be opened (and ``MISC3D_VIEW`` is not
-        ``offscreen``) a warning and the software renderer's ``Image`` instead.
+    Viewer
+        The window's handle. Where no display can be opened (and ``MISC3D_VIEW`` is not
+        ``offscreen``) a warning, and a :class:`SoftwareViewer`: the same methods (``add``,
+        ``screenshot``, ``close``), drawn by the software renderer.
     """
     global _WARNED
-    unknown = set(kwargs) - _IGNORED
-    if unknown:
-        raise TypeError(f"draw_scene_view: unexpected arguments {sorted(unknown)}")
     from . import _misc3d
+    from ._engines import user_stacklevel
+    from ._render import _as_size, phong_lighting
 
+    w = _as_size(width, "width")
+    h = _as_size(height, "height")
+    if isinstance(polynum, bool) or not isinstance(polynum, (int, np.integer)) or polynum < 1:
+        raise ValueError(f"polynum: expected a positive integer, got {polynum!r}")
+    if lighting is not None and not callable(lighting):
+        raise TypeError(f"lighting: expected a lighting function, got {type(lighting).__name__}")
+    if file is not None:
+        suffix = os.path.splitext(os.fspath(file))[1].lower()
+        if suffix != ".png":
+            raise ValueError(
+                f"file: unsupported file type {suffix!r} for the viewer; expected '.png' "
+                "(engine='standard' also writes '.svg')"
+            )
+    std_args: dict[str, Any] = dict(
+        light=light, col_bg=col_bg, fill=fill, col_mesh=col_mesh, screen=screen, scale=scale,
+        perspective=perspective, distance=distance, depth=depth, r_mat=r_mat, xlim=xlim,
+        ylim=ylim, zlim=zlim, aspect=aspect, polynum=polynum, lighting=lighting,
+        width=w, height=h,
+    )  # fmt: skip
     no_display = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
     if not getattr(_misc3d, "HAS_VIEWER", False) or (no_display and not _offscreen()):
         if not _WARNED:
             why = "no display" if getattr(_misc3d, "HAS_VIEWER", False) else "no viewer built"
             warnings.warn(
-                f'engine="view": {why}; drawing with engine="standard" instead '
-                "(set MISC3D_VIEW=offscreen for headless viewer screenshots)",
+                f'engine="view": {why}; drawing with the software renderer instead (the '
+                "returned SoftwareViewer has the Viewer's add, screenshot and close; set "
+                "MISC3D_VIEW=offscreen for headless viewer screenshots)",
                 RuntimeWarning,
-                stacklevel=2,
+                stacklevel=user_stacklevel(),
             )
             _WARNED = True
-        from ._render import draw_scene
-
-        extra = {k: v for k, v in kwargs.items() if k != "engine"}
-        extra.update(perspective=perspective, distance=distance, depth=depth)
-        if screen is not None:
-            extra["screen"] = screen
-        return draw_scene(
-            scene, add=add, engine="standard", light=light, col_bg=col_bg, fill=fill,
-            col_mesh=col_mesh, scale=scale, **extra,
-        )  # fmt: skip
+        if isinstance(add, SoftwareViewer):
+            return add.add(scene)
+        if add and not isinstance(add, Viewer):
+            last = _last_open()
+            if isinstance(last, SoftwareViewer):
+                return last.add(scene)
+        sv = SoftwareViewer(scene, std_args)
+        if file is not None:
+            sv.screenshot(file, w, h)
+        return sv
+    custom_light = lighting is not None and lighting is not phong_lighting
+    moved = r_mat is not None or any(lim is not None for lim in (xlim, ylim, zlim)) or (
+        tuple(np.asarray(aspect, dtype=np.float64).ravel()) != (1.0, 1.0)
+    )
+    if moved or custom_light:
+        view, corners = _view_transform(scene, screen, scale, r_mat, xlim, ylim, zlim, aspect)
+        if custom_light:
+            scene = _bake_lighting(scene, lighting, light, view)
+        if moved:
+            scene = _in_view_space(scene, view, corners)
+            screen, scale = [], False
     if not fill:
         scene = _as_wire(scene, "black" if col_mesh is None else col_mesh)
     dist = _distance(perspective, distance)
@@ -485,17 +772,21 @@ def draw_scene_view(
         depth=_unit("depth", depth),
     )  # fmt: skip
     if isinstance(add, Viewer):
-        return add.show_scene(scene, add=True, **opts)
-    if add:
-        v = _last_open()
-        if v is not None:
-            return v.show_scene(scene, add=True, **opts)
-    v = Viewer()
-    try:
-        return v.show_scene(scene, **opts)
-    except Exception:
-        v.close()
-        raise
+        v = add.show_scene(scene, add=True, **opts)
+    elif add and _last_open() is not None:
+        last = _last_open()
+        assert last is not None
+        v = last.show_scene(scene, add=True, **opts)
+    else:
+        v = Viewer(size=(w, h))
+        try:
+            v.show_scene(scene, **opts)
+        except Exception:
+            v.close()
+            raise
+    if file is not None:
+        v.screenshot(file, w, h)
+    return v
 
 
 def slices3d_view(a1: Any, a2: Any = None, index: Any = (0, 0, 0, 0), **opts: Any) -> Viewer:

@@ -31,9 +31,54 @@ pub const EXIT_NO_DEVICE: i32 = 3;
 const USAGE: &str =
     "usage: misc3d-view [FILE.npy|.ply|.off|.obj|.glb] [--level L] [--color C] [--alpha A]
                    [--bbox] [--title T] [--size WxH] [--screenshot OUT.png] [--offscreen]
+       misc3d-view --slices VOL.npy [--overlay VOL2.npy] [--screenshot OUT.png] [...]
+                                             (three planes; misc3d-view --slices --help)
        misc3d-view --serve [--offscreen]     (used by misc3d's engine=\"view\")
        misc3d-view --info                    (print the GPU adapter)
+       misc3d-view --help | --version
+  A volume (.npy) shows its isosurface with a level slider; a mesh file shows the mesh.
+  --screenshot renders headless (no display needed) and exits; without a display, use it or
+  run under xvfb-run.
   drag: orbit, wheel: zoom, right/middle or shift drag: pan, double click: reset view";
+
+/// The version line of `--version`.
+pub fn version_line() -> String {
+    format!("misc3d-view {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// Whether no display server can be reached (Linux and the BSDs: neither `DISPLAY` nor
+/// `WAYLAND_DISPLAY` is set); always false elsewhere.
+pub fn no_display() -> bool {
+    if cfg!(any(
+        target_os = "linux",
+        target_os = "freebsd",
+        target_os = "openbsd"
+    )) {
+        let unset = |k: &str| std::env::var_os(k).is_none_or(|v| v.is_empty());
+        unset("DISPLAY") && unset("WAYLAND_DISPLAY")
+    } else {
+        false
+    }
+}
+
+/// The one line printed when a window is asked for without a display.
+pub const NO_DISPLAY: &str = "no display (DISPLAY and WAYLAND_DISPLAY are unset); run headless \
+     with --screenshot OUT.png (add --offscreen for --serve), or under xvfb-run";
+
+/// A window-system error as one line without source paths (winit's errors name the file and
+/// line of the crate that raised them).
+pub fn window_error(e: &dyn std::fmt::Display) -> String {
+    let text = e.to_string();
+    let line = text.lines().next().unwrap_or("").trim();
+    let words: Vec<&str> = line
+        .split_whitespace()
+        .filter(|w| !(w.contains(".rs:") || w.contains("/.cargo/") || w.contains("/rustc/")))
+        .collect();
+    let out = words.join(" ");
+    let out = out.trim_end_matches([' ', ':', ',']);
+    let out = out.strip_suffix(" at").unwrap_or(out);
+    format!("cannot open a window: {out}")
+}
 
 /// Parsed command line.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -60,6 +105,10 @@ pub struct Options {
     pub info: bool,
     /// `--color` was given (mesh files keep their own colours otherwise).
     pub color_set: bool,
+    /// `--help`: print the usage to stdout and exit.
+    pub help: bool,
+    /// `--version`: print the version and exit.
+    pub version: bool,
 }
 
 /// Parses the command line (without the program name).
@@ -122,7 +171,8 @@ pub fn parse_args(args: &[String]) -> Result<Options, String> {
             "--offscreen" => o.offscreen = true,
             "--bbox" => o.bbox = true,
             "--info" => o.info = true,
-            "-h" | "--help" => return Err(USAGE.into()),
+            "-h" | "--help" => o.help = true,
+            "-V" | "--version" => o.version = true,
             s if s.starts_with('-') => return Err(format!("unknown option {s}\n{USAGE}")),
             s => {
                 if o.file.is_some() {
@@ -176,9 +226,17 @@ pub fn run(args: Vec<String>) -> i32 {
         Ok(o) => o,
         Err(e) => {
             eprintln!("misc3d-view: {e}");
-            return if e == USAGE { 0 } else { EXIT_BAD_INPUT };
+            return EXIT_BAD_INPUT;
         }
     };
+    if o.help {
+        println!("{USAGE}");
+        return 0;
+    }
+    if o.version {
+        println!("{}", version_line());
+        return 0;
+    }
     let view = match load_view(&o) {
         Ok(v) => v,
         Err(e) => {
@@ -217,6 +275,10 @@ pub fn run(args: Vec<String>) -> i32 {
             serve_headless(inbox, outbox);
             return 0;
         }
+        if no_display() {
+            eprintln!("misc3d-view: {NO_DISPLAY}");
+            return EXIT_BAD_INPUT;
+        }
         return run_window(&o, view.into_iter().collect(), Some(inbox), Some(outbox));
     }
     let Some(view) = view else {
@@ -225,6 +287,10 @@ pub fn run(args: Vec<String>) -> i32 {
     };
     if o.offscreen {
         eprintln!("misc3d-view: offscreen without --screenshot or --serve does nothing");
+        return EXIT_BAD_INPUT;
+    }
+    if no_display() {
+        eprintln!("misc3d-view: {NO_DISPLAY}");
         return EXIT_BAD_INPUT;
     }
     run_window(&o, vec![view], None, None)
@@ -272,7 +338,7 @@ pub fn run_window(
     match r {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("misc3d-view: cannot open a window: {e}");
+            eprintln!("misc3d-view: {}", window_error(&e));
             EXIT_NO_DEVICE
         }
     }

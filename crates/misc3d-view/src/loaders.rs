@@ -200,7 +200,7 @@ fn load_gltf(path: &Path) -> Result<Scene, String> {
             };
             let faces: Vec<[u32; 3]> = idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
             let base = prim.material().pbr_metallic_roughness().base_color_factor();
-            let mut mesh = Mesh::new(vertices, faces, base);
+            let mut mesh = Mesh::new(vertices, faces, srgb_rgba(base));
             if let Some(c) = reader.read_colors(0) {
                 let vcol: Vec<[f32; 4]> = c
                     .into_rgba_f32()
@@ -215,13 +215,29 @@ fn load_gltf(path: &Path) -> Result<Scene, String> {
                     .collect();
                 if vcol.len() == mesh.vertices.len() {
                     mesh.validate()?;
-                    mesh.color = face_colors(&mesh.faces, &vcol);
+                    mesh.color = face_colors(&mesh.faces, &vcol)
+                        .into_iter()
+                        .map(srgb_rgba)
+                        .collect();
                 }
             }
             scene.meshes.push(mesh);
         }
     }
     Ok(scene)
+}
+
+/// glTF's linear colour to sRGB (misc3d's colours, and what the renderer draws), alpha kept.
+fn srgb_rgba(c: [f32; 4]) -> [f32; 4] {
+    let f = |x: f32| {
+        let x = x.clamp(0.0, 1.0);
+        if x <= 0.003_130_8 {
+            12.92 * x
+        } else {
+            1.055 * x.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    [f(c[0]), f(c[1]), f(c[2]), c[3]]
 }
 
 /// OFF (and COFF): `OFF`, `nv nf ne`, vertices, then `k i j ... [r g b [a]]` faces.
@@ -266,6 +282,8 @@ pub fn parse_off(text: &str) -> Result<Scene, String> {
         .map(|c| [c[0], c[1], c[2]])
         .collect();
     let mut faces = Vec::with_capacity(nf.min(text.len()));
+    // Geomview's colour after the indices (floats in [0, 1] or integers 0..255), per triangle
+    let mut line_colors: Vec<[f32; 4]> = Vec::new();
     for _ in 0..nf {
         let line = body.get(li).ok_or("truncated OFF: missing faces")?;
         li += 1;
@@ -283,9 +301,49 @@ pub fn parse_off(text: &str) -> Result<Scene, String> {
                     .map_err(|_| format!("bad face index {x:?}"))
             })
             .collect::<Result<_, _>>()?;
-        fan(&poly, &mut faces);
+        let n = fan(&poly, &mut faces);
+        if let Some(c) = off_color(&t[k + 1..]) {
+            line_colors.resize(faces.len() - n, GREY);
+            line_colors.extend(std::iter::repeat_n(c, n));
+        }
     }
-    Ok(Scene::from_mesh(Mesh::new(vertices, faces, GREY)))
+    // misc3d's colours: `#c r g b a` comment lines after the faces (one, or one per face)
+    let comment_colors: Vec<[f32; 4]> = text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("#c "))
+        .filter_map(|l| off_color(&l.split_whitespace().collect::<Vec<_>>()))
+        .collect();
+    let mut mesh = Mesh::new(vertices, faces, GREY);
+    if comment_colors.len() == 1 || (comment_colors.len() == nf && nf == mesh.faces.len()) {
+        mesh.color = comment_colors;
+    } else if !line_colors.is_empty() {
+        line_colors.resize(mesh.faces.len(), GREY);
+        mesh.color = line_colors;
+    }
+    Ok(Scene::from_mesh(mesh))
+}
+
+/// An OFF colour `r g b [a]`: floats in [0, 1], or integers 0..255 (Geomview's two forms).
+fn off_color(t: &[&str]) -> Option<[f32; 4]> {
+    if t.len() < 3 {
+        return None;
+    }
+    let v: Vec<f32> = t
+        .iter()
+        .take(4)
+        .map(|x| x.parse::<f32>().ok())
+        .collect::<Option<_>>()?;
+    let ints = t.iter().take(4).all(|x| !x.contains(['.', 'e', 'E']));
+    let scale = if ints && v.iter().any(|&x| x > 1.0) {
+        255.0
+    } else {
+        1.0
+    };
+    let mut c = [1.0f32; 4];
+    for (k, x) in v.iter().enumerate() {
+        c[k] = (x / scale).clamp(0.0, 1.0);
+    }
+    Some(c)
 }
 
 fn load_off(path: &Path) -> Result<Scene, String> {
@@ -309,6 +367,17 @@ mod tests {
             .contains("truncated"));
         let c = parse_off("OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n").unwrap();
         assert_eq!(c.meshes[0].faces, vec![[0, 1, 2]]);
+        assert_eq!(c.meshes[0].color, vec![[1.0, 0.0, 0.0, 1.0]]);
+        // misc3d's comment colours: one per face, or one for all
+        let text = "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n\
+                    #c 1.0 0.0 0.0 1.0\n#c 0.0 0.5 1.0 0.25\n";
+        let m = parse_off(text).unwrap();
+        assert_eq!(
+            m.meshes[0].color,
+            vec![[1.0, 0.0, 0.0, 1.0], [0.0, 0.5, 1.0, 0.25]]
+        );
+        let one = parse_off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n#c 0.0 1.0 0.0 1.0\n");
+        assert_eq!(one.unwrap().meshes[0].color, vec![[0.0, 1.0, 0.0, 1.0]]);
         assert!(parse_off("PLY\n").is_err());
     }
 }

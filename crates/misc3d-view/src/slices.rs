@@ -178,6 +178,21 @@ impl SlicesPanel {
         self.index
     }
 
+    /// The software picture of the current point (`misc3d_core::volume::render_slices`, the
+    /// standard engine's `slices3d` picture).
+    pub fn picture(&self) -> Result<image::RgbaImage, String> {
+        use misc3d_core::volume::Voxels;
+        let (pic, _) = misc3d_core::volume::render_slices(
+            &self.vol1,
+            self.vol2.as_ref().map(|v| v as &dyn Voxels),
+            &self.opts.style,
+            self.index,
+        )
+        .map_err(|e| e.to_string())?;
+        image::RgbaImage::from_raw(pic.width, pic.height, pic.rgba)
+            .ok_or_else(|| "bad slices picture".to_string())
+    }
+
     /// Moves the point; only the planes whose slice changed are re-uploaded.
     pub fn set_index(&mut self, index: [usize; 4]) {
         let d = self.vol1.dims();
@@ -463,7 +478,7 @@ pub const SLICES_USAGE: &str =
     "usage: misc3d-view --slices VOL.npy [--overlay VOL2.npy] [--rlim1 LO,HI]
          [--rlim2 LO,HI] [--col1 C,C,...] [--col2 C,C,...] [--alpha A] [--no-cross]
          [--layout counterclockwise|clockwise] [--spacing DX,DY,DZ] [--scale S]
-         [--index I,J,K[,T]] [--title T] [--bg C] [--unlink]
+         [--index I,J,K[,T]] [--title T] [--bg C] [--unlink] [--screenshot OUT.png]
   sliders move the planes; click or drag on a plane to move the point";
 
 fn numbers(v: Option<&String>, what: &str, n: &[usize]) -> Result<Vec<f64>, String> {
@@ -615,17 +630,50 @@ impl eframe::App for SlicesApp {
 
 /// Runs `misc3d-view --slices ...` (the arguments after `--slices`); returns the exit code.
 pub fn run_cli(args: &[String]) -> i32 {
-    let (panel, title) = match panel_from_args(args) {
+    if args.iter().any(|a| a == "-h" || a == "--help") {
+        println!("{SLICES_USAGE}");
+        return 0;
+    }
+    // --screenshot OUT.png: the software picture of the starting point, headless
+    let mut rest: Vec<String> = Vec::with_capacity(args.len());
+    let mut shot: Option<std::path::PathBuf> = None;
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        if a == "--screenshot" {
+            match it.next() {
+                Some(p) => shot = Some(p.into()),
+                None => {
+                    eprintln!("misc3d-view: --screenshot: missing path");
+                    return crate::EXIT_BAD_INPUT;
+                }
+            }
+        } else {
+            rest.push(a.clone());
+        }
+    }
+    let (panel, title) = match panel_from_args(&rest) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("misc3d-view: {e}");
-            return if e == SLICES_USAGE {
-                0
-            } else {
-                crate::EXIT_BAD_INPUT
-            };
+            return crate::EXIT_BAD_INPUT;
         }
     };
+    if let Some(out) = shot {
+        return match panel.picture().and_then(|img| {
+            img.save(&out)
+                .map_err(|e| format!("cannot write {}: {e}", out.display()))
+        }) {
+            Ok(()) => 0,
+            Err(e) => {
+                eprintln!("misc3d-view: {e}");
+                crate::EXIT_BAD_INPUT
+            }
+        };
+    }
+    if crate::no_display() {
+        eprintln!("misc3d-view: {}", crate::NO_DISPLAY);
+        return crate::EXIT_BAD_INPUT;
+    }
     let w = 800.0 * panel.opts.scale + 40.0;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
@@ -640,7 +688,7 @@ pub fn run_cli(args: &[String]) -> i32 {
     ) {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("misc3d-view: cannot open a window: {e}");
+            eprintln!("misc3d-view: {}", crate::window_error(&e));
             crate::EXIT_NO_DEVICE
         }
     }

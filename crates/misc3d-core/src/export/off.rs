@@ -1,6 +1,9 @@
 //! OFF: `OFF`, then `vertices faces edges` (the true edge count, unlike misc3d's `3·faces`),
-//! the vertices, and one `3 i j k r g b a` line per face (0-based indices, colour floats in
-//! [0, 1], Geomview's per-face colour). All meshes are merged.
+//! the vertices, and one plain `3 i j k` line per face (0-based indices). The colours follow
+//! the faces as comment lines `#c r g b a` (floats in [0, 1]): one line when every face has
+//! the same colour, else one per face, in face order. Plain OFF readers (meshio, PyVista,
+//! trimesh) skip the comments and load the geometry, where Geomview's colour after the indices
+//! makes them fail; misc3d's reader takes the colours back. All meshes are merged.
 
 use std::collections::HashSet;
 use std::io::{Result, Write};
@@ -25,6 +28,10 @@ pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()
     let nv: usize = meshes.iter().map(|m| m.vertices.len()).sum();
     let nf: usize = meshes.iter().map(|m| m.faces.len()).sum();
     writeln!(w, "OFF")?;
+    writeln!(
+        w,
+        "# misc3d: face colours (r g b a) follow the faces as '#c' comment lines"
+    )?;
     writeln!(w, "{nv} {nf} {}", edge_count(meshes))?;
     for m in meshes {
         for v in m.vertices {
@@ -32,20 +39,31 @@ pub(crate) fn write<W: Write>(w: &mut W, meshes: &[ExportMesh<'_>]) -> Result<()
         }
     }
     for (o, m) in offsets(meshes) {
-        for (i, f) in m.faces.iter().enumerate() {
-            let c = m.color(i);
-            writeln!(
-                w,
-                "3 {} {} {} {} {} {} {}",
-                f[0] + o,
-                f[1] + o,
-                f[2] + o,
-                num(c[0]),
-                num(c[1]),
-                num(c[2]),
-                num(c[3])
-            )?;
+        for f in m.faces {
+            writeln!(w, "3 {} {} {}", f[0] + o, f[1] + o, f[2] + o)?;
         }
+    }
+    let mut colors = meshes
+        .iter()
+        .flat_map(|m| (0..m.faces.len()).map(move |i| m.color(i)));
+    let first = colors.clone().next();
+    let same = first.is_some_and(|c0| colors.clone().all(|c| c == c0));
+    let mut line = |c: [f64; 4]| {
+        writeln!(
+            w,
+            "#c {} {} {} {}",
+            num(c[0]),
+            num(c[1]),
+            num(c[2]),
+            num(c[3])
+        )
+    };
+    if same {
+        if let Some(c) = first {
+            line(c)?;
+        }
+    } else {
+        colors.try_for_each(&mut line)?;
     }
     Ok(())
 }
@@ -63,9 +81,14 @@ mod tests {
         let text = String::from_utf8(out).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], "OFF");
+        assert!(lines[1].starts_with("# misc3d: face colours"));
         // Tetrahedron: 6 edges; triangle: 3.
-        assert_eq!(lines[1], "7 5 9");
-        assert_eq!(lines[9], "3 0 2 1 1.0 0.0 0.0 1.0");
-        assert_eq!(lines[13], "3 4 5 6 0.2 0.4 0.6 1.0");
+        assert_eq!(lines[2], "7 5 9");
+        // plain faces (what meshio and PyVista read), then the colours as comments
+        assert_eq!(lines[10], "3 0 2 1");
+        assert_eq!(lines[14], "3 4 5 6");
+        assert_eq!(lines[15], "#c 1.0 0.0 0.0 1.0");
+        assert_eq!(lines[19], "#c 0.2 0.4 0.6 1.0");
+        assert_eq!(lines.len(), 20);
     }
 }

@@ -19,6 +19,7 @@ from . import _misc3d as _native
 from ._colors import ColorArg
 from ._engines import check_render_args, normalize_engine, render
 from ._interop import colormap, colormap_colors, from_dataarray, is_dataarray, split_masked
+from ._progress import progress_enabled, reporting
 from ._triangles import Material, MaterialSpec, Triangles3D
 
 if TYPE_CHECKING:
@@ -251,6 +252,7 @@ def contour3d(
     draw: bool = True,
     engine: Literal["none"],
     separate: bool = False,
+    progress: bool | None = None,
     **render_args: Any,
 ) -> Triangles3D | list[Triangles3D]: ...
 
@@ -275,6 +277,7 @@ def contour3d(
     draw: Literal[False],
     engine: str = ...,
     separate: bool = False,
+    progress: bool | None = None,
     **render_args: Any,
 ) -> Triangles3D | list[Triangles3D]: ...
 
@@ -299,6 +302,7 @@ def contour3d(
     draw: Literal[True] = True,
     engine: Literal["standard", "grid"],
     separate: bool = False,
+    progress: bool | None = None,
     **render_args: Any,
 ) -> Image: ...
 
@@ -322,6 +326,7 @@ def contour3d(
     draw: Literal[True] = True,
     engine: Literal["view", "rgl"] = "view",
     separate: bool = False,
+    progress: bool | None = None,
     **render_args: Any,
 ) -> Viewer: ...
 
@@ -345,6 +350,7 @@ def contour3d(
     draw: bool = True,
     engine: str = "view",
     separate: bool = False,
+    progress: bool | None = None,
     **render_args: Any,
 ) -> Triangles3D | list[Triangles3D] | Image | Viewer: ...
 
@@ -367,6 +373,7 @@ def contour3d(
     draw: bool = True,
     engine: str = "view",
     separate: bool = False,
+    progress: bool | None = None,
     **render_args: Any,
 ) -> Triangles3D | list[Triangles3D] | Image | Viewer:
     """Isosurfaces of a function or 3D array (marching cubes 33), as in misc3d.
@@ -407,6 +414,10 @@ def contour3d(
         Where to draw.
     separate : bool
         Split each level into its connected components; returns one flat list of meshes.
+    progress : bool, optional
+        Show a progress bar (``tqdm`` where installed, else ``logging``) for contouring and
+        drawing that runs longer than 2 s; ``None`` (the default) shows it in interactive
+        sessions (a prompt, IPython, Jupyter). Ctrl-C stops long work in any case.
     **render_args
         Passed to the engine: :func:`draw_scene`'s arguments (and ``bbox`` for the viewer).
         An unknown keyword raises a ``TypeError`` that suggests the nearest valid name, also
@@ -462,8 +473,10 @@ def contour3d(
     mats = _recycle(material, nlev, "material", _is_material)
     smooths = _recycle(smooth, nlev, "smooth", _is_scalar)
     meshes: list[Triangles3D] = []
+    show = progress_enabled(progress)
     for i, lev in enumerate(lv):
-        v, n, fc = _native.contour3d_mesh(vol, float(lev), *grids, masks[i])
+        with reporting(show):
+            v, n, fc = _native.contour3d_mesh(vol, float(lev), *grids, masks[i])
         props = {
             "color": colors[i],
             "color2": colors2[i],
@@ -480,7 +493,8 @@ def contour3d(
     scene: Triangles3D | list[Triangles3D] = meshes[0] if (nlev == 1 and not separate) else meshes
     if not draw or eng == "none":
         return scene
-    return render(scene, engine, add, **render_args)  # type: ignore[return-value]
+    with reporting(show):
+        return render(scene, engine, add, **render_args)  # type: ignore[return-value]
 
 
 def compute_contour3d(

@@ -60,6 +60,7 @@ def kde3d(
     h: float | ArrayLike | None = None,
     n: int | ArrayLike = 20,
     lims: ArrayLike | None = None,
+    progress: bool | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Three-dimensional Gaussian kernel density estimate on a regular grid (misc3d's ``kde3d``).
 
@@ -79,6 +80,9 @@ def kde3d(
     lims : sequence of 2 or 6 floats, optional
         ``(xlo, xhi, ylo, yhi, zlo, zhi)``, or one ``(lo, hi)`` pair for all axes. Default: the
         data ranges.
+    progress : bool, optional
+        Show a progress bar for an estimate that takes longer than 2 s (``None``: in
+        interactive sessions). Ctrl-C stops large estimates in any case.
 
     Returns
     -------
@@ -118,7 +122,10 @@ def kde3d(
         elif len(lv) != 6:
             raise ValueError(f"lims: expected 2 or 6 limits, got {len(lv)}")
         ll = [float(v) for v in lv]
-    gx, gy, gz, d, _h = _native.kde3d_grid(xs, ys, zs, nn, hh, ll)
+    from ._progress import progress_enabled, reporting
+
+    with reporting(progress_enabled(progress)):
+        gx, gy, gz, d, _h = _native.kde3d_grid(xs, ys, zs, nn, hh, ll)
     return gx, gy, gz, d
 
 

@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _misc3d as _native
 from ._colors import ColorSpec, to_rgba
 from ._points import Points3D
+from ._progress import progress_enabled, reporting
 from ._triangles import Material, MaterialSpec, Triangles3D, resolve_material, scene_list
 
 __all__ = ["Image", "draw_scene", "phong_lighting", "persp_lighting", "current_image"]
@@ -299,6 +300,7 @@ def draw_scene(
     width: int = 800,
     height: int = 800,
     file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
 ) -> SceneSpec: ...
 
 
@@ -327,6 +329,7 @@ def draw_scene(
     width: int = 800,
     height: int = 800,
     file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
 ) -> Viewer: ...
 
 
@@ -354,6 +357,7 @@ def draw_scene(
     width: int = 800,
     height: int = 800,
     file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
 ) -> Image: ...
 
 
@@ -381,6 +385,7 @@ def draw_scene(
     width: int = 800,
     height: int = 800,
     file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
 ) -> Image | Viewer | SceneSpec: ...
 
 
@@ -407,6 +412,7 @@ def draw_scene(
     width: int = 800,
     height: int = 800,
     file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
 ) -> Image | Viewer | SceneSpec:
     """Render a scene of meshes and point sets (misc3d's ``drawScene``).
 
@@ -464,6 +470,9 @@ def draw_scene(
     file : str or path, optional
         Also save the picture: ``.png``, or ``.svg`` (the same depth-sorted, lit triangles as
         vector paths).
+    progress : bool, optional
+        Show a progress bar for a picture that takes longer than 2 s (``None``: in
+        interactive sessions). Ctrl-C stops large pictures in any case.
 
     Returns
     -------
@@ -475,7 +484,6 @@ def draw_scene(
     ValueError, TypeError
         For bad arguments; the message names the argument.
     """
-    global _current
     from ._engines import normalize_engine
 
     eng = normalize_engine(engine)
@@ -576,6 +584,38 @@ def draw_scene(
     else:
         raise TypeError(f"lighting: expected a lighting function, got {type(lighting).__name__}")
 
+    with reporting(progress_enabled(progress)):
+        return _draw(
+            meshes, points, lims, scr, scale, asp, rm, use_add, dist, builtin, lt, lighting,
+            fill, cm, dep, bg, w, h, frame, base, file,
+        )  # fmt: skip
+
+
+def _draw(
+    meshes: list[Triangles3D],
+    points: list[Points3D],
+    lims: list[tuple[float, float] | None],
+    scr: list[tuple[str, float]],
+    scale: bool,
+    asp: NDArray[np.float64],
+    rm: NDArray[np.float64],
+    use_add: bool,
+    dist: float,
+    builtin: str | None,
+    lt: list[float],
+    lighting: LightingFunction | None,
+    fill: bool,
+    cm: list[float],
+    dep: float,
+    bg: list[float],
+    w: int,
+    h: int,
+    frame: str,
+    base: Image | None,
+    file: str | os.PathLike[str] | None,
+) -> Image:
+    """The picture of :func:`draw_scene`'s checked arguments."""
+    global _current
     prep = _native.render_prepare(
         [_mesh_dict(m) for m in meshes],
         [_points_dict(p) for p in points],
@@ -689,8 +729,8 @@ def phong_lighting(
     normals: ArrayLike,
     view: ArrayLike,
     light: ArrayLike,
-    color: Any,
-    color2: Any = None,
+    color: ColorSpec,
+    color2: ColorSpec | None = None,
     alpha: ArrayLike = 1.0,
     material: MaterialSpec | Material = "default",
 ) -> NDArray[np.float64]:
@@ -726,8 +766,8 @@ def persp_lighting(
     normals: ArrayLike,
     view: ArrayLike,
     light: ArrayLike,
-    color: Any,
-    color2: Any = None,
+    color: ColorSpec,
+    color2: ColorSpec | None = None,
     alpha: ArrayLike = 1.0,
     material: MaterialSpec | Material = "default",
 ) -> NDArray[np.float64]:

@@ -232,7 +232,12 @@ pub fn kde3d(
     let az = kernel(&gz, z, h[2], 1.0);
     let (ny, nz) = (n[1], n[2]);
     let mut d = vec![0.0; n[0] * ny * nz];
+    crate::cancel::begin(n[0]);
     d.par_chunks_mut(ny * nz).enumerate().for_each(|(i, out)| {
+        if crate::cancel::requested() {
+            return; // a stop asked for: the estimate is discarded
+        }
+        crate::cancel::advance(1);
         let axi = &ax[i * npts..(i + 1) * npts];
         let mut t = vec![0.0; npts];
         for j in 0..ny {

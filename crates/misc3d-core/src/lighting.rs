@@ -668,12 +668,26 @@ pub fn shade(
     let mut vc = vcol(&|t| pick(color, t));
     let mut vc2 = vcol(&|t| color2.map_or_else(|| pick(color, t), |c2| pick(c2, t)));
     let mut parent: Vec<u32> = (0..n_tri as u32).collect();
+    // A stop asked for (Ctrl-C): an empty result, which the caller discards. Looked at every
+    // 64Ki triangles or edges of the subdivision (serial, the slow part of smooth > 1).
+    let stopped = |i: usize| i & 0xFFFF == 0 && crate::cancel::requested();
+    let empty = || Shaded {
+        vertices: Vec::new(),
+        faces: Vec::new(),
+        normals: Vec::new(),
+        color: None,
+        color2: None,
+        parent: None,
+    };
     for _ in 1..smooth {
         // Unique edges (min, max), in misc3d's order of first appearance.
         let mut edge_id: HashMap<(u32, u32), u32> = HashMap::with_capacity(ib.len() * 2);
         let mut edges: Vec<(u32, u32)> = Vec::with_capacity(ib.len() * 2);
         for pass in [(0usize, 1usize), (1, 2), (2, 0)] {
-            for f in &ib {
+            for (i, f) in ib.iter().enumerate() {
+                if stopped(i) {
+                    return empty();
+                }
                 let (a, b) = (f[pass.0], f[pass.1]);
                 let e = (a.min(b), a.max(b));
                 edge_id.entry(e).or_insert_with(|| {
@@ -683,7 +697,10 @@ pub fn shade(
             }
         }
         let n_ver = vb.len() as u32;
-        for &(a, b) in &edges {
+        for (i, &(a, b)) in edges.iter().enumerate() {
+            if stopped(i) {
+                return empty();
+            }
             let (a, b) = (a as usize, b as usize);
             let pa = vb[a];
             let pb = vb[b];
@@ -711,6 +728,9 @@ pub fn shade(
         let mut nib = Vec::with_capacity(ib.len() * 4);
         let mut npar = Vec::with_capacity(ib.len() * 4);
         for (t, f) in ib.iter().enumerate() {
+            if stopped(t) {
+                return empty();
+            }
             let m = |a: u32, b: u32| n_ver + edge_id[&(a.min(b), a.max(b))];
             let (m1, m2, m3) = (m(f[0], f[1]), m(f[1], f[2]), m(f[2], f[0]));
             nib.push([f[0], m1, m3]);

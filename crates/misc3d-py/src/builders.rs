@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyRe
 use pyo3::prelude::*;
 
 use crate::convert::{faces_to_array, to_array3, vec3s};
-use crate::errors::run_released;
+use crate::errors::{run_interruptible, run_released};
 
 type Mesh<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<i32>>);
 
@@ -73,7 +73,13 @@ fn kde3d_grid<'py>(
     lims: Option<[f64; 6]>,
 ) -> PyResult<KdeOut<'py>> {
     let (xs, ys, zs) = (x.as_slice()?, y.as_slice()?, z.as_slice()?);
-    let k = run_released(py, || kde::kde3d(xs, ys, zs, h, n, lims))?;
+    // points x grid points: Ctrl-C stops the large estimates
+    let work = xs
+        .len()
+        .saturating_mul(n[0].saturating_mul(n[1]).saturating_mul(n[2]));
+    let k = run_interruptible(py, work >= 1 << 24, "kde3d", || {
+        kde::kde3d(xs, ys, zs, h, n, lims)
+    })?;
     let d = PyArray1::from_vec(py, k.d).reshape([n[0], n[1], n[2]])?;
     Ok((
         PyArray1::from_vec(py, k.x),

@@ -8,7 +8,7 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::convert::to_array3;
-use crate::errors::run_released;
+use crate::errors::{run_interruptible, run_released};
 
 type MeshArrays<'py> = (
     Bound<'py, PyArray2<f32>>,
@@ -37,7 +37,9 @@ fn contour3d_mesh<'py>(
             $(
                 if let Ok(a) = vol.extract::<PyReadonlyArray3<'py, $t>>() {
                     let v = a.as_array();
-                    let parts = run_released(py, || contour_parts(v, level, [gx, gy, gz], m))?;
+                    // Ctrl-C stops volumes of 2M cells and more (a few ms below that)
+                    let big = v.len() >= 1 << 21;
+                    let parts = run_interruptible(py, big, "contour3d", || contour_parts(v, level, [gx, gy, gz], m))?;
                     return finish(py, parts);
                 }
             )*

@@ -25,6 +25,7 @@ fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SPREAD_THREADS", threads::spreads())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("HAS_VIEWER", cfg!(feature = "view"))?;
+    m.add_function(wrap_pyfunction!(errors::set_progress_hook, m)?)?;
     mesh::register(m)?;
     color::register(m)?;
     builders::register(m)?;

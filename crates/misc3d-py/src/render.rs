@@ -19,7 +19,11 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
 use crate::convert::{faces, to_array3, to_rows, vec3s};
-use crate::errors::{run_released, run_released_serial};
+use crate::errors::{run_interruptible, run_released, run_released_serial};
+
+/// Work (triangles, pixels) from which a call can be stopped with Ctrl-C: below it a call
+/// takes a few milliseconds and skips the helper thread that watches for signals.
+const BIG_WORK: usize = 1 << 20;
 
 fn rows4<'a>(a: &'a PyReadonlyArray2<'_, f64>, arg: &str) -> PyResult<&'a [[f64; 4]]> {
     if a.shape()[1] != 4 {
@@ -228,7 +232,14 @@ fn render_prepare(
         distance,
     };
     let lims = lims.map(|l| l.map(|(a, b)| [a, b]));
-    let inner = run_released(py, || scene::prepare_scene(&inputs, &pin, lims, &spec))?;
+    // smooth > 1 subdivides (4^(smooth - 1) triangles each): long for large meshes
+    let work: usize = inputs
+        .iter()
+        .map(|m| m.faces.len() << (2 * m.smooth.saturating_sub(1).min(12) as usize))
+        .sum();
+    let inner = run_interruptible(py, work >= BIG_WORK, "draw_scene: prepare", || {
+        scene::prepare_scene(&inputs, &pin, lims, &spec)
+    })?;
     Ok(Prepared { inner })
 }
 
@@ -312,7 +323,10 @@ impl Prepared {
             col_bg,
         };
         let inner = &mut self.inner;
-        let pic = run_released(py, || inner.compose(&opts))?;
+        let n: usize = inner.meshes.iter().map(|m| m.shaded.faces.len()).sum();
+        let pic = run_interruptible(py, n >= BIG_WORK, "draw_scene: lighting", || {
+            inner.compose(&opts)
+        })?;
         Ok(Picture { inner: pic })
     }
 }
@@ -391,7 +405,10 @@ impl Picture {
                 None => None,
             };
         let inner = &self.inner;
-        let px = run_released(py, || raster::rasterize(inner, &opts, under))?;
+        let big = width as usize * height as usize >= BIG_WORK;
+        let px = run_interruptible(py, big, "draw_scene: raster", || {
+            raster::rasterize(inner, &opts, under)
+        })?;
         PyArray1::from_vec(py, px).reshape([height as usize, width as usize, 4])
     }
     /// The SVG document of the picture.

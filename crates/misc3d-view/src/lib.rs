@@ -217,6 +217,33 @@ pub fn load_view(o: &Options) -> Result<Option<View>, String> {
     Ok(Some(view))
 }
 
+/// Gives headless runs a private `XDG_RUNTIME_DIR` where none is set: the GPU drivers probe
+/// for a Wayland display, and libwayland prints "XDG_RUNTIME_DIR is invalid or not set" when
+/// the variable is missing (as on servers and in containers). Called before any thread starts.
+fn quiet_headless() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|v| !v.is_empty()) {
+        return;
+    }
+    // one directory per user, kept for the next run (another user's is left alone)
+    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
+    let dir = std::env::temp_dir().join(format!("misc3d-xdg-{user}"));
+    let made = std::fs::create_dir_all(&dir).is_ok() && {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).is_ok()
+        }
+        #[cfg(not(unix))]
+        {
+            true
+        }
+    };
+    if made {
+        // edition 2021: set_var is safe; no other thread of this process runs yet
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+    }
+}
+
 /// Runs the viewer with command line `args` (without the program name); returns the exit code.
 pub fn run(args: Vec<String>) -> i32 {
     if args.first().is_some_and(|a| a == "--slices") {
@@ -236,6 +263,9 @@ pub fn run(args: Vec<String>) -> i32 {
     if o.version {
         println!("{}", version_line());
         return 0;
+    }
+    if o.screenshot.is_some() || o.offscreen || o.info {
+        quiet_headless();
     }
     let view = match load_view(&o) {
         Ok(v) => v,

@@ -39,12 +39,32 @@ pub fn msaa_samples(adapter: &wgpu::Adapter) -> u32 {
 
 impl Headless {
     /// Opens a device on any adapter (`WGPU_BACKEND` / `WGPU_ADAPTER_NAME` are honoured).
+    ///
+    /// Without `WGPU_BACKEND` the primary backends (Vulkan, Metal, DX12) are tried first and
+    /// OpenGL only where they give no adapter: the GL backend's EGL probes Wayland, which
+    /// prints "XDG_RUNTIME_DIR is invalid or not set" on headless machines.
     pub fn new() -> Result<Self, String> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        let adapter = pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
-            &instance, None,
-        ))
+        let from_env = std::env::var_os("WGPU_BACKEND").is_some();
+        let open = |backends: Option<wgpu::Backends>| {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            if let Some(b) = backends {
+                desc.backends = b;
+            }
+            let instance = wgpu::Instance::new(desc);
+            pollster::block_on(wgpu::util::initialize_adapter_from_env_or_default(
+                &instance, None,
+            ))
+        };
+        let first = if from_env {
+            open(None)
+        } else {
+            open(Some(wgpu::Backends::PRIMARY))
+        };
+        let adapter = match first {
+            Ok(a) => Ok(a),
+            Err(_) if !from_env => open(None),
+            Err(e) => Err(e),
+        }
         .map_err(|e| {
             format!("no GPU adapter available (install mesa-vulkan-drivers for lavapipe): {e}")
         })?;

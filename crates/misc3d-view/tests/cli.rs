@@ -142,3 +142,131 @@ fn screenshots_of_a_volume_and_of_mesh_files() {
         }
     }
 }
+
+/// A tiny `<f4` volume file of `n`^3 values `f(i, j, k)`.
+fn npy_volume(name: &str, n: usize, f: impl Fn(usize, usize, usize) -> f32) -> PathBuf {
+    let mut body = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            for k in 0..n {
+                body.extend(f(i, j, k).to_le_bytes());
+            }
+        }
+    }
+    let p = tmp(name);
+    std::fs::write(&p, npy_bytes("<f4", &format!("({n}, {n}, {n})"), &body)).unwrap();
+    p
+}
+
+#[test]
+fn help_and_version_go_to_stdout_and_list_every_mode() {
+    for flag in ["--help", "-h"] {
+        let out = bin().arg(flag).output().unwrap();
+        assert_eq!(out.status.code(), Some(0));
+        let text = String::from_utf8_lossy(&out.stdout);
+        for mode in [
+            "--slices",
+            "--serve",
+            "--info",
+            "--screenshot",
+            "--offscreen",
+            "--version",
+        ] {
+            assert!(text.contains(mode), "{flag}: {mode} missing from\n{text}");
+        }
+        assert!(
+            out.stderr.is_empty(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let out = bin().args(["--slices", "--help"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("--screenshot OUT.png"));
+    let out = bin().arg("--version").output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        format!("misc3d-view {}", env!("CARGO_PKG_VERSION"))
+    );
+}
+
+#[test]
+fn no_display_is_one_line_and_exit_2() {
+    let vol = npy_volume("nodisplay.npy", 6, |i, j, k| (i + j + k) as f32);
+    for args in [
+        vec![vol.to_string_lossy().into_owned()],
+        vec!["--slices".into(), vol.to_string_lossy().into_owned()],
+    ] {
+        let out = bin()
+            .args(&args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.contains("no display") && err.contains("xvfb-run") && err.contains("--screenshot")
+        );
+        assert!(!err.contains(".rs:") && !err.contains("winit"), "{err}");
+    }
+}
+
+#[test]
+fn slices_take_a_screenshot_headless() {
+    let vol = npy_volume("slices.npy", 12, |i, j, k| (i * 100 + j * 10 + k) as f32);
+    let png = tmp("slices.png");
+    let _ = std::fs::remove_file(&png);
+    let out = bin()
+        .args(["--slices"])
+        .arg(&vol)
+        .args(["--scale", "0.3", "--screenshot"])
+        .arg(&png)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(&png).unwrap().to_rgba8();
+    assert!(img.width() > 100 && img.height() > 100);
+    // the planes are grey ramps: many distinct grey levels
+    let mut greys: Vec<u8> = img
+        .pixels()
+        .filter(|p| p[0] == p[1] && p[1] == p[2])
+        .map(|p| p[0])
+        .collect();
+    greys.sort_unstable();
+    greys.dedup();
+    assert!(greys.len() > 20, "{} grey levels", greys.len());
+}
+
+#[test]
+fn headless_screenshots_are_quiet_without_xdg_runtime_dir() {
+    let _g = common::gpu_lock();
+    let vol = npy_volume("quiet.npy", 12, |i, j, k| {
+        let c = |a: usize| a as f32 - 5.5;
+        c(i) * c(i) + c(j) * c(j) + c(k) * c(k)
+    });
+    let png = tmp("quiet.png");
+    let out = bin()
+        .arg(&vol)
+        .args(["--level", "16", "--size", "48x48", "--screenshot"])
+        .arg(&png)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .env_remove("WGPU_BACKEND")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.trim().is_empty(), "headless run printed: {err}");
+    assert!(png.exists());
+}

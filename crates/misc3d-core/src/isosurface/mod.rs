@@ -1610,11 +1610,16 @@ impl<T: Sample> Ctx<'_, T> {
         let seen = AtomicUsize::new(0);
         let sink = std::sync::Mutex::new(Sink::new(&starts));
         let workers = rayon::current_num_threads().clamp(1, nchunks);
+        crate::cancel::begin(nchunks);
         // Each worker takes the next chunk in order (not rayon's halving of the range, which
         // would leave the second half waiting for the first).
         (0..workers).into_par_iter().for_each(|_| {
             let mut sc = Scratch::pooled(ni, nj);
             loop {
+                // a stop asked for (Ctrl-C): leave the remaining chunks
+                if crate::cancel::requested() {
+                    break;
+                }
                 let c = next.fetch_add(1, Relaxed);
                 if c >= nchunks {
                     break;
@@ -1627,12 +1632,20 @@ impl<T: Sample> Ctx<'_, T> {
                 // A worker's first chunk reserves from what the others' made per slab.
                 sc.faces_per_slab = sc.faces_per_slab.max(seen.load(Relaxed));
                 let out = self.chunk(&mut sc, buf, starts[c], starts[c + 1]);
+                if crate::cancel::requested() {
+                    break; // an incomplete chunk is not passed on
+                }
                 seen.fetch_max(sc.faces_per_slab, Relaxed);
                 lock().put(c, out);
+                crate::cancel::advance(1);
             }
             sc.recycle();
         });
         let sink = sink.into_inner().unwrap_or_else(|e| e.into_inner());
+        if crate::cancel::requested() {
+            // incomplete: the caller that asked for the stop discards it
+            return Contoured::default();
+        }
         debug_assert_eq!(sink.next, nchunks, "every chunk passed on");
         sink.finish()
     }
@@ -1662,6 +1675,10 @@ impl<T: Sample> Ctx<'_, T> {
         let tb = table::tables();
         let wpr = ni.div_ceil(64);
         for k in k0..k1 {
+            // a stop asked for (once per slab of ni * nj cells): the chunk is discarded
+            if crate::cancel::requested() {
+                break;
+            }
             if k + 2 < nk {
                 let sl = (k + 2) % 3;
                 sc.valid[sl] = self.sign_plane(k + 2, sc, sl);

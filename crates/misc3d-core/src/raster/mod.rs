@@ -380,9 +380,13 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
     // Zeroed: `Band::resolve` leaves a transparent black background as it is.
     let mut out = vec![0u8; w * h * 4];
     let bg = opts.background;
+    crate::cancel::begin(h.div_ceil(BAND));
     out.par_chunks_mut(BAND * w * 4)
         .enumerate()
         .for_each(|(b, chunk)| {
+            if crate::cancel::requested() {
+                return; // a stop asked for: the picture is discarded
+            }
             let rows = chunk.len() / (w * 4);
             let y0 = b * BAND;
             BAND_BUF.with_borrow_mut(|band| {
@@ -407,6 +411,7 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 }
                 let under = underlay.map(|u| &u[y0 * w * 4..(y0 + rows) * w * 4]);
                 band.resolve(chunk, bg, under);
+                crate::cancel::advance(1);
             });
         });
     if std::env::var("MISC3D_PROFILE").is_ok() {

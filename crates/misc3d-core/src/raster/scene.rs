@@ -660,6 +660,9 @@ impl Prepared {
                         .zip(faces.par_chunks(LIGHT_CHUNK))
                         .enumerate()
                         .for_each(|(ci, (qc, fc))| {
+                            if crate::cancel::requested() {
+                                return; // a stop asked for: the picture is discarded
+                            }
                             // A copy per chunk: its fields stay in registers across the loop.
                             let lit = l;
                             let i0 = ci * LIGHT_CHUNK;
@@ -703,6 +706,9 @@ impl Prepared {
                     q.par_chunks_mut(LIGHT_CHUNK)
                         .enumerate()
                         .for_each(|(ci, qc)| {
+                            if crate::cancel::requested() {
+                                return; // a stop asked for: the picture is discarded
+                            }
                             let i0 = ci * LIGHT_CHUNK;
                             l.quantized_into(i0, qc, |j| normals[i0 + j]);
                         });

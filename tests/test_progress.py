@@ -24,11 +24,12 @@ def test_native_calls_report_their_chunks() -> None:
     seen: list[tuple[str, int, int, bool]] = []
     _misc3d.set_progress_hook(lambda *a: seen.append(a))
     try:
-        misc3d.contour3d(big_volume(), 0.3, engine="none")  # 4M cells: a stoppable call
+        # progress=False: the hook set here stays (progress=True would set its own)
+        misc3d.contour3d(big_volume(), 0.3, engine="none", progress=False)  # 4M cells
         small = len(seen)
-        misc3d.contour3d(big_volume(40), 0.3, engine="none")  # small: no helper thread, no reports
+        misc3d.contour3d(big_volume(40), 0.3, engine="none", progress=False)  # no reports
         assert len(seen) == small
-        misc3d.draw_scene(misc3d.datasets.teapot(), width=1100, height=1000)
+        misc3d.draw_scene(misc3d.datasets.teapot(), width=1100, height=1000, progress=False)
     finally:
         _misc3d.set_progress_hook(None)
     contour = [s for s in seen if s[0] == "contour3d"]
@@ -66,5 +67,15 @@ def test_progress_default_is_interactive(monkeypatch: pytest.MonkeyPatch) -> Non
     monkeypatch.setenv("MISC3D_PROGRESS", "0")
     assert _progress.progress_enabled(None) is False
     assert _progress.progress_enabled(True) is True
+    # IPython merely imported (as nbclient does) is not an interactive session
+    import types
+
+    monkeypatch.delenv("MISC3D_PROGRESS")
+    monkeypatch.delattr(sys, "ps1")
+    fake = types.SimpleNamespace(get_ipython=lambda: None)
+    monkeypatch.setitem(sys.modules, "IPython", fake)
+    assert _progress.progress_enabled(None) is False
+    fake.get_ipython = lambda: object()
+    assert _progress.progress_enabled(None) is True
     with pytest.raises(TypeError, match="progress: expected True, False or None"):
         misc3d.contour3d(big_volume(10), 0.3, engine="none", progress="yes")  # type: ignore[call-overload]

@@ -37,7 +37,17 @@ def progress_enabled(progress: bool | None) -> bool:
     env = os.environ.get("MISC3D_PROGRESS")
     if env is not None and env.strip() in ("0", "1"):
         return env.strip() == "1"
-    return hasattr(sys, "ps1") or "IPython" in sys.modules
+    return hasattr(sys, "ps1") or _in_ipython()
+
+
+def _in_ipython() -> bool:
+    """Whether an IPython shell or Jupyter kernel runs (not merely IPython imported)."""
+    ip = sys.modules.get("IPython")
+    get = getattr(ip, "get_ipython", None)
+    try:
+        return get is not None and get() is not None
+    except Exception:  # a broken IPython install: not interactive
+        return False
 
 
 class _Reporter:

@@ -99,7 +99,7 @@ pub(crate) fn run_interruptible<T: Send>(
                 break;
             }
         }
-        let r = worker.join().unwrap_or_else(|p| Err(p));
+        let r = worker.join().unwrap_or_else(Err);
         if let Some(e) = interrupted {
             misc3d_core::cancel::clear();
             let _ = report(py, label, true);

@@ -17,19 +17,30 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, Union
+from typing import TYPE_CHECKING, Any, Literal, Union, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
-from ._colors import to_rgba
+from ._colors import ColorSpec, to_rgba
 from ._points import Points3D
+from ._progress import progress_enabled, reporting
 from ._triangles import Material, MaterialSpec, Triangles3D, resolve_material, scene_list
 
 __all__ = ["Image", "draw_scene", "phong_lighting", "persp_lighting", "current_image"]
 
+if TYPE_CHECKING:
+    from .view import Viewer
+
 ScreenSpec = Union[Mapping[str, float], Sequence[tuple[str, float]]]
+
+#: A scene: a mesh, a point set, or a (nested) list of them.
+SceneSpec = Union[Triangles3D, Points3D, Sequence[Any]]
+
+#: A lighting function ``f(normals, view, light, color, color2, alpha, material)`` returning
+#: ``(N, 4)`` RGBA in [0, 1] (:func:`phong_lighting`, :func:`persp_lighting` or your own).
+LightingFunction = Callable[..., ArrayLike]
 
 _MAX_SIDE = 16384
 
@@ -141,6 +152,23 @@ class Image:
 
     def _repr_png_(self) -> bytes:
         return self.png_bytes()
+
+    def __array__(self, dtype: Any = None, copy: bool | None = None) -> NDArray[Any]:
+        """The ``(H, W, 4)`` uint8 RGBA pixels, so that ``np.asarray(img)`` and
+        ``plt.imshow(img)`` work (a copy only where ``dtype`` or ``copy=True`` asks for one)."""
+        if copy is True:
+            return np.array(self._rgba, dtype=dtype, copy=True)
+        if dtype is not None and np.dtype(dtype) != self._rgba.dtype:
+            if copy is False:
+                raise ValueError(f"Image: cannot give dtype {np.dtype(dtype)} without a copy")
+            return self._rgba.astype(dtype)
+        return self._rgba
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(height, width, 4)``, the shape of the pixel array."""
+        h, w, c = self._rgba.shape
+        return (int(h), int(w), int(c))
 
     def __repr__(self) -> str:
         return f"Image({self.width}x{self.height})"
@@ -259,8 +287,9 @@ def _points_dict(p: Points3D) -> dict[str, Any]:
     }
 
 
+@overload
 def draw_scene(
-    scene: Any,
+    scene: SceneSpec,
     light: ArrayLike = (0, 0, 1),
     screen: ScreenSpec | None = None,
     scale: bool = True,
@@ -272,17 +301,131 @@ def draw_scene(
     ylim: ArrayLike | None = None,
     zlim: ArrayLike | None = None,
     aspect: ArrayLike = (1, 1),
-    col_mesh: Any = None,
+    col_mesh: ColorSpec | None = None,
     polynum: int = 100,
-    lighting: Callable[..., Any] | None = None,
+    lighting: LightingFunction | None = None,
     add: bool | Image = False,
-    engine: str = "standard",
-    col_bg: Any = "transparent",
+    *,
+    engine: Literal["none"],
+    col_bg: ColorSpec = "transparent",
     depth: float = 0,
     width: int = 800,
     height: int = 800,
     file: str | os.PathLike[str] | None = None,
-) -> Any:
+    progress: bool | None = None,
+) -> SceneSpec: ...
+
+
+@overload
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    *,
+    engine: Literal["view", "rgl"],
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
+) -> Viewer: ...
+
+
+@overload
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    engine: Literal["standard", "grid"] = "standard",
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
+) -> Image: ...
+
+
+@overload
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    engine: str = "standard",
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
+) -> Image | Viewer | SceneSpec: ...
+
+
+def draw_scene(
+    scene: SceneSpec,
+    light: ArrayLike = (0, 0, 1),
+    screen: ScreenSpec | None = None,
+    scale: bool = True,
+    r_mat: ArrayLike | None = None,
+    perspective: bool = False,
+    distance: float | None = None,
+    fill: bool = True,
+    xlim: ArrayLike | None = None,
+    ylim: ArrayLike | None = None,
+    zlim: ArrayLike | None = None,
+    aspect: ArrayLike = (1, 1),
+    col_mesh: ColorSpec | None = None,
+    polynum: int = 100,
+    lighting: LightingFunction | None = None,
+    add: bool | Image = False,
+    engine: str = "standard",
+    col_bg: ColorSpec = "transparent",
+    depth: float = 0,
+    width: int = 800,
+    height: int = 800,
+    file: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
+) -> Image | Viewer | SceneSpec:
     """Render a scene of meshes and point sets (misc3d's ``drawScene``).
 
     Parameters
@@ -339,6 +482,9 @@ def draw_scene(
     file : str or path, optional
         Also save the picture: ``.png``, or ``.svg`` (the same depth-sorted, lit triangles as
         vector paths).
+    progress : bool, optional
+        Show a progress bar for a picture that takes longer than 2 s (``None``: in
+        interactive sessions). Ctrl-C stops large pictures in any case.
 
     Returns
     -------
@@ -371,7 +517,6 @@ def draw_scene(
     >>> out.exists()
     True
     """
-    global _current
     from ._engines import normalize_engine
 
     eng = normalize_engine(engine)
@@ -380,28 +525,13 @@ def draw_scene(
     if eng == "view":
         from .view import draw_scene_view
 
-        kw = {
-            k: v
-            for k, v in dict(
-                light=light,
-                screen=screen,
-                scale=scale,
-                r_mat=r_mat,
-                perspective=perspective,
-                distance=distance,
-                fill=fill,
-                xlim=xlim,
-                ylim=ylim,
-                zlim=zlim,
-                aspect=aspect,
-                col_mesh=col_mesh,
-                lighting=lighting,
-                col_bg=col_bg,
-                depth=depth,
-            ).items()
-            if v is not None
-        }
-        return draw_scene_view(scene, add=isinstance(add, Image) or bool(add), **kw)
+        return draw_scene_view(
+            scene, add=isinstance(add, Image) or bool(add), light=light, screen=screen,
+            scale=scale, r_mat=r_mat, perspective=perspective, distance=distance, fill=fill,
+            xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect, col_mesh=col_mesh, polynum=polynum,
+            lighting=lighting, col_bg=col_bg, depth=depth, width=width, height=height,
+            file=file,
+        )  # fmt: skip
     frame = "grid" if engine == "grid" else "standard"
 
     objects = scene_list(scene)
@@ -487,6 +617,38 @@ def draw_scene(
     else:
         raise TypeError(f"lighting: expected a lighting function, got {type(lighting).__name__}")
 
+    with reporting(progress_enabled(progress)):
+        return _draw(
+            meshes, points, lims, scr, scale, asp, rm, use_add, dist, builtin, lt, lighting,
+            fill, cm, dep, bg, w, h, frame, base, file,
+        )  # fmt: skip
+
+
+def _draw(
+    meshes: list[Triangles3D],
+    points: list[Points3D],
+    lims: list[tuple[float, float] | None],
+    scr: list[tuple[str, float]],
+    scale: bool,
+    asp: NDArray[np.float64],
+    rm: NDArray[np.float64],
+    use_add: bool,
+    dist: float,
+    builtin: str | None,
+    lt: list[float],
+    lighting: LightingFunction | None,
+    fill: bool,
+    cm: list[float],
+    dep: float,
+    bg: list[float],
+    w: int,
+    h: int,
+    frame: str,
+    base: Image | None,
+    file: str | os.PathLike[str] | None,
+) -> Image:
+    """The picture of :func:`draw_scene`'s checked arguments."""
+    global _current
     prep = _native.render_prepare(
         [_mesh_dict(m) for m in meshes],
         [_points_dict(p) for p in points],
@@ -600,8 +762,8 @@ def phong_lighting(
     normals: ArrayLike,
     view: ArrayLike,
     light: ArrayLike,
-    color: Any,
-    color2: Any = None,
+    color: ColorSpec,
+    color2: ColorSpec | None = None,
     alpha: ArrayLike = 1.0,
     material: MaterialSpec | Material = "default",
 ) -> NDArray[np.float64]:
@@ -648,8 +810,8 @@ def persp_lighting(
     normals: ArrayLike,
     view: ArrayLike,
     light: ArrayLike,
-    color: Any,
-    color2: Any = None,
+    color: ColorSpec,
+    color2: ColorSpec | None = None,
     alpha: ArrayLike = 1.0,
     material: MaterialSpec | Material = "default",
 ) -> NDArray[np.float64]:

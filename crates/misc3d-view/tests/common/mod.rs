@@ -1,5 +1,6 @@
-//! Shared test helpers: the reference scenes (built from misc3d's own meshes and data sets under
-//! `../shared`), the GPU lock, and the one picture-comparison helper of the Rust tests.
+//! Shared test helpers: the reference scenes (built from misc3d's own meshes in
+//! `tests/reference/meshes` and the package's data sets in `python/misc3d/data`), the GPU lock,
+//! and the one picture-comparison helper of the Rust tests.
 #![allow(dead_code)]
 
 use misc3d_view::scene::{Material, Mesh, Scene};
@@ -13,24 +14,31 @@ pub fn gpu_lock() -> std::sync::MutexGuard<'static, ()> {
     GPU.lock().unwrap_or_else(|p| p.into_inner())
 }
 
-/// `../shared` next to the repository root, or `MISC3D_SHARED`; fails (never skips) if missing.
-pub fn shared() -> PathBuf {
-    if let Ok(p) = std::env::var("MISC3D_SHARED") {
-        return PathBuf::from(p);
+/// The repository's root (the tests read only what the repository carries).
+pub fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The package's data sets (the teapot, volcano, quakes CSVs).
+fn data() -> PathBuf {
+    repo().join("python/misc3d/data")
+}
+
+fn read_text(path: &Path) -> String {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    if path.extension().is_some_and(|e| e == "gz") {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut flate2::read::GzDecoder::new(&bytes[..]), &mut text)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        text
+    } else {
+        String::from_utf8(bytes).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
     }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..");
-    let p = root.join("shared");
-    assert!(
-        p.is_dir(),
-        "shared data not found at {} (set MISC3D_SHARED)",
-        p.display()
-    );
-    p
 }
 
 fn csv_rows(path: &Path) -> Vec<Vec<f32>> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    text.lines()
+    read_text(path)
+        .lines()
         .filter_map(|l| {
             let r: Result<Vec<f32>, _> = l.split(',').map(|t| t.trim().parse::<f32>()).collect();
             r.ok()
@@ -40,7 +48,10 @@ fn csv_rows(path: &Path) -> Vec<Vec<f32>> {
 
 /// A misc3d triangle soup (`x1,y1,z1,...,z3` rows), welded.
 pub fn soup(name: &str, color: [f32; 4]) -> Mesh {
-    let rows = csv_rows(&shared().join("reference/meshes").join(name));
+    let path = repo()
+        .join("tests/reference/meshes")
+        .join(format!("{name}.gz"));
+    let rows = csv_rows(&path);
     let corners: Vec<[f64; 3]> = rows
         .iter()
         .flat_map(|r| {
@@ -95,7 +106,7 @@ fn centroid(v: &[[f32; 3]]) -> [f32; 3] {
 
 /// `makeTriangles(teapot$vertices, teapot$edges, color = "red", color2 = "green")`.
 pub fn teapot() -> Scene {
-    let d = shared().join("data");
+    let d = data();
     let v: Vec<[f32; 3]> = csv_rows(&d.join("teapot_vertices.csv"))
         .iter()
         .map(|r| [r[0], r[1], r[2]])
@@ -111,7 +122,7 @@ pub fn teapot() -> Scene {
 
 /// `surfaceTriangles(10 * 1:87, 10 * 1:61, 2 * volcano, color = "green3")`.
 pub fn volcano() -> Scene {
-    let z = csv_rows(&shared().join("data/volcano.csv"));
+    let z = csv_rows(&data().join("volcano.csv"));
     let (nx, ny) = (z.len(), z[0].len());
     let mut v = Vec::with_capacity(nx * ny);
     for (i, row) in z.iter().enumerate() {

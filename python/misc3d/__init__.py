@@ -21,6 +21,7 @@ from ._colors import (
     topo_colors,
 )
 from ._contour import compute_contour3d, contour3d
+from ._dask import StoredMesh, open_mesh
 from ._export import export_scene
 from ._kde import kde3d
 from ._misc3d import __version__
@@ -76,6 +77,7 @@ __all__ = [
     "Image",
     "Material",
     "Points3D",
+    "StoredMesh",
     "Triangles3D",
     "Viewer",
     "cm_colors",
@@ -91,6 +93,7 @@ __all__ = [
     "image3d",
     "kde3d",
     "lines_tetrahedra",
+    "open_mesh",
     "make_triangles",
     "parametric3d",
     "persp_lighting",

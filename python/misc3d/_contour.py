@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _dask
 from . import _misc3d as _native
 from ._engines import normalize_engine, render
 from ._triangles import Material, Triangles3D
@@ -204,6 +205,8 @@ def contour3d(
     draw: bool = True,
     engine: str = "view",
     separate: bool = False,
+    out: Any = None,
+    compute: bool = True,
     **render_args: Any,
 ) -> Any:
     """Isosurfaces of a function or 3D array (marching cubes 33), as in misc3d.
@@ -235,6 +238,16 @@ def contour3d(
         Where to draw.
     separate : bool
         Split each level into its connected components; returns one flat list of meshes.
+    out : str or os.PathLike, optional
+        Write the meshes to this zarr store (a directory such as ``"mesh.zarr"``, overwritten)
+        from the Dask workers, without gathering them, and return them opened lazily
+        (:func:`open_mesh`); nothing is drawn and the store holds geometry only. With a numpy
+        ``f``, the volume is first wrapped with ``dask.array.from_array``. See the Dask page of
+        the docs for the store's layout.
+    compute : bool
+        For a chunked ``f`` (``dask.array.Array`` or ``zarr.Array``): ``False`` returns a
+        ``dask.delayed.Delayed`` of what ``draw=False`` returns, without computing (and
+        without drawing), as ``dask.array.to_zarr(..., compute=False)`` does. Not with ``out``.
     **render_args
         Passed to the engine (e.g. :func:`draw_scene` arguments).
 
@@ -270,9 +283,13 @@ def contour3d(
     """
     eng = normalize_engine(engine)
     lv = _levels(level)
-    vol, grids = _volume_and_grids(f, x, y, z)
+    chunked = _dask.is_chunked(f) or out is not None
+    if chunked:
+        vol, grids = _chunked_volume_and_grids(f, x, y, z)
+    else:
+        vol, grids = _volume_and_grids(f, x, y, z)
     nlev = len(lv)
-    masks = _masks(mask, nlev, vol.shape, grids)
+    masks = _dask.chunked_masks(mask, nlev, vol) if chunked else _masks(mask, nlev, vol.shape, grids)
     colors = _recycle(color, nlev, "color", _is_single_color)
     colors2 = _recycle(color2, nlev, "color2", _is_single_color)
     cmesh = _recycle(col_mesh, nlev, "col_mesh", _is_single_color)
@@ -280,6 +297,32 @@ def contour3d(
     fills = _recycle(fill, nlev, "fill", _is_scalar)
     mats = _recycle(material, nlev, "material", _is_material)
     smooths = _recycle(smooth, nlev, "smooth", _is_scalar)
+    props_of = [
+        {
+            "color": colors[i],
+            "color2": colors2[i],
+            "alpha": alphas[i],
+            "fill": fills[i],
+            "col_mesh": cmesh[i],
+            "smooth": smooths[i],
+            "material": mats[i],
+        }
+        for i in range(nlev)
+    ]
+    if chunked:
+        if out is not None:
+            if separate:
+                raise ValueError("separate: not with out= (split the stored mesh after loading it)")
+            return _dask.contour_chunked(vol, lv, grids, masks, out=out, compute=compute)
+        if not compute:
+            import dask
+
+            arrays = _dask.contour_chunked(vol, lv, grids, masks, compute=False)
+            return dask.delayed(_scene_of, pure=True)(arrays, props_of, separate)
+        chunked_scene = _scene_of(_dask.contour_chunked(vol, lv, grids, masks), props_of, separate)
+        if not draw or eng == "none":
+            return chunked_scene
+        return render(chunked_scene, engine, add, **render_args)
     meshes: list[Triangles3D] = []
     for i, lev in enumerate(lv):
         v, n, fc = _native.contour3d_mesh(vol, float(lev), *grids, masks[i])
@@ -300,6 +343,33 @@ def contour3d(
     if not draw or eng == "none":
         return scene
     return render(scene, engine, add, **render_args)
+
+
+def _chunked_volume_and_grids(
+    f: Any, x: ArrayLike | None, y: ArrayLike | None, z: ArrayLike | None
+) -> tuple[Any, list[NDArray[np.float64]]]:
+    """A chunked (or, for ``out=``, wrapped) volume as a dask array, and its grids."""
+    if callable(f):
+        raise TypeError("f: out= takes an array (numpy, dask or zarr), not a function")
+    if _dask.is_chunked(f):
+        vol = _dask.chunked_volume(f)
+    else:
+        import dask.array as da
+
+        vol = _dask.chunked_volume(da.from_array(_check_volume(f)))
+    grids = [_grid(g, int(n), name) for g, n, name in zip((x, y, z), vol.shape, _AXES)]
+    return vol, grids
+
+
+def _scene_of(arrays: list[tuple[Any, Any, Any]], props_of: list[dict[str, Any]], separate: bool) -> Any:
+    """The meshes of the levels' arrays, as contour3d returns them."""
+    meshes: list[Triangles3D] = []
+    for (v, n, fc), props in zip(arrays, props_of):
+        if separate:
+            meshes.extend(_fast_mesh(a, b, c, props) for a, b, c in _split_components(v, n, fc))
+        else:
+            meshes.append(_fast_mesh(v, n, fc, props))
+    return meshes[0] if (len(arrays) == 1 and not separate) else meshes
 
 
 def compute_contour3d(
@@ -331,6 +401,11 @@ def compute_contour3d(
     -------
     ndarray of shape (3N, 3), float64
         The triangles' corners, rows in threes, wound toward decreasing values.
+
+    Notes
+    -----
+    ``vol`` may be a ``dask.array.Array`` or a ``zarr.Array``: it is then contoured block by
+    block on Dask's active scheduler, as :func:`contour3d` does, with the same triangles.
     """
     if level is None:
         raise ValueError("level: required")
@@ -339,6 +414,10 @@ def compute_contour3d(
         raise ValueError(f"level: compute_contour3d takes one level, got {len(lv)}")
     if maxvol is not None and not np.isfinite(float(maxvol)):
         raise ValueError(f"maxvol: expected a finite number, got {maxvol!r}")
+    if _dask.is_chunked(vol):
+        dv, grids = _chunked_volume_and_grids(vol, x, y, z)
+        ((v, _, fc),) = _dask.contour_chunked(dv, lv, grids, _dask.chunked_masks(mask, 1, dv))
+        return np.ascontiguousarray(v[fc].reshape(-1, 3), dtype=np.float64)
     vol_, grids = _volume_and_grids(_check_volume(vol, "vol"), x, y, z)
     m = _masks(mask, 1, vol_.shape, grids)[0]
     v, _, fc = _native.contour3d_mesh(vol_, float(lv[0]), *grids, m)

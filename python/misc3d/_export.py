@@ -8,7 +8,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _dask
 from . import _misc3d as _native
+from ._dask import StoredMesh
 from ._points import Points3D
 from ._triangles import Triangles3D, scene_list
 
@@ -129,6 +131,11 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
       with the vertices split per face so each triangle keeps its exact colour. Alpha < 1 sets
       ``alphaMode`` ``BLEND``.
 
+    A :class:`StoredMesh` (from ``contour3d(..., out=...)`` or :func:`open_mesh`) is streamed
+    to ``.ply``, ``.stl`` and ``.glb`` (GLB up to its 4 GiB limit) a block of rows at a time,
+    without loading it (positions and normals; PLY keeps the shared vertices, STL writes each
+    triangle's corners and normal); other formats load it first.
+
     :class:`Points3D` elements (from :func:`image3d`) go to ``.ply`` (as vertices that no face
     uses, with their colours and alphas) and ``.glb`` (a ``POINTS`` primitive with per-point
     ``COLOR_0``; radius and sprites are not kept). The other formats hold only triangles: a
@@ -144,11 +151,14 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
     OSError
         The file cannot be written.
     """
-    items = scene_list(scene)
     p = os.fspath(path)
     if not isinstance(p, str):
         raise TypeError(f"path: expected a str or os.PathLike of str, got {type(p).__name__}")
     p, name = _resolve(p, format)
+    if isinstance(scene, StoredMesh) and name in ("ply", "stl", "glb"):
+        # a stored mesh is streamed, a block of rows at a time: never loaded whole
+        return _dask.stream_export(scene, p, name)
+    items = scene_list(scene)
     meshes, points = [], []
     for i, t in enumerate(items):
         if isinstance(t, Triangles3D):

@@ -606,6 +606,7 @@ def scene_list(scene: object, arg: str = "scene") -> list[Any]:
     TypeError
         When an element is neither a Triangles3D nor a Points3D.
     """
+    from ._dask import StoredMesh, load_checked
     from ._points import Points3D
 
     out: list[Any] = []
@@ -613,6 +614,9 @@ def scene_list(scene: object, arg: str = "scene") -> list[Any]:
     def walk(o: object) -> None:
         if isinstance(o, (Triangles3D, Points3D)):
             out.append(o)
+        elif isinstance(o, StoredMesh):
+            # a stored mesh (contour3d(..., out=...)) that fits in memory
+            out.append(load_checked(o, arg))
         elif isinstance(o, (list, tuple)):
             for e in o:
                 walk(e)

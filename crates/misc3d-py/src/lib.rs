@@ -4,6 +4,7 @@
 
 use pyo3::prelude::*;
 
+mod block;
 mod builders;
 mod color;
 mod convert;
@@ -29,6 +30,7 @@ fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
     color::register(m)?;
     builders::register(m)?;
     isosurface::register(m)?;
+    block::register(m)?;
     render::register(m)?;
     export::register(m)?;
     volume::register(m)?;

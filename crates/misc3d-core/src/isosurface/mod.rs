@@ -22,6 +22,7 @@
 //! own small output (pooled between calls), appended to the mesh in order as soon as the
 //! chunks before it are; references into the next chunk's first plane are ranks there.
 
+pub mod block;
 mod interior;
 pub mod reuse;
 pub(crate) mod table;

@@ -1,0 +1,902 @@
+"""Chunked volumes: :func:`contour3d` of Dask and zarr arrays, block by block on Dask.
+
+Each block of cells is contoured in its own Dask task (``misc3d._misc3d.contour3d_block``),
+from the block and a halo of one grid point below it and two above (:func:`dask.array.overlap.
+overlap`), so that the central-difference normals read exactly the values the in-memory path
+reads. The kernel returns each vertex's global key (its grid edge, or its cell for MC33's
+interior vertices). A vertex on an edge that several blocks cut is *owned* by the block of the
+first valid cell (in a fixed order) of the edge's up to four cells, which every block that has
+the vertex can tell from its own halo; each block keeps the vertices it owns, in its own order,
+and refers to the others by key. Vertex ids are then the blocks' offsets plus their own ranks,
+and the references are resolved through the seam tables of the owners (the owned vertices on a
+block's boundary). Every cell belongs to one block, so no triangle is made twice: the mesh is
+the in-memory one, vertex for vertex and bit for bit, up to the order of vertices and faces.
+
+With ``out=``, the workers write the mesh to a zarr group (see :func:`open_mesh`) in two
+passes: each block's share to a scratch group, then the final arrays, chunk by chunk, each
+chunk by one task, with the references resolved; the client gathers only counts.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _misc3d as _native
+
+__all__ = ["is_chunked", "contour_chunked", "open_mesh", "StoredMesh", "FORMAT_VERSION"]
+
+#: The key bit of MC33's interior vertices (see ``misc3d_core::isosurface::block``).
+_INTERIOR = np.uint64(1 << 63)
+#: Halo points below and above a block.
+_DEPTH = (1, 2)
+#: The version written to a stored mesh's attributes (``misc3d_mesh``).
+FORMAT_VERSION = 1
+#: Rows per chunk of a stored mesh's arrays (12 MiB of float32 rows).
+_ROWS = 1 << 20
+
+
+class ChunkedDtypeError(TypeError, ValueError):
+    """A chunked volume of a dtype that cannot be contoured (complex, object, strings): a
+    ``TypeError`` as for in-memory volumes, and a ``ValueError`` like the chunked path's other
+    bad-input errors."""
+
+
+def _dask() -> Any:
+    try:
+        import dask
+        import dask.array  # noqa: F401
+    except ImportError:  # pragma: no cover - the extra is installed for the tests
+        raise ImportError(
+            "chunked volumes need Dask: pip install 'misc3d[dask]' (dask, distributed, zarr)"
+        ) from None
+    return dask
+
+
+def _zarr() -> Any:
+    try:
+        import zarr
+    except ImportError:  # pragma: no cover
+        raise ImportError("out= and open_mesh need zarr: pip install 'misc3d[dask]'") from None
+    return zarr
+
+
+def _is_dask_array(a: Any) -> bool:
+    return type(a).__module__.startswith("dask.") and hasattr(a, "__dask_graph__") and hasattr(a, "chunks")
+
+
+def _is_zarr_array(a: Any) -> bool:
+    return type(a).__module__.startswith("zarr") and hasattr(a, "shape") and hasattr(a, "chunks")
+
+
+def is_chunked(a: Any) -> bool:
+    """Whether ``a`` is a ``dask.array.Array`` or a ``zarr.Array``."""
+    return _is_dask_array(a) or _is_zarr_array(a)
+
+
+def _as_dask(a: Any, arg: str) -> Any:
+    """``a`` as a 3-D dask array of known chunks and a real dtype."""
+    _dask()
+    import dask.array as da
+
+    if _is_zarr_array(a):
+        a = da.from_zarr(a)
+    elif not _is_dask_array(a):
+        a = da.asarray(np.asarray(a))
+    kind = a.dtype.kind
+    if kind == "c":
+        raise ChunkedDtypeError(f"{arg}: complex values cannot be contoured; pass the real part or abs()")
+    if kind not in "biuf":
+        raise ChunkedDtypeError(f"{arg}: expected an array of real numbers, got dtype {a.dtype}")
+    if a.ndim != 3:
+        raise ValueError(f"{arg}: expected a 3D array, got shape {a.shape}")
+    if any(np.isnan(c) for cs in a.chunks for c in cs):
+        raise ValueError(
+            f"{arg}: unknown chunk sizes (NaN chunks, e.g. after boolean indexing); call "
+            f"{arg}.compute_chunk_sizes() first"
+        )
+    return a
+
+
+def _thin_axes_rechunked(vol: Any) -> Any:
+    """Chunks thinner than the halo's two points above a block are merged with their
+    neighbours (as ``dask.array.map_overlap`` does): the mesh does not depend on the chunks."""
+    from dask.array.overlap import ensure_minimum_chunksize
+
+    new = tuple(
+        cs if min(cs) >= _DEPTH[1] or len(cs) == 1 else ensure_minimum_chunksize(_DEPTH[1], cs)
+        for cs in vol.chunks
+    )
+    return vol if new == vol.chunks else vol.rechunk(new)
+
+
+# -- one block ---------------------------------------------------------------------------------
+
+
+@dataclass
+class _Layout:
+    """The volume's block partition: per axis, the first point of each block (its first cell)
+    and the volume's points, and the grids."""
+
+    starts: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
+    dims: tuple[int, int, int]
+    grids: Sequence[NDArray[np.float64]]
+
+    def cell_block(self, axis: int, c: NDArray[np.int64]) -> NDArray[np.int64]:
+        """The block (along ``axis``) of cells ``c``."""
+        return np.searchsorted(self.starts[axis], c, side="right").astype(np.int64) - 1
+
+    def cell_end(self, axis: int, b: int) -> int:
+        s = self.starts[axis]
+        return int(s[b + 1]) if b + 1 < len(s) else self.dims[axis] - 1
+
+
+@dataclass
+class _Share:
+    """One block's share of one level's mesh: its own vertices, its faces (ids below ``len(
+    vertices)`` are its own; ``len(vertices) + r`` is ``foreign[r]``, a vertex another block
+    owns), and its seam table: the keys and own ranks of its own vertices that other blocks may
+    cut (those on its boundary)."""
+
+    vertices: NDArray[np.float32]
+    normals: NDArray[np.float32]
+    faces: NDArray[np.int64]
+    foreign: NDArray[np.uint64]
+    seam_keys: NDArray[np.uint64]
+    seam_ranks: NDArray[np.int64]
+
+
+def _unravel(keys: NDArray[np.uint64], dims: tuple[int, int, int]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Edge keys -> the edges' origin points ``(n, 3)`` and axes."""
+    k = keys.astype(np.int64)
+    axis = k % 3
+    lin = k // 3
+    p = np.empty((len(k), 3), dtype=np.int64)
+    p[:, 2] = lin % dims[2]
+    lin = lin // dims[2]
+    p[:, 1] = lin % dims[1]
+    p[:, 0] = lin // dims[1]
+    return p, axis
+
+
+def _cell_valid(sub: NDArray[Any], msk: NDArray[np.bool_] | None, level: float) -> NDArray[np.bool_] | None:
+    """Per cell of the block-with-halo, whether its eight corners are valid (the kernel's rule:
+    ``value - level`` is not NaN, and the mask is true); ``None`` when all are."""
+    ok: NDArray[np.bool_] | None = None
+    if sub.dtype == np.float32:
+        # the kernel compares float32 values in float32: NaN values are the invalid ones
+        ok = ~np.isnan(sub)
+    elif sub.dtype.kind == "f" or not np.isfinite(level):
+        ok = ~np.isnan(sub.astype(np.float64) - level)
+    if msk is not None:
+        ok = msk if ok is None else (ok & msk)
+    if ok is None or ok.all():
+        return None
+    c = ok[:-1] & ok[1:]
+    c = c[:, :-1] & c[:, 1:]
+    return c[:, :, :-1] & c[:, :, 1:]
+
+
+def _owners(
+    p: NDArray[np.int64],
+    axis: NDArray[np.int64],
+    lay: _Layout,
+    valid: NDArray[np.bool_] | None,
+    p0: tuple[int, int, int],
+) -> NDArray[np.int64]:
+    """The owning block (its three block indices, ``(n, 3)``) of each edge vertex: the block of
+    the first valid cell of the edge's cells, tried in the order (−1, −1), (−1, 0), (0, −1),
+    (0, 0) of their offsets in the edge's two other axes. ``valid`` covers the cells of the
+    block-with-halo whose first point is ``p0`` (``None``: all valid)."""
+    n = len(p)
+    dims = lay.dims
+    cell = np.empty((n, 3), dtype=np.int64)
+    chosen = np.zeros(n, dtype=bool)
+    others = np.array([[1, 2], [0, 2], [0, 1]], dtype=np.int64)[axis]
+    rows = np.arange(n)
+    for db, dc in ((1, 1), (1, 0), (0, 1), (0, 0)):
+        c = p.copy()
+        c[rows, others[:, 0]] -= db
+        c[rows, others[:, 1]] -= dc
+        exists = np.all((c >= 0) & (c <= np.asarray(dims) - 2), axis=1)
+        ok = exists & ~chosen
+        if valid is not None and ok.any():
+            idx = np.nonzero(ok)[0]
+            local = c[idx] - np.asarray(p0)
+            ok[idx] = valid[local[:, 0], local[:, 1], local[:, 2]]
+        cell[ok] = c[ok]
+        chosen |= ok
+    # (every vertex has a valid cell: the one that made it)
+    out = np.empty((n, 3), dtype=np.int64)
+    for a in range(3):
+        out[:, a] = lay.cell_block(a, cell[:, a])
+    return out
+
+
+def _share(
+    v: NDArray[np.float32],
+    nrm: NDArray[np.float32],
+    f: NDArray[np.int32],
+    keys: NDArray[np.uint64],
+    b: tuple[int, int, int],
+    lay: _Layout,
+    valid: NDArray[np.bool_] | None,
+    p0: tuple[int, int, int],
+) -> _Share:
+    interior = (keys & _INTERIOR) != 0
+    edge = ~interior
+    own = np.ones(len(keys), dtype=bool)
+    on_seam = np.zeros(len(keys), dtype=bool)
+    if edge.any():
+        p, axis = _unravel(keys[edge], lay.dims)
+        owner = _owners(p, axis, lay, valid, p0)
+        own[edge] = np.all(owner == np.asarray(b), axis=1)
+        # own vertices that a neighbour may cut: on the block's boundary planes
+        lo = np.array([lay.starts[a][b[a]] for a in range(3)])
+        hi = np.array([lay.cell_end(a, b[a]) for a in range(3)])
+        on_seam[edge] = np.any((p == lo) | (p == hi) | (p == hi - 1), axis=1)
+    nown = int(own.sum())
+    ids = np.empty(len(keys), dtype=np.int64)
+    ids[own] = np.arange(nown)
+    fkeys = keys[~own]
+    order = np.argsort(fkeys, kind="stable")
+    ranks = np.empty(len(order), dtype=np.int64)
+    ranks[order] = np.arange(len(order))
+    ids[~own] = nown + ranks
+    seam = own & on_seam
+    sk = keys[seam]
+    so = np.argsort(sk, kind="stable")
+    return _Share(
+        vertices=v[own],
+        normals=nrm[own],
+        faces=ids[f] if len(f) else np.zeros((0, 3), dtype=np.int64),
+        foreign=fkeys[order],
+        seam_keys=sk[so],
+        seam_ranks=ids[seam][so],
+    )
+
+
+def _block_task(
+    sub: NDArray[Any],
+    msks: list[Any],
+    levels: Sequence[float],
+    b: tuple[int, int, int],
+    lay: _Layout,
+) -> list[_Share]:
+    """Contours block ``b`` (``sub``: the block with its halo) at every level."""
+    from ._contour import _call_on_grid, _check_volume
+
+    # C order, as the in-memory mesh it equals (the kernel walks memory order)
+    sub = np.ascontiguousarray(_check_volume(sub, "f"))
+    p0 = tuple(max(int(lay.starts[a][b[a]]) - _DEPTH[0], 0) for a in range(3))
+    shape = sub.shape
+    grids = [np.ascontiguousarray(lay.grids[a][p0[a] : p0[a] + shape[a]]) for a in range(3)]
+    c0 = [int(lay.starts[a][b[a]]) - p0[a] for a in range(3)]
+    c1 = [lay.cell_end(a, b[a]) - p0[a] for a in range(3)]
+    cells = [[c0[a], c1[a]] for a in range(3)]
+    out = []
+    for lev, m in zip(levels, msks):
+        if callable(m):
+            m = _call_on_grid(m, grids, "mask")
+        if m is not None:
+            m = np.asarray(m)
+            m = m if m.dtype == np.bool_ else m.astype(bool)
+        v, n, f, k = _native.contour3d_block(sub, float(lev), *grids, m, cells, list(p0), list(lay.dims))
+        valid = _cell_valid(sub, m, float(lev)) if len(k) else None
+        out.append(_share(v, n, f, k, b, lay, valid, p0))  # type: ignore[arg-type]
+    return out
+
+
+# -- the graph ---------------------------------------------------------------------------------
+
+
+def _prepare(
+    f: Any, levels: NDArray[np.float64], grids: Sequence[NDArray[np.float64]], masks: list[Any]
+) -> tuple[list[Any], list[tuple[int, int, int]], _Layout]:
+    """The block tasks (Delayed, each a list of one ``_Share`` per level) and their blocks."""
+    dask = _dask()
+    from dask.array.overlap import overlap
+
+    vol = _thin_axes_rechunked(f)
+    depth = {a: _DEPTH for a in range(3)}
+    ov = overlap(vol, depth=depth, boundary="none")
+    starts = tuple(np.concatenate([[0], np.cumsum(cs)[:-1]]).astype(np.int64) for cs in vol.chunks)
+    dims = tuple(int(n) for n in vol.shape)
+    # blocks whose cells are none (a last chunk of one point) own nothing: drop them
+    keep = [np.array([cs_start < d - 1 for cs_start in s]) for s, d in zip(starts, dims)]
+    lay = _Layout(
+        starts=tuple(s[k] for s, k in zip(starts, keep)),  # type: ignore[arg-type]
+        dims=dims,  # type: ignore[arg-type]
+        grids=grids,
+    )
+    blocks_v = ov.to_delayed(optimize_graph=False)
+    mask_blocks: list[Any] = []
+    for m in masks:
+        if m is None or callable(m):
+            mask_blocks.append(m)
+            continue
+        mo = overlap(_thin_axes_rechunked(m) if m.chunks == f.chunks else m, depth=depth, boundary="none")
+        mask_blocks.append(mo.to_delayed(optimize_graph=False))
+    task = dask.delayed(_block_task, pure=True)
+    tasks, ids = [], []
+    index = [np.flatnonzero(k) for k in keep]
+    for bi, i in enumerate(index[0]):
+        for bj, j in enumerate(index[1]):
+            for bk, k in enumerate(index[2]):
+                msk = [mb if (mb is None or callable(mb)) else mb[i, j, k] for mb in mask_blocks]
+                tasks.append(task(blocks_v[i, j, k], msk, [float(x) for x in levels], (bi, bj, bk), lay))
+                ids.append((bi, bj, bk))
+    return tasks, ids, lay
+
+
+def _resolve(shares: list[_Share], voff: NDArray[np.int64]) -> list[NDArray[np.int64]]:
+    """Each share's foreign vertices' ids, through all shares' seam tables."""
+    nf = sum(len(s.foreign) for s in shares)
+    if nf == 0:
+        return [np.zeros(0, dtype=np.int64) for _ in shares]
+    keys = np.concatenate([s.seam_keys for s in shares])
+    gid = np.concatenate([voff[i] + s.seam_ranks for i, s in enumerate(shares)])
+    order = np.argsort(keys, kind="stable")
+    keys, gid = keys[order], gid[order]
+    out = []
+    for s in shares:
+        at = np.searchsorted(keys, s.foreign)
+        at = np.minimum(at, max(len(keys) - 1, 0))
+        if len(s.foreign) and not np.array_equal(keys[at], s.foreign):  # pragma: no cover
+            raise RuntimeError("misc3d internal error (please report): a seam vertex has no owner")
+        out.append(gid[at])
+    return out
+
+
+def _gather(shares: list[_Share]) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]:
+    """One level's mesh from the blocks' shares (in block order)."""
+    counts = np.array([len(s.vertices) for s in shares], dtype=np.int64)
+    voff = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+    foreign = _resolve(shares, voff)
+    if len(shares) == 0:
+        z = np.zeros((0, 3), dtype=np.float32)
+        return z, z.copy(), np.zeros((0, 3), dtype=np.int32)
+    v = np.ascontiguousarray(np.concatenate([s.vertices for s in shares]), dtype=np.float32)
+    n = np.ascontiguousarray(np.concatenate([s.normals for s in shares]), dtype=np.float32)
+    faces = []
+    for i, s in enumerate(shares):
+        faces.append(_global_faces(s.faces, len(s.vertices), int(voff[i]), foreign[i]))
+    itype = np.int32 if len(v) < 2**31 else np.int64
+    fc = np.ascontiguousarray(np.concatenate(faces), dtype=itype)
+    return v, n, fc
+
+
+def _global_faces(f: NDArray[np.int64], nown: int, off: int, foreign: NDArray[np.int64]) -> NDArray[np.int64]:
+    g = f + off
+    far = f >= nown
+    if far.any():
+        g[far] = foreign[f[far] - nown]
+    return g
+
+
+def _assemble(results: list[list[_Share]], nlev: int) -> list[tuple[Any, Any, Any]]:
+    return [_gather([r[lev] for r in results]) for lev in range(nlev)]
+
+
+def contour_chunked(
+    f: Any,
+    levels: NDArray[np.float64],
+    grids: Sequence[NDArray[np.float64]],
+    masks: list[Any],
+    out: Any = None,
+    compute: bool = True,
+    chunk_rows: int = _ROWS,
+) -> Any:
+    """The meshes of a chunked volume: a list of ``(vertices, normals, faces)`` per level, or
+    (``compute=False``) a ``dask.delayed.Delayed`` that computes it, or (``out``) the
+    :class:`StoredMesh` list written there."""
+    dask = _dask()
+    tasks, ids, lay = _prepare(f, levels, grids, masks)
+    if out is None:
+        d = dask.delayed(_assemble, pure=True)(tasks, len(levels))
+        return d.compute() if compute else d
+    if not compute:
+        raise ValueError(
+            "compute: out= writes the mesh in two passes (their sizes come from the first), so "
+            "it cannot be returned as one lazy graph; call contour3d(..., out=...) with "
+            "compute=True (inside a dask.diagnostics.ProgressBar or with a Client's dashboard "
+            "to follow it)"
+        )
+    return _write_store(tasks, ids, lay, levels, out, chunk_rows)
+
+
+# -- the zarr store ----------------------------------------------------------------------------
+
+
+def _store_path(out: Any) -> str:
+    p = os.fspath(out)
+    if not isinstance(p, str):
+        raise TypeError(f"out: expected a path (str or os.PathLike) of a zarr store, got {type(out).__name__}")
+    return p
+
+
+def _part_task(shares: list[_Share], path: str, name: str) -> list[dict[str, Any]]:
+    """Writes one block's shares to the scratch group; returns what the second pass needs:
+    counts, the seam table (kept on the worker) and the vertices' bounds."""
+    zarr = _zarr()
+    root = zarr.open_group(path, mode="r+")
+    meta = []
+    for lev, s in enumerate(shares):
+        g = root.require_group(f"_parts/{lev}/{name}")
+        for key, arr in (
+            ("vertices", s.vertices),
+            ("normals", s.normals),
+            ("faces", s.faces),
+            ("foreign", s.foreign),
+        ):
+            a = np.ascontiguousarray(arr)
+            z = g.create_array(
+                key, shape=a.shape, dtype=a.dtype, chunks=tuple(max(1, n) for n in a.shape), overwrite=True
+            )
+            if a.size:
+                z[...] = a
+        v = s.vertices
+        meta.append(
+            {
+                "nv": len(v),
+                "nf": len(s.faces),
+                "nforeign": len(s.foreign),
+                "seam_keys": s.seam_keys,
+                "seam_ranks": s.seam_ranks,
+                "lo": v.min(axis=0).astype(np.float64) if len(v) else None,
+                "hi": v.max(axis=0).astype(np.float64) if len(v) else None,
+            }
+        )
+    return meta
+
+
+def _counts(meta: list[dict[str, Any]]) -> list[tuple[int, int, int]]:
+    return [(m["nv"], m["nf"], m["nforeign"]) for m in meta]
+
+
+def _foreign_map(path: str, lev: int, name: str, metas: list[list[dict[str, Any]]], offs: list[int]) -> NDArray[np.int64]:
+    """A block's foreign vertices' global ids, from its neighbours' seam tables."""
+    zarr = _zarr()
+    fk = np.asarray(zarr.open_group(path, mode="r")[f"_parts/{lev}/{name}/foreign"][...])
+    if len(fk) == 0:
+        return np.zeros(0, dtype=np.int64)
+    keys = np.concatenate([m[lev]["seam_keys"] for m in metas])
+    gid = np.concatenate([o + m[lev]["seam_ranks"] for m, o in zip(metas, offs)])
+    order = np.argsort(keys, kind="stable")
+    keys, gid = keys[order], gid[order]
+    at = np.minimum(np.searchsorted(keys, fk), max(len(keys) - 1, 0))
+    if len(keys) == 0 or not np.array_equal(keys[at], fk):  # pragma: no cover
+        raise RuntimeError("misc3d internal error (please report): a seam vertex has no owner")
+    return gid[at]
+
+
+def _write_rows(
+    path: str,
+    lev: int,
+    what: str,
+    row0: int,
+    row1: int,
+    pieces: list[tuple[str, int, int, int, int, Any]],
+) -> int:
+    """Writes rows ``row0:row1`` of a final array (one chunk, by this task alone) from the
+    blocks' scratch parts: ``(block name, part row start, part row end, nown, voff, foreign
+    ids)`` each."""
+    zarr = _zarr()
+    root = zarr.open_group(path, mode="r+")
+    dst = root[f"{lev}/{what}"]
+    rows = []
+    for name, a, b, nown, off, fmap in pieces:
+        src = np.asarray(root[f"_parts/{lev}/{name}/{what}"][a:b])
+        if what == "faces":
+            src = _global_faces(src.astype(np.int64), nown, off, fmap).astype(dst.dtype)
+        rows.append(src)
+    if rows:
+        dst[row0:row1] = np.concatenate(rows)
+    return row1 - row0
+
+
+def _finish(path: str, done: list[int], attrs: dict[str, Any]) -> int:
+    zarr = _zarr()
+    root = zarr.open_group(path, mode="r+")
+    if "_parts" in root:
+        del root["_parts"]
+    scratch = os.path.join(path, "_parts")
+    if os.path.isdir(scratch):  # pragma: no cover - zarr removed it
+        shutil.rmtree(scratch, ignore_errors=True)
+    # the completion marker, written last
+    root.attrs.update({**attrs, "complete": True})
+    return int(sum(done))
+
+
+def _write_store(
+    tasks: list[Any],
+    ids: list[tuple[int, int, int]],
+    lay: _Layout,
+    levels: NDArray[np.float64],
+    out: Any,
+    chunk_rows: int,
+) -> Any:
+    dask = _dask()
+    zarr = _zarr()
+    path = _store_path(out)
+    nlev = len(levels)
+    root = zarr.open_group(path, mode="w")
+    root.attrs.update({"misc3d_mesh": FORMAT_VERSION, "complete": False, "levels": [float(x) for x in levels]})
+    names = [f"{b[0]}.{b[1]}.{b[2]}" for b in ids]
+    # pass 1: the blocks' shares to the scratch group; their metadata stays with the workers
+    part = dask.delayed(_part_task, pure=True)
+    metas = [part(t, path, nm) for t, nm in zip(tasks, names)]
+    metas = list(dask.persist(*metas))
+    counts = dask.compute([dask.delayed(_counts, pure=True)(m) for m in metas])[0]
+    bmeta = dask.compute([dask.delayed(_bounds, pure=True)(m) for m in metas])[0]
+    nb = len(ids)
+    where = {b: i for i, b in enumerate(ids)}
+    writes = []
+    level_attrs = []
+    for lev in range(nlev):
+        nv = np.array([counts[i][lev][0] for i in range(nb)], dtype=np.int64)
+        nf = np.array([counts[i][lev][1] for i in range(nb)], dtype=np.int64)
+        voff = np.concatenate([[0], np.cumsum(nv)]).astype(np.int64)
+        foff = np.concatenate([[0], np.cumsum(nf)]).astype(np.int64)
+        V, F = int(voff[-1]), int(foff[-1])
+        itype = np.int32 if V < 2**31 else np.int64
+        g = root.require_group(str(lev))
+        for key, shape, dt in (("vertices", (V, 3), np.float32), ("normals", (V, 3), np.float32), ("faces", (F, 3), itype)):
+            g.create_array(key, shape=shape, dtype=dt, chunks=(chunk_rows, 3), overwrite=True)
+        g.create_array("block_vertex_offsets", shape=voff.shape, dtype=np.int64, chunks=voff.shape, overwrite=True)[...] = voff
+        g.create_array("block_face_offsets", shape=foff.shape, dtype=np.int64, chunks=foff.shape, overwrite=True)[...] = foff
+        los = [bmeta[i][lev][0] for i in range(nb) if bmeta[i][lev][0] is not None]
+        his = [bmeta[i][lev][1] for i in range(nb) if bmeta[i][lev][1] is not None]
+        bounds = [np.min(los, axis=0).tolist(), np.max(his, axis=0).tolist()] if los else None
+        level_attrs.append({"n_vertices": V, "n_faces": F, "bounds": bounds})
+        g.attrs.update({"level": float(levels[lev]), "n_vertices": V, "n_faces": F, "bounds": bounds})
+        # the foreign maps: from each block's neighbours' seam tables
+        fmaps: dict[int, Any] = {}
+        fmap_task = dask.delayed(_foreign_map, pure=True)
+        for i, b in enumerate(ids):
+            if counts[i][lev][2] == 0:
+                fmaps[i] = np.zeros(0, dtype=np.int64)
+                continue
+            nbrs = [
+                where[(b[0] + d0, b[1] + d1, b[2] + d2)]
+                for d0 in (-1, 0, 1)
+                for d1 in (-1, 0, 1)
+                for d2 in (-1, 0, 1)
+                if (d0, d1, d2) != (0, 0, 0) and (b[0] + d0, b[1] + d1, b[2] + d2) in where
+            ]
+            fmaps[i] = fmap_task(path, lev, names[i], [metas[j] for j in nbrs], [int(voff[j]) for j in nbrs])
+        write = dask.delayed(_write_rows, pure=True)
+        for what, off, total in (("vertices", voff, V), ("normals", voff, V), ("faces", foff, F)):
+            for r0 in range(0, total, chunk_rows):
+                r1 = min(r0 + chunk_rows, total)
+                lo_b = int(np.searchsorted(off, r0, side="right")) - 1
+                pieces = []
+                for i in range(lo_b, nb):
+                    if off[i] >= r1:
+                        break
+                    a, e = max(r0, int(off[i])) - int(off[i]), min(r1, int(off[i + 1])) - int(off[i])
+                    if e <= a:
+                        continue
+                    fm = fmaps[i] if what == "faces" else None
+                    pieces.append((names[i], a, e, int(nv[i]), int(voff[i]), fm))
+                writes.append(write(path, lev, what, r0, r1, pieces))
+    attrs = {"levels": [float(x) for x in levels], "n_blocks": nb, "per_level": level_attrs}
+    dask.delayed(_finish, pure=True)(path, writes, attrs).compute()
+    return open_mesh(path)
+
+
+def _bounds(meta: list[dict[str, Any]]) -> list[tuple[Any, Any]]:
+    return [(m["lo"], m["hi"]) for m in meta]
+
+
+# -- reading a stored mesh ---------------------------------------------------------------------
+
+
+class StoredMesh:
+    """One level's mesh in a zarr store written by ``contour3d(..., out=...)``, opened lazily:
+    nothing is read until asked for.
+
+    Attributes
+    ----------
+    vertices, normals : dask.array.Array
+        ``(V, 3)`` float32, chunked as stored.
+    faces : dask.array.Array
+        ``(N, 3)`` int32 (int64 past 2**31 vertices), 0-based.
+    level : float
+    n_vertices, n_faces : int
+    bounds : ndarray of shape (2, 3) or None
+        The vertices' minimum and maximum (``None`` for an empty mesh).
+    group : zarr.Group
+        The level's group (``vertices``, ``normals``, ``faces``, ``block_vertex_offsets``,
+        ``block_face_offsets``).
+    """
+
+    def __init__(self, group: Any, path: str) -> None:
+        import dask.array as da
+
+        self.group = group
+        self.path = path
+        self.level = float(group.attrs["level"])
+        self.n_vertices = int(group.attrs["n_vertices"])
+        self.n_faces = int(group.attrs["n_faces"])
+        b = group.attrs.get("bounds")
+        self.bounds = None if b is None else np.asarray(b, dtype=np.float64)
+        self.vertices = da.from_zarr(group["vertices"])
+        self.normals = da.from_zarr(group["normals"])
+        self.faces = da.from_zarr(group["faces"])
+
+    def __len__(self) -> int:
+        return self.n_faces
+
+    def __repr__(self) -> str:
+        return f"StoredMesh({self.path!r}, level={self.level}, {self.n_vertices} vertices, {self.n_faces} faces)"
+
+    def iter_faces(self, rows: int = _ROWS) -> Any:
+        """Yields ``(faces, corners)``: row blocks of the faces and their ``(n, 3, 3)`` float32
+        corner positions, reading only the vertex rows they use."""
+        fz, vz = self.group["faces"], self.group["vertices"]
+        for r0 in range(0, self.n_faces, rows):
+            fc = np.asarray(fz[r0 : r0 + rows]).astype(np.int64)
+            used, inv = np.unique(fc, return_inverse=True)
+            v = np.asarray(vz.get_orthogonal_selection((used, slice(None))))
+            yield fc, v[inv.reshape(-1)].reshape(-1, 3, 3)
+
+    def load(self, **props: Any) -> Any:
+        """The mesh in memory, as a :class:`Triangles3D` (``props``: its properties, e.g.
+        ``color``)."""
+        from ._triangles import Triangles3D
+
+        v = np.ascontiguousarray(self.group["vertices"][...], dtype=np.float32)
+        n = np.ascontiguousarray(self.group["normals"][...], dtype=np.float32)
+        f = np.asarray(self.group["faces"][...])
+        if f.dtype != np.int32:
+            if len(v) >= 2**31:
+                raise MemoryError(f"{self.path}: {len(v)} vertices are more than a Triangles3D holds (2**31)")
+            f = f.astype(np.int32)
+        defaults: dict[str, Any] = {
+            "color": "white",
+            "color2": None,
+            "alpha": 1,
+            "fill": True,
+            "col_mesh": None,
+            "smooth": 0,
+            "material": "default",
+        }
+        defaults.update(props)
+        if any(callable(defaults[k]) for k in ("color", "color2", "col_mesh")) or props:
+            return Triangles3D(v, f, normals=n, **defaults)
+        return Triangles3D._trusted(v, np.ascontiguousarray(f), n, **defaults)
+
+
+def _available_memory() -> int | None:
+    try:
+        return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not POSIX
+        return None
+
+
+def load_checked(m: StoredMesh, arg: str = "scene") -> Any:
+    """``m.load()``, refused with a ``MemoryError`` when its arrays need more than half the
+    memory available now."""
+    need = 24 * m.n_vertices + 12 * m.n_faces
+    avail = _available_memory()
+    if avail is not None and need > avail // 2:
+        raise MemoryError(
+            f"{arg}: the stored mesh {m.path!r} needs {need / 2**30:.1f} GiB, more than half the "
+            f"{avail / 2**30:.1f} GiB available; stream it with export_scene or read parts of "
+            "its dask arrays"
+        )
+    return m.load()
+
+
+def open_mesh(path: Any, level: int | None = None) -> Any:
+    """Opens a mesh that ``contour3d(..., out=path)`` wrote, lazily.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The zarr store (a directory such as ``"mesh.zarr"``).
+    level : int, optional
+        Which level (its index in the ``level`` argument). By default: the one level's mesh, or
+        a list with one per level when there were several.
+
+    Returns
+    -------
+    StoredMesh or list of StoredMesh
+
+    Raises
+    ------
+    ValueError
+        ``path`` is not a misc3d mesh store, or its write did not finish (interrupted: run the
+        ``contour3d(..., out=path)`` call again, which writes it anew).
+    FileNotFoundError
+        Nothing at ``path``.
+    """
+    zarr = _zarr()
+    _dask()
+    p = _store_path(path)
+    if not os.path.exists(p) and "://" not in p:
+        raise FileNotFoundError(f"path: no mesh store at {p!r}")
+    try:
+        root = zarr.open_group(p, mode="r")
+    except Exception as e:
+        raise ValueError(f"path: {p!r} is not a zarr group ({e})") from None
+    attrs = dict(root.attrs)
+    if "misc3d_mesh" not in attrs:
+        raise ValueError(f"path: {p!r} is not a mesh store written by contour3d(..., out=...)")
+    if attrs.get("complete") is not True:
+        raise ValueError(
+            f"path: the mesh store {p!r} is incomplete (its write was interrupted); run the "
+            "contour3d(..., out=...) call again to write it anew"
+        )
+    if int(attrs["misc3d_mesh"]) > FORMAT_VERSION:
+        raise ValueError(f"path: mesh store format {attrs['misc3d_mesh']} is newer than this misc3d reads ({FORMAT_VERSION})")
+    nlev = len(attrs["levels"])
+    if level is not None:
+        if not 0 <= int(level) < nlev:
+            raise ValueError(f"level: the store has {nlev} level(s), got index {level}")
+        return StoredMesh(root[str(int(level))], p)
+    meshes = [StoredMesh(root[str(i)], p) for i in range(nlev)]
+    return meshes[0] if nlev == 1 else meshes
+
+
+# -- streaming export --------------------------------------------------------------------------
+
+
+def stream_export(m: StoredMesh, path: str, name: str, rows: int = _ROWS) -> str:
+    """Writes a stored mesh to binary PLY, STL or GLB, a block of rows at a time."""
+    if name == "ply":
+        _stream_ply(m, path, rows)
+    elif name == "stl":
+        _stream_stl(m, path, rows)
+    elif name == "glb":
+        _stream_glb(m, path, rows)
+    else:  # pragma: no cover - the caller loads the others
+        raise ValueError(name)
+    return path
+
+
+def _stream_ply(m: StoredMesh, path: str, rows: int) -> None:
+    head = (
+        "ply\nformat binary_little_endian 1.0\ncomment misc3d stored mesh\n"
+        f"element vertex {m.n_vertices}\n"
+        "property float x\nproperty float y\nproperty float z\n"
+        "property float nx\nproperty float ny\nproperty float nz\n"
+        f"element face {m.n_faces}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    vrow = np.dtype([("p", "<f4", 3), ("n", "<f4", 3)])
+    frow = np.dtype([("k", "u1"), ("i", "<i4", 3)], align=False)
+    if m.n_vertices >= 2**31:
+        raise ValueError(f"path: PLY's int vertex indices hold 2**31 vertices; this mesh has {m.n_vertices}")
+    vz, nz, fz = m.group["vertices"], m.group["normals"], m.group["faces"]
+    tmp = path + ".part"
+    with open(tmp, "wb") as fh:
+        fh.write(head.encode("ascii"))
+        for r0 in range(0, m.n_vertices, rows):
+            buf = np.empty(min(rows, m.n_vertices - r0), dtype=vrow)
+            buf["p"] = vz[r0 : r0 + rows]
+            buf["n"] = nz[r0 : r0 + rows]
+            fh.write(buf.tobytes())
+        for r0 in range(0, m.n_faces, rows):
+            fc = np.asarray(fz[r0 : r0 + rows])
+            buf = np.empty(len(fc), dtype=frow)
+            buf["k"] = 3
+            buf["i"] = fc
+            fh.write(buf.tobytes())
+    os.replace(tmp, path)
+
+
+def _stream_stl(m: StoredMesh, path: str, rows: int) -> None:
+    trow = np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
+    if m.n_faces >= 2**32:
+        raise ValueError(f"path: STL counts triangles in 32 bits; this mesh has {m.n_faces}")
+    tmp = path + ".part"
+    with open(tmp, "wb") as fh:
+        fh.write(b"misc3d stored mesh".ljust(80, b" "))
+        fh.write(np.uint32(m.n_faces).tobytes())
+        for _, c in m.iter_faces(rows):
+            buf = np.zeros(len(c), dtype=trow)
+            c64 = c.astype(np.float64)
+            nrm = np.cross(c64[:, 1] - c64[:, 0], c64[:, 2] - c64[:, 1])
+            ln = np.linalg.norm(nrm, axis=1, keepdims=True)
+            buf["n"] = np.divide(nrm, ln, out=np.zeros_like(nrm), where=ln > 0)
+            buf["v"] = c
+            fh.write(buf.tobytes())
+    os.replace(tmp, path)
+
+
+def _stream_glb(m: StoredMesh, path: str, rows: int) -> None:
+    import json
+
+    V, F = m.n_vertices, m.n_faces
+    vbytes, ibytes = 12 * V, 12 * F
+    total = 2 * vbytes + ibytes
+    if total + 4096 >= 2**32 or V >= 2**32:
+        raise ValueError(f"path: GLB holds at most 4 GiB; this mesh needs {total} bytes (write .ply instead)")
+    lo, hi = (m.bounds if m.bounds is not None else np.zeros((2, 3))).tolist()
+    gltf = {
+        "asset": {"version": "2.0", "generator": "misc3d"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        # misc3d's z-up to glTF's y-up
+        "nodes": [{"mesh": 0, "matrix": [1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 1], "metallicFactor": 0}, "doubleSided": True}],
+        "buffers": [{"byteLength": total}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": vbytes, "target": 34962},
+            {"buffer": 0, "byteOffset": vbytes, "byteLength": vbytes, "target": 34962},
+            {"buffer": 0, "byteOffset": 2 * vbytes, "byteLength": ibytes, "target": 34963},
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": V, "type": "VEC3", "min": lo, "max": hi},
+            {"bufferView": 1, "componentType": 5126, "count": V, "type": "VEC3"},
+            {"bufferView": 2, "componentType": 5125, "count": 3 * F, "type": "SCALAR"},
+        ],
+    }
+    js = json.dumps(gltf, separators=(",", ":")).encode()
+    js += b" " * (-len(js) % 4)
+    length = 12 + 8 + len(js) + 8 + total
+    tmp = path + ".part"
+    with open(tmp, "wb") as fh:
+        fh.write(np.array([0x46546C67, 2, length], dtype="<u4").tobytes())
+        fh.write(np.array([len(js), 0x4E4F534A], dtype="<u4").tobytes())
+        fh.write(js)
+        fh.write(np.array([total, 0x004E4942], dtype="<u4").tobytes())
+        for what in ("vertices", "normals"):
+            z = m.group[what]
+            for r0 in range(0, V, rows):
+                fh.write(np.ascontiguousarray(z[r0 : r0 + rows], dtype="<f4").tobytes())
+        fz = m.group["faces"]
+        for r0 in range(0, F, rows):
+            fh.write(np.ascontiguousarray(fz[r0 : r0 + rows], dtype="<u4").tobytes())
+    os.replace(tmp, path)
+
+
+def chunked_masks(mask: Any, nlev: int, f: Any) -> list[Any]:
+    """Per level: ``None``, a function of ``(x, y, z)`` (called per block on its grid), or a
+    dask array chunked like ``f``."""
+    def one(m: Any) -> Any:
+        if m is None or callable(m):
+            return m
+        a = _as_dask(m, "mask") if is_chunked(m) else None
+        if a is None:
+            arr = np.asarray(m)
+            if arr.dtype.kind not in "biuf":
+                raise TypeError(f"mask: expected booleans, got dtype {arr.dtype}")
+            if arr.shape != f.shape:
+                raise ValueError(f"mask: expected shape {f.shape} (the volume's), got {arr.shape}")
+            import dask.array as da
+
+            return da.from_array(arr, chunks=f.chunks)
+        if a.shape != f.shape:
+            raise ValueError(f"mask: expected shape {f.shape} (the volume's), got {a.shape}")
+        if a.chunks != f.chunks:
+            raise ValueError(
+                f"mask: chunked unlike the volume (chunks {a.chunks} against {f.chunks}); "
+                "rechunk it with mask.rechunk(f.chunks)"
+            )
+        return a
+
+    if isinstance(mask, (list, tuple)) and len(mask) > 0 and all(
+        m is None or callable(m) or is_chunked(m) or (isinstance(m, np.ndarray) and m.ndim == 3) for m in mask
+    ):
+        done = [one(m) for m in mask]
+        return [done[i % len(done)] for i in range(nlev)]
+    o = one(mask)
+    return [o] * nlev
+
+
+def chunked_volume(f: Any) -> Any:
+    """``f`` checked, as a dask array."""
+    return _as_dask(f, "f")
+
+
+def grid_or_default(g: Any, n: int, arg: str, check: Callable[[Any, int, str], NDArray[np.float64]]) -> NDArray[np.float64]:
+    return check(g, n, arg)

@@ -4,10 +4,10 @@ Each block of cells is contoured in its own Dask task (``misc3d._misc3d.contour3
 from the block and a halo of one grid point below it and two above (:func:`dask.array.overlap.
 overlap`), so that the central-difference normals read exactly the values the in-memory path
 reads. The kernel returns each vertex's global key (its grid edge, or its cell for MC33's
-interior vertices). A vertex on an edge that several blocks cut is *owned* by the block of the
-first valid cell (in a fixed order) of the edge's up to four cells, which every block that has
-the vertex can tell from its own halo; each block keeps the vertices it owns, in its own order,
-and refers to the others by key. Vertex ids are then the blocks' offsets plus their own ranks,
+interior vertices) and whether the block owns it: a vertex on an edge that several blocks cut
+is owned by the block of the first valid cell (in a fixed order) of the edge's up to four
+cells, which every block that has the vertex can tell from its own halo. Each block keeps the
+vertices it owns, in its own order, and refers to the others by key. Vertex ids are then the blocks' offsets plus their own ranks,
 and the references are resolved through the seam tables of the owners (the owned vertices on a
 block's boundary). Every cell belongs to one block, so no triangle is made twice: the mesh is
 the in-memory one, vertex for vertex and bit for bit, up to the order of vertices and faces.
@@ -32,8 +32,6 @@ from . import _misc3d as _native
 
 __all__ = ["is_chunked", "contour_chunked", "open_mesh", "StoredMesh", "FORMAT_VERSION"]
 
-#: The key bit of MC33's interior vertices (see ``misc3d_core::isosurface::block``).
-_INTERIOR = np.uint64(1 << 63)
 #: Halo points below and above a block.
 _DEPTH = (1, 2)
 #: The version written to a stored mesh's attributes (``misc3d_mesh``).
@@ -128,10 +126,6 @@ class _Layout:
     dims: tuple[int, int, int]
     grids: Sequence[NDArray[np.float64]]
 
-    def cell_block(self, axis: int, c: NDArray[np.int64]) -> NDArray[np.int64]:
-        """The block (along ``axis``) of cells ``c``."""
-        return np.searchsorted(self.starts[axis], c, side="right").astype(np.int64) - 1
-
     def cell_end(self, axis: int, b: int) -> int:
         s = self.starts[axis]
         return int(s[b + 1]) if b + 1 < len(s) else self.dims[axis] - 1
@@ -146,77 +140,10 @@ class _Share:
 
     vertices: NDArray[np.float32]
     normals: NDArray[np.float32]
-    faces: NDArray[np.int64]
+    faces: NDArray[np.int32]
     foreign: NDArray[np.uint64]
     seam_keys: NDArray[np.uint64]
     seam_ranks: NDArray[np.int64]
-
-
-def _unravel(keys: NDArray[np.uint64], dims: tuple[int, int, int]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Edge keys -> the edges' origin points ``(n, 3)`` and axes."""
-    k = keys.astype(np.int64)
-    axis = k % 3
-    lin = k // 3
-    p = np.empty((len(k), 3), dtype=np.int64)
-    p[:, 2] = lin % dims[2]
-    lin = lin // dims[2]
-    p[:, 1] = lin % dims[1]
-    p[:, 0] = lin // dims[1]
-    return p, axis
-
-
-def _cell_valid(sub: NDArray[Any], msk: NDArray[np.bool_] | None, level: float) -> NDArray[np.bool_] | None:
-    """Per cell of the block-with-halo, whether its eight corners are valid (the kernel's rule:
-    ``value - level`` is not NaN, and the mask is true); ``None`` when all are."""
-    ok: NDArray[np.bool_] | None = None
-    if sub.dtype == np.float32:
-        # the kernel compares float32 values in float32: NaN values are the invalid ones
-        ok = ~np.isnan(sub)
-    elif sub.dtype.kind == "f" or not np.isfinite(level):
-        ok = ~np.isnan(sub.astype(np.float64) - level)
-    if msk is not None:
-        ok = msk if ok is None else (ok & msk)
-    if ok is None or ok.all():
-        return None
-    c = ok[:-1] & ok[1:]
-    c = c[:, :-1] & c[:, 1:]
-    return c[:, :, :-1] & c[:, :, 1:]
-
-
-def _owners(
-    p: NDArray[np.int64],
-    axis: NDArray[np.int64],
-    lay: _Layout,
-    valid: NDArray[np.bool_] | None,
-    p0: tuple[int, int, int],
-) -> NDArray[np.int64]:
-    """The owning block (its three block indices, ``(n, 3)``) of each edge vertex: the block of
-    the first valid cell of the edge's cells, tried in the order (−1, −1), (−1, 0), (0, −1),
-    (0, 0) of their offsets in the edge's two other axes. ``valid`` covers the cells of the
-    block-with-halo whose first point is ``p0`` (``None``: all valid)."""
-    n = len(p)
-    dims = lay.dims
-    cell = np.empty((n, 3), dtype=np.int64)
-    chosen = np.zeros(n, dtype=bool)
-    others = np.array([[1, 2], [0, 2], [0, 1]], dtype=np.int64)[axis]
-    rows = np.arange(n)
-    for db, dc in ((1, 1), (1, 0), (0, 1), (0, 0)):
-        c = p.copy()
-        c[rows, others[:, 0]] -= db
-        c[rows, others[:, 1]] -= dc
-        exists = np.all((c >= 0) & (c <= np.asarray(dims) - 2), axis=1)
-        ok = exists & ~chosen
-        if valid is not None and ok.any():
-            idx = np.nonzero(ok)[0]
-            local = c[idx] - np.asarray(p0)
-            ok[idx] = valid[local[:, 0], local[:, 1], local[:, 2]]
-        cell[ok] = c[ok]
-        chosen |= ok
-    # (every vertex has a valid cell: the one that made it)
-    out = np.empty((n, 3), dtype=np.int64)
-    for a in range(3):
-        out[:, a] = lay.cell_block(a, cell[:, a])
-    return out
 
 
 def _share(
@@ -224,23 +151,17 @@ def _share(
     nrm: NDArray[np.float32],
     f: NDArray[np.int32],
     keys: NDArray[np.uint64],
-    b: tuple[int, int, int],
-    lay: _Layout,
-    valid: NDArray[np.bool_] | None,
-    p0: tuple[int, int, int],
+    flags: NDArray[np.uint8],
 ) -> _Share:
-    interior = (keys & _INTERIOR) != 0
-    edge = ~interior
-    own = np.ones(len(keys), dtype=bool)
-    on_seam = np.zeros(len(keys), dtype=bool)
-    if edge.any():
-        p, axis = _unravel(keys[edge], lay.dims)
-        owner = _owners(p, axis, lay, valid, p0)
-        own[edge] = np.all(owner == np.asarray(b), axis=1)
-        # own vertices that a neighbour may cut: on the block's boundary planes
-        lo = np.array([lay.starts[a][b[a]] for a in range(3)])
-        hi = np.array([lay.cell_end(a, b[a]) for a in range(3)])
-        on_seam[edge] = np.any((p == lo) | (p == hi) | (p == hi - 1), axis=1)
+    """A block's share from the kernel's output (``flags``: bit 0 owned, bit 1 shared with
+    another block)."""
+    own = (flags & 1) != 0
+    if own.all():
+        # no seam vertex of another block's (one block, or none that touches a seam)
+        seam = (flags & 2) != 0
+        sk = keys[seam]
+        so = np.argsort(sk, kind="stable")
+        return _Share(v, nrm, f, keys[:0], sk[so], np.flatnonzero(seam)[so])
     nown = int(own.sum())
     ids = np.empty(len(keys), dtype=np.int64)
     ids[own] = np.arange(nown)
@@ -249,13 +170,13 @@ def _share(
     ranks = np.empty(len(order), dtype=np.int64)
     ranks[order] = np.arange(len(order))
     ids[~own] = nown + ranks
-    seam = own & on_seam
+    seam = own & ((flags & 2) != 0)
     sk = keys[seam]
     so = np.argsort(sk, kind="stable")
     return _Share(
         vertices=v[own],
         normals=nrm[own],
-        faces=ids[f] if len(f) else np.zeros((0, 3), dtype=np.int64),
+        faces=ids.astype(np.int32)[f] if len(f) else np.zeros((0, 3), dtype=np.int32),
         foreign=fkeys[order],
         seam_keys=sk[so],
         seam_ranks=ids[seam][so],
@@ -287,9 +208,7 @@ def _block_task(
         if m is not None:
             m = np.asarray(m)
             m = m if m.dtype == np.bool_ else m.astype(bool)
-        v, n, f, k = _native.contour3d_block(sub, float(lev), *grids, m, cells, list(p0), list(lay.dims))
-        valid = _cell_valid(sub, m, float(lev)) if len(k) else None
-        out.append(_share(v, n, f, k, b, lay, valid, p0))  # type: ignore[arg-type]
+        out.append(_share(*_native.contour3d_block(sub, float(lev), *grids, m, cells, list(p0), list(lay.dims))))
     return out
 
 
@@ -372,7 +291,8 @@ def _gather(shares: list[_Share]) -> tuple[NDArray[np.float32], NDArray[np.float
     return v, n, fc
 
 
-def _global_faces(f: NDArray[np.int64], nown: int, off: int, foreign: NDArray[np.int64]) -> NDArray[np.int64]:
+def _global_faces(f: NDArray[Any], nown: int, off: int, foreign: NDArray[np.int64]) -> NDArray[np.int64]:
+    f = f.astype(np.int64)
     g = f + off
     far = f >= nown
     if far.any():
@@ -399,8 +319,11 @@ def contour_chunked(
     dask = _dask()
     tasks, ids, lay = _prepare(f, levels, grids, masks)
     if out is None:
-        d = dask.delayed(_assemble, pure=True)(tasks, len(levels))
-        return d.compute() if compute else d
+        if not compute:
+            return dask.delayed(_assemble, pure=True)(tasks, len(levels))
+        # the blocks' shares come to the client, which assembles them (no worker holds the
+        # whole mesh)
+        return _assemble(list(dask.compute(*tasks)), len(levels))
     if not compute:
         raise ValueError(
             "compute: out= writes the mesh in two passes (their sizes come from the first), so "
@@ -494,7 +417,7 @@ def _write_rows(
     for name, a, b, nown, off, fmap in pieces:
         src = np.asarray(root[f"_parts/{lev}/{name}/{what}"][a:b])
         if what == "faces":
-            src = _global_faces(src.astype(np.int64), nown, off, fmap).astype(dst.dtype)
+            src = _global_faces(src, nown, off, fmap).astype(dst.dtype)
         rows.append(src)
     if rows:
         dst[row0:row1] = np.concatenate(rows)

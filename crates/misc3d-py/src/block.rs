@@ -14,12 +14,14 @@ type BlockArrays<'py> = (
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray2<i32>>,
     Bound<'py, PyArray1<u64>>,
+    Bound<'py, PyArray1<u8>>,
 );
 
-/// `(vertices, normals, faces, keys)` of the cells `cells[a][0]..cells[a][1]` (block point
+/// `(vertices, normals, faces, keys, flags)` of the cells `cells[a][0]..cells[a][1]` (block point
 /// indices per axis) of `vol`, a block with its halo whose first point is the volume's point
 /// `origin`, in a volume of `dims` points. `x, y, z` are the block's grid values. Runs on the
-/// calling thread alone (a Dask task is one thread's work), without the GIL.
+/// calling thread alone (a Dask task is one thread's work), without the GIL. `flags`: bit 0,
+/// this block owns the vertex; bit 1, another block makes it too.
 #[pyfunction]
 #[pyo3(signature = (vol, level, x, y, z, mask, cells, origin, dims))]
 #[allow(clippy::too_many_arguments)]
@@ -62,6 +64,7 @@ fn arrays(py: Python<'_>, m: BlockMesh) -> PyResult<BlockArrays<'_>> {
         to_array3(py, m.normals)?,
         faces_to_array(py, m.faces)?,
         PyArray1::from_vec(py, m.keys),
+        PyArray1::from_vec(py, m.flags),
     ))
 }
 

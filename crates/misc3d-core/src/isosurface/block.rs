@@ -27,11 +27,24 @@ use crate::error::{Error, Result};
 /// makes: the rest is the cell origin's linear index times 32 plus the vertex's number.
 pub const INTERIOR_KEY: u64 = 1 << 63;
 
+/// Bit 0 of a vertex's [`BlockMesh::flags`]: this block owns the vertex.
+pub const OWNED: u8 = 1;
+/// Bit 1 of a vertex's [`BlockMesh::flags`]: another block cuts the vertex's edge too (it has a
+/// valid cell of the edge).
+pub const SHARED: u8 = 2;
+
 /// A block's share of the mesh: vertices, normals and faces as in [`super::IsoMesh`] (faces
 /// index this block's vertices), and each vertex's global key: `3 * p + axis` for the vertex on
 /// the edge from the grid point of linear (C order) index `p` along the volume's `axis`, or
 /// [`INTERIOR_KEY`]` | 32 * c + x` for the `x`th extra vertex of the cell whose origin has
 /// linear index `c`.
+///
+/// A vertex on an edge is made by every block that has a valid cell of the edge (its up to four
+/// cells: no NaN or masked-out corner); it is *owned* by the block of the first valid one of
+/// them, in the order of their offsets `(-1, -1), (-1, 0), (0, -1), (0, 0)` along the volume's
+/// two other axes (in increasing axis order). Every block that makes the vertex can tell which
+/// (its halo holds the other cells' corners), so exactly one block owns each vertex; interior
+/// vertices belong to their cell's block.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct BlockMesh {
     /// Vertex coordinates.
@@ -42,6 +55,8 @@ pub struct BlockMesh {
     pub faces: Vec<[u32; 3]>,
     /// Global keys, one per vertex, all different.
     pub keys: Vec<u64>,
+    /// Per vertex: [`OWNED`] and [`SHARED`] bits.
+    pub flags: Vec<u8>,
 }
 
 /// The cells `cells[a][0]..cells[a][1]` (per volume axis, in `vol`'s point indices) of the
@@ -220,11 +235,14 @@ impl<T: Sample> Ctx<'_, T> {
         let tb = table::tables();
         let mut out = ChunkOut::default();
         let mut keys: Vec<u64> = Vec::new();
+        let mut flags: Vec<u8> = Vec::new();
+        let pvalid = self.valid_points();
         // Sign codes of the slab's two planes, and the vertex ids of the x and y edges of each
         // plane (slot = plane parity) and of the slab's z edges, by point.
         let mut codes = [vec![0u8; plane], vec![0u8; plane]];
         let mut xy = [vec![NONE; 2 * plane], vec![NONE; 2 * plane]];
         let mut zid = vec![NONE; plane];
+        let mut qrow = vec![0u8; wi];
         let mut bits = Vec::new();
         self.block_codes(ck[0], ci, cj, &mut codes[ck[0] & 1], &mut bits);
         // Per cell edge: its axis, its origin's offsets from the cell's, and its corners.
@@ -245,15 +263,22 @@ impl<T: Sample> Ctx<'_, T> {
                     &codes[hi][jj * wi..(jj + 1) * wi],
                     &codes[hi][(jj + 1) * wi..(jj + 2) * wi],
                 ];
+                // Per point, the four rows' codes (two bits each, in the order of the corners'
+                // numbers), as the in-memory path packs them; a row of cells all valid and on
+                // one side is skipped whole.
+                for (i, q) in qrow.iter_mut().enumerate() {
+                    *q = rows[0][i] | rows[1][i] << 2 | rows[2][i] << 4 | rows[3][i] << 6;
+                }
+                let first = qrow[0];
+                if (first == 0xAA || first == 0xFF) && qrow.iter().all(|&q| q == first) {
+                    continue;
+                }
                 for ii in 0..wi - 1 {
-                    let q: [u8; 8] = std::array::from_fn(|c| rows[c >> 1][ii + (c & 1)]);
-                    if q.iter().any(|&x| x & 2 == 0) {
+                    let (q0, q1) = (qrow[ii], qrow[ii + 1]);
+                    if q0 & q1 & 0xAA != 0xAA || (q0 == q1 && (q0 == 0xAA || q0 == 0xFF)) {
                         continue;
                     }
-                    let case = q
-                        .iter()
-                        .enumerate()
-                        .fold(0u8, |m, (c, &x)| m | (x & 1) << c);
+                    let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
                     if case == 0 || case == 0xFF {
                         continue;
                     }
@@ -275,6 +300,7 @@ impl<T: Sample> Ctx<'_, T> {
                             out.verts.push(self.out(pos));
                             out.norms.push(self.out(nrm));
                             keys.push(3 * w.linear(e0) + w.perm[axis] as u64);
+                            flags.push(self.ownership(w, pvalid.as_deref(), axis, e0));
                         }
                         local[e] = *slot;
                     }
@@ -284,9 +310,10 @@ impl<T: Sample> Ctx<'_, T> {
                     };
                     self.cell(tb, id, &mut out, p, case);
                     // MC33's extra vertices, which the cell made after its edges' ones.
-                    let cell_key = INTERIOR_KEY | 32 * w.linear(p);
+                    let cell_key = INTERIOR_KEY | (32 * w.linear(p));
                     for x in 0..(out.verts.len() - keys.len()) as u64 {
                         keys.push(cell_key + x);
+                        flags.push(OWNED);
                     }
                 }
             }
@@ -296,13 +323,75 @@ impl<T: Sample> Ctx<'_, T> {
             normals: out.norms,
             faces: out.faces,
             keys,
+            flags,
         }
+    }
+
+    /// Per point of the block (internal order, `i` fastest): whether it is valid (as the sign
+    /// codes say: not NaN, not masked out); `None` when all are.
+    fn valid_points(&self) -> Option<Vec<bool>> {
+        let [ni, nj, nk] = self.n;
+        let mut codes = vec![0u8; ni * nj];
+        let mut bits = Vec::new();
+        let mut out: Option<Vec<bool>> = None;
+        for k in 0..nk {
+            self.block_codes(k, [0, ni - 1], [0, nj - 1], &mut codes, &mut bits);
+            if out.is_none() && codes.iter().all(|&c| c & 2 != 0) {
+                continue;
+            }
+            let v = out.get_or_insert_with(|| vec![true; ni * nj * nk]);
+            for (o, &c) in v[k * ni * nj..(k + 1) * ni * nj].iter_mut().zip(&codes) {
+                *o = c & 2 != 0;
+            }
+        }
+        out
+    }
+
+    /// The [`OWNED`] and [`SHARED`] bits of the vertex on the edge from the block's point `e0`
+    /// along internal `axis`.
+    fn ownership(&self, w: &Walk, valid: Option<&[bool]>, axis: usize, e0: [usize; 3]) -> u8 {
+        let [ni, nj, _] = self.n;
+        // the two other axes, in the volume's axis order
+        let (mut u, mut v) = ((axis + 1) % 3, (axis + 2) % 3);
+        if w.perm[u] > w.perm[v] {
+            (u, v) = (v, u);
+        }
+        // whether the first valid cell is this block's
+        let mut owner: Option<bool> = None;
+        let mut shared = false;
+        for (du, dv) in [(1, 1), (1, 0), (0, 1), (0, 0)] {
+            if e0[u] < du || e0[v] < dv {
+                continue;
+            }
+            let mut c = e0;
+            c[u] -= du;
+            c[v] -= dv;
+            // a cell of the volume: its far corner inside it
+            if (0..3).any(|a| w.origin[a] + c[a] + 1 >= w.dims[w.perm[a]]) {
+                continue;
+            }
+            if let Some(valid) = valid {
+                let ok = (0..8).all(|q| {
+                    let (i, j, k) = (c[0] + (q & 1), c[1] + (q >> 1 & 1), c[2] + (q >> 2 & 1));
+                    valid[(k * nj + j) * ni + i]
+                });
+                if !ok {
+                    continue;
+                }
+            }
+            let inside = (0..3).all(|a| (w.cells[a][0]..w.cells[a][1]).contains(&c[a]));
+            owner.get_or_insert(inside);
+            shared |= !inside;
+        }
+        // (the cell that made the vertex is valid: there is a first one)
+        let own = owner.unwrap_or(true);
+        (if own { OWNED } else { 0 }) | (if shared { SHARED } else { 0 })
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{contour_block, BlockMesh, INTERIOR_KEY};
+    use super::{contour_block, BlockMesh, INTERIOR_KEY, OWNED, SHARED};
     use crate::isosurface::contour;
     use ndarray::{s, Array3};
     use rand_core::{Rng, SeedableRng};
@@ -319,6 +408,8 @@ mod tests {
         let dims = [vol.shape()[0], vol.shape()[1], vol.shape()[2]];
         let mut merged = BlockMesh::default();
         let mut at: HashMap<u64, u32> = HashMap::new();
+        // per key: the blocks that own it, and those that make it with or without SHARED
+        let mut owners: HashMap<u64, (u32, u32, u32)> = HashMap::new();
         let st = [0, 1, 2].map(|a| starts(dims[a], size[a]));
         for &x0 in &st[0] {
             for &y0 in &st[1] {
@@ -336,6 +427,12 @@ mod tests {
                     let grids = [0, 1, 2].map(|a| &g[a][p0[a]..p1[a]]);
                     let cells = [0, 1, 2].map(|a| [b[a] - p0[a], c1[a] - p0[a]]);
                     let m = contour_block(sub, level, grids, None, cells, p0, dims).unwrap();
+                    for (&key, &fl) in m.keys.iter().zip(&m.flags) {
+                        let e = owners.entry(key).or_default();
+                        e.0 += u32::from(fl & OWNED != 0);
+                        e.1 += u32::from(fl & SHARED != 0);
+                        e.2 += 1;
+                    }
                     let ids: Vec<u32> = (0..m.keys.len())
                         .map(|v| {
                             let key = m.keys[v];
@@ -359,6 +456,11 @@ mod tests {
                         .extend(m.faces.iter().map(|f| f.map(|v| ids[v as usize])));
                 }
             }
+        }
+        for (key, (own, shared, makers)) in owners {
+            assert_eq!(own, 1, "key {key}: {own} owners");
+            // made by several blocks: each says it is shared
+            assert_eq!(shared, if makers > 1 { makers } else { 0 }, "key {key}");
         }
         merged
     }

@@ -24,8 +24,9 @@ seam defects are the boundary and non-manifold edges beyond the in-memory mesh's
 ``out=`` only: a mesh larger than the workers' memory limits; reports time, the store's size,
 each worker's peak RSS and the client's, then deletes the store.
 
-Peak RSS: each worker's ``ru_maxrss`` at the end of the run (fresh processes per run); the
-client's is this process's.
+Peak RSS: each worker's ``VmHWM`` (peak resident set) at the end of the run, reset when its
+cluster starts (``/proc/self/clear_refs``: a forked worker inherits its parent's peak); the
+client's likewise, reset at the same time (so it includes the gathered mesh for ``dask``).
 """
 
 from __future__ import annotations
@@ -40,7 +41,17 @@ import time
 import numpy as np
 
 
+def reset_peak() -> None:
+    """Resets this process's peak RSS (VmHWM): a forked worker starts with its parent's."""
+    with open("/proc/self/clear_refs", "w") as fh:
+        fh.write("5")
+
+
 def rss_gib() -> float:
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 2**20
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
 
 
@@ -54,7 +65,12 @@ def fresh_cluster(workers: int, memory_limit: str):
     cluster = LocalCluster(
         n_workers=workers, threads_per_worker=1, processes=True, memory_limit=memory_limit, dashboard_address=None
     )
-    return cluster, Client(cluster)
+    client = Client(cluster)
+    # imported before the clock starts (the in-memory run has them already)
+    client.run(lambda: [__import__(m) for m in ("misc3d", "zarr", "dask.array", "skimage.measure")] and None)
+    client.run(reset_peak)
+    reset_peak()
+    return cluster, client
 
 
 def make_gyroid(path: str, n: int, chunk: int) -> None:
@@ -156,6 +172,7 @@ def run_smooth(a) -> dict:
                 v, f = naive_recipe(path, level)
             out[f"{what}_s"] = time.perf_counter() - t
             out[f"{what}_worker_peak_rss_gib"] = worker_rss(client)
+            out[f"{what}_client_peak_rss_gib"] = rss_gib()
         finally:
             client.close()
             cluster.close()

@@ -322,3 +322,18 @@ def test_a_killed_worker_still_gives_the_same_mesh(client):
     got = fut.result(timeout=120)
     same_mesh(got, want)
     assert victim not in client.run(os.getpid).values()
+
+
+def test_viewer_takes_a_stored_mesh_that_fits_and_refuses_one_that_does_not(tmp_path, monkeypatch):
+    from misc3d.view import _encode_scene
+
+    vol, level = field("smooth")
+    s = misc3d.contour3d(da.from_array(vol, chunks=8), level, GX, GY, GZ, out=str(tmp_path / "m.zarr"))
+    args = (False, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 1.0, 1.0), False, [("z", 40.0), ("x", -60.0)], True)
+    # the viewer's scene message is that of the loaded mesh
+    assert _encode_scene(s, *args) == _encode_scene(s.load(), *args)
+    monkeypatch.setattr(_dask, "_available_memory", lambda: 1000)
+    with pytest.raises(MemoryError, match="scene: the stored mesh .* needs"):
+        _encode_scene(s, *args)
+    # streaming export does not load it
+    assert os.path.getsize(misc3d.export_scene(s, str(tmp_path / "m.stl"))) == 84 + 50 * s.n_faces

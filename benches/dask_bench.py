@@ -96,8 +96,14 @@ def census(v: np.ndarray, f: np.ndarray) -> dict:
     import misc3d
 
     # weld coincident vertices (the naive recipe repeats its seam vertices per block)
-    _, inv = np.unique(v, axis=0, return_inverse=True)
-    ff = inv.reshape(-1)[f].astype(np.int32)
+    b = np.ascontiguousarray(v, dtype=np.float32).view(np.uint32)
+    order = np.lexsort((b[:, 2], b[:, 1], b[:, 0]))
+    sb = b[order]
+    new = np.ones(len(sb), dtype=bool)
+    new[1:] = np.any(sb[1:] != sb[:-1], axis=1)
+    inv = np.empty(len(v), dtype=np.int64)
+    inv[order] = np.cumsum(new) - 1
+    ff = inv[f].astype(np.int32)
     keep = (ff[:, 0] != ff[:, 1]) & (ff[:, 1] != ff[:, 2]) & (ff[:, 0] != ff[:, 2])
     t = misc3d.Triangles3D(np.zeros((inv.max() + 1, 3), np.float32), ff[keep])
     c = t.edge_census()

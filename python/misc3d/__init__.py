@@ -25,6 +25,7 @@ from ._colors import (
 from ._contour import compute_contour3d, contour3d
 from ._convert import read_mesh
 from ._engines import strict_keywords as _strict_keywords
+from ._dask import StoredMesh, open_mesh
 from ._export import export_scene
 from ._kde import kde3d
 from ._misc3d import __version__
@@ -93,6 +94,7 @@ __all__ = [
     "Material",
     "Points3D",
     "SoftwareViewer",
+    "StoredMesh",
     "Triangles3D",
     "Viewer",
     "cm_colors",
@@ -108,6 +110,7 @@ __all__ = [
     "image3d",
     "kde3d",
     "lines_tetrahedra",
+    "open_mesh",
     "make_triangles",
     "parametric3d",
     "persp_lighting",

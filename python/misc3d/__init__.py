@@ -37,6 +37,7 @@ from ._triangles import (
     update_triangles,
 )
 from ._volume import image3d, slices3d
+from ._widget import widget
 from .view import Viewer, draw_scene_view, show
 
 #: misc3d's own names (camelCase) and the seed manual's spellings -> canonical names.
@@ -107,6 +108,7 @@ __all__ = [
     "transform_triangles",
     "translate_triangles",
     "update_triangles",
+    "widget",
     "__version__",
     *ALIASES,
 ]

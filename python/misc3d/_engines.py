@@ -13,6 +13,7 @@ ENGINES = {
     "standard": "standard",
     "grid": "standard",
     "none": "none",
+    "notebook": "notebook",
 }
 
 
@@ -35,7 +36,8 @@ def normalize_engine(engine: str) -> str:
 
 def render(scene: Any, engine: str, add: Any = False, **render_args: Any) -> Any:
     """Draws ``scene`` with ``engine`` and returns what that engine returns (the scene itself
-    for ``"none"``, an ``Image`` for ``"standard"``, a ``Viewer`` for ``"view"``)."""
+    for ``"none"``, an ``Image`` for ``"standard"``, a ``Viewer`` for ``"view"``, a
+    ``SceneWidget`` for ``"notebook"``)."""
     eng = normalize_engine(engine)
     if eng == "none":
         return scene
@@ -43,6 +45,10 @@ def render(scene: Any, engine: str, add: Any = False, **render_args: Any) -> Any
         from ._render import draw_scene
 
         return draw_scene(scene, add=add, engine="standard", **render_args)
+    if eng == "notebook":
+        from ._widget import widget
+
+        return widget(scene, add=add, **render_args)
     from .view import draw_scene_view
 
     return draw_scene_view(scene, add=add, **render_args)

@@ -23,6 +23,7 @@ FORMATS: dict[str, str] = {
     "obj": ".obj",
     "stl": ".stl",
     "glb": ".glb",
+    "html": ".html",
 }
 
 
@@ -85,7 +86,9 @@ def _resolve(path: str, format: str | None) -> tuple[str, str]:
     )
 
 
-def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = None) -> str:
+def export_scene(
+    scene: Any, path: str | os.PathLike[str], format: str | None = None, **options: Any
+) -> str:
     """Write a scene of triangle meshes to a file (misc3d's ``exportScene``, and more formats).
 
     Parameters
@@ -104,6 +107,11 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
     str
         The path written (with the extension appended, where it was). OBJ also writes the
         ``.mtl`` material file beside it.
+    **options
+        For ``.html`` only: draw_scene's view arguments (``light``, ``screen``, ``scale``,
+        ``r_mat``, ``perspective``, ``distance``, ``xlim``/``ylim``/``zlim``, ``aspect``,
+        ``fill``, ``col_mesh``, ``col_bg``, ``depth``), ``bbox`` (the box with ticks) and
+        ``title``.
 
     Notes
     -----
@@ -128,6 +136,13 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
       becomes the material's ``baseColorFactor``; per-face colours a per-vertex ``COLOR_0``,
       with the vertices split per face so each triangle keeps its exact colour. Alpha < 1 sets
       ``alphaMode`` ``BLEND``.
+    - ``.html``: one self-contained page (no network) that draws the scene with WebGL2 and
+      turns it under mouse and touch: the package's viewer module inline and the geometry as
+      base64 of deflated float32/uint32/uint8 buffers. It starts at draw_scene's view with
+      its lighting (phong, the four materials, ``smooth``), per-face colours, translucent
+      surfaces sorted back to front, and points. Drag turns (pi per drag across the shorter
+      side), the wheel or a pinch zooms, a right/shift drag or two fingers pan, a double
+      click restores the first view.
 
     :class:`Points3D` elements (from :func:`image3d`) go to ``.ply`` (as vertices that no face
     uses, with their colours and alphas) and ``.glb`` (a ``POINTS`` primitive with per-point
@@ -149,6 +164,14 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
     if not isinstance(p, str):
         raise TypeError(f"path: expected a str or os.PathLike of str, got {type(p).__name__}")
     p, name = _resolve(p, format)
+    if name == "html":
+        from ._html import write_html
+
+        return write_html(items, p, **options)
+    if options:
+        raise TypeError(
+            f"export_scene: unexpected arguments {sorted(options)} (view options are for .html)"
+        )
     meshes, points = [], []
     for i, t in enumerate(items):
         if isinstance(t, Triangles3D):

@@ -316,7 +316,8 @@ def draw_scene(
         returned) with its transform; an :class:`Image` draws over that one.
     engine : str
         ``"standard"`` (misc3d's base-graphics framing) or ``"grid"`` (its 80 % viewport);
-        ``"view"``/``"rgl"`` opens the interactive viewer, ``"none"`` returns the scene.
+        ``"view"``/``"rgl"`` opens the interactive viewer, ``"notebook"`` returns a notebook
+        widget (:func:`misc3d.widget`, WebGL2 in the browser), ``"none"`` returns the scene.
     col_bg : colour
         Background; depth cueing blends towards its RGB (``"transparent"`` blends to white,
         as in misc3d).
@@ -344,6 +345,15 @@ def draw_scene(
     eng = normalize_engine(engine)
     if eng == "none":
         return scene
+    if eng == "notebook":
+        from ._widget import widget
+
+        return widget(
+            scene, add=add, light=light, screen=screen, scale=scale, r_mat=r_mat,
+            perspective=perspective, distance=distance, fill=fill, xlim=xlim, ylim=ylim,
+            zlim=zlim, aspect=aspect, col_mesh=col_mesh, lighting=lighting,
+            col_bg="white" if col_bg == "transparent" else col_bg, depth=depth,
+        )  # fmt: skip
     if eng == "view":
         from .view import draw_scene_view
 

@@ -446,9 +446,10 @@ def draw_scene_view(
 
     Returns
     -------
-    Viewer or Image
+    Viewer, SceneWidget or Image
         The window's handle; where no display can be opened (and ``MISC3D_VIEW`` is not
-        ``offscreen``) a warning and the software renderer's ``Image`` instead.
+        ``offscreen``): in a Jupyter kernel with anywidget installed the notebook widget
+        (:func:`misc3d.widget`), otherwise a warning and the software renderer's ``Image``.
     """
     global _WARNED
     unknown = set(kwargs) - _IGNORED
@@ -458,6 +459,18 @@ def draw_scene_view(
 
     no_display = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
     if not getattr(_misc3d, "HAS_VIEWER", False) or (no_display and not _offscreen()):
+        from ._widget import have_anywidget, in_kernel
+
+        if in_kernel() and have_anywidget():
+            # In a notebook on a machine without a display: the notebook widget.
+            from ._widget import widget
+
+            extra = {k: v for k, v in kwargs.items() if k != "engine"}
+            return widget(
+                scene, add=add, light=light, col_bg=col_bg, fill=fill, col_mesh=col_mesh,
+                bbox=bbox, screen=screen, scale=scale, perspective=perspective,
+                distance=distance, depth=depth, **extra,
+            )  # fmt: skip
         if not _WARNED:
             why = "no display" if getattr(_misc3d, "HAS_VIEWER", False) else "no viewer built"
             warnings.warn(

@@ -102,6 +102,13 @@ def jupyterlab(tmp_path_factory):
             "img = w.screenshot()\nimport numpy as np\na = img.to_numpy()\n"
             "print('SHOT', img.width, img.height, int((np.abs(a[..., :3].astype(int) - 255)"
             ".max(axis=-1) > 8).sum()))",
+            "x = np.linspace(-2, 2, 256, dtype=np.float32)\n"
+            "X, Y, Z = np.meshgrid(x, x, x, indexing='ij', sparse=True)\n"
+            "v = np.exp(-(X**2 + 2 * Y**2 + 3 * Z**2)).astype(np.float32)\n"
+            "p = misc3d.slices3d(v, v * (np.abs(X) < 0.5), engine='notebook', rlim2=(0.2, 1))\n"
+            "p",
+            "r = np.array(p.redraw_ms[1:])\n"
+            "print('MOVES', len(r), round(float(np.median(r)), 1), p.sliders['i'].value)",
         ],
     )
     port = free_port()
@@ -136,12 +143,21 @@ def jupyterlab(tmp_path_factory):
     log.close()
 
 
+def run_cell(d, i: int) -> None:
+    """Runs cell ``i`` of the open notebook."""
+    d.execute_script(
+        "const nb = jupyterapp.shell.currentWidget.content; nb.activeCellIndex = arguments[0];"
+        "jupyterapp.commands.execute('notebook:run-cell');", i,
+    )  # fmt: skip
+
+
 def test_jupyterlab_shows_the_mesh_and_screenshots(jupyterlab) -> None:
     url, token, root = jupyterlab
     d = start_chromium(["--window-size=1200,1000"])
     try:
         d.get(f"{url}/lab/tree/w.ipynb?token={token}")
         wait_for(d, "window.jupyterapp && document.querySelector('.jp-Notebook')", 120)
+        cells = iter(range(10))
         # wait for the kernel, then run every cell
         wait_for(
             d, "(() => { const w = jupyterapp.shell.currentWidget; return w && w.sessionContext"
@@ -149,7 +165,7 @@ def test_jupyterlab_shows_the_mesh_and_screenshots(jupyterlab) -> None:
             "w.sessionContext.session.kernel.connectionStatus === 'connected'; })()", 120,
         )  # fmt: skip
         # the first cell shows the widget; the second (once the view has drawn) screenshots
-        d.execute_script("jupyterapp.commands.execute('notebook:run-cell-and-select-next');")
+        run_cell(d, next(cells))
         wait_for(d, "globalThis.misc3dViewers && misc3dViewers.length && misc3dViewers[0].frames > 0",
                  120)  # fmt: skip
         got = decode_png(d.execute_script("return misc3dViewers[0].screenshot();"))
@@ -162,7 +178,7 @@ def test_jupyterlab_shows_the_mesh_and_screenshots(jupyterlab) -> None:
         # widget.screenshot() returns the canvas (sent by the view through the widget's
         # state) to the kernel
         time.sleep(1.0)
-        d.execute_script("jupyterapp.commands.execute('notebook:run-cell-and-select-next');")
+        run_cell(d, next(cells))
         text = wait_for(
             d, "[...document.querySelectorAll('.jp-OutputArea-output')].map(e => e.textContent)"
             ".find(t => t.includes('SHOT'))", 120,
@@ -170,5 +186,31 @@ def test_jupyterlab_shows_the_mesh_and_screenshots(jupyterlab) -> None:
         assert text.strip().startswith("SHOT"), text
         _, w, h, n = text.strip().split()[:4]
         assert int(h) == 300 and int(w) > 300 and int(n) > 0.03 * int(w) * int(h)
+        # slices3d(engine="notebook") at 256^3: the sliders redraw the planes
+        run_cell(d, next(cells))
+        wait_for(d, "globalThis.misc3dSlices && misc3dSlices.length && misc3dSlices[0].draws > 0",
+                 120)  # fmt: skip
+        first = decode_png(d.execute_script("return misc3dSlices[0].canvas.toDataURL();"))
+        from selenium.webdriver.common.keys import Keys
+
+        handle = d.find_element("css selector", ".widget-slider .noUi-handle")
+        d.execute_script("arguments[0].scrollIntoView(); arguments[0].focus();", handle)
+        for _ in range(10):
+            handle.send_keys(Keys.ARROW_RIGHT)
+            time.sleep(0.1)
+        wait_for(d, "misc3dSlices[0].draws >= 6", 60)
+        moved = decode_png(d.execute_script("return misc3dSlices[0].canvas.toDataURL();"))
+        assert first.shape == moved.shape and first.shape[1] == 640
+        assert np.abs(moved.astype(int) - first.astype(int)).max() > 50  # the planes moved
+        run_cell(d, next(cells))
+        text = wait_for(
+            d, "[...document.querySelectorAll('.jp-OutputArea-output')].map(e => e.textContent)"
+            ".find(t => t.startsWith('MOVES'))", 60,
+        )  # fmt: skip
+        _, n_moves, median_ms, i_now = text.split()
+        assert int(n_moves) >= 5 and int(i_now) >= 128 + 5
+        # each move's redraw (render + hand-over to the widget) within 50 ms, with slack for
+        # a loaded CI machine (measured: see benches/README-notebook.md)
+        assert float(median_ms) < 100, text
     finally:
         d.quit()

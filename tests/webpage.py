@@ -62,7 +62,7 @@ def wait_for(driver: Any, script: str, timeout: float = 60.0) -> Any:
         if v:
             return v
         if time.time() - t0 > timeout:
-            logs = driver.get_log("browser")
+            logs = [e for e in driver.get_log("browser") if e.get("level") != "DEBUG"][-5:]
             raise TimeoutError(f"browser: {script!r} not true after {timeout} s; console: {logs}")
         time.sleep(0.1)
 

@@ -326,8 +326,10 @@ def slices3d(
         the y-z planes upper right and the x-z planes upper left, clockwise the other way round.
     spacing : (dx, dy, dz) or three grids, optional
         Voxel size, so anisotropic volumes keep their proportions.
-    engine : {"view", "standard"}
-        ``"view"``: the interactive panel (a ``Viewer``); ``"standard"``: an ``Image``.
+    engine : {"view", "standard", "notebook"}
+        ``"view"``: the interactive panel (a ``Viewer``); ``"standard"``: an ``Image``;
+        ``"notebook"``: the panel in a notebook cell with ipywidgets sliders for the position,
+        the time index (4D) and the overlay's alpha (needs ``misc3d[notebook]``).
     index : (i, j, k) or (i, j, k, t), optional
         The current point (0-based); default the centre (and ``t = 0``).
     width : int, optional
@@ -361,7 +363,7 @@ def slices3d(
         col1 = col
     eng = normalize_engine(engine)
     if eng == "none":
-        raise ValueError('engine: slices3d draws; use "view" or "standard"')
+        raise ValueError('engine: slices3d draws; use "view", "standard" or "notebook"')
     a1 = _volume(vol1, "vol1", (3, 4))
     a2 = None if vol2 is None else _volume(vol2, "vol2", (3, 4))
     if a2 is not None and (
@@ -401,6 +403,10 @@ def slices3d(
         "layout": str(layout),
         "width": w,
     }
+    if eng == "notebook":
+        from ._widget import slices_widget
+
+        return slices_widget(a1, a2, idx, opts)
     if eng == "view":
         viewer = _open_viewer(a1, a2, idx, opts)
         if viewer is not None:

@@ -257,3 +257,104 @@ def widget(scene: Any, add: Any = False, height: int = 400, **view_args: Any) ->
     w = cls(scene, height=height, **view_args)
     _LAST[:] = [w]
     return w
+
+
+def slices_widget(a1: Any, a2: Any, index: list[int], opts: dict[str, Any]) -> Any:
+    """``slices3d(..., engine="notebook")``: the three planes with ipywidgets sliders for the
+    position, the time index of a 4D volume and the overlay's alpha (called by
+    :func:`misc3d.slices3d` with checked arguments).
+
+    Returns
+    -------
+    ipywidgets.VBox
+        The panel; its ``redraw_ms`` list holds the time of each redraw (rendering and
+        handing the picture to the widget), ``set(i=..., j=..., k=..., t=..., alpha=...)``
+        moves it from code, ``image()`` is the current picture as an :class:`~misc3d.Image`.
+    """
+    anywidget = _require()
+    import ipywidgets
+    import traitlets
+
+    from . import _misc3d as _native
+    from ._render import Image
+
+    class SlicesCanvas(anywidget.AnyWidget):  # type: ignore[misc,name-defined]
+        _esm = _static_text("slices.js")
+        rgba = traitlets.Bytes(b"").tag(sync=True)
+        width = traitlets.Int(0).tag(sync=True)
+        height = traitlets.Int(0).tag(sync=True)
+
+    canvas = SlicesCanvas()
+    dims = list(a1.shape) + [1] * (4 - a1.ndim)
+    names = ["i (x)", "j (y)", "k (z)"]
+    layout = ipywidgets.Layout(width="auto")
+    sliders = {
+        key: ipywidgets.IntSlider(value=index[n], min=0, max=dims[n] - 1, description=names[n],
+                                  continuous_update=True, layout=layout)
+        for n, key in enumerate("ijk")
+    }  # fmt: skip
+    if a1.ndim == 4:
+        sliders["t"] = ipywidgets.IntSlider(value=index[3], min=0, max=dims[3] - 1,
+                                            description="t", continuous_update=True,
+                                            layout=layout)  # fmt: skip
+    if a2 is not None:
+        sliders["alpha"] = ipywidgets.FloatSlider(value=opts["alpha"], min=0.0, max=1.0,
+                                                  step=0.01, description="alpha",
+                                                  continuous_update=True, layout=layout)  # fmt: skip
+
+    class SlicesPanel(ipywidgets.VBox):  # type: ignore[misc,name-defined]
+        def __init__(self) -> None:
+            super().__init__([canvas, ipywidgets.VBox(list(sliders.values()))])
+            self.canvas = canvas
+            self.sliders = sliders
+            self.redraw_ms: list[float] = []
+            self._rgba: Any = None
+
+        def redraw(self, *_: Any) -> None:
+            t0 = time.perf_counter()
+            idx = [sliders[k].value for k in "ijk"] + [sliders["t"].value if "t" in sliders
+                                                       else 0]  # fmt: skip
+            alpha = float(sliders["alpha"].value) if "alpha" in sliders else opts["alpha"]
+            rgba, _ = _native.slices3d_render(
+                a1, a2, opts["col1"], opts["rlim1"], opts["col2"], opts["rlim2"], alpha,
+                opts["cross"], opts["main"], opts["bg"], opts["spacing"], opts["layout"],
+                opts["width"], idx,
+            )  # fmt: skip
+            arr = np.ascontiguousarray(rgba)
+            self._rgba = arr
+            with canvas.hold_sync():
+                canvas.width = int(arr.shape[1])
+                canvas.height = int(arr.shape[0])
+                canvas.rgba = arr.tobytes()
+            self.redraw_ms.append(1000.0 * (time.perf_counter() - t0))
+
+        def set(self, **values: Any) -> None:
+            """Moves sliders (``i``, ``j``, ``k``, ``t``, ``alpha``) and redraws once."""
+            unknown = set(values) - set(sliders)
+            if unknown:
+                raise ValueError(f"set: unknown sliders {sorted(unknown)}; have {list(sliders)}")
+            for s in sliders.values():
+                s.unobserve(self.redraw, names="value")
+            try:
+                for k, v in values.items():
+                    sliders[k].value = v
+            finally:
+                for s in sliders.values():
+                    s.observe(self.redraw, names="value")
+            self.redraw()
+
+        def image(self) -> Any:
+            """The current picture."""
+            return Image(self._rgba)
+
+    panel = SlicesPanel()
+    for s in sliders.values():
+        s.observe(panel.redraw, names="value")
+    panel.redraw()
+    return panel
+
+
+def _static_text(name: str) -> str:
+    from importlib import resources
+
+    return resources.files("misc3d").joinpath("_static", name).read_text(encoding="utf-8")

@@ -265,3 +265,50 @@ def test_over_the_buffer_limit(browser, tmp_path, monkeypatch) -> None:
         browser.execute_cdp_cmd(
             "Page.removeScriptToEvaluateOnNewDocument", {"identifier": script["identifier"]}
         )
+
+
+def test_touch_turns_and_pinch_zooms(browser, tmp_path) -> None:
+    open_page(browser, page(tmp_path, misc3d.teapot(), "touch"), SIZE)
+    rect = browser.execute_script(
+        "const r = misc3dViewers[0].canvas.getBoundingClientRect(); return [r.left, r.top];"
+    )
+    cx, cy = rect[0] + SIZE / 2, rect[1] + SIZE / 2
+
+    def touch(kind: str, pts: list[tuple[float, float]]) -> None:
+        browser.execute_cdp_cmd(
+            "Input.dispatchTouchEvent",
+            {"type": kind, "touchPoints": [{"x": x, "y": y, "id": i} for i, (x, y) in
+                                           enumerate(pts)]},
+        )  # fmt: skip
+
+    touch("touchStart", [(cx, cy)])
+    for k in range(1, 6):
+        touch("touchMove", [(cx + 20 * k, cy)])
+    touch("touchEnd", [])
+    browser.execute_script("misc3dViewers[0].drawNow();")
+    state = browser.execute_script("return misc3dViewers[0].state();")
+    th = math.pi * 100 / SIZE
+    Ry = np.array([[math.cos(th), 0, math.sin(th)], [0, 1, 0], [-math.sin(th), 0, math.cos(th)]])
+    np.testing.assert_allclose(np.reshape(state["R"], (3, 3)), Ry, atol=1e-9)
+    # two fingers spreading from 40 to 120 px apart: a pinch zooms by 3
+    touch("touchStart", [(cx - 20, cy), (cx + 20, cy)])
+    for k in range(1, 5):
+        touch("touchMove", [(cx - 20 - 10 * k, cy), (cx + 20 + 10 * k, cy)])
+    touch("touchEnd", [])
+    zoom = browser.execute_script("return misc3dViewers[0].state().zoom;")
+    assert zoom == pytest.approx(3.0, rel=0.02)
+
+
+def test_resizes_with_its_container(browser, tmp_path) -> None:
+    open_page(browser, page(tmp_path, misc3d.teapot(), "resize"), SIZE)
+    browser.execute_script("misc3dViewers[0].box.style.width = '600px';")
+    from webpage import wait_for
+
+    wait_for(browser, "misc3dViewers[0].canvas.width === 600")
+    pic = shot(browser)
+    assert pic.shape == (SIZE, 600, 4)
+    from webpage import mask
+
+    cols = np.flatnonzero(mask(pic).any(axis=0))
+    # the scene stays centred in the wider canvas (draw_scene's framing: the shorter side)
+    assert abs((cols.min() + cols.max()) / 2 - 300) < 15

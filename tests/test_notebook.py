@@ -102,6 +102,7 @@ def jupyterlab(tmp_path_factory):
             "img = w.screenshot()\nimport numpy as np\na = img.to_numpy()\n"
             "print('SHOT', img.width, img.height, int((np.abs(a[..., :3].astype(int) - 255)"
             ".max(axis=-1) > 8).sum()))",
+            "w.add(misc3d.teapot(color='blue').translate(0, 0, 3));",
             "x = np.linspace(-2, 2, 256, dtype=np.float32)\n"
             "X, Y, Z = np.meshgrid(x, x, x, indexing='ij', sparse=True)\n"
             "v = np.exp(-(X**2 + 2 * Y**2 + 3 * Z**2)).astype(np.float32)\n"
@@ -186,6 +187,15 @@ def test_jupyterlab_shows_the_mesh_and_screenshots(jupyterlab) -> None:
         assert text.strip().startswith("SHOT"), text
         _, w, h, n = text.strip().split()[:4]
         assert int(h) == 300 and int(w) > 300 and int(n) > 0.03 * int(w) * int(h)
+        # widget.add() draws the new mesh into the shown view; the camera stays turned
+        d.execute_script("misc3dViewers[0].turn(50, 0); misc3dViewers[0].drawNow();")
+        turned = d.execute_script("return misc3dViewers[0].state().R;")
+        run_cell(d, next(cells))
+        wait_for(d, "misc3dViewers.length === 1 && misc3dViewers[0].items.length === 2", 60)
+        assert d.execute_script("return misc3dViewers[0].state().R;") == turned
+        both = decode_png(d.execute_script("return misc3dViewers[0].screenshot();"))
+        px = both[mask(both)][:, :3].astype(int)
+        assert (px[:, 2] > px[:, 0] + 30).sum() > 500  # the blue teapot shows
         # slices3d(engine="notebook") at 256^3: the sliders redraw the planes
         run_cell(d, next(cells))
         wait_for(d, "globalThis.misc3dSlices && misc3dSlices.length && misc3dSlices[0].draws > 0",

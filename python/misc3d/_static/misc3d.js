@@ -612,10 +612,14 @@ export class Viewer {
     let last = null;
     const css = () => this.box.getBoundingClientRect();
     c.addEventListener("contextmenu", (e) => e.preventDefault());
+    const pinch = () => {
+      const [a, b] = [...pts.values()];
+      return { dist: Math.hypot(a.x - b.x, a.y - b.y), cx: (a.x + b.x) / 2, cy: (a.y + b.y) / 2 };
+    };
     c.addEventListener("pointerdown", (e) => {
-      c.setPointerCapture(e.pointerId);
+      try { c.setPointerCapture(e.pointerId); } catch (err) { /* synthetic pointers */ }
       pts.set(e.pointerId, { x: e.clientX, y: e.clientY, button: e.button, shift: e.shiftKey });
-      last = null;
+      last = pts.size === 2 ? pinch() : null;
     });
     const up = (e) => { pts.delete(e.pointerId); last = null; };
     c.addEventListener("pointerup", up);
@@ -630,14 +634,12 @@ export class Viewer {
         else this.turn(dx, dy);
       } else if (pts.size === 2) {
         p.x = e.clientX; p.y = e.clientY;
-        const [a, b] = [...pts.values()];
-        const dist = Math.hypot(a.x - b.x, a.y - b.y);
-        const cx = (a.x + b.x) / 2, cy = (a.y + b.y) / 2;
+        const now = pinch();
         if (last) {
-          if (last.dist > 0) this.zoomBy(dist / last.dist);
-          this.panBy(cx - last.cx, cy - last.cy);
+          if (last.dist > 0) this.zoomBy(now.dist / last.dist);
+          this.panBy(now.cx - last.cx, now.cy - last.cy);
         }
-        last = { dist, cx, cy };
+        last = now;
       }
     });
     c.addEventListener("wheel", (e) => {

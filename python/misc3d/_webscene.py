@@ -54,13 +54,21 @@ def _check_size(arr: NDArray[Any], what: str) -> None:
 
 
 def _pretty(lo: float, hi: float, n: int = 5) -> NDArray[np.float64]:
-    """About ``n`` round tick values in ``[lo, hi]`` (steps of 1, 2 or 5 times a power of 10,
-    as R's ``pretty``)."""
+    """About ``n`` round tick values in ``[lo, hi]`` (the step of R's ``pretty``: 1, 2 or 5
+    times a power of 10; only the ticks inside the range)."""
     if not (math.isfinite(lo) and math.isfinite(hi)) or hi <= lo:
         return np.array([lo]) if math.isfinite(lo) else np.array([])
-    raw = (hi - lo) / n
-    mag = 10.0 ** math.floor(math.log10(raw))
-    step = next(s * mag for s in (1.0, 2.0, 5.0, 10.0) if s * mag >= raw * 0.99)
+    cell = (hi - lo) / n
+    u = 10.0 ** math.floor(math.log10(cell))
+    # R's pretty(): high.u.bias 1.5, u5.bias 0.5 + 1.5 * 1.5
+    h, h5 = 1.5, 2.75
+    step = u
+    if 2 * u - cell < h * (cell - step):
+        step = 2 * u
+        if 5 * u - cell < h5 * (cell - step):
+            step = 5 * u
+            if 10 * u - cell < h * (cell - step):
+                step = 10 * u
     first = math.ceil(lo / step - 1e-9) * step
     ticks = np.arange(first, hi + step * 1e-9, step)
     ticks[np.abs(ticks) < step * 1e-9] = 0.0

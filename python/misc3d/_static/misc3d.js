@@ -259,6 +259,7 @@ export class Viewer {
       antialias: true,
       alpha: false,
       preserveDrawingBuffer: true,
+      ...(globalThis.MISC3D_GL_OPTIONS || {}),
     });
     this.gl = gl;
     if (!gl) {

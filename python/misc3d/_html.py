@@ -27,9 +27,24 @@ def module_source() -> str:
     return resources.files("misc3d").joinpath("_static", "misc3d.js").read_text(encoding="utf-8")
 
 
+def _delta_shuffle(a: np.ndarray) -> bytes:
+    """uint32 values as their differences (mod 2^32) with the bytes of each value grouped by
+    significance: triangle indices, whose differences are small, then deflate 2-150x smaller
+    than as they are (a UV sphere: 830 kB -> 4 kB; an isosurface 765 kB -> 448 kB)."""
+    v = np.ascontiguousarray(a, dtype=np.uint32).ravel()
+    d = np.diff(v.astype(np.int64), prepend=0).astype(np.uint32)  # wraps mod 2^32
+    return np.ascontiguousarray(d.view(np.uint8).reshape(-1, 4).T).tobytes()
+
+
 def pack_buffers(obj: Any, level: int = 6) -> Any:
-    """``obj`` with every numpy array replaced by ``{"b64": ..., "z": 1}`` (deflated)."""
+    """``obj`` with every numpy array replaced by ``{"b64": ..., "z": 1}`` (deflated); uint32
+    arrays are delta-coded and byte-shuffled first (``"f": "ds4"``)."""
     if isinstance(obj, np.ndarray):
+        if obj.dtype == np.uint32 and obj.size:
+            raw = _delta_shuffle(obj)
+            out = {"b64": base64.b64encode(zlib.compress(raw, level)).decode("ascii"), "z": 1,
+                   "f": "ds4"}  # fmt: skip
+            return out
         raw = np.ascontiguousarray(obj).tobytes()
         return {"b64": base64.b64encode(zlib.compress(raw, level)).decode("ascii"), "z": 1}
     if isinstance(obj, dict):

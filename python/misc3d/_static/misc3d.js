@@ -130,6 +130,20 @@ async function inflate(bytes) {
 
 const TYPES = { f32: Float32Array, u32: Uint32Array, u8: Uint8Array };
 
+// uint32 values stored as byte-shuffled differences (mod 2^32): see _html.py.
+function undeltaShuffle(bytes) {
+  const n = bytes.length / 4;
+  const out = new Uint32Array(n);
+  const b0 = bytes.subarray(0, n), b1 = bytes.subarray(n, 2 * n);
+  const b2 = bytes.subarray(2 * n, 3 * n), b3 = bytes.subarray(3 * n, 4 * n);
+  let acc = 0;
+  for (let i = 0; i < n; i++) {
+    acc = (acc + (b0[i] | (b1[i] << 8) | (b2[i] << 16) | (b3[i] << 24))) >>> 0;
+    out[i] = acc;
+  }
+  return out;
+}
+
 // A buffer of the scene: a DataView/ArrayBuffer (widget), or {b64, z, dtype} (page).
 async function toTyped(x, dtype) {
   if (x === null || x === undefined) return null;
@@ -139,8 +153,17 @@ async function toTyped(x, dtype) {
   else if (x instanceof ArrayBuffer) bytes = new Uint8Array(x);
   else if (ArrayBuffer.isView(x)) bytes = new Uint8Array(x.buffer, x.byteOffset, x.byteLength);
   else if (typeof x === "object" && typeof x.b64 === "string") {
-    bytes = b64bytes(x.b64);
+    bytes = null;
+    if (typeof fetch !== "undefined") {
+      // the browser's own base64 decoder (much faster than atob for megabytes)
+      try {
+        const r = await fetch("data:application/octet-stream;base64," + x.b64);
+        bytes = new Uint8Array(await r.arrayBuffer());
+      } catch (err) { bytes = null; }
+    }
+    if (!bytes) bytes = b64bytes(x.b64);
     if (x.z) bytes = await inflate(bytes);
+    if (x.f === "ds4") return undeltaShuffle(bytes);
   } else throw new Error("misc3d: a scene buffer has an unknown form");
   if (bytes.byteOffset % T.BYTES_PER_ELEMENT !== 0) bytes = bytes.slice();
   return new T(bytes.buffer, bytes.byteOffset, bytes.byteLength / T.BYTES_PER_ELEMENT);
@@ -216,6 +239,17 @@ function orthonormalize(R) {
 
 const IDENTITY3 = [1, 0, 0, 0, 1, 0, 0, 0, 1];
 
+// Whether WebGL2 runs on the CPU (SwiftShader, llvmpipe, softpipe).
+function softwareRenderer(gl) {
+  try {
+    const ext = gl.getExtension("WEBGL_debug_renderer_info");
+    const name = String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+    return /swiftshader|llvmpipe|softpipe|software/i.test(name);
+  } catch (err) {
+    return false;
+  }
+}
+
 // ---- the viewer ---------------------------------------------------------------------------
 
 export class Viewer {
@@ -255,9 +289,14 @@ export class Viewer {
     this.msgEl = msg;
     canvas.misc3d = this;
     (globalThis.misc3dViewers = globalThis.misc3dViewers || []).push(this);
+    // Drawn into a 4x multisampled framebuffer and resolved into the canvas, except on a
+    // software WebGL (SwiftShader, llvmpipe) for canvases over 0.6 megapixels, where the
+    // samples double the frame time.
+    // (alpha: the resolve needs the canvas' format to be the samples' RGBA8; every pixel is
+    // drawn opaque)
     const gl = canvas.getContext("webgl2", {
-      antialias: true,
-      alpha: false,
+      antialias: false,
+      alpha: true,
       preserveDrawingBuffer: true,
       ...(globalThis.MISC3D_GL_OPTIONS || {}),
     });
@@ -267,7 +306,11 @@ export class Viewer {
       if (opts.fallbackPng) this.showFallback(opts.fallbackPng);
       return;
     }
+    this.t_ctx = performance.now();
+    this.software = softwareRenderer(gl);
+    this.msaa = null;
     this.prog = this.program(VS, FS);
+    this.t_prog = performance.now();
     this.u = {};
     for (const n of ["uModel", "uNrm", "uFrame", "uDist", "uZr", "uPx", "uPoint", "uMode",
       "uLight", "uHalf", "uCue", "uBg"]) this.u[n] = gl.getUniformLocation(this.prog, n);
@@ -593,7 +636,42 @@ export class Viewer {
       this.overlay.width = w;
       this.overlay.height = h;
     }
+    if (this.gl) this.targets(w, h);
     this.draw();
+  }
+
+  // The multisampled colour and depth buffers for a w x h canvas (or none: see above).
+  targets(w, h) {
+    const gl = this.gl;
+    const samples = this.software && w * h > 600000 ? 0
+      : Math.min(4, gl.getParameter(gl.MAX_SAMPLES) || 0);
+    const m = this.msaa;
+    if (m && m.w === w && m.h === h && m.samples === samples) return;
+    if (m) {
+      gl.deleteFramebuffer(m.fb);
+      gl.deleteRenderbuffer(m.color);
+      gl.deleteRenderbuffer(m.depth);
+      this.msaa = null;
+    }
+    if (!samples) return;
+    const fb = gl.createFramebuffer();
+    const color = gl.createRenderbuffer(), depth = gl.createRenderbuffer();
+    gl.bindRenderbuffer(gl.RENDERBUFFER, color);
+    gl.renderbufferStorageMultisample(gl.RENDERBUFFER, samples, gl.RGBA8, w, h);
+    gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+    gl.renderbufferStorageMultisample(gl.RENDERBUFFER, samples, gl.DEPTH_COMPONENT24, w, h);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.RENDERBUFFER, color);
+    gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+    const ok = gl.checkFramebufferStatus(gl.FRAMEBUFFER) === gl.FRAMEBUFFER_COMPLETE;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    if (!ok) {
+      gl.deleteFramebuffer(fb);
+      gl.deleteRenderbuffer(color);
+      gl.deleteRenderbuffer(depth);
+      return;
+    }
+    this.msaa = { fb, color, depth, w, h, samples };
   }
 
   turn(dx, dy) {
@@ -687,6 +765,7 @@ export class Viewer {
     if (!gl || !sc) return;
     const t0 = performance.now();
     const bg = sc.background;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, this.msaa ? this.msaa.fb : null);
     gl.viewport(0, 0, this.canvas.width, this.canvas.height);
     gl.clearColor(bg[0], bg[1], bg[2], 1);
     gl.clearDepth(1);
@@ -751,7 +830,9 @@ export class Viewer {
     const opaquePts = this.pointSets.filter((s) => !s.p.translucent);
     const clearPts = this.pointSets.filter((s) => s.p.translucent);
     gl.enable(gl.SAMPLE_ALPHA_TO_COVERAGE);
+    gl.colorMask(true, true, true, false); // the rims' alpha makes coverage, the canvas stays opaque
     for (const s of opaquePts) this.drawPoints(s, M, lw);
+    gl.colorMask(true, true, true, true);
     gl.disable(gl.SAMPLE_ALPHA_TO_COVERAGE);
     // Translucent triangles.
     gl.enable(gl.BLEND);
@@ -768,6 +849,13 @@ export class Viewer {
     gl.depthMask(true);
     gl.disable(gl.BLEND);
     gl.bindVertexArray(null);
+    if (this.msaa) {
+      const { w, h } = this.msaa;
+      gl.bindFramebuffer(gl.READ_FRAMEBUFFER, this.msaa.fb);
+      gl.bindFramebuffer(gl.DRAW_FRAMEBUFFER, null);
+      gl.blitFramebuffer(0, 0, w, h, 0, 0, w, h, gl.COLOR_BUFFER_BIT, gl.NEAREST);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    }
     this.drawLabels(M, f);
     this.frames++;
     this.lastFrameMs = performance.now() - t0;
@@ -777,8 +865,14 @@ export class Viewer {
     }
     if (this.firstFrameMs === null) {
       const px = new Uint8Array(4);
+      const tr = performance.now();
       gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); // waits for the frame
       this.firstFrameMs = performance.now();
+      if (this.timings) {
+        this.timings.drawStart = t0;
+        this.timings.drawIssued = tr;
+        this.timings.firstFrame = this.firstFrameMs;
+      }
       if (this.opts.onFirstFrame) this.opts.onFirstFrame(this);
     }
   }
@@ -1002,13 +1096,17 @@ export class Viewer {
 
 // Mounts a viewer for a scene spec (as the Python side writes it) into `el`.
 export async function mount(el, spec, opts = {}) {
+  const t_mount = performance.now();
   const v = new Viewer(el, { height: spec.height, fallbackPng: spec.fallback_png, ...opts });
+  v.timings = { mount: t_mount, ctx: v.t_ctx, prog: v.t_prog, start: performance.now() };
   try {
     const scene = await decodeScene(spec);
+    v.timings.decoded = performance.now();
     if (!scene.meshes.length && !scene.points.length) {
       v.error("misc3d: the scene is empty: nothing to draw.");
     }
     if (v.gl) v.setScene(scene);
+    v.timings.uploaded = performance.now();
     for (const w of scene.warnings || []) v.error(w);
   } catch (err) {
     v.error("misc3d: " + (err && err.message ? err.message : String(err)));

@@ -144,7 +144,8 @@ def drag(browser, dx: int, dy: int) -> None:
     from selenium.webdriver.common.action_chains import ActionChains
 
     canvas = browser.execute_script("return misc3dViewers[0].canvas;")
-    ActionChains(browser).move_to_element(canvas).click_and_hold().move_by_offset(
+    # one pointer move per step (duration 0): few redraws, so a loaded machine keeps up
+    ActionChains(browser, duration=0).move_to_element(canvas).click_and_hold().move_by_offset(
         dx, dy
     ).release().perform()
     browser.execute_script("misc3dViewers[0].drawNow();")

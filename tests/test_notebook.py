@@ -74,6 +74,13 @@ def test_nbclient_run_keeps_the_model_with_binary_buffers(tmp_path) -> None:
     mesh_state = state["state"]["scene"]["meshes"][0]
     assert "positions" not in mesh_state and "indices" not in mesh_state  # moved to buffers
     assert mesh_state["n_triangles"] == 3751
+    assert state["state"]["fallback_png"].startswith("iVBOR")  # draw_scene's picture
+    # Without a kernel: the notebook as HTML keeps the widget state (the scene and its
+    # buffers, for the widget to draw again) and draw_scene's picture.
+    from nbconvert import HTMLExporter
+
+    body, _ = HTMLExporter().from_notebook_node(nb)
+    assert WIDGET_STATE in body and out0["data"]["image/png"][:40] in body
     # add() drew the second teapot into the same widget
     assert nb.cells[1].outputs[0]["data"]["text/plain"] == "2"
     assert ("scene", "meshes", 1, "positions") in paths

@@ -44,7 +44,11 @@ def start_chromium(extra: list[str] | None = None) -> Any:
         opts.add_argument(a)
     opts.binary_location = CHROMIUM
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    return webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
+    # a loaded CI machine can take minutes for a big page under software WebGL
+    driver.command_executor.client_config.timeout = 600
+    driver.set_script_timeout(300)
+    return driver
 
 
 def decode_png(data_url: str) -> NDArray[np.uint8]:

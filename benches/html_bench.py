@@ -127,6 +127,7 @@ def main() -> None:
     ap.add_argument("--sizes", default="200000,1000000")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--native", action="store_true")
+    ap.add_argument("--frames", type=int, default=30)
     ap.add_argument("--out", default=str(HERE / "results" / "html.md"))
     args = ap.parse_args()
     sizes = [int(s) for s in args.sizes.split(",")]
@@ -161,7 +162,14 @@ def main() -> None:
                 "'WEBGL_debug_renderer_info'); return e ? gl.getParameter(e.UNMASKED_RENDERER_WEBGL)"
                 " : gl.getParameter(gl.RENDERER);"
             )
-        ft = turning_ms(driver)
+        ft = turning_ms(driver, args.frames)
+        # the same with 4x MSAA, as the native viewer draws (set before the page's script)
+        sid = driver.execute_cdp_cmd(
+            "Page.addScriptToEvaluateOnNewDocument", {"source": "globalThis.MISC3D_MSAA = true;"}
+        )["identifier"]
+        first_frame(driver, ours)
+        ft_msaa = turning_ms(driver, args.frames)
+        driver.execute_cdp_cmd("Page.removeScriptToEvaluateOnNewDocument", {"identifier": sid})
         mo, mp = statistics.median(t_ours), statistics.median(t_pv)
         rows.append(
             f"| {len(f):,} | {s_ours / 1e6:.2f} | {s_pv / 1e6:.2f} | **{s_ours / s_pv:.2f}** | "
@@ -171,7 +179,8 @@ def main() -> None:
         )
         frame_rows.append(
             f"| {len(f):,} | {statistics.median(ft):.1f} | {min(ft):.1f} | "
-            f"{1e3 / statistics.median(ft):.1f} |"
+            f"{1e3 / statistics.median(ft):.1f} | {statistics.median(ft_msaa):.1f} | "
+            f"{1e3 / statistics.median(ft_msaa):.1f} |"
         )
         print(rows[-1], flush=True)
         print(frame_rows[-1], flush=True)
@@ -191,10 +200,12 @@ def main() -> None:
         "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
         *rows,
         "",
-        "## Frame time while turning, our page (each frame drawn and read back, 30 frames)",
+        f"## Frame time while turning, our page (each frame drawn and read back, {args.frames} "
+        "frames)",
         "",
-        "| triangles | median ms | fastest ms | fps |",
-        "|---:|---:|---:|---:|",
+        "| triangles | median ms (no MSAA: software WebGL, > 0.6 MP) | fastest ms | fps | "
+        "median ms with 4x MSAA | fps |",
+        "|---:|---:|---:|---:|---:|---:|",
         *frame_rows,
     ]
     if args.native:

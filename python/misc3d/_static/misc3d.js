@@ -15,14 +15,26 @@
 // the canvas' shorter side. The framing is draw_scene's "standard" one: the plot range
 // [lo, hi] widened by 4 % on each side fills the shorter side, times the zoom.
 
+// One source, two programs: the general one (per-vertex colours, materials and normals:
+// smooth meshes, the translucent batch, points and lines) and, with UNI defined, the one for
+// a flat mesh of one colour (colours and material in uniforms, one varying: on a software
+// WebGL, where the per-triangle set-up grows with the varyings, the common case is cheaper).
 const VS = `#version 300 es
 precision highp float;
 layout(location = 0) in vec3 aPos;
+#ifndef UNI
 layout(location = 1) in vec3 aNrm;
 layout(location = 2) in vec4 aCol;
 layout(location = 3) in vec4 aCol2;
 layout(location = 4) in vec4 aMat;
 layout(location = 5) in vec4 aMat2;
+out vec3 vNrm;
+out vec4 vCol;
+out vec4 vCol2;
+flat out vec4 vMat;
+flat out vec4 vMat2;
+out float vPtR;
+#endif
 uniform mat4 uModel;
 uniform mat3 uNrm;
 uniform vec4 uFrame;
@@ -31,38 +43,49 @@ uniform float uZr;
 uniform float uPx;
 uniform vec2 uPoint;
 out vec3 vView;
-out vec3 vNrm;
-out vec4 vCol;
-out vec4 vCol2;
-flat out vec4 vMat;
-flat out vec4 vMat2;
-out float vPtR;
 void main() {
   vec4 p = uModel * vec4(aPos, 1.0);
   vec3 v = p.xyz / p.w;
   vView = v;
+  float w = uDist > 0.0 ? 1.0 / uDist - v.z : 1.0;
+  gl_Position = vec4((v.xy - uFrame.zw * w) * uFrame.xy, (-v.z / uZr) * w, w);
+#ifndef UNI
   vNrm = uNrm * aNrm;
   vCol = aCol;
   vCol2 = aCol2;
   vMat = aMat;
   vMat2 = aMat2;
-  float w = uDist > 0.0 ? 1.0 / uDist - v.z : 1.0;
-  gl_Position = vec4((v.xy - uFrame.zw * w) * uFrame.xy, (-v.z / uZr) * w, w);
   // Points: uPoint = (radius in view units, or -pixels for fixed dots; minimum radius px).
   float r = uPoint.x >= 0.0 ? max(uPoint.x * uPx / w, uPoint.y) : -uPoint.x;
   gl_PointSize = 2.0 * r;
   vPtR = r;
+#endif
 }`;
 
 const FS = `#version 300 es
 precision highp float;
 in vec3 vView;
+#ifdef UNI
+uniform vec4 uCol;
+uniform vec4 uCol2;
+uniform vec4 uMatA;
+uniform vec4 uMatB;
+#define C1 uCol
+#define C2 uCol2
+#define MA uMatA
+#define MB uMatB
+#else
 in vec3 vNrm;
 in vec4 vCol;
 in vec4 vCol2;
 flat in vec4 vMat;
 flat in vec4 vMat2;
 in float vPtR;
+#define C1 vCol
+#define C2 vCol2
+#define MA vMat
+#define MB vMat2
+#endif
 uniform int uMode;
 uniform vec4 uLight;
 uniform vec3 uHalf;
@@ -78,6 +101,9 @@ vec4 cue(vec4 c) {
   return c;
 }
 void main() {
+  bool front = gl_FrontFacing;
+  vec3 n;
+#ifndef UNI
   if (uMode == 2) {
     vec2 d = gl_PointCoord * 2.0 - 1.0;
     float cover = 1.0;
@@ -91,25 +117,32 @@ void main() {
     return;
   }
   if (uMode == 1) { outColor = vCol; return; }
-  bool front = gl_FrontFacing;
-  vec3 n;
-  if (vMat2.y < 0.5) {
-    // smooth 0: the face normal, from the view position's screen derivatives (towards +z).
-    n = safeNormalize(cross(dFdx(vView), dFdy(vView)));
-    if (n.z < 0.0) n = -n;
-  } else {
+  if (vMat2.y >= 0.5) {
     n = safeNormalize(vNrm);
     if ((n.z > 0.0) != front) n.z = -n.z;
     if (!front) n = -n;
+  } else
+#endif
+  {
+    // smooth 0: the face normal, from the view position's screen derivatives (towards +z).
+    n = safeNormalize(cross(dFdx(vView), dFdy(vView)));
+    if (n.z < 0.0) n = -n;
   }
-  vec4 col = front ? vCol : vCol2;
+  vec4 col = front ? C1 : C2;
   vec3 L = uLight.xyz;
-  float Is = vMat.z * pow(abs(dot(n, uHalf)), vMat.w);
-  float Id = vMat.y * max(dot(n, L), 0.0);
-  float sr = vMat2.x;
-  vec3 rgb = min(uLight.w * ((vMat.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), vec3(1.0));
+  float Is = MA.z * pow(abs(dot(n, uHalf)), MA.w);
+  float Id = MA.y * max(dot(n, L), 0.0);
+  float sr = MB.x;
+  vec3 rgb = min(uLight.w * ((MA.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), vec3(1.0));
   outColor = cue(vec4(rgb, col.a));
 }`;
+
+const UNIFORMS = ["uModel", "uNrm", "uFrame", "uDist", "uZr", "uPx", "uPoint", "uMode",
+  "uLight", "uHalf", "uCue", "uBg", "uCol", "uCol2", "uMatA", "uMatB"];
+
+function withDefine(src, name) {
+  return src.replace("#version 300 es\n", `#version 300 es\n#define ${name} 1\n`);
+}
 
 // ---- decoding -----------------------------------------------------------------------------
 
@@ -309,11 +342,17 @@ export class Viewer {
     this.t_ctx = performance.now();
     this.software = softwareRenderer(gl);
     this.msaa = null;
-    this.prog = this.program(VS, FS);
+    const mk = (vs, fs) => {
+      const p = this.program(vs, fs);
+      const u = {};
+      for (const n of UNIFORMS) u[n] = gl.getUniformLocation(p, n);
+      return { p, u };
+    };
+    this.gen = mk(VS, FS);
+    this.uni = mk(withDefine(VS, "UNI"), withDefine(FS, "UNI"));
+    this.prog = this.gen.p;
+    this.u = this.gen.u;
     this.t_prog = performance.now();
-    this.u = {};
-    for (const n of ["uModel", "uNrm", "uFrame", "uDist", "uZr", "uPx", "uPoint", "uMode",
-      "uLight", "uHalf", "uCue", "uBg"]) this.u[n] = gl.getUniformLocation(this.prog, n);
     this.items = [];
     this.batch = null;
     this.pointSets = [];
@@ -452,7 +491,8 @@ export class Viewer {
       gl.bindVertexArray(null);
       if (!ok) { for (const b of buffers) gl.deleteBuffer(b); gl.deleteVertexArray(vao); return; }
       const count = m.indices ? m.indices.length : nv;
-      const item = { m, vao, buffers, count, indexed: !!m.indices };
+      const lean = !m.colors && !m.colors2 && !m.normals && m.smooth_mode === 0;
+      const item = { m, vao, buffers, count, indexed: !!m.indices, lean };
       if (m.fill) this.items.push(item);
       if (!m.fill || m.col_mesh) this.lines.push(this.wire(m, what));
       drawn++;
@@ -643,8 +683,9 @@ export class Viewer {
   // The multisampled colour and depth buffers for a w x h canvas (or none: see above).
   targets(w, h) {
     const gl = this.gl;
-    const samples = this.software && w * h > 600000 ? 0
-      : Math.min(4, gl.getParameter(gl.MAX_SAMPLES) || 0);
+    const force = globalThis.MISC3D_MSAA; // true / false overrides the choice (measurements)
+    const on = force === undefined ? !(this.software && w * h > 600000) : !!force;
+    const samples = on ? Math.min(4, gl.getParameter(gl.MAX_SAMPLES) || 0) : 0;
     const m = this.msaa;
     if (m && m.w === w && m.h === h && m.samples === samples) return;
     if (m) {
@@ -770,50 +811,59 @@ export class Viewer {
     gl.clearColor(bg[0], bg[1], bg[2], 1);
     gl.clearDepth(1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-    gl.useProgram(this.prog);
     const M = this.viewMatrix();
     // GL wants column-major.
     const colMajor = new Float32Array(16);
     for (let i = 0; i < 4; i++) for (let j = 0; j < 4; j++) colMajor[4 * j + i] = M[4 * i + j];
-    gl.uniformMatrix4fv(u.uModel, false, colMajor);
     const K = sc.view.matrix;
     const KL = [K[0], K[1], K[2], K[4], K[5], K[6], K[8], K[9], K[10]];
     const KLi = inv3(KL);
     // normal matrix: R K^-T
     const KLit = [KLi[0], KLi[3], KLi[6], KLi[1], KLi[4], KLi[7], KLi[2], KLi[5], KLi[8]];
     const N = mul3(this.R, KLit);
-    gl.uniformMatrix3fv(u.uNrm, false, new Float32Array([N[0], N[3], N[6], N[1], N[4], N[7],
-      N[2], N[5], N[8]]));
+    const nm = new Float32Array([N[0], N[3], N[6], N[1], N[4], N[7], N[2], N[5], N[8]]);
     const f = this.framing();
-    gl.uniform4f(u.uFrame, (2 * f.s) / f.w, (2 * f.s) / f.h, f.midx, f.midy);
-    gl.uniform1f(u.uDist, sc.view.distance);
-    gl.uniform1f(u.uZr, sc.view.zr);
-    gl.uniform1f(u.uPx, f.s);
     const L = sc.light;
     const ln = Math.hypot(L[0], L[1], L[2]);
     const l = [L[0] / ln, L[1] / ln, L[2] / ln];
     const hv = [l[0], l[1], l[2] + 1];
     const hn = Math.hypot(...hv) || 1;
-    gl.uniform4f(u.uLight, l[0], l[1], l[2], L[3]);
-    gl.uniform3f(u.uHalf, hv[0] / hn, hv[1] / hn, hv[2] / hn);
     // Depth cueing towards the background, relative to the nearest box corner.
     let maxz = -Infinity;
     for (const c of sc.box_corners) {
       const z = M[8] * c[0] + M[9] * c[1] + M[10] * c[2] + M[11];
       maxz = Math.max(maxz, z);
     }
-    gl.uniform4f(u.uCue, sc.depth || 0, maxz, 0, 0);
-    gl.uniform3f(u.uBg, bg[0], bg[1], bg[2]);
+    const common = (pr) => {
+      const v = pr.u;
+      gl.useProgram(pr.p);
+      gl.uniformMatrix4fv(v.uModel, false, colMajor);
+      gl.uniformMatrix3fv(v.uNrm, false, nm);
+      gl.uniform4f(v.uFrame, (2 * f.s) / f.w, (2 * f.s) / f.h, f.midx, f.midy);
+      gl.uniform1f(v.uDist, sc.view.distance);
+      gl.uniform1f(v.uZr, sc.view.zr);
+      gl.uniform1f(v.uPx, f.s);
+      gl.uniform4f(v.uLight, l[0], l[1], l[2], L[3]);
+      gl.uniform3f(v.uHalf, hv[0] / hn, hv[1] / hn, hv[2] / hn);
+      gl.uniform4f(v.uCue, sc.depth || 0, maxz, 0, 0);
+      gl.uniform3f(v.uBg, bg[0], bg[1], bg[2]);
+      gl.uniform1i(v.uMode, 0);
+    };
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LEQUAL);
     gl.depthMask(true);
     gl.disable(gl.BLEND);
     gl.disable(gl.CULL_FACE);
-    // Opaque filled meshes.
-    gl.uniform1i(u.uMode, 0);
+    // Opaque filled meshes: flat ones of one colour with the lean program, then the others.
     gl.enable(gl.POLYGON_OFFSET_FILL);
     gl.polygonOffset(1, 1);
-    for (const it of this.items) this.drawMesh(it);
+    const lean = this.items.filter((it) => it.lean);
+    if (lean.length) {
+      common(this.uni);
+      for (const it of lean) this.drawMesh(it, this.uni.u);
+    }
+    common(this.gen);
+    for (const it of this.items) if (!it.lean) this.drawMesh(it, u);
     gl.disable(gl.POLYGON_OFFSET_FILL);
     // Wire frames and borders.
     gl.uniform1i(u.uMode, 1);
@@ -877,9 +927,18 @@ export class Viewer {
     }
   }
 
-  drawMesh(it) {
+  drawMesh(it, u) {
     const gl = this.gl, m = it.m;
     gl.bindVertexArray(it.vao);
+    if (it.lean) {
+      gl.uniform4fv(u.uCol, m.color);
+      gl.uniform4fv(u.uCol2, m.color2 || m.color);
+      gl.uniform4fv(u.uMatA, m.material.slice(0, 4));
+      gl.uniform4f(u.uMatB, m.material[4], 0, 0, 0);
+      if (it.indexed) gl.drawElements(gl.TRIANGLES, it.count, gl.UNSIGNED_INT, 0);
+      else gl.drawArrays(gl.TRIANGLES, 0, it.count);
+      return;
+    }
     if (!m.colors) {
       gl.vertexAttrib4fv(2, m.color);
       gl.vertexAttrib4fv(3, m.color2 || m.color);

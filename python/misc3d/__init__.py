@@ -24,8 +24,8 @@ from ._colors import (
 )
 from ._contour import compute_contour3d, contour3d
 from ._convert import read_mesh
-from ._engines import strict_keywords as _strict_keywords
 from ._dask import StoredMesh, open_mesh
+from ._engines import strict_keywords as _strict_keywords
 from ._export import export_scene
 from ._kde import kde3d
 from ._misc3d import __version__
@@ -42,6 +42,7 @@ from ._triangles import (
     update_triangles,
 )
 from ._volume import image3d, slices3d
+from ._widget import widget
 from .view import SoftwareViewer, Viewer, draw_scene_view, show
 
 # Unknown keywords raise a TypeError naming the function and the nearest valid name (the
@@ -128,6 +129,7 @@ __all__ = [
     "transform_triangles",
     "translate_triangles",
     "update_triangles",
+    "widget",
     "__version__",
     *ALIASES,
 ]

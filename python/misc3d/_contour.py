@@ -254,6 +254,8 @@ def contour3d(
     engine: Literal["none"],
     separate: bool = False,
     progress: bool | None = None,
+    out: Any = None,
+    compute: bool = True,
     **render_args: Any,
 ) -> Triangles3D | list[Triangles3D]: ...
 
@@ -279,6 +281,8 @@ def contour3d(
     engine: str = ...,
     separate: bool = False,
     progress: bool | None = None,
+    out: Any = None,
+    compute: bool = True,
     **render_args: Any,
 ) -> Triangles3D | list[Triangles3D]: ...
 
@@ -304,6 +308,8 @@ def contour3d(
     engine: Literal["standard", "grid"],
     separate: bool = False,
     progress: bool | None = None,
+    out: Any = None,
+    compute: bool = True,
     **render_args: Any,
 ) -> Image: ...
 
@@ -328,6 +334,8 @@ def contour3d(
     engine: Literal["view", "rgl"] = "view",
     separate: bool = False,
     progress: bool | None = None,
+    out: Any = None,
+    compute: bool = True,
     **render_args: Any,
 ) -> Viewer: ...
 
@@ -377,6 +385,8 @@ def contour3d(
     engine: str = "view",
     separate: bool = False,
     progress: bool | None = None,
+    out: Any = None,
+    compute: bool = True,
     **render_args: Any,
 ) -> Triangles3D | list[Triangles3D] | Image | Viewer:
     """Isosurfaces of a function or 3D array (marching cubes 33), as in misc3d.
@@ -543,7 +553,7 @@ def contour3d(
         chunked_scene = _scene_of(_dask.contour_chunked(vol, lv, grids, masks), props_of, separate)
         if not draw or eng == "none":
             return chunked_scene
-        return render(chunked_scene, engine, add, **render_args)
+        return render(chunked_scene, engine, add, **render_args)  # type: ignore[return-value]
     meshes: list[Triangles3D] = []
     show = progress_enabled(progress)
     for i, lev in enumerate(lv):

@@ -41,6 +41,7 @@ ENGINES = {
     "standard": "standard",
     "grid": "standard",
     "none": "none",
+    "notebook": "notebook",
 }
 
 #: The ``draw_scene`` arguments that drawing functions pass on to the engine (``**render_args``).
@@ -157,7 +158,8 @@ def render(
     scene: Any, engine: str, add: Any = False, **render_args: Any
 ) -> Triangles3D | Points3D | list[Any] | Image | Viewer:
     """Draws ``scene`` with ``engine`` and returns what that engine returns (the scene itself
-    for ``"none"``, an ``Image`` for ``"standard"``, a ``Viewer`` for ``"view"``)."""
+    for ``"none"``, an ``Image`` for ``"standard"``, a ``Viewer`` for ``"view"``, a
+    ``SceneWidget`` for ``"notebook"``)."""
     eng = normalize_engine(engine)
     if eng == "none":
         return cast("Triangles3D | Points3D | list[Any]", scene)
@@ -165,6 +167,10 @@ def render(
         from ._render import draw_scene
 
         return draw_scene(scene, add=add, engine="standard", **render_args)
+    if eng == "notebook":
+        from ._widget import widget
+
+        return widget(scene, add=add, **render_args)
     from .view import draw_scene_view
 
     return draw_scene_view(scene, add=add, **render_args)

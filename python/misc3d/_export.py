@@ -29,6 +29,7 @@ FORMATS: dict[str, str] = {
     "obj": ".obj",
     "stl": ".stl",
     "glb": ".glb",
+    "html": ".html",
 }
 
 
@@ -110,6 +111,7 @@ def export_scene(
     path: str | os.PathLike[str],
     format: str | None = None,
     orientation: str | None = None,
+    **options: Any,
 ) -> str:
     """Write a scene of triangle meshes to a file (misc3d's ``exportScene``, and more formats).
 
@@ -137,6 +139,11 @@ def export_scene(
     str
         The path written (with the extension appended, where it was). OBJ also writes the
         ``.mtl`` material file beside it.
+    **options
+        For ``.html`` only: draw_scene's view arguments (``light``, ``screen``, ``scale``,
+        ``r_mat``, ``perspective``, ``distance``, ``xlim``/``ylim``/``zlim``, ``aspect``,
+        ``fill``, ``col_mesh``, ``col_bg``, ``depth``), ``bbox`` (the box with ticks) and
+        ``title``.
 
     Notes
     -----
@@ -163,6 +170,13 @@ def export_scene(
       becomes the material's ``baseColorFactor``; per-face colours a per-vertex ``COLOR_0``,
       with the vertices split per face so each triangle keeps its exact colour. Alpha < 1 sets
       ``alphaMode`` ``BLEND``.
+    - ``.html``: one self-contained page (no network) that draws the scene with WebGL2 and
+      turns it under mouse and touch: the package's viewer module inline and the geometry as
+      base64 of deflated float32/uint32/uint8 buffers. It starts at draw_scene's view with
+      its lighting (phong, the four materials, ``smooth``), per-face colours, translucent
+      surfaces sorted back to front, and points. Drag turns (pi per drag across the shorter
+      side), the wheel or a pinch zooms, a right/shift drag or two fingers pan, a double
+      click restores the first view.
 
     A :class:`StoredMesh` (from ``contour3d(..., out=...)`` or :func:`open_mesh`) is streamed
     to ``.ply``, ``.stl`` and ``.glb`` (GLB up to its 4 GiB limit) a block of rows at a time,
@@ -214,6 +228,14 @@ def export_scene(
     if orient_to not in ORIENTATIONS:
         raise ValueError(f"orientation: expected one of {ORIENTATIONS}, got {orientation!r}")
     items = scene_list(scene)
+    if name == "html":
+        from ._html import write_html
+
+        return write_html(items, p, **options)
+    if options:
+        raise TypeError(
+            f"export_scene: unexpected arguments {sorted(options)} (view options are for .html)"
+        )
     meshes, points = [], []
     for i, t in enumerate(items):
         if isinstance(t, Triangles3D):

@@ -365,8 +365,10 @@ def slices3d(
         Voxel size, so anisotropic volumes keep their proportions.
     vol, col : optional
         The seed manual's (misc3d 0.4-1) names of ``vol1`` and ``col1``, accepted as keywords.
-    engine : {"view", "standard"}
-        ``"view"``: the interactive panel (a ``Viewer``); ``"standard"``: an ``Image``.
+    engine : {"view", "standard", "notebook"}
+        ``"view"``: the interactive panel (a ``Viewer``); ``"standard"``: an ``Image``;
+        ``"notebook"``: the panel in a notebook cell with ipywidgets sliders for the position,
+        the time index (4D) and the overlay's alpha (needs ``misc3d[notebook]``).
     index : (i, j, k) or (i, j, k, t), optional
         The current point (0-based); default the centre (and ``t = 0``).
     width : int, optional
@@ -415,7 +417,7 @@ def slices3d(
         col1 = col
     eng = normalize_engine(engine)
     if eng == "none":
-        raise ValueError('engine: slices3d draws; use "view" or "standard"')
+        raise ValueError('engine: slices3d draws; use "view", "standard" or "notebook"')
     from ._interop import is_dataarray
 
     if is_dataarray(vol1) and spacing is None and np.ndim(vol1) == 3:
@@ -464,6 +466,10 @@ def slices3d(
         "layout": str(layout),
         "width": w,
     }
+    if eng == "notebook":
+        from ._widget import slices_widget
+
+        return slices_widget(a1, a2, idx, opts)
     if eng == "view":
         viewer = _open_viewer(a1, a2, idx, opts)
         if viewer is not None:

@@ -713,10 +713,11 @@ def draw_scene_view(
 
     Returns
     -------
-    Viewer
+    Viewer, SceneWidget or SoftwareViewer
         The window's handle. Where no display can be opened (and ``MISC3D_VIEW`` is not
-        ``offscreen``) a warning, and a :class:`SoftwareViewer`: the same methods (``add``,
-        ``screenshot``, ``close``), drawn by the software renderer.
+        ``offscreen``): in a Jupyter kernel with anywidget installed the notebook widget
+        (:func:`misc3d.widget`), otherwise a warning and a :class:`SoftwareViewer`: the same
+        methods (``add``, ``screenshot``, ``close``), drawn by the software renderer.
 
     Examples
     --------
@@ -755,6 +756,18 @@ def draw_scene_view(
     )  # fmt: skip
     no_display = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
     if not getattr(_misc3d, "HAS_VIEWER", False) or (no_display and not _offscreen()):
+        from ._widget import have_anywidget, in_kernel
+
+        if in_kernel() and have_anywidget():
+            # In a notebook on a machine without a display: the notebook widget.
+            from ._widget import widget
+
+            return widget(
+                scene, add=add, light=light, col_bg=col_bg, fill=fill, col_mesh=col_mesh,
+                bbox=bbox, screen=screen, scale=scale, perspective=perspective,
+                distance=distance, depth=depth, r_mat=r_mat, xlim=xlim, ylim=ylim, zlim=zlim,
+                aspect=aspect,
+            )  # fmt: skip
         if not _WARNED:
             why = "no display" if getattr(_misc3d, "HAS_VIEWER", False) else "no viewer built"
             warnings.warn(

@@ -23,6 +23,7 @@ from ._colors import (
 from ._contour import compute_contour3d, contour3d
 from ._export import export_scene
 from ._kde import kde3d
+from ._limits import DEFAULT_OUTPUT_LIMIT, get_output_limit, output_limit, set_output_limit
 from ._misc3d import __version__
 from ._points import Points3D
 from ._render import Image, draw_scene, persp_lighting, phong_lighting
@@ -73,6 +74,7 @@ del _alias, _name
 
 __all__ = [
     "ALIASES",
+    "DEFAULT_OUTPUT_LIMIT",
     "Image",
     "Material",
     "Points3D",
@@ -86,18 +88,21 @@ __all__ = [
     "draw_scene",
     "draw_scene_view",
     "export_scene",
+    "get_output_limit",
     "gray_colors",
     "heat_colors",
     "image3d",
     "kde3d",
     "lines_tetrahedra",
     "make_triangles",
+    "output_limit",
     "parametric3d",
     "persp_lighting",
     "phong_lighting",
     "points_tetrahedra",
     "rainbow",
     "scale_triangles",
+    "set_output_limit",
     "show",
     "slices3d",
     "surface_triangles",

@@ -11,9 +11,18 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
 from ._engines import normalize_engine, render
+from ._limits import check_output
 from ._triangles import MaterialSpec, Triangles3D
 
 __all__ = ["surface_triangles", "parametric3d", "eval_callable", "as_grid_vector"]
+
+#: Bytes per grid point of a grid mesh while it is made: the coordinate grids, the function
+#: values, the vertex array and two triangles (with room for the functions' temporaries).
+_GRID_POINT_BYTES = 160
+
+
+def _check_grid_size(nu: int, nv: int, arg: str) -> None:
+    check_output(arg, float(_GRID_POINT_BYTES) * nu * nv, f"a {nu} x {nv} grid mesh")
 
 
 def as_grid_vector(a: ArrayLike, arg: str, min_len: int = 2) -> NDArray[np.float64]:
@@ -110,6 +119,7 @@ def surface_triangles(
     """
     xv = as_grid_vector(x, "x")
     yv = as_grid_vector(y, "y")
+    _check_grid_size(len(xv), len(yv), "x, y")
     gx, gy = np.meshgrid(xv, yv, indexing="ij")
     if callable(f):
         z = eval_callable(f, (gx, gy), "f")
@@ -196,8 +206,14 @@ def parametric3d(
     for name, fn in (("fx", fx), ("fy", fy), ("fz", fz)):
         if not callable(fn):
             raise TypeError(f"{name}: expected a vectorised function of (u, v)")
+    if (u is None or v is None) and isinstance(n, (int, np.integer)) and not isinstance(n, bool):
+        # (before the parameter vectors are made: n = 10**9 alone is 8 GB)
+        nu = int(n) if u is None else int(np.size(u))
+        nv = int(n) if v is None else int(np.size(v))
+        _check_grid_size(nu, nv, "n")
     uu = _param_vector(u, umin, umax, n, "u")
     vv = _param_vector(v, vmin, vmax, n, "v")
+    _check_grid_size(len(uu), len(vv), "u, v")
     gu, gv = np.meshgrid(uu, vv, indexing="ij")
     xs, ys, zs = (eval_callable(fn, (gu, gv), name) for name, fn in (("fx", fx), ("fy", fy), ("fz", fz)))
     props: dict[str, Any] = dict(

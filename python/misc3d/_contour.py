@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
 from ._engines import normalize_engine, render
+from ._limits import check_contour
 from ._triangles import Material, Triangles3D
 
 __all__ = ["contour3d", "compute_contour3d"]
@@ -272,6 +273,7 @@ def contour3d(
     lv = _levels(level)
     vol, grids = _volume_and_grids(f, x, y, z)
     nlev = len(lv)
+    check_contour(vol, lv)
     masks = _masks(mask, nlev, vol.shape, grids)
     colors = _recycle(color, nlev, "color", _is_single_color)
     colors2 = _recycle(color2, nlev, "color2", _is_single_color)
@@ -340,6 +342,7 @@ def compute_contour3d(
     if maxvol is not None and not np.isfinite(float(maxvol)):
         raise ValueError(f"maxvol: expected a finite number, got {maxvol!r}")
     vol_, grids = _volume_and_grids(_check_volume(vol, "vol"), x, y, z)
+    check_contour(vol_, lv, per_vertex=144)
     m = _masks(mask, 1, vol_.shape, grids)[0]
     v, _, fc = _native.contour3d_mesh(vol_, float(lv[0]), *grids, m)
     return np.ascontiguousarray(v[fc].reshape(-1, 3), dtype=np.float64)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import stat
 from typing import Any
 
 import numpy as np
@@ -61,6 +62,16 @@ def _point_args(p: Points3D) -> tuple[Any, ...]:
 POINT_FORMATS = ("ply", "glb")
 
 
+def _special(path: str) -> bool:
+    """Whether ``path`` is an existing file that is not a regular one (``/dev/stdout``, a
+    pipe, a device): written in place, under its own name."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return False
+    return not (stat.S_ISREG(st.st_mode) or stat.S_ISDIR(st.st_mode))
+
+
 def _resolve(path: str, format: str | None) -> tuple[str, str]:
     if format is not None:
         if not isinstance(format, str):
@@ -72,7 +83,7 @@ def _resolve(path: str, format: str | None) -> tuple[str, str]:
                 f"{', '.join(k.upper() for k in FORMATS)}"
             )
         ext = FORMATS[name]
-        if not path.lower().endswith(ext):
+        if not path.lower().endswith(ext) and not _special(path):
             path = path + ext
         return path, name
     suffix = os.path.splitext(path)[1].lower()
@@ -97,7 +108,8 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
     format : str, optional
         ``"OFF"``, ``"IDTF"``, ``"ASY"`` (misc3d's three), or ``"PLY"``, ``"OBJ"``, ``"STL"``,
         ``"GLB"`` (any case). The extension is appended to ``path`` as misc3d does, unless
-        ``path`` already ends with it.
+        ``path`` already ends with it or is an existing file that is not a regular one
+        (``/dev/stdout``, a named pipe).
 
     Returns
     -------
@@ -134,6 +146,13 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
     ``COLOR_0``; radius and sprites are not kept). The other formats hold only triangles: a
     ``TypeError`` says so.
 
+    Files are whole or absent: a regular file is written to a temporary file beside it
+    (``.NAME.PID.N.tmp``), flushed and synced, then renamed over ``path`` (OBJ's ``.mtl``
+    together with its ``.obj``); on any failure the previous file stays (or none) and the
+    temporary file is removed. A target that is not a regular file (``/dev/stdout``, a pipe,
+    ``/dev/full``) is written in place and its write errors are raised all the same. A
+    symbolic link is followed (its target is replaced; the link stays).
+
     Raises
     ------
     TypeError
@@ -142,7 +161,8 @@ def export_scene(scene: Any, path: str | os.PathLike[str], format: str | None = 
     ValueError
         Unknown ``format``, or no ``format`` and a ``path`` suffix that names none.
     OSError
-        The file cannot be written.
+        The file cannot be written (the message names the path): a full disk, a file size
+        limit, a missing folder, no permission.
     """
     items = scene_list(scene)
     p = os.fspath(path)

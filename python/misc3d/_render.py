@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
 from ._colors import to_rgba
+from ._limits import check_output
 from ._points import Points3D
 from ._triangles import Material, MaterialSpec, Triangles3D, resolve_material, scene_list
 
@@ -108,13 +109,12 @@ class Image:
         p = os.fspath(path)
         suffix = os.path.splitext(p)[1].lower()
         if suffix == ".svg" and self._picture is not None:
-            with open(p, "w", encoding="utf-8") as fh:
-                fh.write(self._svg())
+            # (made whole in memory, then written whole or not at all: see export_scene)
+            _native.write_file(p, self._svg().encode("utf-8"))
             return p
         if suffix != ".png":
             raise ValueError(f"path: unsupported file type {suffix!r}; expected '.png'")
-        with open(p, "wb") as fh:
-            fh.write(self.png_bytes())
+        _native.write_file(p, self.png_bytes())
         return p
 
     def _svg(self) -> str:
@@ -454,6 +454,9 @@ def draw_scene(
     else:
         raise TypeError(f"lighting: expected a lighting function, got {type(lighting).__name__}")
 
+    # smooth = k > 1 splits each triangle into 4 ** (k - 1) (64 bytes each while lit)
+    split = sum(64.0 * len(m) * 4.0 ** min(m.smooth - 1, 64) for m in meshes if m.smooth > 1)
+    check_output("smooth", split, "the smoothed meshes' triangles")
     prep = _native.render_prepare(
         [_mesh_dict(m) for m in meshes],
         [_points_dict(p) for p in points],

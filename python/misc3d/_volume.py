@@ -174,6 +174,10 @@ def image3d(
 
     eng = normalize_engine(engine)
     a = _volume(v, "v", (3,))
+    from ._limits import check_output
+
+    # (at most one point per grid point: position, colour, alpha and bin)
+    check_output("v", 80.0 * a.size, f"up to {a.size} points")
     gx, gy, gz = (_grid(g, n, name) for g, n, name in zip((x, y, z), a.shape, "xyz"))
     cols = palette_colors(heat_colors(256) if col is None else col, "col")
     nc = len(cols)

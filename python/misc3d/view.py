@@ -299,10 +299,23 @@ class Viewer:
         return self.show_scene(scene, add=True)
 
     def screenshot(self, path: str | os.PathLike[str], width: int = 800, height: int = 800) -> Path:
-        """Renders the current view at ``width`` x ``height`` into the PNG ``path``."""
+        """Renders the current view at ``width`` x ``height`` into ``path``.
+
+        The suffix names the type: ``.png``, or ``.jpg``/``.jpeg`` (composited over white);
+        another is refused before anything is rendered. The file is written whole or not at
+        all (a temporary file beside it, renamed into place).
+        """
+        from ._limits import check_output
+
         p = Path(path).resolve()
+        if p.suffix.lower() not in (".png", ".jpg", ".jpeg"):
+            raise ValueError(
+                f"path: unsupported picture type {p.suffix!r}; expected '.png', '.jpg' or '.jpeg'"
+            )
         if not (0 < int(width) <= 16384 and 0 < int(height) <= 16384):
             raise ValueError(f"width, height: must lie in 1..16384, got {width}x{height}")
+        # (the picture read back from the GPU and its encoding)
+        check_output("width, height", 8.0 * int(width) * int(height), f"a {width}x{height} screenshot")
         self._request(struct.pack("<BII", 2, int(width), int(height)) + str(p).encode())
         return p
 

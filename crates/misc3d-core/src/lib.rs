@@ -2,6 +2,7 @@
 //! renderer. Pure and deterministic; no GPU or Python dependencies.
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod closure;
 pub mod color;
 pub mod error;

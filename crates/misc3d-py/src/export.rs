@@ -8,7 +8,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::convert::{faces, vec3s};
-use crate::errors::run_released;
+use crate::errors::{run_released, run_released_serial};
 
 type MeshArgs<'py> = (
     PyReadonlyArray2<'py, f64>,
@@ -71,7 +71,16 @@ fn export_write(
         .collect())
 }
 
+/// Writes `data` to `path` whole or not at all (`misc3d_core::atomic`): a regular file
+/// through a temporary file beside it, renamed into place; a device or pipe in place. Errors
+/// are `OSError`s naming the path. The GIL is released while the bytes are written.
+#[pyfunction]
+fn write_file(py: Python<'_>, path: PathBuf, data: pyo3::pybacked::PyBackedBytes) -> PyResult<()> {
+    run_released_serial(py, || misc3d_core::atomic::write_bytes(&path, &data))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(export_write, m)?)?;
+    m.add_function(wrap_pyfunction!(write_file, m)?)?;
     Ok(())
 }

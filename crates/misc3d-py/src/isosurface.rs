@@ -1,6 +1,6 @@
 //! Isosurfaces: the marching cubes 33 kernel on a numpy volume of any real dtype and layout.
 
-use misc3d_core::isosurface::{contour_parts, reuse, Contoured};
+use misc3d_core::isosurface::{contour_parts, count_vertices, reuse, Contoured};
 use misc3d_core::IsoMesh;
 use numpy::ndarray::ArrayView2;
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray3};
@@ -49,6 +49,32 @@ fn contour3d_mesh<'py>(
     ))
 }
 
+/// The number of vertices the isosurfaces at all `levels` have together (see
+/// `misc3d_core::isosurface::count_vertices`): the estimate `contour3d` checks against the
+/// output limit before it makes large outputs. The GIL is released.
+#[pyfunction]
+fn contour_vertex_count<'py>(
+    py: Python<'py>,
+    vol: &Bound<'py, PyAny>,
+    levels: PyReadonlyArray1<'py, f64>,
+) -> PyResult<u64> {
+    let lv = levels.as_slice()?;
+    macro_rules! dispatch {
+        ($($t:ty),*) => {
+            $(
+                if let Ok(a) = vol.extract::<PyReadonlyArray3<'py, $t>>() {
+                    let v = a.as_array();
+                    return run_released(py, || Ok(count_vertices(v, lv)));
+                }
+            )*
+        };
+    }
+    dispatch!(f64, f32, u8, bool, i32, i64, i16, i8, u16, u32, u64);
+    Err(PyTypeError::new_err(
+        "f: expected a 3D array of a real dtype (float32/64, integers or bool) in native byte order",
+    ))
+}
+
 /// The mesh as numpy arrays. A mesh past 4 MiB, gathered by the kernel as it was made, is
 /// handed over as it is (no copy); a small one is gathered into arrays that numpy allocates
 /// (it asks the kernel for huge pages for large arrays, so that writing a mesh costs few page
@@ -87,9 +113,14 @@ fn huge_zeros<T: numpy::Element>(py: Python<'_>, n: usize) -> PyResult<Bound<'_,
         return Ok(PyArray2::<T>::zeros(py, [n, 3], false));
     }
     // Rows of slack before and after: the first boundary lies within the first 2 MiB, and the
-    // last huge page the view touches ends within the array.
+    // last huge page the view touches ends within the array. (Made through numpy's Python
+    // API, so that a failed allocation is a MemoryError, not a panic.)
     let slack = HUGE.div_ceil(row) + 1;
-    let big = PyArray2::<T>::zeros(py, [n + 2 * slack, 3], false);
+    let np = py.import("numpy")?;
+    let dtype = numpy::dtype::<T>(py);
+    let big = np
+        .call_method1("zeros", ((n + 2 * slack, 3), dtype))?
+        .cast_into::<PyArray2<T>>()?;
     let at = big.data() as usize;
     let skip = (at.next_multiple_of(HUGE) - at).div_ceil(row);
     let view = big.get_item(pyo3::types::PySlice::new(
@@ -185,6 +216,7 @@ fn _set_contour_hold_limit(bytes: usize) -> usize {
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(contour3d_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(contour_vertex_count, m)?)?;
     m.add_function(wrap_pyfunction!(_set_contour_hold_limit, m)?)?;
     m.add_function(wrap_pyfunction!(_kept_mesh_bytes, m)?)?;
     m.add_class::<LentRows>()?;

@@ -288,9 +288,9 @@ impl App {
                 width,
                 height,
             } => match self.screenshot(width, height) {
-                Ok(img) => match img.save(&path) {
+                Ok(img) => match crate::save_image(&img, std::path::Path::new(&path)) {
                     Ok(()) => Reply::Ok(path),
-                    Err(e) => Reply::Err(format!("screenshot: cannot write {path}: {e}")),
+                    Err(e) => Reply::Err(format!("screenshot: {e}")),
                 },
                 Err(e) => Reply::Err(e),
             },

@@ -203,6 +203,10 @@ pub fn run(args: Vec<String>) -> i32 {
             eprintln!("misc3d-view: --screenshot needs a file");
             return EXIT_BAD_INPUT;
         };
+        if let Err(e) = check_image_path(out) {
+            eprintln!("misc3d-view: --screenshot: {e}");
+            return EXIT_BAD_INPUT;
+        }
         return match screenshot_file(&view, out, o.size) {
             Ok(()) => 0,
             Err(e) => {
@@ -234,8 +238,72 @@ pub fn run(args: Vec<String>) -> i32 {
 pub fn screenshot_file(view: &View, out: &std::path::Path, size: [u32; 2]) -> Result<(), String> {
     let h = offscreen::Headless::new()?;
     let img = h.screenshot(&view.scene, &view.camera, &view.settings, size[0], size[1])?;
-    img.save(out)
-        .map_err(|e| format!("cannot write {}: {e}", out.display()))
+    save_image(&img, out)
+}
+
+/// The picture formats screenshots are written in, by suffix.
+pub const SCREENSHOT_TYPES: &str = ".png, .jpg or .jpeg";
+
+/// Checks that `path` names a picture type screenshots can be written in (before anything
+/// is rendered or written).
+pub fn check_image_path(path: &std::path::Path) -> Result<(), String> {
+    image_kind(path).map(|_| ())
+}
+
+fn image_kind(path: &std::path::Path) -> Result<bool, String> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "png" => Ok(false),
+        "jpg" | "jpeg" => Ok(true),
+        _ => Err(format!(
+            "cannot write {}: unsupported picture type {:?} (expected {SCREENSHOT_TYPES})",
+            path.display(),
+            ext
+        )),
+    }
+}
+
+/// Writes `img` to `path` as PNG, or as JPEG (quality 92, composited over white: JPEG has no
+/// alpha) for `.jpg`/`.jpeg`. The picture is encoded in memory and written whole or not at
+/// all ([`misc3d_core::atomic`]): a failure leaves the previous file, or none, and no
+/// temporary file; an unsupported suffix is refused before the disk is touched.
+pub fn save_image(img: &image::RgbaImage, path: &std::path::Path) -> Result<(), String> {
+    use image::ImageEncoder;
+    let jpeg = image_kind(path)?;
+    let mut bytes = Vec::new();
+    let (w, h) = img.dimensions();
+    let r = if jpeg {
+        let rgb: Vec<u8> = img
+            .pixels()
+            .flat_map(|p| {
+                let a = u32::from(p.0[3]);
+                let over = |c: u8| ((u32::from(c) * a + 255 * (255 - a) + 127) / 255) as u8;
+                [over(p.0[0]), over(p.0[1]), over(p.0[2])]
+            })
+            .collect();
+        image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, 92).write_image(
+            &rgb,
+            w,
+            h,
+            image::ExtendedColorType::Rgb8,
+        )
+    } else {
+        image::codecs::png::PngEncoder::new(&mut bytes).write_image(
+            img.as_raw(),
+            w,
+            h,
+            image::ExtendedColorType::Rgba8,
+        )
+    };
+    r.map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    misc3d_core::atomic::write_bytes(path, &bytes).map_err(|e| match e {
+        misc3d_core::Error::Io(m) => m.trim_start_matches("path: ").to_string(),
+        other => other.to_string(),
+    })
 }
 
 /// Opens the window (blocks until it is closed).
@@ -357,8 +425,8 @@ pub fn serve_headless(inbox: mpsc::Receiver<Incoming>, outbox: mpsc::Sender<Repl
                 let r = match (&gpu, views.last()) {
                     _ if slices.is_some() => slices.as_ref().map_or(Err(String::new()), |s| {
                         s.picture().and_then(|img| {
-                            img.save(&path)
-                                .map_err(|e| format!("screenshot: cannot write {path}: {e}"))
+                            save_image(&img, std::path::Path::new(&path))
+                                .map_err(|e| format!("screenshot: {e}"))
                         })
                     }),
                     (Err(e), _) => Err(e.clone()),
@@ -366,8 +434,8 @@ pub fn serve_headless(inbox: mpsc::Receiver<Incoming>, outbox: mpsc::Sender<Repl
                     (Ok(h), Some(v)) => h
                         .screenshot(&v.scene, &v.camera, &v.settings, width, height)
                         .and_then(|img| {
-                            img.save(&path)
-                                .map_err(|e| format!("screenshot: cannot write {path}: {e}"))
+                            save_image(&img, std::path::Path::new(&path))
+                                .map_err(|e| format!("screenshot: {e}"))
                         }),
                 };
                 (

@@ -20,7 +20,7 @@ pub fn load_mesh(path: &Path) -> Result<Scene, String> {
             "unsupported file type {ext:?} (expected .npy, .ply, .off, .obj or .glb)"
         )),
     };
-    let scene = r.map_err(|e| format!("{}: {e}", path.display()))?;
+    let scene = r.map_err(|e| format!("{}: {}", path.display(), one_line(&e)))?;
     for m in &scene.meshes {
         m.validate()
             .map_err(|e| format!("{}: {e}", path.display()))?;
@@ -54,12 +54,86 @@ fn fan(poly: &[u32], out: &mut Vec<[u32; 3]>) -> usize {
     n
 }
 
+/// `e` on one line (some parsers' messages span several).
+fn one_line(e: &str) -> String {
+    e.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Refuses a PLY header whose element counts the file cannot hold: the parser makes one
+/// element per count, each taking memory even where it takes no bytes of the file (an
+/// element without properties), so a 60-byte file could ask for billions. Every element
+/// must have a property, and need at least one byte (two in ASCII: a number and a
+/// separator; its properties' sizes in binary) of what follows the header.
+fn check_ply_counts(bytes: &[u8]) -> Result<(), String> {
+    let Some(end) = bytes.windows(10).position(|w| w == b"end_header") else {
+        return Ok(()); // (the parser says what is wrong)
+    };
+    let header = String::from_utf8_lossy(&bytes[..end]);
+    let body = bytes.len() - end;
+    let ascii = header
+        .lines()
+        .any(|l| l.trim_start().starts_with("format ascii"));
+    let size = |t: &str| match t {
+        "char" | "uchar" | "int8" | "uint8" => 1,
+        "short" | "ushort" | "int16" | "uint16" => 2,
+        "double" | "float64" | "int64" | "uint64" => 8,
+        _ => 4,
+    };
+    let mut elements: Vec<(String, u64, u64, usize)> = Vec::new(); // name, count, bytes, props
+    for line in header.lines() {
+        let t: Vec<&str> = line.split_whitespace().collect();
+        match t.as_slice() {
+            ["element", name, count, ..] => {
+                let n = count
+                    .parse::<u64>()
+                    .map_err(|_| format!("bad PLY: element {name}: bad count {count:?}"))?;
+                elements.push((name.to_string(), n, 0, 0));
+            }
+            ["property", "list", count_type, ..] => {
+                if let Some(e) = elements.last_mut() {
+                    e.2 += if ascii { 2 } else { size(count_type) };
+                    e.3 += 1;
+                }
+            }
+            ["property", ty, ..] => {
+                if let Some(e) = elements.last_mut() {
+                    e.2 += if ascii { 2 } else { size(ty) };
+                    e.3 += 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    for (name, n, per, props) in elements {
+        if n > 0 && props == 0 {
+            return Err(format!(
+                "bad PLY: element {name}: {n} elements without properties"
+            ));
+        }
+        if n.saturating_mul(per) > body as u64 {
+            return Err(format!(
+                "bad PLY: element {name}: {n} elements cannot fit in the file's {body} bytes after its header"
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn load_ply(path: &Path) -> Result<Scene, String> {
+    parse_ply(&std::fs::read(path).map_err(|e| e.to_string())?)
+}
+
+/// A PLY file's scene from its bytes (ASCII or binary, either byte order).
+pub fn parse_ply(bytes: &[u8]) -> Result<Scene, String> {
+    parse_ply_unchecked(bytes).and_then(validated)
+}
+
+fn parse_ply_unchecked(bytes: &[u8]) -> Result<Scene, String> {
     use ply_rs::ply::{DefaultElement, Property};
-    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    check_ply_counts(bytes)?;
     let ply = ply_rs::parser::Parser::<DefaultElement>::new()
-        .read_ply(&mut f)
-        .map_err(|e| format!("bad PLY: {e}"))?;
+        .read_ply(&mut std::io::Cursor::new(bytes))
+        .map_err(|e| format!("bad PLY: {}", one_line(&e.to_string())))?;
     let num = |p: Option<&Property>| -> Option<f32> {
         Some(match p? {
             Property::Char(v) => f32::from(*v),
@@ -104,12 +178,26 @@ fn load_ply(path: &Path) -> Result<Scene, String> {
     let mut faces = Vec::new();
     let mut fcol = Vec::new();
     for f in ply.payload.get("face").map(Vec::as_slice).unwrap_or(&[]) {
+        // A negative index is refused (not clamped to vertex 0): `validate` then refuses the
+        // ones past the vertex array.
+        let signed =
+            |i: i64| u32::try_from(i).map_err(|_| format!("faces: vertex index {i} out of range"));
         let idx: Vec<u32> = match f.get("vertex_indices").or_else(|| f.get("vertex_index")) {
-            Some(Property::ListInt(v)) => v.iter().map(|&i| i.max(0) as u32).collect(),
+            Some(Property::ListInt(v)) => v
+                .iter()
+                .map(|&i| signed(i64::from(i)))
+                .collect::<Result<_, _>>()?,
             Some(Property::ListUInt(v)) => v.clone(),
             Some(Property::ListUChar(v)) => v.iter().map(|&i| u32::from(i)).collect(),
             Some(Property::ListUShort(v)) => v.iter().map(|&i| u32::from(i)).collect(),
-            Some(Property::ListShort(v)) => v.iter().map(|&i| i.max(0) as u32).collect(),
+            Some(Property::ListShort(v)) => v
+                .iter()
+                .map(|&i| signed(i64::from(i)))
+                .collect::<Result<_, _>>()?,
+            Some(Property::ListChar(v)) => v
+                .iter()
+                .map(|&i| signed(i64::from(i)))
+                .collect::<Result<_, _>>()?,
             _ => return Err("face without vertex_indices".into()),
         };
         let n = fan(&idx, &mut faces);
@@ -134,7 +222,24 @@ fn load_obj(path: &Path) -> Result<Scene, String> {
         ..Default::default()
     };
     let (models, mats) = tobj::load_obj(path, &opts).map_err(|e| format!("bad OBJ: {e}"))?;
-    let mats = mats.unwrap_or_default();
+    obj_scene(models, mats.unwrap_or_default())
+}
+
+/// An OBJ file's scene from its bytes, without its material library (grey).
+pub fn parse_obj(bytes: &[u8]) -> Result<Scene, String> {
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ..Default::default()
+    };
+    let (models, _) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &opts, |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .map_err(|e| format!("bad OBJ: {e}"))?;
+    obj_scene(models, Vec::new()).and_then(validated)
+}
+
+fn obj_scene(models: Vec<tobj::Model>, mats: Vec<tobj::Material>) -> Result<Scene, String> {
     let mut scene = Scene::default();
     for model in models {
         let m = model.mesh;
@@ -171,6 +276,16 @@ fn load_obj(path: &Path) -> Result<Scene, String> {
 
 fn load_gltf(path: &Path) -> Result<Scene, String> {
     let (doc, buffers, _) = gltf::import(path).map_err(|e| format!("bad glTF: {e}"))?;
+    gltf_scene(&doc, &buffers)
+}
+
+/// A binary glTF's scene from its bytes (buffers embedded or as data URIs; no files read).
+pub fn parse_glb(bytes: &[u8]) -> Result<Scene, String> {
+    let (doc, buffers, _) = gltf::import_slice(bytes).map_err(|e| format!("bad glTF: {e}"))?;
+    gltf_scene(&doc, &buffers).and_then(validated)
+}
+
+fn gltf_scene(doc: &gltf::Document, buffers: &[gltf::buffer::Data]) -> Result<Scene, String> {
     let mut scene = Scene::default();
     let mut stack: Vec<(gltf::Node, glam::Mat4)> =
         match doc.default_scene().or_else(|| doc.scenes().next()) {
@@ -253,19 +368,35 @@ pub fn parse_off(text: &str) -> Result<Scene, String> {
     // vertex numbers may wrap across lines; faces are one per line (colours may follow)
     let body: Vec<&str> = lines.collect();
     let mut li = 0;
-    let mut coords: Vec<f32> = Vec::with_capacity((3 * nv).min(text.len()));
-    while coords.len() < 3 * nv {
+    // (counts are capped by what the text can hold: no allocation beyond the file's size)
+    let want = nv
+        .checked_mul(3)
+        .filter(|&n| n <= text.len())
+        .ok_or_else(|| {
+            format!(
+                "truncated OFF: {nv} vertices cannot fit in {} bytes",
+                text.len()
+            )
+        })?;
+    if nf > text.len() {
+        return Err(format!(
+            "truncated OFF: {nf} faces cannot fit in {} bytes",
+            text.len()
+        ));
+    }
+    let mut coords: Vec<f32> = Vec::with_capacity(want);
+    while coords.len() < want {
         let line = body.get(li).ok_or("truncated OFF: missing vertices")?;
         li += 1;
         for t in line.split_whitespace() {
             coords.push(t.parse().map_err(|_| format!("bad vertex number {t:?}"))?);
         }
     }
-    let vertices: Vec<[f32; 3]> = coords[..3 * nv]
+    let vertices: Vec<[f32; 3]> = coords[..want]
         .chunks_exact(3)
         .map(|c| [c[0], c[1], c[2]])
         .collect();
-    let mut faces = Vec::with_capacity(nf.min(text.len()));
+    let mut faces = Vec::with_capacity(nf);
     for _ in 0..nf {
         let line = body.get(li).ok_or("truncated OFF: missing faces")?;
         li += 1;
@@ -273,7 +404,7 @@ pub fn parse_off(text: &str) -> Result<Scene, String> {
         let k: usize = t[0]
             .parse()
             .map_err(|_| format!("bad face line {line:?}"))?;
-        if t.len() < k + 1 {
+        if t.len() <= k {
             return Err(format!("bad face line {line:?}"));
         }
         let poly: Vec<u32> = t[1..=k]
@@ -285,12 +416,54 @@ pub fn parse_off(text: &str) -> Result<Scene, String> {
             .collect::<Result<_, _>>()?;
         fan(&poly, &mut faces);
     }
-    Ok(Scene::from_mesh(Mesh::new(vertices, faces, GREY)))
+    validated(Scene::from_mesh(Mesh::new(vertices, faces, GREY)))
+}
+
+/// `scene` when every mesh in it is valid (indices inside its vertex array, colours per
+/// face or one): every parser's result goes through here.
+fn validated(scene: Scene) -> Result<Scene, String> {
+    for m in &scene.meshes {
+        m.validate()?;
+    }
+    Ok(scene)
 }
 
 fn load_off(path: &Path) -> Result<Scene, String> {
     let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
     parse_off(&text)
+}
+
+/// What a loaded scene holds, in bytes (vertices, faces, normals, colours, points).
+pub fn held_bytes(s: &Scene) -> usize {
+    let meshes: usize = s
+        .meshes
+        .iter()
+        .map(|m| {
+            12 * (m.vertices.len() + m.faces.len() + m.normals.len())
+                + 16 * (m.color.len() + m.color2.len())
+        })
+        .sum();
+    meshes
+        + s.points
+            .iter()
+            .map(|p| 12 * p.positions.len() + 16 * p.colors.len())
+            .sum::<usize>()
+}
+
+/// The fuzz targets' check of what a loader returned for `input` bytes: every mesh valid
+/// (indices inside its vertex array) and the scene no larger than 64 bytes per byte of input
+/// (an OFF polygon line `k i0 .. ik` of 2k + 2 bytes makes k - 2 triangles). Panics when not.
+pub fn check_loaded(s: &Scene, input: usize) {
+    for m in &s.meshes {
+        if let Err(e) = m.validate() {
+            panic!("invalid mesh loaded: {e}");
+        }
+    }
+    let held = held_bytes(s);
+    assert!(
+        held <= 64 * input + 4096,
+        "{held} bytes held from {input} bytes of input"
+    );
 }
 
 #[cfg(test)]

@@ -319,6 +319,8 @@ pub fn decode(frame: &[u8]) -> Result<Command, String> {
             }
             let path = String::from_utf8(c.b.to_vec())
                 .map_err(|_| "screenshot: path is not UTF-8".to_string())?;
+            crate::check_image_path(std::path::Path::new(&path))
+                .map_err(|e| format!("screenshot: {e}"))?;
             Ok(Command::Screenshot {
                 path,
                 width,

@@ -16,10 +16,10 @@
 //! | GLB | one glTF mesh per mesh; point sets as `POINTS` primitives | `baseColorFactor` for one colour, else per-vertex `COLOR_0` with vertices split per face so colours stay exact; `alphaMode` `BLEND` where alpha < 1 |
 
 use std::collections::HashMap;
-use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use crate::atomic;
 use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 
@@ -290,26 +290,31 @@ pub fn export_scene(
             ),
         ));
     }
-    let io =
-        |p: &Path, e: std::io::Error| Error::Io(format!("path: cannot write {}: {e}", p.display()));
     let mut written = vec![path.to_path_buf()];
-    let main = File::create(path).map_err(|e| io(path, e))?;
-    let mut w = BufWriter::new(main);
-    match companion_path(path, format) {
+    // (a device or pipe gets the OBJ alone: no `.mtl` is made beside `/dev/stdout`)
+    match companion_path(path, format).filter(|_| !atomic::is_special(path)) {
         Some(mtl_path) => {
-            let mtl = File::create(&mtl_path).map_err(|e| io(&mtl_path, e))?;
-            let mut mw = BufWriter::new(mtl);
             let name = mtl_path
                 .file_name()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            obj::write(&mut w, &mut mw, &name, meshes).map_err(|e| io(path, e))?;
-            mw.flush().map_err(|e| io(&mtl_path, e))?;
+            // The material file is small: made with the OBJ, written after it, and both
+            // renamed into place together.
+            let mtl = std::cell::RefCell::new(Vec::new());
+            atomic::write_files(&mut [
+                (path, &mut |mut w: &mut dyn Write| {
+                    obj::write(&mut w, &mut *mtl.borrow_mut(), &name, meshes)
+                }),
+                (&mtl_path, &mut |w: &mut dyn Write| {
+                    w.write_all(&mtl.borrow())
+                }),
+            ])?;
             written.push(mtl_path);
         }
-        None => write_to(&mut w, format, meshes, points).map_err(|e| io(path, e))?,
+        None => atomic::write_files(&mut [(path, &mut |mut w: &mut dyn Write| {
+            write_to(&mut w, format, meshes, points)
+        })])?,
     }
-    w.flush().map_err(|e| io(path, e))?;
     Ok(written)
 }
 

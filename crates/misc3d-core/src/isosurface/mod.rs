@@ -76,6 +76,29 @@ fn f32_threshold(level: f64) -> f32 {
     }
 }
 
+/// The stand-in for an infinite value (less the level) in the arithmetic of a cell's face
+/// decider and interior test.
+///
+/// `+inf` is above every finite level and `-inf` below (as numpy's comparisons say), so the
+/// sign codes take infinities as they are; but `inf / inf`, `inf - inf` and `0 * inf` are NaN,
+/// which would stall the interior test's sweep (and put vertices at NaN). There an infinite
+/// value is `±INF_STAND_IN`: far beyond the values data hold, small enough that products of
+/// two of them and their sums stay finite; every decision is then the same deterministic one
+/// for the two cells that share a face, so the mesh stays closed. (The edge points themselves
+/// are placed exactly: see [`Ctx::edge_point_raw`].)
+const INF_STAND_IN: f64 = 1e150;
+
+/// `r`, with an infinity replaced by [`INF_STAND_IN`] of its sign (NaN and finite values
+/// unchanged).
+#[inline(always)]
+fn finite(r: f64) -> f64 {
+    if r.is_infinite() {
+        INF_STAND_IN.copysign(r)
+    } else {
+        r
+    }
+}
+
 /// The AND and the OR of sign codes (branch-free: they vectorise).
 fn and_or(codes: &[u8]) -> [u8; 2] {
     [
@@ -274,6 +297,14 @@ pub fn contour_parts<T: Sample>(
     if level.is_nan() {
         return Err(Error::value("level", "must be a number, got NaN"));
     }
+    if level.is_infinite() {
+        // (with numpy's comparisons nothing is above +inf and -inf is below itself: no
+        // surface a level can cut, and `v - level` would be NaN at the infinite values)
+        return Err(Error::value(
+            "level",
+            format!("must be finite, got {level}"),
+        ));
+    }
     if dims.iter().any(|&n| n < 2) {
         return Ok(Contoured::default());
     }
@@ -308,6 +339,62 @@ pub fn contour_parts<T: Sample>(
         }),
     };
     Ok(ctx.run())
+}
+
+/// The number of vertices of the isosurfaces of `vol` at all the `levels` together: one per
+/// grid edge that a level cuts (one end above it, the other not, neither NaN), summed over the
+/// levels. That is [`contour`]'s vertex count without a mask (an upper bound with one), found
+/// without making any mesh: one binary search per grid point, the volume read once (in
+/// parallel over its first axis). NaN levels are ignored.
+pub fn count_vertices<T: Sample>(vol: ArrayView3<'_, T>, levels: &[f64]) -> u64 {
+    let mut lv: Vec<f64> = levels.iter().copied().filter(|l| !l.is_nan()).collect();
+    lv.sort_by(f64::total_cmp);
+    let sh = vol.shape();
+    let (nx, ny, nz) = (sh[0], sh[1], sh[2]);
+    if lv.is_empty() || nx == 0 || ny == 0 || nz == 0 {
+        return 0;
+    }
+    // Levels strictly below `v` (those that `v` is above); None for NaN.
+    let below = |v: T| {
+        let v = v.to_f64();
+        (!v.is_nan()).then(|| lv.partition_point(|&l| l < v) as i64)
+    };
+    let plane = |i: usize| -> Vec<Option<i64>> {
+        let mut out = Vec::with_capacity(ny * nz);
+        for j in 0..ny {
+            for k in 0..nz {
+                out.push(below(vol[[i, j, k]]));
+            }
+        }
+        out
+    };
+    let cut = |a: Option<i64>, b: Option<i64>| match (a, b) {
+        (Some(a), Some(b)) => (a - b).unsigned_abs(),
+        _ => 0,
+    };
+    (0..nx)
+        .into_par_iter()
+        .map(|i| {
+            let p = plane(i);
+            let mut n = 0u64;
+            for j in 0..ny {
+                for k in 0..nz {
+                    let c = p[j * nz + k];
+                    if k + 1 < nz {
+                        n += cut(c, p[j * nz + k + 1]);
+                    }
+                    if j + 1 < ny {
+                        n += cut(c, p[(j + 1) * nz + k]);
+                    }
+                }
+            }
+            if i + 1 < nx {
+                let q = plane(i + 1);
+                n += p.iter().zip(&q).map(|(&a, &b)| cut(a, b)).sum::<u64>();
+            }
+            n
+        })
+        .sum()
 }
 
 /// A contoured volume: its mesh, or (for a small mesh) the chunk outputs it is made of, which
@@ -1122,10 +1209,10 @@ impl<T: Sample> Ctx<'_, T> {
             Some((d, st)) => {
                 let b = p[0] * st[0] + p[1] * st[1] + p[2] * st[2];
                 let c = &d[b..=b + self.coff[7]];
-                self.coff.map(|o| c[o].to_f64() - self.level)
+                self.coff.map(|o| finite(c[o].to_f64() - self.level))
             }
             None => std::array::from_fn(|c| {
-                self.r([p[0] + (c & 1), p[1] + (c >> 1 & 1), p[2] + (c >> 2 & 1)])
+                finite(self.r([p[0] + (c & 1), p[1] + (c >> 1 & 1), p[2] + (c >> 2 & 1)]))
             }),
         }
     }
@@ -1237,7 +1324,16 @@ impl<T: Sample> Ctx<'_, T> {
         [g0, g1]: [[f64; 3]; 2],
         [r0, r1]: [f64; 2],
     ) -> RawPoint {
-        let s = r0 / (r0 - r1);
+        let mut s = r0 / (r0 - r1);
+        if !(r0.is_finite() && r1.is_finite()) {
+            // An infinite end (never NaN: the cells beside NaN are skipped): the limit of the
+            // interpolation, the vertex at the finite end; between -inf and +inf, the middle.
+            s = match (r0.is_finite(), r1.is_finite()) {
+                (true, false) => 0.0,
+                (false, true) => 1.0,
+                _ => 0.5,
+            };
+        }
         let at = |a: usize| {
             let x = self.g[a];
             if a == axis {

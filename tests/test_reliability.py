@@ -457,3 +457,19 @@ def test_runaway_smoothing_is_refused() -> None:
     except subprocess.TimeoutExpired:
         pytest.fail("draw_scene with smooth=20 did not return within 60 s")
     assert "refused" in r.stdout, r.stderr
+
+
+def test_huge_slices_picture_is_refused() -> None:
+    """Found by the hostile sweep; failed on main: slices3d(width=2**31) aborted the process
+    ("memory allocation of 922337200249503744 bytes failed")."""
+    code = """
+    import numpy as np, misc3d
+    for kw in ({"width": 2**31}, {"scale": 1e9}, {"width": 0}):
+        try:
+            misc3d.slices3d(np.zeros((6, 6, 6)), engine="standard", **kw)
+        except ValueError as e:
+            assert "[1, 16384]" in str(e), e
+            print("refused", list(kw)[0])
+    """
+    r = _run_child(code, timeout=60)
+    assert r.returncode == 0 and r.stdout.count("refused") == 3, r.stderr[-500:]

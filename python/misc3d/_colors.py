@@ -121,6 +121,10 @@ def _alpha_arg(alpha: float | None) -> float | None:
 def _n_arg(n: int) -> int:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
         raise ValueError(f"n: expected an integer >= 0, got {n!r}")
+    from ._limits import check_output
+
+    # (a Python str of 9 characters per colour, and its list slot)
+    check_output("n", 72.0 * int(n), f"{n} palette colours")
     return int(n)
 
 

@@ -391,6 +391,10 @@ def slices3d(
     sp = _spacing(spacing, a1.shape)
     idx = _index(index, a1.shape)
     w = int(round(800 * scale)) if width is None else int(width)
+    if not 1 <= w <= 16384:
+        # (as draw_scene's sides: a picture 2**31 pixels wide cannot be allocated)
+        arg = "scale" if width is None else "width"
+        raise ValueError(f"{arg}: the picture's width must lie in [1, 16384], got {w}")
     bgc = [float(t) for t in to_rgba(bg, "bg")[0]]
     opts = {
         "col1": c1,

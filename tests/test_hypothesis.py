@@ -50,7 +50,7 @@ DOCUMENTED = (TypeError, ValueError, MemoryError)
 #: The argument names an error message may start with.
 NAMED = re.compile(r"^(f|vol|level|x|y|z|mask|color|color2|alpha|smooth|fill|material|"
                    r"col_mesh|x, y|v|n|u|u, v|umin|umax|vmin|vmax|maxvol|width|height|"
-                   r"scene|path|format)\b")  # fmt: skip
+                   r"scene|path|format|h|lims)\b")  # fmt: skip
 
 REAL_DTYPES = [np.float64, np.float32, np.float16, np.int8, np.int16, np.int32, np.int64,
                np.uint8, np.uint16, np.uint32, np.uint64, np.bool_]  # fmt: skip
@@ -217,10 +217,11 @@ def test_masks(vol: np.ndarray, mask_kind: str) -> None:
 
 @given(pts=hnp.arrays(np.float64, st.integers(0, 30), elements=st.floats(-1e3, 1e3) |
                       st.sampled_from([np.nan, np.inf])), n=st.integers(-1, 12))  # fmt: skip
+@example(pts=np.array([1.0, 3.53791753e-274, 0.0, 0.0, 0.0]), n=2)  # inf/NaN densities
 def test_kde3d_valid_or_named(pts: np.ndarray, n: int) -> None:
     try:
         gx, gy, gz, d = misc3d.kde3d(pts, pts[::-1], pts, n=n)
     except Exception as e:  # noqa: BLE001
-        assert isinstance(e, DOCUMENTED), e
+        _check_error(e)
         return
     assert d.shape == (len(gx), len(gy), len(gz)) and np.isfinite(d).all() and (d >= 0).all()

@@ -118,7 +118,14 @@ def kde3d(
         elif len(lv) != 6:
             raise ValueError(f"lims: expected 2 or 6 limits, got {len(lv)}")
         ll = [float(v) for v in lv]
-    gx, gy, gz, d, _h = _native.kde3d_grid(xs, ys, zs, nn, hh, ll)
+    gx, gy, gz, d, used = _native.kde3d_grid(xs, ys, zs, nn, hh, ll)
+    if not np.isfinite(d).all():
+        # (found by the Hypothesis suite: data whose interquartile range is 1e-274 give a
+        # bandwidth whose kernel overflows: inf and NaN densities)
+        raise ValueError(
+            f"h: the bandwidths {[float(t) for t in np.atleast_1d(used)]} are too small for a "
+            "finite density (the data barely spread along some axis); pass a larger h"
+        )
     return gx, gy, gz, d
 
 

@@ -473,3 +473,33 @@ def test_huge_slices_picture_is_refused() -> None:
     """
     r = _run_child(code, timeout=60)
     assert r.returncode == 0 and r.stdout.count("refused") == 3, r.stderr[-500:]
+
+
+def test_screenshot_types(tmp_path: Path) -> None:
+    """From issue 29, failed on main: --screenshot x.jpg failed and left a 0-byte x.jpg. Now
+    JPEG is written; an unsupported type is refused before anything touches the disk."""
+    mesh = tmp_path / "ball.ply"
+    misc3d.export_scene(_mesh(), mesh)
+    env = {**os.environ, "MISC3D_VIEW": "offscreen"}
+    bad = tmp_path / "x.gif"
+    r = subprocess.run(
+        [sys.executable, "-W", "ignore::RuntimeWarning", "-m", "misc3d.view", str(mesh),
+         "--screenshot", str(bad)], capture_output=True, text=True, timeout=120, env=env,
+    )  # fmt: skip
+    assert r.returncode == 2 and "unsupported picture type" in r.stderr, r.stderr
+    assert not bad.exists()
+    jpg = tmp_path / "x.jpg"
+    r = subprocess.run(
+        [sys.executable, "-W", "ignore::RuntimeWarning", "-m", "misc3d.view", str(mesh),
+         "--size", "64x48", "--screenshot", str(jpg)], capture_output=True, text=True,
+        timeout=120, env=env,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    from PIL import Image as PILImage
+
+    with PILImage.open(jpg) as im:
+        assert im.format == "JPEG" and im.size == (64, 48)
+    assert _leftovers(tmp_path) == []
+    with pytest.raises(ValueError, match="unsupported picture type"):
+        misc3d.Viewer.screenshot(None, tmp_path / "s.bmp")  # type: ignore[arg-type]
+    assert not (tmp_path / "s.bmp").exists()

@@ -28,6 +28,7 @@ from ._dask import StoredMesh, open_mesh
 from ._engines import strict_keywords as _strict_keywords
 from ._export import export_scene
 from ._kde import kde3d
+from ._limits import DEFAULT_OUTPUT_LIMIT, get_output_limit, output_limit, set_output_limit
 from ._misc3d import __version__
 from ._points import Points3D
 from ._render import Image, draw_scene, persp_lighting, phong_lighting
@@ -91,6 +92,7 @@ del _alias, _name
 
 __all__ = [
     "ALIASES",
+    "DEFAULT_OUTPUT_LIMIT",
     "Image",
     "Material",
     "Points3D",
@@ -106,6 +108,7 @@ __all__ = [
     "draw_scene",
     "draw_scene_view",
     "export_scene",
+    "get_output_limit",
     "gray_colors",
     "heat_colors",
     "image3d",
@@ -113,6 +116,7 @@ __all__ = [
     "lines_tetrahedra",
     "open_mesh",
     "make_triangles",
+    "output_limit",
     "parametric3d",
     "persp_lighting",
     "phong_lighting",
@@ -120,6 +124,7 @@ __all__ = [
     "rainbow",
     "read_mesh",
     "scale_triangles",
+    "set_output_limit",
     "show",
     "slices3d",
     "surface_triangles",

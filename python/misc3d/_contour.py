@@ -20,6 +20,7 @@ from . import _misc3d as _native
 from ._colors import ColorArg
 from ._engines import check_render_args, normalize_engine, render
 from ._interop import colormap, colormap_colors, from_dataarray, is_dataarray, split_masked
+from ._limits import check_contour
 from ._progress import progress_enabled, reporting
 from ._triangles import Material, MaterialSpec, Triangles3D
 
@@ -514,6 +515,7 @@ def contour3d(
     if chunked:
         masks = _dask.chunked_masks(mask, nlev, vol)
     else:
+        check_contour(vol, lv)
         masks = _masks(mask, nlev, vol.shape, grids)
         if valid is not None:
             masks = [valid if m is None else (m & valid) for m in masks]
@@ -667,6 +669,7 @@ def compute_contour3d(
         ((v, _, fc),) = _dask.contour_chunked(dv, lv, grids, _dask.chunked_masks(mask, 1, dv))
         return np.ascontiguousarray(v[fc].reshape(-1, 3), dtype=np.float64)
     vol_, grids, valid = _volume_grids_mask(vol, x, y, z, "vol")
+    check_contour(vol_, lv, per_vertex=144)
     m = _masks(mask, 1, vol_.shape, grids)[0]
     if valid is not None:
         m = valid if m is None else (m & valid)

@@ -211,6 +211,10 @@ def image3d(
     check_render_args(image3d, render_args, engine)
     v, x, y, z = _labelled(v, x, y, z, "v")
     a = _volume(v, "v", (3,))
+    from ._limits import check_output
+
+    # (at most one point per grid point: position, colour, alpha and bin)
+    check_output("v", 80.0 * a.size, f"up to {a.size} points")
     gx, gy, gz = (_grid(g, n, name) for g, n, name in zip((x, y, z), a.shape, "xyz"))
     cols = palette_colors(heat_colors(256) if col is None else col, "col")
     nc = len(cols)
@@ -452,6 +456,10 @@ def slices3d(
     sp = _spacing(spacing, a1.shape)
     idx = _index(index, a1.shape)
     w = int(round(800 * scale)) if width is None else int(width)
+    if not 1 <= w <= 16384:
+        # (as draw_scene's sides: a picture 2**31 pixels wide cannot be allocated)
+        arg = "scale" if width is None else "width"
+        raise ValueError(f"{arg}: the picture's width must lie in [1, 16384], got {w}")
     bgc = [float(t) for t in to_rgba(bg, "bg")[0]]
     opts = {
         "col1": c1,

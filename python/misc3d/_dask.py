@@ -208,7 +208,11 @@ def _block_task(
         if m is not None:
             m = np.asarray(m)
             m = m if m.dtype == np.bool_ else m.astype(bool)
-        out.append(_share(*_native.contour3d_block(sub, float(lev), *grids, m, cells, list(p0), list(lay.dims))))
+        gx, gy, gz = grids
+        arrays = _native.contour3d_block(
+            sub, float(lev), gx, gy, gz, m, cells, list(p0), list(lay.dims)
+        )
+        out.append(_share(*arrays))
     return out
 
 

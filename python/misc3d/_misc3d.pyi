@@ -5,7 +5,7 @@ normalises arguments before calling them. ``python -m mypy.stubtest misc3d._misc
 this file against the built module in CI.
 """
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from os import PathLike
 from typing import Any, final
 
@@ -23,13 +23,16 @@ __all__ = [
     "_kept_mesh_bytes",
     "_set_contour_hold_limit",
     "color_names",
+    "contour3d_block",
     "contour3d_mesh",
+    "contour_vertex_count",
     "export_write",
     "grid_mesh",
     "image3d_points",
     "kde3d_grid",
     "kde_bandwidth_nrd",
     "lighting_eval",
+    "load_mesh_file",
     "mesh_area",
     "mesh_census",
     "mesh_components",
@@ -46,6 +49,7 @@ __all__ = [
     "png_decode",
     "png_encode",
     "render_prepare",
+    "set_progress_hook",
     "slices3d_layout",
     "slices3d_render",
     "tetra_line_points",
@@ -55,6 +59,7 @@ __all__ = [
     "volume_limits",
     "volume_quantiles",
     "volume_slice",
+    "write_file",
 ]
 
 __version__: str
@@ -104,6 +109,11 @@ def export_write(
     points: Sequence[tuple[_F64, _F64]] = ...,
 ) -> list[str]: ...
 
+def write_file(path: str | PathLike[str], data: bytes) -> None: ...
+
+# -- progress and Ctrl-C -------------------------------------------------------------------
+def set_progress_hook(hook: Callable[[str, int, int, bool], object] | None = None) -> None: ...
+
 # -- isosurfaces ---------------------------------------------------------------------------
 def contour3d_mesh(
     vol: NDArray[Any],
@@ -113,6 +123,18 @@ def contour3d_mesh(
     z: _F64,
     mask: NDArray[np.bool_] | None = None,
 ) -> tuple[_F32, _F32, _I32]: ...
+def contour_vertex_count(vol: NDArray[Any], levels: _F64) -> int: ...
+def contour3d_block(
+    vol: NDArray[Any],
+    level: float,
+    x: _F64,
+    y: _F64,
+    z: _F64,
+    mask: NDArray[np.bool_] | None,
+    cells: Sequence[Sequence[int]],
+    origin: Sequence[int],
+    dims: Sequence[int],
+) -> tuple[_F32, _F32, _I32, NDArray[np.uint64], NDArray[np.uint8]]: ...
 def _kept_mesh_bytes(release: bool = False) -> int: ...
 def _set_contour_hold_limit(bytes: int) -> int: ...
 @final
@@ -205,6 +227,9 @@ def png_decode(data: bytes) -> NDArray[np.uint8]: ...
 
 # -- the viewer ----------------------------------------------------------------------------
 def view_main(args: Sequence[str]) -> int: ...
+def load_mesh_file(
+    path: str | PathLike[str],
+) -> list[tuple[_F32, NDArray[np.uint32], _F32, _F32]]: ...
 
 # -- volumes (image3d, slices3d) -----------------------------------------------------------
 def volume_quantiles(v: NDArray[Any], probs: Sequence[float]) -> list[float]: ...

@@ -217,7 +217,9 @@ def contour3d(
         The volume (any real dtype: float32/64, integers, bool; C or Fortran order, any
         strides, numpy memmaps; read in place without a copy), axis 0 along ``x``. Or a
         vectorised function ``f(x, y, z)``, called once with the three ``(nx, ny, nz)`` arrays
-        of ``np.meshgrid(x, y, z, indexing="ij")``.
+        of ``np.meshgrid(x, y, z, indexing="ij")``. Or a ``dask.array.Array`` or
+        ``zarr.Array`` (needs ``misc3d[dask]``): contoured block by block on Dask's active
+        scheduler, giving the in-memory mesh (see ``out`` and ``compute``).
     level : float or sequence of float
         The levels. A level outside the data's range gives a mesh with no triangles.
     x, y, z : array_like, optional

@@ -402,6 +402,9 @@ def contour3d(
         only the cells whose eight corners are unmasked (its mask combines with ``mask``). An
         ``xarray.DataArray`` gives its coordinates as ``x``, ``y`` and ``z`` (in the order of
         its dimensions; a decreasing coordinate is flipped) unless they are given.
+        Or a ``dask.array.Array`` or ``zarr.Array`` (needs ``misc3d[dask]``): contoured block
+        by block on Dask's active scheduler, giving the in-memory mesh (see ``out`` and
+        ``compute``).
     level : float or sequence of float
         The levels (numbers; strings are refused). A level outside the data's range gives a
         mesh with no triangles.

@@ -11,7 +11,7 @@ pub fn load_mesh(path: &Path) -> Result<Scene, String> {
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
-    let r = match ext.as_str() {
+    let parse = || match ext.as_str() {
         "ply" => load_ply(path),
         "obj" => load_obj(path),
         "glb" | "gltf" => load_gltf(path),
@@ -20,6 +20,14 @@ pub fn load_mesh(path: &Path) -> Result<Scene, String> {
             "unsupported file type {ext:?} (expected .npy, .ply, .off, .obj or .glb)"
         )),
     };
+    // The third-party parsers (ply-rs, tobj, gltf) panic on some hostile files (overflowing
+    // counts in headers, found by the fuzz targets in fuzz/): such a file is refused like any
+    // other malformed one. The panic's own message is silenced while a file is parsed.
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(parse))
+        .unwrap_or_else(|_| Err("malformed file (its parser gave up on it)".to_string()));
+    std::panic::set_hook(hook);
     let scene = r.map_err(|e| format!("{}: {}", path.display(), one_line(&e)))?;
     for m in &scene.meshes {
         m.validate()

@@ -270,3 +270,28 @@ fn headless_screenshots_are_quiet_without_xdg_runtime_dir() {
     assert!(err.trim().is_empty(), "headless run printed: {err}");
     assert!(png.exists());
 }
+
+/// The inputs on which cargo fuzz made the third-party parsers panic (fuzz/crashes/) are
+/// refused with one line and exit 2, like every other malformed file.
+#[test]
+fn fuzz_crash_inputs_are_refused_with_one_line() {
+    let crashes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/crashes");
+    for (name, ext) in [
+        ("ply-header-uint-overflow", "ply"),
+        ("obj-tobj-mul-overflow", "obj"),
+        ("glb-gltf-sub-overflow", "glb"),
+    ] {
+        let p = tmp(&format!("{name}.{ext}"));
+        std::fs::copy(crashes.join(name), &p).unwrap();
+        let out = bin()
+            .arg(&p)
+            .arg("--screenshot")
+            .arg(tmp("never.png"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{name}: {err}");
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+}

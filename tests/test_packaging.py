@@ -74,7 +74,11 @@ def test_package_holds_only_what_it_reads() -> None:
     data = {f for f in files if f.startswith("data/")}
     assert data == {"data/quakes.csv", "data/teapot_triangles.csv", "data/teapot_vertices.csv",
                     "data/volcano.csv"}
-    other = {f for f in files - data if not f.endswith((".py", ".pyi", ".so")) and f != "py.typed"}
+    # the browser viewer's ES modules (read by the notebook widget and the HTML export)
+    static = {f for f in files if f.startswith("_static/")}
+    assert static == {"_static/misc3d.js", "_static/slices.js"}
+    other = {f for f in files - data - static
+             if not f.endswith((".py", ".pyi", ".so")) and f != "py.typed"}
     assert not other, f"files the package does not read: {sorted(other)}"
     assert "_misc3d.pyi" in files and "py.typed" in files
     # every data file is read by misc3d.datasets

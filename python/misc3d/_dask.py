@@ -622,7 +622,7 @@ def load_checked(m: StoredMesh, arg: str = "scene") -> Any:
     return m.load()
 
 
-def open_mesh(path: Any, level: int | None = None) -> Any:
+def open_mesh(path: Any, level: int | None = None) -> StoredMesh | list[StoredMesh]:
     """Opens a mesh that ``contour3d(..., out=path)`` wrote, lazily.
 
     Parameters

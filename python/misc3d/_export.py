@@ -13,6 +13,7 @@ from . import _dask
 from . import _misc3d as _native
 from ._convert import ORIENTATIONS, orient
 from ._dask import StoredMesh
+from ._engines import unexpected_keyword
 from ._points import Points3D
 from ._triangles import Triangles3D, scene_list
 
@@ -235,6 +236,16 @@ def export_scene(
     if not isinstance(p, str):
         raise TypeError(f"path: expected a str or os.PathLike of str, got {type(p).__name__}")
     p, name = _resolve(p, format)
+    if name == "html":
+        if orientation is not None:
+            raise ValueError("orientation: an HTML page draws both sides; leave it out for .html")
+        from ._html import write_html
+
+        return write_html(scene_list(scene), p, **options)
+    if options:
+        raise unexpected_keyword(
+            "export_scene", sorted(options)[0], ["scene", "path", "format", "orientation"]
+        )
     if isinstance(scene, StoredMesh) and name in ("ply", "stl", "glb"):
         # A stored mesh is streamed, a block of rows at a time, never loaded whole, in the
         # winding it was stored with (misc3d's): re-orienting it would need it whole.
@@ -248,14 +259,6 @@ def export_scene(
     if orient_to not in ORIENTATIONS:
         raise ValueError(f"orientation: expected one of {ORIENTATIONS}, got {orientation!r}")
     items = scene_list(scene)
-    if name == "html":
-        from ._html import write_html
-
-        return write_html(items, p, **options)
-    if options:
-        raise TypeError(
-            f"export_scene: unexpected arguments {sorted(options)} (view options are for .html)"
-        )
     meshes, points = [], []
     for i, t in enumerate(items):
         if isinstance(t, Triangles3D):

@@ -91,8 +91,31 @@ def set_output_limit(nbytes: int | None) -> int:
 def output_limit(nbytes: int) -> Iterator[int]:
     """Raises (or lowers) the output limit inside a ``with`` block, for this thread/task only.
 
-    >>> with misc3d.output_limit(32 << 30):
-    ...     meshes = misc3d.contour3d(vol, levels, engine="none")  # doctest: +SKIP
+    Parameters
+    ----------
+    nbytes : int
+        The limit in bytes inside the block.
+
+    Yields
+    ------
+    int
+        The limit in force inside the block.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import misc3d
+    >>> x = np.linspace(-2, 2, 20)
+    >>> vol = np.add.outer(np.add.outer(x**2, x**2), x**2)
+    >>> with misc3d.output_limit(1000):  # far too small for 40 levels
+    ...     misc3d.contour3d(vol, np.linspace(0.5, 4, 40), engine="none")
+    Traceback (most recent call last):
+    ...
+    MemoryError: ...
+    >>> with misc3d.output_limit(32 << 30) as limit:
+    ...     shells = misc3d.contour3d(vol, np.linspace(0.5, 4, 40), engine="none")
+    >>> limit, len(shells)
+    (34359738368, 40)
     """
     token = _override.set(_parse(nbytes, "nbytes"))
     try:

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import base64
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import anywidget
 
 from ._triangles import scene_list
 from ._webscene import View, parts_spec, scene_spec
@@ -213,7 +216,9 @@ def _fallback_png(objects: list[Any], view_args: dict[str, Any]) -> str:
     return base64.b64encode(img.png_bytes()).decode("ascii")
 
 
-def widget(scene: Any, add: Any = False, height: int = 400, **view_args: Any) -> Any:
+def widget(
+    scene: Any, add: Any = False, height: int = 400, **view_args: Any
+) -> anywidget.AnyWidget:
     """Shows ``scene`` in a notebook cell: misc3d's WebGL2 viewer through ``anywidget``.
 
     Parameters

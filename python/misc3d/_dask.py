@@ -527,7 +527,14 @@ def _bounds(meta: list[dict[str, Any]]) -> list[tuple[Any, Any]]:
 
 class StoredMesh:
     """One level's mesh in a zarr store written by ``contour3d(..., out=...)``, opened lazily:
-    nothing is read until asked for.
+    nothing is read until asked for. Made by :func:`misc3d.open_mesh`.
+
+    Parameters
+    ----------
+    path : str
+        The store's path.
+    group : zarr.Group
+        The level's group in the store.
 
     Attributes
     ----------

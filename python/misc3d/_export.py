@@ -146,17 +146,17 @@ def export_scene(
         trimesh expect). Default: ``"keep"`` for OFF, IDTF and ASY (misc3d's formats, as R
         writes them), ``"outward"`` for PLY, OBJ, STL and GLB. Normals (STL's facet normals
         included) always agree with the winding written.
+    **options
+        For ``.html`` only: draw_scene's view arguments (``light``, ``screen``, ``scale``,
+        ``r_mat``, ``perspective``, ``distance``, ``xlim``/``ylim``/``zlim``, ``aspect``,
+        ``fill``, ``col_mesh``, ``col_bg``, ``depth``), ``bbox`` (the box with ticks) and
+        ``title``.
 
     Returns
     -------
     str
         The path written (with the extension appended, where it was). OBJ also writes the
         ``.mtl`` material file beside it.
-    **options
-        For ``.html`` only: draw_scene's view arguments (``light``, ``screen``, ``scale``,
-        ``r_mat``, ``perspective``, ``distance``, ``xlim``/``ylim``/``zlim``, ``aspect``,
-        ``fill``, ``col_mesh``, ``col_bg``, ``depth``), ``bbox`` (the box with ticks) and
-        ``title``.
 
     Notes
     -----

@@ -62,7 +62,19 @@ _override: contextvars.ContextVar[int | None] = contextvars.ContextVar(
 
 
 def get_output_limit() -> int:
-    """The output limit in force here, in bytes (see :func:`set_output_limit`)."""
+    """The output limit in force here, in bytes (see :func:`set_output_limit`).
+
+    Returns
+    -------
+    int
+        The limit of this thread or task (inside :func:`output_limit`), else the process's.
+
+    Examples
+    --------
+    >>> import misc3d
+    >>> misc3d.get_output_limit() > 0
+    True
+    """
     o = _override.get()
     return _limit if o is None else o
 

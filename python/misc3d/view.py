@@ -394,9 +394,9 @@ def _standard(scene: Any, **args: Any) -> Image:
 class SoftwareViewer(Viewer):
     """What ``engine="view"`` returns where no window can be opened: a :class:`Viewer` whose
     pictures come from the software renderer (``engine="standard"``), so that code written
-    for the viewer keeps working headless: :meth:`add` draws more objects into the same
-    picture, :meth:`screenshot` saves it (at any size), :meth:`close` ends it. In a notebook
-    it shows as the picture; :attr:`image` is the :class:`~misc3d.Image` itself and
+    for the viewer keeps working headless: ``add`` draws more objects into the same
+    picture, ``screenshot`` saves it (at any size), ``close`` ends it. In a notebook
+    it shows as the picture; ``image`` is the :class:`~misc3d.Image` itself and
     ``np.asarray(viewer)`` its RGBA pixels.
 
     Parameters

@@ -243,9 +243,10 @@ def export_scene(
 
         return write_html(scene_list(scene), p, **options)
     if options:
-        raise unexpected_keyword(
-            "export_scene", sorted(options)[0], ["scene", "path", "format", "orientation"]
-        )
+        key = sorted(options)[0]
+        msg = str(unexpected_keyword("export_scene", key, ["scene", "path", "format", "orientation"]))
+        # draw_scene's view options (light, screen, bbox, ...) are taken by .html pages only
+        raise TypeError(msg.replace(f"argument {key!r}", f"argument {key!r} (view options are for .html)", 1))
     if isinstance(scene, StoredMesh) and name in ("ply", "stl", "glb"):
         # A stored mesh is streamed, a block of rows at a time, never loaded whole, in the
         # winding it was stored with (misc3d's): re-orienting it would need it whole.

@@ -66,7 +66,9 @@ fn contour_vertex_count<'py>(
             $(
                 if let Ok(a) = vol.extract::<PyReadonlyArray3<'py, $t>>() {
                     let v = a.as_array();
-                    return run_released(py, || Ok(count_vertices(v, lv)));
+                    // interruptible as contouring is: Ctrl-C stops the count too
+                    let big = v.len() >= 1 << 21;
+                    return run_interruptible(py, big, "contour3d", || Ok(count_vertices(v, lv)));
                 }
             )*
         };

@@ -376,6 +376,10 @@ pub fn count_vertices<T: Sample>(vol: ArrayView3<'_, T>, levels: &[f64]) -> u64 
     (0..nx)
         .into_par_iter()
         .map(|i| {
+            // a stop asked for (Ctrl-C): the count is discarded by the caller
+            if crate::cancel::requested() {
+                return 0;
+            }
             let p = plane(i);
             let mut n = 0u64;
             for j in 0..ny {

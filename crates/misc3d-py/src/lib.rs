@@ -42,8 +42,8 @@ fn _misc3d(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// The extension's Rust allocations (meshes, pictures, the renderer's bins) go to mimalloc, not
 /// the C library's malloc: glibc hands the renderer's large buffers back to the kernel when they
-/// are freed, so every repeated `draw_scene` faulted its pages in again (about 1100 page faults
-/// and 2 ms per 251k-triangle picture); mimalloc keeps freed pages for reuse a while (see
+/// are freed, so every repeated `draw_scene` faulted its pages in again; mimalloc keeps freed
+/// pages for reuse a while (see
 /// [`keep_freed_pages`]). Python's and numpy's own allocations are not affected.
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
@@ -53,9 +53,8 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 const MI_OPTION_PURGE_DELAY: libmimalloc_sys::mi_option_t =
     libmimalloc_sys::mi_option_use_numa_nodes - 1;
 /// How long freed pages stay with mimalloc before they go back to the kernel, in ms: 10 s, as
-/// jemalloc's default decay. mimalloc's own 1 s lets pictures redrawn at a user's pace fault
-/// their buffers in again: five 251k-triangle pictures 1.5 s apart, 19.4k page faults with 1 s
-/// against 8.0k with 10 s.
+/// jemalloc's default decay: mimalloc's own 1 s lets pictures redrawn at a user's pace (a
+/// second or two apart) fault their buffers in again.
 const PURGE_DELAY_MS: std::ffi::c_long = 10_000;
 
 /// Sets mimalloc's purge delay to [`PURGE_DELAY_MS`] (a user's `MIMALLOC_PURGE_DELAY` in the

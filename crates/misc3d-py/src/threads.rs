@@ -4,11 +4,10 @@
 //!
 //! On shared virtual machines the scheduler sometimes wakes both of rayon's workers on the CPU
 //! of the thread that called in, after that thread has been busy (a garbage collection, other
-//! Python work), and leaves the other CPU idle for several milliseconds. Measured on the 2-CPU
-//! benchmark machine, 251k-triangle picture after a `gc.collect()` in a process with
-//! matplotlib loaded, 15 calls: 20.2-38.4 ms, median 23.5 ms, unpinned; 20.3-20.9 ms pinned. Pinning
-//! is not the default: pinned threads cannot move away from a CPU that another busy thread or
-//! process shares.
+//! Python work), and leaves the other CPU idle for the first milliseconds of a call; spreading
+//! the workers at the start of a call avoids that (the figures are in `benches/` and in git's
+//! history of this file). Pinning is not the default: pinned threads cannot move away from a
+//! CPU that another busy thread or process shares.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::OnceLock;
@@ -77,16 +76,11 @@ const IDLE_US: u64 = 2_000;
 /// use and lets it go again at once (its own set of CPUs restored), when the pool has two
 /// workers or more and has been idle for [`IDLE_US`].
 ///
-/// Linux often wakes idle workers onto one CPU: after the calling thread has been busy (a
-/// garbage collection, other Python work), both of a 2-CPU machine's workers ran on one CPU for
-/// the first 5-10 ms of a call, until the load balancer moved one. Measured on the 2-CPU
-/// benchmark machine, 40 calls of a 251k-triangle picture after a `gc.collect()` each, three
-/// alternating rounds: medians 17.8, 18.0 and 17.8 ms spread against 18.6, 19.7 and 19.4 ms
-/// (upper quartiles 18.1-19.1 against 22.0-23.2 ms), with 1-8 against 21-29 calls whose first
-/// step ran at one-CPU speed; the teapot after a `gc.collect()`, 2.8-3.0 against 4.3-4.7 ms.
-/// Waking the workers without moving them did not help. The cost is one broadcast to the
-/// workers (about 50 µs, only after an idle spell). A worker is steered only as its work
-/// starts, so it can still move away from a CPU that something else keeps busy, which a
+/// Linux often wakes idle workers onto one CPU: after the calling thread has been busy, both
+/// of a 2-CPU machine's workers can run on one CPU until the load balancer moves one. Moving
+/// each worker once to its own CPU (waking them without moving them does not help) costs one
+/// broadcast to the workers, and only after an idle spell. A worker is steered only as its
+/// work starts, so it can still move away from a CPU that something else keeps busy, which a
 /// pinned one cannot.
 pub(crate) fn spread() {
     if !spreads() || rayon::current_num_threads() < 2 {

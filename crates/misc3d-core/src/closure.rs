@@ -203,32 +203,7 @@ fn facing_with(vertices: &[[f32; 3]], faces: &[[u32; 3]], ids: Option<&[u32]>) -
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A UV sphere of radius `r` about `c`: its seam and poles repeat vertices (welded by
-    /// position), its triangles face outwards.
-    fn uv_sphere(c: [f32; 3], r: f32, n: usize) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
-        let mut v = vec![];
-        for i in 0..=n {
-            let th = std::f32::consts::PI * i as f32 / n as f32;
-            for j in 0..=n {
-                let ph = 2.0 * std::f32::consts::PI * (j % n) as f32 / n as f32;
-                v.push([
-                    c[0] + r * th.sin() * ph.cos(),
-                    c[1] + r * th.sin() * ph.sin(),
-                    c[2] + r * th.cos(),
-                ]);
-            }
-        }
-        let id = |i: usize, j: usize| (i * (n + 1) + j) as u32;
-        let mut f = vec![];
-        for i in 0..n {
-            for j in 0..n {
-                f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-                f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-            }
-        }
-        (v, f)
-    }
+    use crate::testing::{cube_mesh, uv_sphere};
 
     fn facing(v: &[[f32; 3]], f: &[[u32; 3]]) -> Option<Facing> {
         closed_facing(v, f, 1e-5).map(|c| c.facing)
@@ -303,7 +278,7 @@ mod tests {
 
     #[test]
     fn the_cube_of_mesh_tests_faces_out() {
-        let (v, f) = crate::mesh::tests::cube();
+        let (v, f) = cube_mesh();
         let v: Vec<[f32; 3]> = v.iter().map(|p| p.map(|c| c as f32)).collect();
         assert_eq!(
             closed_facing(&v, &f, 0.0),

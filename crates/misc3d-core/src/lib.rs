@@ -8,12 +8,15 @@ pub mod closure;
 pub mod color;
 pub mod error;
 pub mod export;
+pub mod grid;
 pub mod isosurface;
 pub mod kde;
 pub mod lighting;
 pub mod mesh;
 pub mod raster;
 pub mod surface;
+#[cfg(test)]
+mod testing;
 pub mod tetra;
 pub mod view;
 pub mod volume;

@@ -321,42 +321,13 @@ pub fn submesh(
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-
-    /// The unit cube, outward-facing.
-    pub(crate) fn cube() -> (Vec<Vec3>, Vec<[u32; 3]>) {
-        let v = vec![
-            [0., 0., 0.],
-            [1., 0., 0.],
-            [1., 1., 0.],
-            [0., 1., 0.],
-            [0., 0., 1.],
-            [1., 0., 1.],
-            [1., 1., 1.],
-            [0., 1., 1.],
-        ];
-        // Outward-facing (counter-clockwise seen from outside).
-        let f = vec![
-            [0, 2, 1],
-            [0, 3, 2],
-            [4, 5, 6],
-            [4, 6, 7],
-            [0, 1, 5],
-            [0, 5, 4],
-            [1, 2, 6],
-            [1, 6, 5],
-            [2, 3, 7],
-            [2, 7, 6],
-            [3, 0, 4],
-            [3, 4, 7],
-        ];
-        (v, f)
-    }
+    use crate::testing::cube_mesh;
 
     #[test]
     fn cube_measures_and_topology() {
-        let (v, f) = cube();
+        let (v, f) = cube_mesh();
         assert!((area(&v, &f) - 6.0).abs() < 1e-12);
         assert!((signed_volume(&v, &f) - 1.0).abs() < 1e-12);
         let c = edge_census(&f);
@@ -371,7 +342,7 @@ pub(crate) mod tests {
 
     #[test]
     fn flipped_face_is_inconsistent() {
-        let (_, mut f) = cube();
+        let (_, mut f) = cube_mesh();
         f[0] = [0, 1, 2];
         let c = edge_census(&f);
         assert_eq!(c.inconsistent, 3);

@@ -224,36 +224,7 @@ pub struct IsoMesh {
     pub faces: Vec<[u32; 3]>,
 }
 
-/// Checks that `g` is a strictly increasing, finite grid of `n` points.
-pub fn check_grid(g: &[f64], n: usize, arg: &'static str) -> Result<()> {
-    if g.len() != n {
-        return Err(Error::shape(
-            arg,
-            format!(
-                "expected {n} grid points (the volume's extent), got {}",
-                g.len()
-            ),
-        ));
-    }
-    if let Some(v) = g.iter().find(|v| !v.is_finite()) {
-        return Err(Error::value(
-            arg,
-            format!("grid values must be finite, got {v}"),
-        ));
-    }
-    if let Some(i) = (1..g.len()).find(|&i| g[i] <= g[i - 1]) {
-        return Err(Error::value(
-            arg,
-            format!(
-                "grid must be strictly increasing, but element {i} ({}) <= element {} ({})",
-                g[i],
-                i - 1,
-                g[i - 1]
-            ),
-        ));
-    }
-    Ok(())
-}
+pub use crate::grid::check_grid;
 
 /// The isosurface `f = level` of the volume `vol` (axis 0 ↔ `grids[0]`, etc.).
 ///

@@ -1,6 +1,8 @@
 //! Test fixtures shared by the core's unit tests: one definition of each test mesh and field.
 
+use crate::lighting::Material;
 use crate::mesh::Vec3;
+use crate::raster::scene::{MeshInput, Verts};
 
 /// The unit cube, outward-facing.
 pub(crate) fn cube_mesh() -> (Vec<Vec3>, Vec<[u32; 3]>) {
@@ -70,4 +72,19 @@ pub(crate) fn grid_volume(n: usize, f: impl Fn(usize, usize, usize) -> f64) -> V
         }
     }
     v
+}
+
+/// An opaque red flat mesh of `v` and `f`.
+pub(crate) fn red_mesh<'a>(v: &'a [[f64; 3]], f: &'a [[u32; 3]]) -> MeshInput<'a> {
+    MeshInput {
+        vertices: Verts::F64(v),
+        faces: f,
+        color: &[[1.0, 0.0, 0.0, 1.0]],
+        color2: None,
+        alpha: &[1.0],
+        fill: true,
+        col_mesh: None,
+        smooth: 0,
+        material: Material::DEFAULT,
+    }
 }

@@ -54,7 +54,7 @@ fn main() {
             reuse::give(m.faces);
         }
     }
-    times.sort_by(|x, y| x.total_cmp(y));
+    times.sort_by(f64::total_cmp);
     println!(
         "{}: {} triangles (mesh hash {hash:016x}), median {:.1} ms, min {:.1} ms",
         a[1],

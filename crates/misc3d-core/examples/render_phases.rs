@@ -38,8 +38,8 @@ fn main() {
         if v == "shuffle" {
             for i in (1..n).rev() {
                 s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
                 let j = (s >> 33) as usize % (i + 1);
                 m.faces.swap(i, j);
             }
@@ -105,8 +105,8 @@ fn main() {
         let px = rasterize(&pic, &opts, None).unwrap();
         let t3 = t0.elapsed().as_secs_f64();
         if r == 0 {
-            let h = px.iter().fold(0xcbf29ce484222325u64, |h, &b| {
-                (h ^ b as u64).wrapping_mul(0x100000001b3)
+            let h = px.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+                (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
             });
             println!("picture hash {h:016x}");
         }

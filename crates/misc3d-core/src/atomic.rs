@@ -58,14 +58,13 @@ fn temp_beside(target: &Path) -> io::Result<(PathBuf, File)> {
     };
     let name = target
         .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
+        .map_or_else(|| "out".into(), |n| n.to_string_lossy().into_owned());
     loop {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let tmp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
         match OpenOptions::new().write(true).create_new(true).open(&tmp) {
             Ok(f) => return Ok((tmp, f)),
-            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+            Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {}
             Err(e) => return Err(e),
         }
     }
@@ -74,7 +73,9 @@ fn temp_beside(target: &Path) -> io::Result<(PathBuf, File)> {
 /// Flushes `w` and syncs its file, reporting every error. `regular`: a file that must reach
 /// the disk (`fsync`); else a device or pipe, where `fsync`'s "not supported" is no error.
 fn finish(w: BufWriter<File>, regular: bool) -> io::Result<File> {
-    let f = w.into_inner().map_err(|e| e.into_error())?;
+    let f = w
+        .into_inner()
+        .map_err(std::io::IntoInnerError::into_error)?;
     match f.sync_all() {
         Ok(()) => Ok(f),
         Err(e) if !regular && sync_unsupported(&e) => Ok(f),
@@ -98,6 +99,10 @@ pub type Writer<'a> = &'a mut dyn FnMut(&mut dyn Write) -> io::Result<()>;
 /// written and synced are they renamed into place (OBJ's `.mtl` with its `.obj`). On an
 /// error, every temporary file is removed and no target has changed (a device target may
 /// have received part of its bytes). Errors name the path they concern.
+///
+/// # Errors
+/// `Error::Io` naming the path when a file cannot be created, written, synced or renamed
+/// (nothing is left half written).
 pub fn write_files(files: &mut [(&Path, Writer<'_>)]) -> crate::Result<()> {
     let mut temps: Vec<(PathBuf, PathBuf)> = Vec::new();
     let r = write_all(files, &mut temps);
@@ -160,6 +165,9 @@ fn write_all(
 }
 
 /// [`write_files`] for one file whose bytes are ready.
+///
+/// # Errors
+/// As [`write_files`].
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> crate::Result<()> {
     write_files(&mut [(path, &mut |w: &mut dyn Write| w.write_all(bytes))])
 }
@@ -190,7 +198,7 @@ mod tests {
         let p = d.join("a.off");
         write_bytes(&p, b"old").unwrap();
         let r = write_files(&mut [(&p, &mut |w: &mut dyn Write| {
-            w.write_all(&[7u8; 100_000])?;
+            w.write_all(&vec![7u8; 100_000])?;
             Err(io::Error::other("colour function failed"))
         })]);
         let e = r.unwrap_err().to_string();

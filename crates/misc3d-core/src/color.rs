@@ -67,11 +67,14 @@ fn parse_hex(s: &str) -> Option<Rgba> {
         3 => (nib(0)?, nib(1)?, nib(2)?, 255),
         _ => return None,
     };
-    Some([r, g, b, a].map(|c| c as f64 / 255.0))
+    Some([r, g, b, a].map(|c| f64::from(c) / 255.0))
 }
 
 /// Parses one colour: a name (case and blanks ignored, as in R), `"transparent"`/`"NA"`,
 /// or `#RGB`, `#RGBA`, `#RRGGBB`, `#RRGGBBAA`.
+///
+/// # Errors
+/// `Error::Value` naming `arg` for an unknown name or a malformed hex colour.
 pub fn parse_color(s: &str, arg: &'static str) -> Result<Rgba> {
     let t = s.trim();
     if t.starts_with('#') {
@@ -96,9 +99,9 @@ pub fn parse_color(s: &str, arg: &'static str) -> Result<Rgba> {
     };
     if let Some(c) = table().get(alias) {
         return Ok([
-            c[0] as f64 / 255.0,
-            c[1] as f64 / 255.0,
-            c[2] as f64 / 255.0,
+            f64::from(c[0]) / 255.0,
+            f64::from(c[1]) / 255.0,
+            f64::from(c[2]) / 255.0,
             1.0,
         ]);
     }

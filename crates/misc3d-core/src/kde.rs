@@ -194,28 +194,25 @@ pub fn kde3d(
         }
         None => default_bandwidths(x, y, z)?,
     };
-    let lims = match lims {
-        Some(l) => {
-            if !l.iter().all(|v| v.is_finite()) {
-                return Err(Error::value(
-                    "lims",
-                    format!("limits must be finite, got {l:?}"),
-                ));
-            }
-            l
+    let lims = if let Some(l) = lims {
+        if !l.iter().all(|v| v.is_finite()) {
+            return Err(Error::value(
+                "lims",
+                format!("limits must be finite, got {l:?}"),
+            ));
         }
-        None => {
-            let r = |d: &[f64]| {
-                d.iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-                        (a.min(v), b.max(v))
-                    })
-            };
-            let (a, b) = r(x);
-            let (c, d) = r(y);
-            let (e, f) = r(z);
-            [a, b, c, d, e, f]
-        }
+        l
+    } else {
+        let r = |d: &[f64]| {
+            d.iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                })
+        };
+        let (a, b) = r(x);
+        let (c, d) = r(y);
+        let (e, f) = r(z);
+        [a, b, c, d, e, f]
     };
     let gx = seq_length(lims[0], lims[1], n[0]);
     let gy = seq_length(lims[2], lims[3], n[1]);
@@ -286,7 +283,7 @@ mod tests {
     fn bandwidth_nrd_of_one_to_ten() {
         // MASS::bandwidth.nrd(1:10) = 4 * 1.06 * min(sd, 4.5/1.34) * 10^-0.2
         let s: Vec<f64> = (1..=10).map(f64::from).collect();
-        let expect = 4.0 * 1.06 * (4.5f64 / 1.34).min(3.0276503540974917) * 10f64.powf(-0.2);
+        let expect = 4.0 * 1.06 * (4.5f64 / 1.34).min(3.027_650_354_097_491_7) * 10f64.powf(-0.2);
         assert!((bandwidth_nrd(&s) - expect).abs() < 1e-12);
     }
 

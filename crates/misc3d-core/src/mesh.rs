@@ -3,7 +3,7 @@
 //! A mesh is a vertex array `&[[f64; 3]]` and a face array `&[[u32; 3]]` of 0-based indices.
 //! Triangle orientation follows misc3d: the normal of `(a, b, c)` is `(b - a) × (c - b)`.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use crate::error::{Error, Result};
 
@@ -46,6 +46,10 @@ pub fn normalize(a: Vec3) -> Vec3 {
 }
 
 /// Checks that every vertex is finite and every index is below `vertices.len()`.
+///
+/// # Errors
+/// `Error::Value` naming `vertices` for a non-finite vertex, or `faces` for an index past the
+/// vertices.
 pub fn validate(vertices: &[Vec3], faces: &[[u32; 3]]) -> Result<()> {
     if let Some(i) = vertices
         .iter()
@@ -211,8 +215,8 @@ impl EdgeCensus {
 pub fn edge_census(faces: &[[u32; 3]]) -> EdgeCensus {
     // Each undirected edge: (uses, forward uses) where forward means traversed low -> high.
     let mut edges: HashMap<(u32, u32), (u32, u32)> = HashMap::with_capacity(faces.len() * 2);
-    let mut seen_faces: HashMap<[u32; 3], ()> = HashMap::with_capacity(faces.len());
-    let mut verts: HashMap<u32, ()> = HashMap::new();
+    let mut seen_faces: HashSet<[u32; 3]> = HashSet::with_capacity(faces.len());
+    let mut verts: HashSet<u32> = HashSet::new();
     let mut census = EdgeCensus::default();
     for f in faces {
         if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
@@ -221,11 +225,11 @@ pub fn edge_census(faces: &[[u32; 3]]) -> EdgeCensus {
         census.faces += 1;
         let mut s = *f;
         s.sort_unstable();
-        if seen_faces.insert(s, ()).is_some() {
+        if !seen_faces.insert(s) {
             census.duplicate_faces += 1;
         }
         for k in 0..3 {
-            verts.insert(f[k], ());
+            verts.insert(f[k]);
             let (a, b) = (f[k], f[(k + 1) % 3]);
             let e = edges.entry((a.min(b), a.max(b))).or_insert((0, 0));
             e.0 += 1;
@@ -379,7 +383,7 @@ mod tests {
         let f = vec![[0, 1, 2], [3, 4, 5], [2, 1, 6]];
         let (lab, n) = face_components(&f, 7);
         assert_eq!((lab, n), (vec![0, 1, 0], 2));
-        let v: Vec<Vec3> = (0..7).map(|i| [i as f64, 0., 0.]).collect();
+        let v: Vec<Vec3> = (0..7).map(|i| [f64::from(i), 0., 0.]).collect();
         let (sv, sf, old) = submesh(&v, &f, |i| i != 1);
         assert_eq!(sf, vec![[0, 1, 2], [2, 1, 3]]);
         assert_eq!(old, vec![0, 1, 2, 6]);

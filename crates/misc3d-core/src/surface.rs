@@ -37,6 +37,9 @@ pub fn grid_faces(nx: usize, ny: usize) -> Vec<[u32; 3]> {
 /// A grid mesh from `nx * ny` points (`i` fastest). Triangles touching a point with a
 /// non-finite coordinate are dropped (as misc3d drops NA triangles) and so are the unused
 /// points. Returns the vertices, faces and the number of dropped triangles.
+///
+/// # Errors
+/// `Error::Shape` when the points are not `nx * ny`.
 pub fn grid_mesh(
     points: &[Vec3],
     nx: usize,
@@ -101,7 +104,7 @@ mod tests {
     #[test]
     fn nan_points_drop_their_triangles() {
         let mut pts: Vec<Vec3> = (0..9)
-            .map(|k| [(k % 3) as f64, (k / 3) as f64, 0.0])
+            .map(|k| [f64::from(k % 3), f64::from(k / 3), 0.0])
             .collect();
         pts[4][2] = f64::NAN; // the centre point touches all 8 triangles
         let (v, f, dropped) = grid_mesh(&pts, 3, 3).unwrap();

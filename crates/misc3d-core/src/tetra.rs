@@ -78,6 +78,9 @@ pub fn tetra_scale(points: &[Vec3], size: [f64; 3]) -> [f64; 3] {
 
 /// Tetrahedra centred on `points`: 4 vertices and 4 faces each (vertices `4k..4k+4` and faces
 /// `4k..4k+4` belong to point `k`). `size` is a multiple of the data range per axis.
+///
+/// # Errors
+/// `Error::Value` for a `size` that is not finite and positive, or a non-finite point.
 pub fn points_tetrahedra(points: &[Vec3], size: [f64; 3]) -> Result<(Vec<Vec3>, Vec<[u32; 3]>)> {
     check_positive("size", size)?;
     check_points("x, y, z", points)?;
@@ -122,6 +125,10 @@ fn steps(d: f64, delta: f64) -> f64 {
 /// misc3d steps every axis by `delta[0]` (an `ifelse` that returns only the first element),
 /// which bends lines whose deltas differ; here each axis steps by its own delta, so for one
 /// delta on all three axes the points are misc3d's and otherwise they follow the segment.
+///
+/// # Errors
+/// `Error::Value` for a `delta` that is not finite and positive, or a segment with too many
+/// steps.
 pub fn bresenham(start: Vec3, end: Vec3, delta: [f64; 3]) -> Result<Vec<Vec3>> {
     check_positive("delta", delta)?;
     let d: Vec3 = std::array::from_fn(|a| end[a] - start[a]);
@@ -182,6 +189,10 @@ pub fn default_delta(starts: &[Vec3], ends: &[Vec3]) -> [f64; 3] {
 }
 
 /// The Bresenham points of every segment `starts[k] → ends[k]`, in segment order.
+///
+/// # Errors
+/// `Error::Shape` when `starts` and `ends` differ in length; `Error::Value` for non-finite
+/// points, a bad `delta`, or too many points.
 pub fn line_points(starts: &[Vec3], ends: &[Vec3], delta: Option<[f64; 3]>) -> Result<Vec<Vec3>> {
     if starts.len() != ends.len() {
         return Err(Error::shape(
@@ -207,6 +218,10 @@ pub fn line_points(starts: &[Vec3], ends: &[Vec3], delta: Option<[f64; 3]>) -> R
 
 /// Tetrahedra along line segments (misc3d's `linesTetrahedra`): the Bresenham points of all
 /// segments, then [`points_tetrahedra`] with `size = lwd`.
+///
+/// # Errors
+/// As [`line_points`] and [`points_tetrahedra`], and for an `lwd` that is not finite and
+/// positive.
 pub fn lines_tetrahedra(
     starts: &[Vec3],
     ends: &[Vec3],

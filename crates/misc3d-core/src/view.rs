@@ -30,6 +30,9 @@ pub enum Axis {
 
 impl Axis {
     /// Parses `"x"`, `"y"` or `"z"`.
+    ///
+    /// # Errors
+    /// `Error::Value` naming `screen` for any other name.
     pub fn parse(s: &str) -> Result<Self> {
         match s {
             "x" => Ok(Axis::X),
@@ -99,6 +102,10 @@ pub type Ranges = [[f64; 2]; 3];
 /// misc3d's `makeViewTransform`: maps each axis' range to [−1, 1] (y to ±`aspect[0]`, z to
 /// ±`aspect[1]`); with `scale = false` one common factor keeps the aspect ratios. Then
 /// `trans3dMat(screen, r_mat · A)`.
+///
+/// # Errors
+/// `Error::Value` naming `xlim`, `ylim` or `zlim` for a range that is not finite and
+/// increasing, or `aspect` for one that is not two positive numbers.
 pub fn view_transform(
     ranges: &Ranges,
     scale: bool,
@@ -132,15 +139,15 @@ pub fn view_transform(
         0.5 * (ranges[2][1] - ranges[2][0]),
     ];
     let smax = s[0].max(s[1]).max(s[2]);
-    if !scale {
-        s = [smax; 3];
-    } else {
+    if scale {
         s = [s[0], s[1] / aspect[0], s[2] / aspect[1]];
+    } else {
+        s = [smax; 3];
     }
     // A flat axis (zero range) would divide by zero (misc3d draws nothing then): use the
     // largest half-range instead, or 1 for a single point.
     let fallback = if smax > 0.0 { smax } else { 1.0 };
-    for x in s.iter_mut() {
+    for x in &mut s {
         if *x == 0.0 {
             *x = fallback;
         }
@@ -215,6 +222,9 @@ pub struct View {
 impl View {
     /// Builds the view for `ranges` (misc3d's `drawScene` up to `renderScene`). With `add`, the
     /// given matrix is used as is (misc3d's `rot.mat <- R.mat`).
+    ///
+    /// # Errors
+    /// `Error::Value` naming `distance` outside [0, 1].
     pub fn new(ranges: &Ranges, matrix: Mat4, distance: f64) -> Result<Self> {
         if !(0.0..=1.0).contains(&distance) {
             return Err(Error::value(
@@ -301,12 +311,12 @@ impl Framing {
             }
             Frame::Grid => (lo, hi, 0.8),
         };
-        let side = (width.min(height)) as f64 * frac;
+        let side = f64::from(width.min(height)) * frac;
         let s = side / (uhi - ulo);
         let mid = (ulo + uhi) / 2.0;
         Framing {
-            cx: width as f64 / 2.0 - s * mid,
-            cy: height as f64 / 2.0 + s * mid,
+            cx: f64::from(width) / 2.0 - s * mid,
+            cy: f64::from(height) / 2.0 + s * mid,
             s,
         }
     }

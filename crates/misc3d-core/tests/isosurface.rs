@@ -1,4 +1,12 @@
 //! Marching cubes 33: topology on single cells and random fields, parity with misc3d.
+// The pedantic lints these tests trip beyond the crate's allowed set (Cargo.toml): to be fixed
+// with the isosurface split (issue 27), and then this list removed.
+#![allow(
+    clippy::cast_lossless,
+    clippy::explicit_iter_loop,
+    clippy::needless_pass_by_value,
+    clippy::unreadable_literal
+)]
 
 use std::collections::HashMap;
 

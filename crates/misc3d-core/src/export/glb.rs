@@ -112,7 +112,7 @@ impl Builder {
     }
 }
 
-fn material(base: [f64; 4], translucent: bool, m: &ExportMesh<'_>, name: String) -> Value {
+fn material(base: [f64; 4], translucent: bool, m: &ExportMesh<'_>, name: &str) -> Value {
     let exponent = m.material[3].max(0.0);
     let roughness = (2.0 / (exponent + 2.0)).sqrt().sqrt().clamp(0.0, 1.0);
     json!({
@@ -149,7 +149,7 @@ pub(crate) fn build(meshes: &[ExportMesh<'_>], points: &[ExportPoints<'_>]) -> (
             attributes.insert("NORMAL".into(), json!(b.floats(&nrm, false)));
             let idx: Vec<u32> = m.faces.iter().flatten().copied().collect();
             let base = linear_rgba(m.color(0));
-            (idx, material(base, translucent, m, format!("mesh{s}")))
+            (idx, material(base, translucent, m, &format!("mesh{s}")))
         } else {
             let vc = vertex_colored(m);
             let pos: Vec<[f32; 3]> = vc.vertices.iter().map(|&v| f32s(v)).collect();
@@ -163,7 +163,7 @@ pub(crate) fn build(meshes: &[ExportMesh<'_>], points: &[ExportPoints<'_>]) -> (
             attributes.insert("NORMAL".into(), json!(b.floats(&nrm, false)));
             attributes.insert("COLOR_0".into(), json!(b.floats(&col, false)));
             let idx: Vec<u32> = vc.faces.iter().flatten().copied().collect();
-            (idx, material([1.0; 4], translucent, m, format!("mesh{s}")))
+            (idx, material([1.0; 4], translucent, m, &format!("mesh{s}")))
         };
         let ind = b.indices(&indices);
         materials.push(mat);
@@ -304,6 +304,6 @@ mod tests {
     fn srgb_conversion_endpoints() {
         assert_eq!(srgb_to_linear(0.0), 0.0);
         assert!((srgb_to_linear(1.0) - 1.0).abs() < 1e-15);
-        assert!((srgb_to_linear(0.5) - 0.21404114048223255).abs() < 1e-12);
+        assert!((srgb_to_linear(0.5) - 0.214_041_140_482_232_55).abs() < 1e-12);
     }
 }

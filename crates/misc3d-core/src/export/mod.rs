@@ -179,6 +179,10 @@ fn check_colors(colors: &[[f64; 4]], what: &str) -> Result<()> {
 }
 
 /// Checks point sets: finite positions, one colour or one per point, values in [0, 1].
+///
+/// # Errors
+/// `Error::Value` for a non-finite position or a colour value outside [0, 1]; `Error::Shape`
+/// for a colour count that is neither 1 nor one per point.
 pub fn validate_points(points: &[ExportPoints<'_>]) -> Result<()> {
     for (k, p) in points.iter().enumerate() {
         if let Some(i) = p
@@ -211,6 +215,10 @@ pub fn validate_points(points: &[ExportPoints<'_>]) -> Result<()> {
 
 /// Checks a scene before writing: finite vertices, indices in range, one normal per vertex,
 /// one colour or one per face, colour values in [0, 1].
+///
+/// # Errors
+/// `Error::Value` for a non-finite vertex, a face index out of range or a colour value outside
+/// [0, 1]; `Error::Shape` for a normal or colour count that does not match.
 pub fn validate(meshes: &[ExportMesh<'_>]) -> Result<()> {
     for (m, mesh) in meshes.iter().enumerate() {
         let nv = mesh.vertices.len();
@@ -320,6 +328,9 @@ pub fn export_scene(
 
 /// Writes a single-file format to `w` (for OBJ, only the `.obj` part, naming `scene.mtl`).
 /// Point sets are written by PLY and GLB and ignored by the other formats.
+///
+/// # Errors
+/// As [`validate`] and [`validate_points`]; `Error::Io` when writing to `w` fails.
 pub fn write_to<W: Write>(
     w: &mut W,
     format: Format,
@@ -533,7 +544,7 @@ pub(crate) mod tests {
 
     #[test]
     fn numbers_round_trip() {
-        for x in [0.1, 1.0, -2.5e-9, 1e22, 123456.789, -0.0] {
+        for x in [0.1, 1.0, -2.5e-9, 1e22, 123_456.789, -0.0] {
             let s = num(x);
             assert_eq!(s.parse::<f64>().unwrap(), if x == 0.0 { 0.0 } else { x });
         }

@@ -1,7 +1,7 @@
 //! OFF: `OFF`, then `vertices faces edges` (the true edge count, unlike misc3d's `3·faces`),
 //! the vertices, and one plain `3 i j k` line per face (0-based indices). The colours follow
 //! the faces as comment lines `#c r g b a` (floats in [0, 1]): one line when every face has
-//! the same colour, else one per face, in face order. Plain OFF readers (meshio, PyVista,
+//! the same colour, else one per face, in face order. Plain OFF readers (meshio, `PyVista`,
 //! trimesh) skip the comments and load the geometry, where Geomview's colour after the indices
 //! makes them fail; misc3d's reader takes the colours back. All meshes are merged.
 

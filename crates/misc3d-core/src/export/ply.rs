@@ -1,6 +1,6 @@
 //! Binary little-endian PLY: per vertex float32 position and normal and an 8-bit RGBA colour,
 //! per face the indices (`uchar` count, `int` indices). All meshes are merged. Vertex colours
-//! are what most readers take (Blender, Open3D, meshio, MeshLab, trimesh), so a mesh whose
+//! are what most readers take (Blender, `Open3D`, meshio, `MeshLab`, trimesh), so a mesh whose
 //! faces differ in colour has its vertices split per face to keep every triangle's colour.
 //! Point sets follow the meshes' vertices as vertices that no face uses (normal 0).
 

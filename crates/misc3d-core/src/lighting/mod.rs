@@ -59,6 +59,9 @@ impl Material {
     }
 
     /// A named material; unknown names are an error (misc3d silently falls back to default).
+    ///
+    /// # Errors
+    /// `Error::Value` naming `material` for a name that is not in the database.
     pub fn named(name: &str) -> Result<Self> {
         match name {
             "default" => Ok(Self::DEFAULT),
@@ -93,6 +96,10 @@ pub struct Light {
 
 impl Light {
     /// Parses misc3d's `light` vector of length 3 or 4.
+    ///
+    /// # Errors
+    /// `Error::Shape` naming `light` unless there are 3 or 4 entries; `Error::Value` for a
+    /// non-finite entry, a zero direction or a negative intensity.
     pub fn from_slice(v: &[f64]) -> Result<Self> {
         if v.len() != 3 && v.len() != 4 {
             return Err(Error::shape(
@@ -143,6 +150,9 @@ pub fn pick<T: Copy>(v: &[T], i: usize) -> T {
 }
 
 /// Checks a per-triangle array has 1 or `n` entries.
+///
+/// # Errors
+/// `Error::Shape` naming `arg` for any other length.
 pub fn check_len<T>(v: &[T], n: usize, arg: &'static str) -> Result<()> {
     if v.len() == 1 || v.len() == n {
         Ok(())

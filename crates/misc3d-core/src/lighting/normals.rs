@@ -44,6 +44,7 @@ pub fn face_normals_nan(vertices: &[Vec3], faces: &[[u32; 3]]) -> Vec<Vec3> {
 /// `floor(((1-1/S)(v - min)/(max - min)) · (S, S², S³))` with `S = 1e5` and min/max global over
 /// all coordinates, exactly as misc3d computes it.
 pub fn t2ve(vertices: &[Vec3], faces: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    const S: f64 = 1e5;
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for f in faces {
@@ -54,7 +55,6 @@ pub fn t2ve(vertices: &[Vec3], faces: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>)
             }
         }
     }
-    const S: f64 = 1e5;
     let key = |v: Vec3| -> u64 {
         let sc = |x: f64| (1.0 - 1.0 / S) * (x - lo) / (hi - lo);
         let s = sc(v[0]) * S + sc(v[1]) * (S * S) + sc(v[2]) * (S * S * S);
@@ -68,9 +68,7 @@ pub fn t2ve(vertices: &[Vec3], faces: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>)
     for c in 0..3 {
         for (t, f) in faces.iter().enumerate() {
             let k = f[c] as usize;
-            let id = if cache[k] != u32::MAX {
-                cache[k]
-            } else {
+            let id = if cache[k] == u32::MAX {
                 let v = vertices[k];
                 let id = *map.entry(key(v)).or_insert_with(|| {
                     vb.push(v);
@@ -78,6 +76,8 @@ pub fn t2ve(vertices: &[Vec3], faces: &[[u32; 3]]) -> (Vec<Vec3>, Vec<[u32; 3]>)
                 });
                 cache[k] = id;
                 id
+            } else {
+                cache[k]
             };
             ib[t][c] = id;
         }
@@ -104,7 +104,11 @@ fn vertex_normals_mean(n_vertices: usize, ib: &[[u32; 3]], fnorm: &[Vec3]) -> Ve
     sum.iter()
         .zip(&cnt)
         .map(|(s, c)| {
-            let z = [s[0] / c[0] as f64, s[1] / c[1] as f64, s[2] / c[2] as f64];
+            let z = [
+                s[0] / f64::from(c[0]),
+                s[1] / f64::from(c[1]),
+                s[2] / f64::from(c[2]),
+            ];
             let u = unit(z);
             if u.iter().any(|x| x.is_nan()) {
                 [1.0, 0.0, 0.0]
@@ -183,9 +187,9 @@ pub fn shade(
     let n_tri = ib.len();
     let to255 = |c: [f64; 4]| -> [f64; 4] {
         [
-            quantize(c[0]) as f64,
-            quantize(c[1]) as f64,
-            quantize(c[2]) as f64,
+            f64::from(quantize(c[0])),
+            f64::from(quantize(c[1])),
+            f64::from(quantize(c[2])),
             c[3],
         ]
     };
@@ -204,7 +208,7 @@ pub fn shade(
         s.iter()
             .zip(&c)
             .map(|(s, &c)| {
-                let c = c.max(1) as f64;
+                let c = f64::from(c.max(1));
                 [s[0] / c, s[1] / c, s[2] / c, s[3] / c]
             })
             .collect()
@@ -214,7 +218,7 @@ pub fn shade(
     let mut parent: Vec<u32> = (0..n_tri as u32).collect();
     // A stop asked for (Ctrl-C): an empty result, which the caller discards. Looked at every
     // 64Ki triangles or edges of the subdivision (serial, the slow part of smooth > 1).
-    let stopped = |i: usize| i & 0xFFFF == 0 && crate::cancel::requested();
+    let stopped = |i: usize| i.trailing_zeros() >= 16 && crate::cancel::requested();
     let empty = || Shaded {
         vertices: Vec::new(),
         faces: Vec::new(),

@@ -12,6 +12,9 @@ use crate::mesh::Vec3;
 /// `color`, the others `color2` (or `color` when `None`) with the normal flipped. Returns straight
 /// RGBA in [0, 1]; alpha is `alpha[i]` times the colour's own alpha. NaN results become 0 (so
 /// degenerate triangles come out black, as in misc3d).
+///
+/// # Errors
+/// As [`Lighter::new`].
 #[allow(clippy::too_many_arguments)]
 pub fn light(
     kind: LightingKind,
@@ -50,6 +53,10 @@ pub struct Lighter<'a> {
 
 impl<'a> Lighter<'a> {
     /// Checks the arguments of [`light`] and precomputes the light's half vector.
+    ///
+    /// # Errors
+    /// `Error::Shape` when `color`, `color2` or `alpha` has neither 1 nor one entry per normal;
+    /// `Error::Value` naming `view` for a zero or non-finite view direction.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         kind: LightingKind,
@@ -76,6 +83,9 @@ impl<'a> Lighter<'a> {
 
     /// Like [`Lighter::new`] for `n` triangles whose normals are passed to
     /// [`Lighter::at_normal`] (`normals` may then be empty).
+    ///
+    /// # Errors
+    /// As [`Lighter::new`].
     #[allow(clippy::too_many_arguments)]
     pub fn with_count(
         kind: LightingKind,

@@ -185,6 +185,8 @@ impl Band {
             }
             return false;
         }
+        // (a half-open range: `..=` costs a check per step in this loop)
+        #[allow(clippy::range_plus_one)]
         for py in py0 as usize..py1 as usize + 1 {
             let row = (py - self.y0) * self.w;
             let mut i = c0;
@@ -248,7 +250,7 @@ impl Band {
             let z = &self.zmin[base + j * self.w..][..BLK];
             let lo = k.simd_ge(f32x4::new([z[0], z[1], z[2], z[3]])).to_bitmask();
             let hi = k.simd_ge(f32x4::new([z[4], z[5], z[6], z[7]])).to_bitmask();
-            vis |= ((lo | hi << 4) as u64 & cols) << (BLK * j);
+            vis |= (u64::from(lo | hi << 4) & cols) << (BLK * j);
         }
         vis
     }
@@ -268,11 +270,7 @@ impl Band {
     ) {
         let opaque = OPAQUE;
         let [px0, px1, py0, py1] = bx;
-        let (mut x, mut y, mut k) = (
-            t.x.map(|v| v as i64),
-            t.y.map(|v| v as i64),
-            t.k.map(|v| v as f64),
-        );
+        let (mut x, mut y, mut k) = (t.x.map(i64::from), t.y.map(i64::from), t.k.map(f64::from));
         let area = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
         if area == 0 {
             return;
@@ -285,7 +283,12 @@ impl Band {
         let (xmin, xmax) = (*x.iter().min().unwrap(), *x.iter().max().unwrap());
         let (ymin, ymax) = (*y.iter().min().unwrap(), *y.iter().max().unwrap());
         // (the pixel box found above: `>>` is the floor division by SUB)
-        let (px0, px1, py0, py1) = (px0 as i64, px1 as i64, py0 as i64, py1 as i64);
+        let (px0, px1, py0, py1) = (
+            i64::from(px0),
+            i64::from(px1),
+            i64::from(py0),
+            i64::from(py1),
+        );
         self.touch(px0 as usize, px1 as usize, py0 as usize, py1 as usize);
         // Edge functions relative to the origin O of the clipped box, E(p) = A (p.x - O.x) +
         // B (p.y - O.y) + C, positive inside; the top-left rule is folded into C.
@@ -297,7 +300,7 @@ impl Band {
             let (i, j) = (e, (e + 1) % 3);
             let (dx, dy) = (x[j] - x[i], y[j] - y[i]);
             // (branch-free: an edge's orientation is unpredictable)
-            let not_top_left = !((dy > 0) | ((dy == 0) & (dx < 0))) as i64;
+            let not_top_left = i64::from(!((dy > 0) | ((dy == 0) & (dx < 0))));
             ea[e] = -dy;
             eb[e] = dx;
             ec[e] = -dy * (ox - x[i]) + dx * (oy - y[i]) - not_top_left;
@@ -389,7 +392,7 @@ impl Band {
             for (i, mi) in masks[..nx].iter_mut().enumerate() {
                 let m = edges.mask(&mut e);
                 *mi = m;
-                hits |= ((m != 0) as u64) << i;
+                hits |= u64::from(m != 0) << i;
             }
             let krow = plane.row_key(j);
             while hits != 0 {
@@ -519,7 +522,7 @@ impl Band {
                         let inside = (cur[0] + off[0][s] >= T::ZERO)
                             & (cur[1] + off[1][s] >= T::ZERO)
                             & (cur[2] + off[2][s] >= T::ZERO);
-                        m |= (inside as u8) << s;
+                        m |= u8::from(inside) << s;
                     }
                     if m == 0 {
                         continue;
@@ -557,7 +560,7 @@ impl Band {
                     let (sx, sy) = sample_xy(s);
                     let dx = pxl as f32 + sx as f32 / SUB as f32 - d.cx;
                     let dy = py as f32 + sy as f32 / SUB as f32 - d.cy;
-                    m |= ((dx * dx + dy * dy <= r2) as u8) << s;
+                    m |= u8::from(dx * dx + dy * dy <= r2) << s;
                 }
                 if m != 0 {
                     self.put(row + pxl as usize, m, &keys, d.k, d.color, opaque);
@@ -615,7 +618,7 @@ mod tests {
             };
             t.bx = bx.map(|v| v as i16);
             let (nx, ny) = (bx[1] - bx[0] + 1, bx[3] - bx[2] + 1);
-            n_block += (nx as usize <= BLK && ny as usize <= BLK) as usize;
+            n_block += usize::from(nx as usize <= BLK && ny as usize <= BLK);
             let kmax = max3(t.k);
             let before = b.frags.len() + b.depth.iter().filter(|d| d.is_finite()).count();
             if opaque {
@@ -625,8 +628,9 @@ mod tests {
                 a.tri::<false>(&t);
                 b.draw::<false, false>(&t, bx, kmax, 0);
             }
-            n_drawn += (b.frags.len() + b.depth.iter().filter(|d| d.is_finite()).count() > before)
-                as usize;
+            n_drawn += usize::from(
+                b.frags.len() + b.depth.iter().filter(|d| d.is_finite()).count() > before,
+            );
         }
         assert!(n_block > 2000 && n_drawn > 500, "{n_block} {n_drawn}");
         assert_eq!(

@@ -14,8 +14,8 @@ pub(super) struct Bins<T> {
     chunks: Vec<Chunk<T>>,
 }
 
-/// One chunk's copies: band `b`, slot `q` is `items[start[b * nslot + q]..start[b * nslot + q
-/// + 1]]`.
+/// One chunk's copies: with `l = b * nslot + q`, band `b`'s slot `q` is
+/// `items[start[l]..start[l + 1]]`.
 struct Chunk<T> {
     items: Vec<T>,
     start: Vec<u32>,

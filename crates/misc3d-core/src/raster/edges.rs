@@ -89,7 +89,7 @@ impl EdgeRows {
     #[inline(always)]
     pub(super) fn mask(&self, e: &mut [i32x4; 3]) -> u8 {
         // A sample is inside when no edge function is negative: no sign bit set.
-        let m = ((e[0] | e[1] | e[2]).to_bitmask() ^ FULL as u32) as u8;
+        let m = ((e[0] | e[1] | e[2]).to_bitmask() ^ u32::from(FULL)) as u8;
         for k in 0..3 {
             e[k] += self.step[k];
         }

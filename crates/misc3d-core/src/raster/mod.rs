@@ -190,6 +190,10 @@ const TRANSLUCENT: u8 = NBUCKET as u8;
 
 /// Draws `pic` into a `height × width` straight RGBA8 buffer (row-major). `underlay`, if given,
 /// is an RGBA8 picture of the same size painted first (instead of the background).
+///
+/// # Errors
+/// `Error::Value` naming `width` for a side outside `1..=MAX_SIDE`; `Error::Shape` naming
+/// `image` for an underlay of another size.
 pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -> Result<Vec<u8>> {
     let (w, h) = (opts.width as usize, opts.height as usize);
     if opts.width == 0 || opts.height == 0 || opts.width > MAX_SIDE || opts.height > MAX_SIDE {
@@ -360,12 +364,12 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
                 };
                 st.push(t, slot, rows);
             }
-        })
+        });
     });
     let disc_bins = Bins::new(nb, 2, discs.len(), |g0, g1, st| {
         for d in &discs[g0 as usize..g1 as usize] {
             if let Some(rows) = disc_rows(d) {
-                st.push(*d, (d.color[3] != 255) as u8, rows);
+                st.push(*d, u8::from(d.color[3] != 255), rows);
             }
         }
     });
@@ -412,8 +416,8 @@ pub fn rasterize(pic: &Picture, opts: &RasterOptions, underlay: Option<&[u8]>) -
         eprintln!(
             "setup {:?} bin {:?} bands {:?}",
             t1,
-            t2 - t1,
-            t0.elapsed() - t2
+            t2.saturating_sub(t1),
+            t0.elapsed().saturating_sub(t2)
         );
     }
     Ok(out)
@@ -563,7 +567,7 @@ mod tests {
         assert_eq!(ia, ib);
         let p = &ia[(16 * 32 + 16) * 4..(16 * 32 + 16) * 4 + 4];
         assert!(
-            (p[0] as i32 - 127).abs() <= 1 && (p[2] as i32 - 128).abs() <= 1,
+            (i32::from(p[0]) - 127).abs() <= 1 && (i32::from(p[2]) - 128).abs() <= 1,
             "{p:?}"
         );
     }

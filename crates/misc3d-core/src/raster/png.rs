@@ -3,6 +3,9 @@
 use crate::error::{Error, Result};
 
 /// Encodes a straight RGBA8 buffer as PNG.
+///
+/// # Errors
+/// `Error::Shape` naming `rgba` for a buffer of another size; `Error::Io` when encoding fails.
 pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
     use image::ImageEncoder;
     if rgba.len() != width as usize * height as usize * 4 {
@@ -23,6 +26,9 @@ pub fn encode_png(rgba: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
 }
 
 /// Decodes a PNG into `(width, height, straight RGBA8)`.
+///
+/// # Errors
+/// `Error::Value` naming `png` for bytes that are not a readable PNG.
 pub fn decode_png(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>)> {
     let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
         .map_err(|e| Error::value("png", format!("not a readable PNG: {e}")))?

@@ -13,8 +13,8 @@ pub(super) fn fixed(p: f64) -> Option<i32> {
         // `round()` (half away from zero) without the libm call: `q - trunc(q)` is exact here.
         let q = p * SUB as f64;
         let t = q as i32;
-        let frac = q - t as f64;
-        Some(t + (frac >= 0.5) as i32 - (frac <= -0.5) as i32)
+        let frac = q - f64::from(t);
+        Some(t + i32::from(frac >= 0.5) - i32::from(frac <= -0.5))
     } else {
         None
     }

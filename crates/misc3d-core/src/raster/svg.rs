@@ -19,7 +19,7 @@ fn opacity(c: [u8; 4]) -> String {
     if c[3] == 255 {
         String::new()
     } else {
-        format!(" fill-opacity=\"{:.4}\"", c[3] as f64 / 255.0)
+        format!(" fill-opacity=\"{:.4}\"", f64::from(c[3]) / 255.0)
     }
 }
 
@@ -95,7 +95,7 @@ pub fn to_svg(pic: &Picture, opts: &RasterOptions) -> String {
                                 if mc[3] == 255 {
                                     String::new()
                                 } else {
-                                    format!(" stroke-opacity=\"{:.4}\"", mc[3] as f64 / 255.0)
+                                    format!(" stroke-opacity=\"{:.4}\"", f64::from(mc[3]) / 255.0)
                                 }
                             ),
                             None if c[3] == 255 => format!(" stroke=\"{}\"", hex(c)),
@@ -112,7 +112,7 @@ pub fn to_svg(pic: &Picture, opts: &RasterOptions) -> String {
                         let op = if mc[3] == 255 {
                             String::new()
                         } else {
-                            format!(" stroke-opacity=\"{:.4}\"", mc[3] as f64 / 255.0)
+                            format!(" stroke-opacity=\"{:.4}\"", f64::from(mc[3]) / 255.0)
                         };
                         let _ = writeln!(
                             s,

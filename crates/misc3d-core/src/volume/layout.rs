@@ -129,9 +129,9 @@ impl PlaneLayout {
         let col1 = ur.0.max(0.5 * col0);
         let row0 = ul.1.max(ur.1);
         let row1 = ll.1;
-        let pad = (width as f64 / 80.0).round().max(2.0);
-        let s = (width as f64 - 3.0 * pad) / (col0 + col1);
-        let th = title_height as f64;
+        let pad = (f64::from(width) / 80.0).round().max(2.0);
+        let s = (f64::from(width) - 3.0 * pad) / (col0 + col1);
+        let th = f64::from(title_height);
         let height = (th + 3.0 * pad + s * (row0 + row1)).ceil();
         let place = |axis: Axis, cx: f64, cy: f64, cw: f64, ch: f64| {
             let (w, h) = size(axis);
@@ -159,7 +159,7 @@ impl PlaneLayout {
             title: Rect {
                 x: 0.0,
                 y: 0.0,
-                w: width as f64,
+                w: f64::from(width),
                 h: th,
             },
             planes,
@@ -197,8 +197,7 @@ impl PlaneLayout {
             .planes
             .iter()
             .find(|p| p.axis == axis)
-            .map(|p| p.rect)
-            .unwrap_or(self.info);
+            .map_or(self.info, |p| p.rect);
         let (a, b) = axis.plane_axes();
         let (na, nb) = (self.dims[a] as f64, self.dims[b] as f64);
         (

@@ -37,7 +37,7 @@ pub fn title_height(width: u32, main: &str) -> u32 {
     if main.is_empty() {
         0
     } else {
-        (width as f64 / 20.0).round().max(12.0) as u32
+        (f64::from(width) / 20.0).round().max(12.0) as u32
     }
 }
 
@@ -135,7 +135,7 @@ pub fn render_slices(
         title_height(style.width, &style.main),
     )?;
     let mut pic = Picture::new(lay.width, lay.height, style.bg);
-    let font_px = (style.width as f64 / 45.0).max(9.0);
+    let font_px = (f64::from(style.width) / 45.0).max(9.0);
     for p in &lay.planes {
         let (slice, colors) = plane_colors(vol1, vol2, style, p.axis, index)?;
         blit(&mut pic, p.rect, &colors, slice.width, slice.height);
@@ -158,7 +158,7 @@ pub fn render_slices(
         draw_text(
             &mut pic,
             &style.main,
-            ((lay.width as f64 - w) / 2.0).max(0.0),
+            ((f64::from(lay.width) - w) / 2.0).max(0.0),
             lay.title.h * 0.8,
             px,
             FRAME,
@@ -236,7 +236,7 @@ mod tests {
         let v = Strided::c_order(&d, &[n, n, n]).unwrap();
         let gray: Vec<[f64; 4]> = (0..8)
             .map(|i| {
-                let g = i as f64 / 7.0;
+                let g = f64::from(i) / 7.0;
                 [g, g, g, 1.0]
             })
             .collect();
@@ -272,7 +272,7 @@ mod tests {
         // the title left dark pixels in the title band
         let dark = (0..pic.width)
             .flat_map(|x| (0..lay.title.h as u32).map(move |y| (x, y)))
-            .filter(|&(x, y)| px(x as f64, y as f64)[0] < 128)
+            .filter(|&(x, y)| px(f64::from(x), f64::from(y))[0] < 128)
             .count();
         assert!(dark > 10, "title not drawn");
         assert!(render_slices(&v, None, &style, [8, 0, 0, 0]).is_err());

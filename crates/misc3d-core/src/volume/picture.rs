@@ -48,12 +48,12 @@ impl Picture {
 
     /// Blends `c` (straight alpha, times `cover`) over pixel `(x, y)`; outside is ignored.
     pub fn blend(&mut self, x: i64, y: i64, c: [f64; 4], cover: f64) {
-        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+        if x < 0 || y < 0 || x >= i64::from(self.width) || y >= i64::from(self.height) {
             return;
         }
         let n = (y as usize * self.width as usize + x as usize) * 4;
         let p = &mut self.rgba[n..n + 4];
-        let bottom = [0, 1, 2, 3].map(|i| p[i] as f64 / 255.0);
+        let bottom = [0, 1, 2, 3].map(|i| f64::from(p[i]) / 255.0);
         p.copy_from_slice(&to_u8(over(c, cover, bottom)));
     }
 }
@@ -73,7 +73,7 @@ pub fn blit(pic: &mut Picture, rect: Rect, colors: &[[f64; 4]], w: usize, h: usi
     let cols: Vec<usize> = (0..rw)
         .map(|px| ((((px as f64 + 0.5) / rw as f64) * w as f64) as usize).min(w - 1))
         .collect();
-    let (pw, ph) = (pic.width as i64, pic.height as i64);
+    let (pw, ph) = (i64::from(pic.width), i64::from(pic.height));
     for py in 0..rh {
         let y = y0 + py;
         if y < 0 || y >= ph {

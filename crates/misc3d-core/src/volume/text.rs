@@ -1,4 +1,4 @@
-//! Text in pictures (titles and labels): DejaVu Sans, rasterised by ab_glyph.
+//! Text in pictures (titles and labels): `DejaVu` Sans, rasterised by `ab_glyph`.
 
 use std::sync::OnceLock;
 
@@ -19,7 +19,7 @@ pub fn text_width(text: &str, px: f64) -> f64 {
     let Some(f) = font() else { return 0.0 };
     let sf = f.as_scaled(PxScale::from(px as f32));
     text.chars()
-        .map(|c| sf.h_advance(f.glyph_id(c)) as f64)
+        .map(|c| f64::from(sf.h_advance(f.glyph_id(c))))
         .sum()
 }
 
@@ -42,10 +42,10 @@ pub fn draw_text(pic: &mut Picture, text: &str, x: f64, y: f64, px: f64, color: 
             let b = og.px_bounds();
             og.draw(|gx, gy, cover| {
                 pic.blend(
-                    b.min.x as i64 + gx as i64,
-                    b.min.y as i64 + gy as i64,
+                    b.min.x as i64 + i64::from(gx),
+                    b.min.y as i64 + i64::from(gy),
                     color,
-                    cover as f64,
+                    f64::from(cover),
                 );
             });
         }

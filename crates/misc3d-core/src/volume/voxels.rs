@@ -68,6 +68,8 @@ macro_rules! scalar {
     ($($t:ty),*) => {$(
         impl Scalar for $t {
             #[inline]
+            // (one body for every type: lossless for most, rounding for 64-bit integers)
+            #[allow(clippy::cast_lossless)]
             fn to_f64(self) -> f64 {
                 self as f64
             }

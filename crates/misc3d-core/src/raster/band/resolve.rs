@@ -200,7 +200,7 @@ impl Band {
             for s in 0..NS {
                 if samples[s] != f32::NEG_INFINITY {
                     for d in 0..3 {
-                        sum[d] += colors[s][d] as u32;
+                        sum[d] += u32::from(colors[s][d]);
                     }
                 }
             }
@@ -285,7 +285,7 @@ fn mean4x4(c: &[u32]) -> u32x4 {
 #[inline]
 fn premul(c: [u8; 4]) -> f32x4 {
     let inv = 1.0 / 255.0;
-    let a = c[3] as f32 * inv;
+    let a = f32::from(c[3]) * inv;
     // The colour lanes are `(c * inv) * a`, the alpha lane `a * 1`.
     f32x4::new(c.map(f32::from)) * f32x4::splat(inv) * f32x4::new([a, a, a, 1.0])
 }
@@ -330,7 +330,7 @@ mod tests {
         for c in &cases {
             let words: Vec<u32> = c.iter().map(|x| u32::from_ne_bytes(*x)).collect();
             let want: [u8; 4] = std::array::from_fn(|d| {
-                ((c.iter().map(|x| x[d] as u32).sum::<u32>() + 2) / 4) as u8
+                ((c.iter().map(|x| u32::from(x[d])).sum::<u32>() + 2) / 4) as u8
             });
             assert_eq!(mean4(&words).to_ne_bytes(), want, "{c:?}");
         }

@@ -21,6 +21,9 @@ const LIGHT_CHUNK: usize = 4096;
 impl Prepared {
     /// Lights every mesh with a built-in lighting function (evaluated by [`Prepared::compose`],
     /// one pass per mesh that lights, quantises and depth-cues).
+    ///
+    /// # Errors
+    /// None at present (the lighting is evaluated by [`Prepared::compose`]).
     pub fn light_builtin(&mut self, kind: LightingKind, light: Light) -> Result<()> {
         for m in &mut self.meshes {
             m.lit = Lit::Builtin(kind, light);
@@ -30,6 +33,10 @@ impl Prepared {
 
     /// Sets the lit colours of mesh `i` (from a user's lighting function): one straight RGBA row
     /// per triangle, in [0, 1].
+    ///
+    /// # Errors
+    /// `Error::Value` naming `lighting` for a mesh number past the scene or values outside
+    /// [0, 1]; `Error::Shape` for a colour count other than one per triangle.
     pub fn set_lit(&mut self, i: usize, colors: Vec<[f64; 4]>) -> Result<()> {
         let m = self
             .meshes
@@ -57,6 +64,9 @@ impl Prepared {
 
     /// misc3d's perspective, `renderScene` colours and depth cueing: builds the [`Picture`].
     /// The faces move into the picture, so a prepared scene composes once.
+    ///
+    /// # Errors
+    /// `Error::Value` naming `depth` outside [0, 1].
     pub fn compose(&mut self, opts: &ComposeOptions) -> Result<Picture> {
         if !(0.0..=1.0).contains(&opts.depth) {
             return Err(Error::value(
@@ -195,14 +205,14 @@ impl Prepared {
         }
         let depth = opts.depth;
         let bg = [
-            quantize(opts.col_bg[0]) as f64 / 255.0,
-            quantize(opts.col_bg[1]) as f64 / 255.0,
-            quantize(opts.col_bg[2]) as f64 / 255.0,
+            f64::from(quantize(opts.col_bg[0])) / 255.0,
+            f64::from(quantize(opts.col_bg[1])) / 255.0,
+            f64::from(quantize(opts.col_bg[2])) / 255.0,
         ];
         let cue = move |c: [u8; 4], z: f64| -> [u8; 4] {
             if depth > 0.0 {
                 let s = (1.0 + depth * z) / (1.0 + depth * zmax);
-                let q = |k: usize| quantize(c[k] as f64 / 255.0 * s + bg[k] * (1.0 - s));
+                let q = |k: usize| quantize(f64::from(c[k]) / 255.0 * s + bg[k] * (1.0 - s));
                 [q(0), q(1), q(2), c[3]]
             } else {
                 c

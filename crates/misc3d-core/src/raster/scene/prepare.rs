@@ -32,6 +32,10 @@ fn to_view<T: Copy + Into<f64> + Sync>(vertices: &[[T; 3]], mat: &Mat4, affine: 
 
 /// Transforms every object into view coordinates and computes its lighting normals (for
 /// `smooth` > 0; flat normals are computed when lighting, see [`PreparedMesh::normals`]).
+///
+/// # Errors
+/// `Error::Value` naming `faces` for a face index out of range; `Error::Shape` for colour or
+/// alpha counts that are neither 1 nor one per face.
 pub fn prepare(
     meshes: &[MeshInput<'_>],
     points: &[PointsInput<'_>],
@@ -42,6 +46,9 @@ pub fn prepare(
 
 /// [`scene_ranges`], [`make_view`] and [`prepare`] in one: what `drawScene` does before
 /// lighting. The face indices are checked once (by the ranges).
+///
+/// # Errors
+/// As [`scene_ranges`], [`make_view`] and [`prepare`].
 pub fn prepare_scene(
     meshes: &[MeshInput<'_>],
     points: &[PointsInput<'_>],
@@ -106,10 +113,10 @@ fn prepare_with(
         out.push(PreparedMesh {
             shaded,
             color: m.color.to_vec(),
-            color2: m.color2.map(|c| c.to_vec()),
+            color2: m.color2.map(<[[f64; 4]]>::to_vec),
             alpha: m.alpha.to_vec(),
             fill: m.fill,
-            col_mesh: m.col_mesh.map(|c| c.to_vec()),
+            col_mesh: m.col_mesh.map(<[[f64; 4]]>::to_vec),
             material: m.material,
             lit: Lit::No,
             flat,

@@ -11,11 +11,16 @@ use crate::view::{self, Ranges, View};
 
 /// misc3d's `sceneRanges`: the data range of every axis over the referenced vertices and the
 /// points, replaced by `xlim`/`ylim`/`zlim` where given.
+///
+/// # Errors
+/// `Error::Value` naming `faces` for a face index past its mesh's vertices.
 pub fn scene_ranges(
     meshes: &[MeshInput<'_>],
     points: &[PointsInput<'_>],
     lims: [Option<[f64; 2]>; 3],
 ) -> Result<Ranges> {
+    /// Faces per parallel item of the pass over the faces.
+    const CHUNK: usize = 1 << 14;
     let mut r = [[f64::INFINITY, f64::NEG_INFINITY]; 3];
     let mut upd = |v: Vec3| {
         for k in 0..3 {
@@ -31,7 +36,6 @@ pub fn scene_ranges(
         // all the vertices, with a vertex at each end of each axis; when the faces reference
         // those six (as a mesher's output does), it is the range. One pass over the faces
         // checks that and that every index is in range.
-        const CHUNK: usize = 1 << 14;
         let (all, ends) = match m.vertices {
             Verts::F64(v) => full_range(v),
             Verts::F32(v) => full_range(v),
@@ -50,7 +54,7 @@ pub fn scene_ranges(
                         seen[k] |= i == ends[k];
                     }
                 }
-                let found = (0..6).fold(0u32, |f, k| f | (seen[k] as u32) << k);
+                let found = (0..6).fold(0u32, |f, k| f | u32::from(seen[k]) << k);
                 (top, found)
             })
             .reduce(|| (0, 0), |a, b| (a.0.max(b.0), a.1 | b.1));
@@ -198,6 +202,10 @@ fn used_range<T: Copy + Into<f64> + Sync>(
 }
 
 /// The view misc3d's `drawScene` builds for `ranges`.
+///
+/// # Errors
+/// `Error::Value` for a non-finite `r_mat` entry; as [`view::view_transform`] and
+/// [`View::new`].
 pub fn make_view(ranges: &Ranges, spec: &ViewSpec) -> Result<View> {
     if spec.r_mat.iter().flatten().any(|x| !x.is_finite()) {
         return Err(Error::value("r_mat", "entries must be finite"));
@@ -238,8 +246,8 @@ mod tests {
         let mut s = 7u64;
         let mut rnd = move || {
             s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
             (s >> 33) as u32
         };
         for case in 0..40 {
@@ -250,7 +258,7 @@ mod tests {
                         0 => f64::NAN,
                         1 => 5.0,
                         2 => -5.0,
-                        _ => (rnd() % 1000) as f64 / 250.0 - 2.0,
+                        _ => f64::from(rnd() % 1000) / 250.0 - 2.0,
                     })
                 })
                 .collect();

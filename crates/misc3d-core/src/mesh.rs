@@ -347,7 +347,7 @@ mod tests {
     #[test]
     fn flipped_face_is_inconsistent() {
         let (_, mut f) = cube_mesh();
-        f[0] = [0, 1, 2];
+        f[0].swap(1, 2);
         let c = edge_census(&f);
         assert_eq!(c.inconsistent, 3);
     }

@@ -6,31 +6,26 @@ use crate::raster::scene::{MeshInput, Verts};
 
 /// The unit cube, outward-facing.
 pub(crate) fn cube_mesh() -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let v = vec![
-        [0., 0., 0.],
-        [1., 0., 0.],
-        [1., 1., 0.],
-        [0., 1., 0.],
-        [0., 0., 1.],
-        [1., 0., 1.],
-        [1., 1., 1.],
-        [0., 1., 1.],
+    // The square (0, 0), (1, 0), (1, 1), (0, 1) at z = 0, then at z = 1.
+    let square = [[0., 0.], [1., 0.], [1., 1.], [0., 1.]];
+    let v: Vec<Vec3> = [0., 1.]
+        .into_iter()
+        .flat_map(|z| square.map(|[x, y]| [x, y, z]))
+        .collect();
+    // The six sides as quads, counter-clockwise seen from outside, each split along the
+    // diagonal from its first corner.
+    let quads = [
+        [0, 3, 2, 1],
+        [4, 5, 6, 7],
+        [0, 1, 5, 4],
+        [1, 2, 6, 5],
+        [2, 3, 7, 6],
+        [3, 0, 4, 7],
     ];
-    // Outward-facing (counter-clockwise seen from outside).
-    let f = vec![
-        [0, 2, 1],
-        [0, 3, 2],
-        [4, 5, 6],
-        [4, 6, 7],
-        [0, 1, 5],
-        [0, 5, 4],
-        [1, 2, 6],
-        [1, 6, 5],
-        [2, 3, 7],
-        [2, 7, 6],
-        [3, 0, 4],
-        [3, 4, 7],
-    ];
+    let f = quads
+        .into_iter()
+        .flat_map(|[a, b, c, d]| [[a, b, c], [a, c, d]])
+        .collect();
     (v, f)
 }
 

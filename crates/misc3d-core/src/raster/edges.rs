@@ -107,22 +107,20 @@ pub(super) trait EdgeInt:
     fn from_i64(v: i64) -> Self;
 }
 
-impl EdgeInt for i32 {
-    const ZERO: Self = 0;
-    const MAX: Self = i32::MAX;
-    const MIN: Self = i32::MIN;
-    #[inline(always)]
-    fn from_i64(v: i64) -> Self {
-        v as i32
-    }
+/// `EdgeInt` for the primitive integer types (`from_i64` truncates, for `i32`: its callers
+/// bound the values).
+macro_rules! edge_int {
+    ($($t:ty),*) => {$(
+        impl EdgeInt for $t {
+            const ZERO: Self = 0;
+            const MAX: Self = <$t>::MAX;
+            const MIN: Self = <$t>::MIN;
+            #[inline(always)]
+            #[allow(clippy::cast_lossless, clippy::unnecessary_cast)]
+            fn from_i64(v: i64) -> Self {
+                v as $t
+            }
+        }
+    )*};
 }
-
-impl EdgeInt for i64 {
-    const ZERO: Self = 0;
-    const MAX: Self = i64::MAX;
-    const MIN: Self = i64::MIN;
-    #[inline(always)]
-    fn from_i64(v: i64) -> Self {
-        v
-    }
-}
+edge_int!(i32, i64);

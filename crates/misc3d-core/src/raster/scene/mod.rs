@@ -6,7 +6,8 @@
 //!    flat normals, `smooth` 0, are computed later where they are used);
 //! 3. [`Prepared::light_builtin`] (a built-in function, evaluated by `compose`) or
 //!    [`Prepared::set_lit`] (colours from a user's function): one lit colour per triangle;
-//! 4. [`Prepared::compose`]: lighting, perspective, depth cueing, wire colours → a [`Picture`].
+//! 4. [`Prepared::compose`]: lighting, perspective, depth cueing, wire colours → a
+//!    [`Picture`](super::Picture).
 
 //!
 //! | topic | file |

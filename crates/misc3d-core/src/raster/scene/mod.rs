@@ -8,7 +8,6 @@
 //!    [`Prepared::set_lit`] (colours from a user's function): one lit colour per triangle;
 //! 4. [`Prepared::compose`]: lighting, perspective, depth cueing, wire colours → a
 //!    [`Picture`](super::Picture).
-
 //!
 //! | topic | file |
 //! |---|---|

@@ -16,7 +16,6 @@ pub mod protocol;
 pub mod renderer;
 pub mod scene;
 pub mod slices;
-mod splat;
 
 use app::{App, View, VolumeSource};
 use protocol::{Command, Incoming, Reply};

@@ -16,7 +16,7 @@
 //! per tile in its own region of `entries`, and the shader walks the chunks in order, so the
 //! lists stay in draw order without any atomics or sort.
 
-use crate::renderer::COLOR_FORMAT;
+use super::target::{Target, COLOR_FORMAT};
 use egui_wgpu::wgpu;
 use glam::{Mat4, Vec4};
 use rayon::prelude::*;
@@ -169,7 +169,7 @@ fn shader_source() -> String {
             )
         })
         .collect();
-    let mut src = include_str!("shaders/splat.wgsl")
+    let mut src = include_str!("../shaders/splat.wgsl")
         .replace("@TILE_W", &TILE_W.to_string())
         .replace("@TILE_H", &TILE_H.to_string());
     for (mark, lines) in [
@@ -238,7 +238,7 @@ pub(crate) struct Frame<'a> {
     pub background: [f32; 4],
     /// `GpuScene`'s sort generation (changes whenever the draw order does).
     pub order: u64,
-    pub target: &'a crate::renderer::Target,
+    pub target: &'a Target,
 }
 
 fn tiles(size: [u32; 2]) -> [u32; 2] {

@@ -8,12 +8,31 @@ use super::{BoxVertex, Renderer};
 use crate::scene::Scene;
 use egui_wgpu::wgpu;
 
+/// The concatenation of `shaders/` files, each followed by a newline, at compile time (WGSL has
+/// no include).
+macro_rules! wgsl {
+    ($($file:literal),+) => {
+        concat!($(include_str!(concat!("../shaders/", $file)), "\n"),+)
+    };
+}
+
+/// The storage-buffer paths: the lighting function (`lighting.wgsl`, shared by every path)
+/// and `scene.wgsl`.
+const SCENE_WGSL: &str = wgsl!("lighting.wgsl", "scene.wgsl");
+/// The uniform-mesh paths: `uniform.wgsl` after the scene's declarations.
+const UNIFORM_WGSL: &str = wgsl!("lighting.wgsl", "scene.wgsl", "uniform.wgsl");
+/// The indexed path: `fast.wgsl` after the scene's declarations (the `enable` comes first).
+const FAST_WGSL: &str = concat!(
+    "enable primitive_index;\n",
+    wgsl!("lighting.wgsl", "scene.wgsl", "fast.wgsl")
+);
+
 impl Renderer {
     /// Creates the pipelines for `samples` samples per pixel.
     pub fn new(device: &wgpu::Device, samples: u32) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("misc3d scene.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../shaders/scene.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(SCENE_WGSL.into()),
         });
         let vis = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
         let mut entries = vec![wgpu::BindGroupLayoutEntry {
@@ -67,14 +86,7 @@ impl Renderer {
         });
         let uni_module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("misc3d uniform.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(
-                format!(
-                    "{}\n{}",
-                    include_str!("../shaders/scene.wgsl"),
-                    include_str!("../shaders/uniform.wgsl")
-                )
-                .into(),
-            ),
+            source: wgpu::ShaderSource::Wgsl(UNIFORM_WGSL.into()),
         });
         // the default material's pipelines now, others on first use
         let default_exp = crate::scene::Material::default().exponent;
@@ -131,14 +143,9 @@ impl Renderer {
             .features()
             .contains(wgpu::Features::PRIMITIVE_INDEX)
             .then(|| {
-                let src = format!(
-                    "enable primitive_index;\n{}\n{}",
-                    include_str!("../shaders/scene.wgsl"),
-                    include_str!("../shaders/fast.wgsl")
-                );
                 let m = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("misc3d fast.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(src.into()),
+                    source: wgpu::ShaderSource::Wgsl(FAST_WGSL.into()),
                 });
                 let stage = PipelineStage {
                     label: "misc3d tri fast",

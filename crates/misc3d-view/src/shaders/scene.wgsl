@@ -3,10 +3,7 @@
 // per-triangle colours need no de-indexing; `order` lists the triangles of each pass (opaque,
 // then translucent sorted back to front, then wire-frame triangles).
 //
-// Lighting is misc3d's phongLighting (misc3d-notes §4) in view coordinates, viewer at +z:
-//   V = (0,0,1), L = light/|light|, H = (L+V)/|L+V|; N·V > 0 picks the front colour, else the
-//   back colour with N = -N; Is = specular·|N·H|^exponent, Id = diffuse·max(N·L, 0),
-//   rgb = min(LI·((ambient + Id + sr·Is)·C + (1 - sr)·Is), 1).
+// Lighting is `phong` (lighting.wgsl, prepended to this file).
 
 struct Uniforms {
     view: mat4x4<f32>,
@@ -138,15 +135,10 @@ fn fs_tri(in: TriOut) -> @location(0) vec4<f32> {
     return depth_cue(shade(n, unpack4x8unorm(packed), m), in.meanz);
 }
 
+// `phong` with the material of a storage-buffer mesh (its exponent known at run time: pow).
 fn shade(n: vec3<f32>, col: vec4<f32>, m: MeshParams) -> vec4<f32> {
-    let L = u.light.xyz;
-    let V = vec3<f32>(0.0, 0.0, 1.0);
-    let H = safe_normalize(L + V);
-    let Is = m.mat.z * pow(abs(dot(n, H)), m.mat.w);
-    let Id = m.mat.y * max(dot(n, L), 0.0);
-    let sr = m.extra.x;
-    let rgb = min(u.light.w * ((m.mat.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), vec3<f32>(1.0));
-    return vec4<f32>(rgb, col.a);
+    let H = safe_normalize(u.light.xyz + vec3<f32>(0.0, 0.0, 1.0));
+    return phong(n, col, u.light, m.mat, m.extra.x, pow(abs(dot(n, H)), m.mat.w));
 }
 
 struct LineOut {

@@ -45,18 +45,14 @@ fn spec_pow(x: f32) -> f32 {
     return r;
 }
 
-// misc3d's phong lighting with the material of the draw; the specular power is skipped where the
-// material has no specular term.
+// `phong` with the material of the draw; the specular power is skipped where the material has
+// no specular term.
 fn shade_uni(n: vec3<f32>, col: vec4<f32>) -> vec4<f32> {
-    let L = u.light.xyz;
-    let Id = md.mat.y * max(dot(n, L), 0.0);
-    var Is = 0.0;
+    var nh_pow = 0.0;
     if (md.mat.z > 0.0) {
-        Is = md.mat.z * spec_pow(abs(dot(n, u.half.xyz)));
+        nh_pow = spec_pow(abs(dot(n, u.half.xyz)));
     }
-    let sr = md.extra.x;
-    // the 8-bit target clamps to [0, 1] (misc3d's min(·, 1))
-    return vec4<f32>(u.light.w * ((md.mat.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), col.a);
+    return phong(n, col, u.light, md.mat, md.extra.x, nh_pow);
 }
 
 // Flat shading, lit per face in the vertex stage: each triangle's first (provoking) vertex is a

@@ -1,50 +1,47 @@
 //! The camera: misc3d's view transform (`makeViewTransform` + `trans3dMat`, misc3d-notes §4
-//! step 2) followed by an orthographic projection, plus orbit, zoom and pan.
+//! step 2; computed by `misc3d_core::view` in f64 and held here in f32) followed by an
+//! orthographic or perspective projection, plus orbit, zoom and pan.
 
 use glam::{Mat3, Mat4, Vec2, Vec3, Vec4};
+use misc3d_core::view as core_view;
 
-/// One rotation of misc3d's `screen` list.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Axis {
-    /// Rotation in the (y, z) plane.
-    X,
-    /// Rotation in the (x, z) plane (misc3d uses minus the angle).
-    Y,
-    /// Rotation in the (x, y) plane.
-    Z,
-}
+/// One rotation of misc3d's `screen` list (core's: `X` turns the (y, z) plane, `Y` the (x, z)
+/// plane by minus the angle, `Z` the (x, y) plane).
+pub use misc3d_core::view::Axis;
 
 /// `draw_scene`'s default `screen = {"z": 40, "x": -60}`.
 pub const DEFAULT_SCREEN: [(Axis, f32); 2] = [(Axis::Z, 40.0), (Axis::X, -60.0)];
 
-/// misc3d's Givens rotation for one `screen` element (column-vector convention).
-pub fn givens(axis: Axis, degrees: f32) -> Mat3 {
-    let (i, j, t) = match axis {
-        Axis::X => (1, 2, degrees),
-        Axis::Y => (0, 2, -degrees),
-        Axis::Z => (0, 1, degrees),
+/// misc3d's view of `ranges` (`misc3d_core::view::view_transform` in f64, aspect 1): the
+/// matrix, and its parts in f32, `view = rotation · (x − mid) / half`. Ranges core refuses (not
+/// finite, or min > max) get the view of the box [−1, 1]³.
+fn misc3d_view(
+    ranges: &core_view::Ranges,
+    screen: &[(Axis, f32)],
+    scale: bool,
+) -> (core_view::Mat4, Vec3, Vec3, Mat3) {
+    let screen: Vec<(Axis, f64)> = screen.iter().map(|&(a, d)| (a, f64::from(d))).collect();
+    let view = |r: &core_view::Ranges| {
+        core_view::view_transform(r, scale, [1.0, 1.0], &screen, &core_view::IDENTITY)
     };
-    let t = t.to_radians();
-    let mut m = [[0f32; 3]; 3]; // m[row][col]
-    for (k, row) in m.iter_mut().enumerate() {
-        row[k] = 1.0;
-    }
-    m[i][i] = t.cos();
-    m[j][j] = t.cos();
-    m[j][i] = t.sin();
-    m[i][j] = -t.sin();
-    Mat3::from_cols(
-        Vec3::new(m[0][0], m[1][0], m[2][0]),
-        Vec3::new(m[0][1], m[1][1], m[2][1]),
-        Vec3::new(m[0][2], m[1][2], m[2][2]),
-    )
-}
-
-/// The rotation `T_last ... T_first` of a `screen` list.
-pub fn screen_rotation(screen: &[(Axis, f32)]) -> Mat3 {
-    screen
-        .iter()
-        .fold(Mat3::IDENTITY, |acc, &(a, d)| givens(a, d) * acc)
+    let m = view(ranges)
+        .or_else(|_| view(&[[-1.0, 1.0]; 3]))
+        .unwrap_or(core_view::IDENTITY);
+    // m = [R diag(1 / half) | −R diag(1 / half) mid] with R orthonormal: column k of the linear
+    // part has length 1 / half_k
+    let half: [f64; 3] =
+        std::array::from_fn(|k| 1.0 / (0..3).map(|i| m[i][k] * m[i][k]).sum::<f64>().sqrt());
+    let r = |i: usize, k: usize| m[i][k] * half[k];
+    // mid / half = −Rᵀ t
+    let mid: [f64; 3] =
+        std::array::from_fn(|k| -half[k] * (0..3).map(|i| r(i, k) * m[i][3]).sum::<f64>());
+    let f = |v: [f64; 3]| Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+    let rotation = Mat3::from_cols(
+        f([r(0, 0), r(1, 0), r(2, 0)]),
+        f([r(0, 1), r(1, 1), r(2, 1)]),
+        f([r(0, 2), r(1, 2), r(2, 2)]),
+    );
+    (m, f(mid), f(half), rotation)
 }
 
 /// Camera state of one view.
@@ -67,26 +64,19 @@ pub struct Camera {
     /// misc3d's perspective `distance` (0 = orthographic): the eye sits at `z = 1 / distance`
     /// in view coordinates, `x' = x / (1/d - z)`, `y' = y / (1/d - z)` (after lighting).
     pub distance: f32,
-    /// The data box, for refitting the plot range.
-    lo: Vec3,
-    hi: Vec3,
+    /// The data ranges and misc3d's view matrix of the first view (f64), for fitting the plot
+    /// range.
+    ranges: core_view::Ranges,
+    matrix: core_view::Mat4,
     initial: Option<Box<Camera>>,
 }
 
 impl Camera {
     /// misc3d's view of data ranges `ranges` with the given `screen` rotations and `scale`.
     pub fn misc3d(ranges: [[f32; 3]; 2], screen: &[(Axis, f32)], scale: bool) -> Self {
-        let lo = Vec3::from(ranges[0]);
-        let hi = Vec3::from(ranges[1]);
-        let mid = (lo + hi) * 0.5;
-        let mut half = (hi - lo) * 0.5;
-        // A zero range (a flat surface) would divide by zero: misc3d gives NaN there; use 1.
-        let max = half.max_element().max(f32::MIN_POSITIVE);
-        half = half.map(|h| if h > 0.0 { h } else { max });
-        if !scale {
-            half = Vec3::splat(half.max_element());
-        }
-        let rotation = screen_rotation(screen);
+        let ranges: core_view::Ranges =
+            std::array::from_fn(|k| [f64::from(ranges[0][k]), f64::from(ranges[1][k])]);
+        let (matrix, mid, half, rotation) = misc3d_view(&ranges, screen, scale);
         let mut cam = Camera {
             mid,
             half,
@@ -96,8 +86,8 @@ impl Camera {
             zoom: 1.0,
             pan: Vec2::ZERO,
             distance: 0.0,
-            lo,
-            hi,
+            ranges,
+            matrix,
             initial: None,
         };
         cam.fit();
@@ -116,40 +106,17 @@ impl Camera {
         self
     }
 
-    /// View coordinates through misc3d's perspective `rot.mat` (the homogeneous row
-    /// `(0, 0, -1, 1/d)`: x, y **and** z divided by `1/d - z`), as its plot range `rr` sees the
-    /// box corners; triangles keep their z for depth.
-    pub fn project(&self, v: Vec3) -> Vec3 {
-        if self.distance > 0.0 {
-            v / (1.0 / self.distance - v.z)
-        } else {
-            v
-        }
-    }
-
-    /// Sets `rr` and the initial camera: the range over x, y and z of the 8 transformed (and
-    /// projected) corners of the data box.
+    /// Sets `rr` and the initial camera: misc3d's plot range (`misc3d_core::view::View`'s
+    /// `range`: over x, y and z of the 8 corners of the data box through the view matrix and
+    /// the perspective), expanded by R's 4 % at each end.
     fn fit(&mut self) {
-        let (lo, hi) = (self.lo, self.hi);
-        let cam = self;
-        let (mut a, mut b) = (f32::INFINITY, f32::NEG_INFINITY);
-        for k in 0..8 {
-            let c = Vec3::new(
-                if k & 1 == 0 { lo.x } else { hi.x },
-                if k & 2 == 0 { lo.y } else { hi.y },
-                if k & 4 == 0 { lo.z } else { hi.z },
-            );
-            let v = cam.project(cam.to_view(c));
-            a = a.min(v.min_element());
-            b = b.max(v.max_element());
-        }
-        cam.rr_mid = 0.5 * (a + b);
-        cam.rr_half = 0.5 * (b - a) * 1.08;
-        if cam.rr_half <= 0.0 || !cam.rr_half.is_finite() {
-            cam.rr_half = 1.0;
-        }
-        cam.initial = None;
-        cam.initial = Some(Box::new(cam.clone()));
+        let d = f64::from(self.distance);
+        let [a, b] =
+            core_view::View::new(&self.ranges, self.matrix, d).map_or([-1.0, 1.0], |v| v.range);
+        self.rr_mid = (0.5 * (a + b)) as f32;
+        self.rr_half = (0.5 * (b - a) * 1.08) as f32;
+        self.initial = None;
+        self.initial = Some(Box::new(self.clone()));
     }
 
     /// `draw_scene`'s default camera for these ranges.
@@ -264,7 +231,7 @@ mod tests {
     #[test]
     fn default_rotation_matches_misc3d() {
         // misc3d: z 40 first, then x -60; check one transformed axis by hand
-        let r = screen_rotation(&DEFAULT_SCREEN);
+        let r = Camera::misc3d([[-1.0; 3], [1.0; 3]], &DEFAULT_SCREEN, true).rotation;
         let (c4, s4) = (40f32.to_radians().cos(), 40f32.to_radians().sin());
         let (c6, s6) = ((-60f32).to_radians().cos(), (-60f32).to_radians().sin());
         // x axis after Rz: (c4, s4, 0); after Rx(-60): (c4, c6*s4, s6*s4)
@@ -273,6 +240,49 @@ mod tests {
         // z axis: Rz keeps it, Rx: (0, -s6, c6)
         let z = r * Vec3::Z;
         assert!((z - Vec3::new(0.0, -s6, c6)).length() < 1e-6, "{z}");
+    }
+
+    #[test]
+    fn parts_and_plot_range_are_cores_view() {
+        // per-axis and common scaling, a flat axis, perspective: the f32 parts map points as
+        // core's f64 matrix does, and rr is core's plot range expanded by 4 % at each end
+        let screen = [(Axis::Y, 25.0), (Axis::X, -70.0), (Axis::Z, 10.0)];
+        for (lo, hi) in [
+            ([0.0, 10.0, -1.0], [2.0, 30.0, 1.0]),
+            ([-3.0, 5.0, 2.0], [1.0, 5.0, 9.0]),
+        ] {
+            for scale in [true, false] {
+                for d in [0.0, 0.4] {
+                    let c = Camera::misc3d([lo, hi], &screen, scale).with_perspective(d);
+                    let r: core_view::Ranges =
+                        std::array::from_fn(|k| [f64::from(lo[k]), f64::from(hi[k])]);
+                    let s64: Vec<(Axis, f64)> =
+                        screen.iter().map(|&(a, g)| (a, f64::from(g))).collect();
+                    let m = core_view::view_transform(
+                        &r,
+                        scale,
+                        [1.0, 1.0],
+                        &s64,
+                        &core_view::IDENTITY,
+                    )
+                    .unwrap();
+                    for p in [lo, hi, [0.5, 7.0, 3.0], [-2.0, 20.0, 0.0]] {
+                        let want = core_view::apply(&m, p.map(f64::from));
+                        let got = c.view_matrix().transform_point3(Vec3::from(p));
+                        for k in 0..3 {
+                            assert!((f64::from(got[k]) - want[k]).abs() < 1e-5, "{got} {want:?}");
+                        }
+                    }
+                    let v = core_view::View::new(&r, m, f64::from(d)).unwrap();
+                    let (mid, half) = (
+                        (v.range[0] + v.range[1]) / 2.0,
+                        (v.range[1] - v.range[0]) / 2.0,
+                    );
+                    assert!((f64::from(c.rr_mid) - mid).abs() < 1e-6);
+                    assert!((f64::from(c.rr_half) - 1.08 * half).abs() < 1e-6);
+                }
+            }
+        }
     }
 
     #[test]

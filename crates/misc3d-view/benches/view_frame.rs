@@ -16,27 +16,17 @@ use misc3d_view::scene::{Mesh, Scene};
 use std::time::Instant;
 use wgpu::util::DeviceExt;
 
-/// A UV sphere with about `n` triangles.
+/// The tests' scenes and meshes (`tests/common`).
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+/// A red UV sphere with about `n` triangles (no stored normals).
 fn sphere(n: usize) -> Mesh {
     let k = ((n as f64 / 2.0).sqrt()).ceil() as usize;
-    let (nu, nv) = (k, k);
-    let mut v = Vec::with_capacity((nu + 1) * (nv + 1));
-    for i in 0..=nu {
-        let th = std::f32::consts::PI * i as f32 / nu as f32;
-        for j in 0..=nv {
-            let ph = 2.0 * std::f32::consts::PI * j as f32 / nv as f32;
-            v.push([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]);
-        }
-    }
-    let id = |i: usize, j: usize| (i * (nv + 1) + j) as u32;
-    let mut f = Vec::with_capacity(2 * nu * nv);
-    for i in 0..nu {
-        for j in 0..nv {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(v, f, [1.0, 0.0, 0.0, 1.0])
+    let mut m = common::uv_sphere(k);
+    m.normals.clear();
+    m.color = vec![[1.0, 0.0, 0.0, 1.0]];
+    m
 }
 
 fn wait(h: &Headless) {

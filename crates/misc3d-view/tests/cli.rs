@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::npy_bytes;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -18,35 +20,30 @@ fn tmp(name: &str) -> PathBuf {
     d.join(name)
 }
 
-fn npy_bytes(descr: &str, shape: &str, body: &[u8]) -> Vec<u8> {
-    let h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}\n");
-    let mut out = b"\x93NUMPY\x01\x00".to_vec();
-    out.extend((h.len() as u16).to_le_bytes());
-    out.extend(h.as_bytes());
-    out.extend(body);
-    out
-}
-
 #[test]
 fn bad_npy_files_exit_2_with_a_message() {
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![
         ("garbage.npy", b"not numpy at all".to_vec(), "bad magic"),
         (
             "truncated.npy",
-            npy_bytes("<f4", "(4, 4, 4)", &[0u8; 100]),
+            npy_bytes("<f4", false, "(4, 4, 4)", &[0u8; 100]),
             "truncated data",
         ),
         (
             "huge.npy",
-            npy_bytes("<f8", "(100000, 100000, 100000)", &[0u8; 8]),
+            npy_bytes("<f8", false, "(100000, 100000, 100000)", &[0u8; 8]),
             "truncated data",
         ),
         (
             "complex.npy",
-            npy_bytes("<c8", "(2, 2, 2)", &[0u8; 64]),
+            npy_bytes("<c8", false, "(2, 2, 2)", &[0u8; 64]),
             "unsupported dtype",
         ),
-        ("flat.npy", npy_bytes("<f4", "(8,)", &[0u8; 32]), "3D or 4D"),
+        (
+            "flat.npy",
+            npy_bytes("<f4", false, "(8,)", &[0u8; 32]),
+            "3D or 4D",
+        ),
     ];
     for (name, bytes, want) in cases {
         let p = tmp(name);
@@ -94,7 +91,7 @@ fn screenshots_of_a_volume_and_of_mesh_files() {
         }
     }
     let vol = tmp("ball.npy");
-    std::fs::write(&vol, npy_bytes("|u1", "(20, 20, 20)", &body)).unwrap();
+    std::fs::write(&vol, npy_bytes("|u1", false, "(20, 20, 20)", &body)).unwrap();
     let out_png = tmp("ball.png");
     let out = bin()
         .arg(&vol)
@@ -154,7 +151,11 @@ fn npy_volume(name: &str, n: usize, f: impl Fn(usize, usize, usize) -> f32) -> P
         }
     }
     let p = tmp(name);
-    std::fs::write(&p, npy_bytes("<f4", &format!("({n}, {n}, {n})"), &body)).unwrap();
+    std::fs::write(
+        &p,
+        npy_bytes("<f4", false, &format!("({n}, {n}, {n})"), &body),
+    )
+    .unwrap();
     p
 }
 

@@ -235,14 +235,7 @@ fn ball_in_perspective_is_the_projected_disc() {
 #[test]
 fn sprites_are_round_and_occluded() {
     let _g = gpu_lock();
-    use misc3d_view::scene::Points;
-    let p = Points {
-        positions: vec![[0.0, 0.0, 0.0]],
-        colors: vec![[0.0, 0.0, 1.0, 1.0]],
-        alphas: vec![1.0],
-        radius: 0.5,
-        sprites: true,
-    };
+    let p = sprites(vec![[0.0, 0.0, 0.0]], vec![[0.0, 0.0, 1.0, 1.0]], 1.0, 0.5);
     let scene = Scene {
         meshes: vec![],
         points: vec![p.clone()],
@@ -318,30 +311,6 @@ fn reference_scenes_match_snapshots() {
     }
 }
 
-/// A UV sphere of radius 1 with `k` x `k` quads, outward (misc3d's front side outside), with its
-/// exact normals.
-fn uv_sphere(k: usize) -> Mesh {
-    let mut v = Vec::new();
-    for i in 0..=k {
-        let th = std::f32::consts::PI * i as f32 / k as f32;
-        for j in 0..=k {
-            let ph = 2.0 * std::f32::consts::PI * j as f32 / k as f32;
-            v.push([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]);
-        }
-    }
-    let id = |i: usize, j: usize| (i * (k + 1) + j) as u32;
-    let mut f = Vec::new();
-    for i in 0..k {
-        for j in 0..k {
-            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    let mut m = Mesh::new(v.clone(), f, [0.9, 0.3, 0.1, 1.0]);
-    m.normals = v;
-    m
-}
-
 #[test]
 fn uniform_and_per_triangle_colour_paths_agree_flat_and_smooth() {
     let _g = gpu_lock();
@@ -411,15 +380,13 @@ fn uniform_and_per_triangle_colour_paths_agree_flat_and_smooth() {
 #[test]
 fn translucent_sprites_blend_back_to_front() {
     let _g = gpu_lock();
-    use misc3d_view::scene::Points;
     // the nearer blue sprite comes first in the data: drawn unsorted, red would end on top
-    let p = Points {
-        positions: vec![[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]],
-        colors: vec![[0.0, 0.0, 1.0, 1.0], [1.0, 0.0, 0.0, 1.0]],
-        alphas: vec![0.5],
-        radius: 0.3,
-        sprites: true,
-    };
+    let p = sprites(
+        vec![[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]],
+        vec![[0.0, 0.0, 1.0, 1.0], [1.0, 0.0, 0.0, 1.0]],
+        0.5,
+        0.3,
+    );
     let r = [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]];
     let cam = Camera::misc3d(r, &[], true);
     // blue over (red over white) = (0.5, 0.25, 0.75)
@@ -448,19 +415,17 @@ fn translucent_sprites_blend_back_to_front() {
 #[test]
 fn translucent_sprites_and_triangles_blend_in_one_depth_order() {
     let _g = gpu_lock();
-    use misc3d_view::scene::Points;
     // A translucent red square at z = 0 between a blue sprite in front (z = 0.5) and a green
     // one behind (z = -0.5), all alpha 0.5: seen from the front, white -> green -> red ->
     // blue; from the back, white -> blue -> red -> green. (Drawing all sprites after all
     // triangles would put the far sprite over the square.)
     let mut scene = Scene::from_mesh(unlit_half_square(0.0, [1.0, 0.0, 0.0]));
-    scene.points.push(Points {
-        positions: vec![[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]],
-        colors: vec![[0.0, 0.0, 1.0, 1.0], [0.0, 1.0, 0.0, 1.0]],
-        alphas: vec![0.5],
-        radius: 0.3,
-        sprites: true,
-    });
+    scene.points.push(sprites(
+        vec![[0.0, 0.0, 0.5], [0.0, 0.0, -0.5]],
+        vec![[0.0, 0.0, 1.0, 1.0], [0.0, 1.0, 0.0, 1.0]],
+        0.5,
+        0.3,
+    ));
     let settings = Settings {
         background: [1.0, 1.0, 1.0, 1.0],
         ..Default::default()
@@ -607,18 +572,16 @@ fn compute_splat_matches_instanced_sprites() {
 fn compute_splat_falls_back_to_instanced_past_its_entry_limit() {
     let _g = gpu_lock();
     use misc3d_view::renderer::{GpuScene, SpritePath};
-    use misc3d_view::scene::Points;
-    let p = Points {
-        positions: vec![[0.0, 0.0, 0.5], [0.2, 0.1, -0.5], [-0.3, 0.0, 0.0]],
-        colors: vec![
+    let p = sprites(
+        vec![[0.0, 0.0, 0.5], [0.2, 0.1, -0.5], [-0.3, 0.0, 0.0]],
+        vec![
             [0.0, 0.0, 1.0, 1.0],
             [1.0, 0.0, 0.0, 1.0],
             [0.0, 1.0, 0.0, 1.0],
         ],
-        alphas: vec![0.5],
-        radius: 0.4,
-        sprites: true,
-    };
+        0.5,
+        0.4,
+    );
     let scene = Scene {
         meshes: vec![],
         points: vec![p],
@@ -662,14 +625,7 @@ fn compute_splat_falls_back_to_instanced_past_its_entry_limit() {
 fn points_only_scenes_take_the_splat_on_lavapipe() {
     let _g = gpu_lock();
     use misc3d_view::renderer::GpuScene;
-    use misc3d_view::scene::Points;
-    let p = Points {
-        positions: vec![[0.0, 0.0, 0.0]],
-        colors: vec![[0.0, 0.0, 1.0, 1.0]],
-        alphas: vec![0.5],
-        radius: 0.3,
-        sprites: true,
-    };
+    let p = sprites(vec![[0.0, 0.0, 0.0]], vec![[0.0, 0.0, 1.0, 1.0]], 0.5, 0.3);
     let cam = Camera::misc3d([[-1.0; 3], [1.0; 3]], &[], true);
     let points_only = Scene {
         meshes: vec![],

@@ -3,7 +3,7 @@
 //! and the one picture-comparison helper of the Rust tests.
 #![allow(dead_code)]
 
-use misc3d_view::scene::{Material, Mesh, Scene};
+use misc3d_view::scene::{Material, Mesh, Points, Scene};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -198,4 +198,54 @@ pub fn foreground(img: &image::RgbaImage, bg: [u8; 3]) -> Vec<(u32, u32)> {
         .filter(|(_, _, p)| (0..3).any(|k| p[k].abs_diff(bg[k]) > 8))
         .map(|(x, y, _)| (x, y))
         .collect()
+}
+
+/// The bytes of a version 1.0 `.npy` file: header `descr`, `fortran_order`, `shape` (as written,
+/// e.g. `"(2, 3, 2)"`), then `body`.
+pub fn npy_bytes(descr: &str, fortran: bool, shape: &str, body: &[u8]) -> Vec<u8> {
+    let h = format!(
+        "{{'descr': '{descr}', 'fortran_order': {}, 'shape': {shape}, }}\n",
+        if fortran { "True" } else { "False" }
+    );
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend((h.len() as u16).to_le_bytes());
+    out.extend(h.as_bytes());
+    out.extend(body);
+    out
+}
+
+/// A UV sphere of radius 1 with `k` x `k` quads, outward (misc3d's front side outside), with its
+/// exact normals.
+pub fn uv_sphere(k: usize) -> Mesh {
+    let mut v = Vec::new();
+    for i in 0..=k {
+        let th = std::f32::consts::PI * i as f32 / k as f32;
+        for j in 0..=k {
+            let ph = 2.0 * std::f32::consts::PI * j as f32 / k as f32;
+            v.push([th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]);
+        }
+    }
+    let id = |i: usize, j: usize| (i * (k + 1) + j) as u32;
+    let mut f = Vec::new();
+    for i in 0..k {
+        for j in 0..k {
+            f.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            f.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let mut m = Mesh::new(v.clone(), f, [0.9, 0.3, 0.1, 1.0]);
+    m.normals = v;
+    m
+}
+
+/// Round sprites (image3d's points) at `positions` in `colors`, of one opacity and one radius
+/// (data units).
+pub fn sprites(positions: Vec<[f32; 3]>, colors: Vec<[f32; 4]>, alpha: f32, radius: f32) -> Points {
+    Points {
+        positions,
+        colors,
+        alphas: vec![alpha],
+        radius,
+        sprites: true,
+    }
 }

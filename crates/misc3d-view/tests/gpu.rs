@@ -104,32 +104,24 @@ fn lighting_matches_misc3d_formula_front_and_back() {
         m.material = Material::named(name);
         m.color2 = vec![[0.9, 0.1, 0.3, 1.0]];
         let scene = Scene::from_mesh(m);
-        // screen = {} : data plane faces the viewer
-        let cam = Camera::misc3d([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]], &[], true);
-        let img = gpu()
-            .screenshot(&scene, &cam, &Settings::default(), 64, 64)
-            .unwrap();
-        let want = phong_facing(Material::named(name), [0.2, 0.5, 0.8]);
-        let got = img.get_pixel(32, 32);
-        assert!(
-            close(&got.0[..3], &want, 1),
-            "{name} front: got {got:?}, want {want:?}"
-        );
-        // seen from behind (rotated 180 degrees about y): the back colour, lit the same way
-        let cam = Camera::misc3d(
-            [[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]],
-            &[(misc3d_view::camera::Axis::Y, 180.0)],
-            true,
-        );
-        let img = gpu()
-            .screenshot(&scene, &cam, &Settings::default(), 64, 64)
-            .unwrap();
-        let want = phong_facing(Material::named(name), [0.9, 0.1, 0.3]);
-        let got = img.get_pixel(32, 32);
-        assert!(
-            close(&got.0[..3], &want, 1),
-            "{name} back: got {got:?}, want {want:?}"
-        );
+        // screen = {}: the data plane faces the viewer (the front colour); rotated 180 degrees
+        // about y it is seen from behind (the back colour, lit the same way)
+        let behind = [(misc3d_view::camera::Axis::Y, 180.0)];
+        for (side, screen, rgb) in [
+            ("front", &[][..], [0.2, 0.5, 0.8]),
+            ("back", &behind[..], [0.9, 0.1, 0.3]),
+        ] {
+            let cam = Camera::misc3d([[-1.0; 3], [1.0; 3]], screen, true);
+            let img = gpu()
+                .screenshot(&scene, &cam, &Settings::default(), 64, 64)
+                .unwrap();
+            let want = phong_facing(Material::named(name), rgb);
+            let got = img.get_pixel(32, 32);
+            assert!(
+                close(&got.0[..3], &want, 1),
+                "{name} {side}: got {got:?}, want {want:?}"
+            );
+        }
     }
 }
 

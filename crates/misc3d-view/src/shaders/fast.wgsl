@@ -30,16 +30,7 @@ fn fs_fast(in: FastOut, @builtin(primitive_index) pid: u32, @builtin(front_facin
         n = -n;
     }
     if (m.extra.y > 1.5) {
-        n = safe_normalize(in.vnorm);
-        if ((n.z > 0.0) != ff) {
-            n = vec3<f32>(n.x, n.y, -n.z);
-        }
+        n = on_side(in.vnorm, ff);
     }
-    var packed = tris[3u * t + 1u];
-    if (ff) {
-        packed = tris[3u * t];
-    } else {
-        n = -n;
-    }
-    return depth_cue(shade(n, unpack4x8unorm(packed), m), in.vp.z);
+    return depth_cue(shade_side(n, ff, t, m), in.vp.z);
 }

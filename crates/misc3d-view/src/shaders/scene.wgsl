@@ -119,20 +119,28 @@ fn fs_tri(in: TriOut) -> @location(0) vec4<f32> {
     var n = in.fnorm;
     var front = n.z > 0.0;
     if (m.extra.y > 1.5) {
-        n = safe_normalize(in.vnorm);
         front = in.facez > 0.0;
-        // keep the interpolated normal on the side of the face it belongs to
-        if ((n.z > 0.0) != front) {
-            n = vec3<f32>(n.x, n.y, -n.z);
-        }
+        n = on_side(in.vnorm, front);
     }
-    var packed = tris[3u * t + 1u];
+    return depth_cue(shade_side(n, front, t, m), in.meanz);
+}
+
+// An interpolated normal, normalised and kept on the side of the face it belongs to (`front`:
+// the face's normal points to the viewer).
+fn on_side(vnorm: vec3<f32>, front: bool) -> vec3<f32> {
+    let n = safe_normalize(vnorm);
+    if ((n.z > 0.0) != front) {
+        return vec3<f32>(n.x, n.y, -n.z);
+    }
+    return n;
+}
+
+// Triangle t lit on the side seen: its front colour with `n`, or its back colour with `-n`.
+fn shade_side(n: vec3<f32>, front: bool, t: u32, m: MeshParams) -> vec4<f32> {
     if (front) {
-        packed = tris[3u * t];
-    } else {
-        n = -n;
+        return shade(n, unpack4x8unorm(tris[3u * t]), m);
     }
-    return depth_cue(shade(n, unpack4x8unorm(packed), m), in.meanz);
+    return shade(-n, unpack4x8unorm(tris[3u * t + 1u]), m);
 }
 
 // `phong` with the material of a storage-buffer mesh (its exponent known at run time: pow).

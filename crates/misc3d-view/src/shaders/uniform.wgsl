@@ -112,10 +112,6 @@ fn vs_uni_smooth(@location(0) p: vec3<f32>, @location(1) nv: vec3<f32>) -> UniSm
 
 @fragment
 fn fs_uni_smooth(in: UniSmoothOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
-    var n = safe_normalize(in.vnorm);
-    // keep the interpolated normal on the side of the face it belongs to
-    if ((n.z > 0.0) != ff) {
-        n = vec3<f32>(n.x, n.y, -n.z);
-    }
+    let n = on_side(in.vnorm, ff);
     return cue_uni(shade_uni(select(-n, n, ff), select(md.back, md.front, ff)), in.vz);
 }

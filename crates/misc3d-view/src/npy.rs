@@ -3,7 +3,7 @@
 //! Written here rather than taken from a crate because every bad input must give a clear
 //! message and never a panic or an allocation larger than the file justifies: the header is
 //! capped, the element count is overflow-checked and compared with the bytes actually present
-//! before anything is allocated. Fuzzed by `tests/npy_fuzz.rs` (proptest).
+//! before anything is allocated. Fuzzed by `tests/npy.rs` (proptest).
 
 use std::io::Read;
 use std::path::Path;

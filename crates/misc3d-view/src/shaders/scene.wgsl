@@ -3,10 +3,7 @@
 // per-triangle colours need no de-indexing; `order` lists the triangles of each pass (opaque,
 // then translucent sorted back to front, then wire-frame triangles).
 //
-// Lighting is misc3d's phongLighting (misc3d-notes §4) in view coordinates, viewer at +z:
-//   V = (0,0,1), L = light/|light|, H = (L+V)/|L+V|; N·V > 0 picks the front colour, else the
-//   back colour with N = -N; Is = specular·|N·H|^exponent, Id = diffuse·max(N·L, 0),
-//   rgb = min(LI·((ambient + Id + sr·Is)·C + (1 - sr)·Is), 1).
+// Lighting is `phong` (lighting.wgsl, prepended to this file).
 
 struct Uniforms {
     view: mat4x4<f32>,
@@ -122,31 +119,34 @@ fn fs_tri(in: TriOut) -> @location(0) vec4<f32> {
     var n = in.fnorm;
     var front = n.z > 0.0;
     if (m.extra.y > 1.5) {
-        n = safe_normalize(in.vnorm);
         front = in.facez > 0.0;
-        // keep the interpolated normal on the side of the face it belongs to
-        if ((n.z > 0.0) != front) {
-            n = vec3<f32>(n.x, n.y, -n.z);
-        }
+        n = on_side(in.vnorm, front);
     }
-    var packed = tris[3u * t + 1u];
-    if (front) {
-        packed = tris[3u * t];
-    } else {
-        n = -n;
-    }
-    return depth_cue(shade(n, unpack4x8unorm(packed), m), in.meanz);
+    return depth_cue(shade_side(n, front, t, m), in.meanz);
 }
 
+// An interpolated normal, normalised and kept on the side of the face it belongs to (`front`:
+// the face's normal points to the viewer).
+fn on_side(vnorm: vec3<f32>, front: bool) -> vec3<f32> {
+    let n = safe_normalize(vnorm);
+    if ((n.z > 0.0) != front) {
+        return vec3<f32>(n.x, n.y, -n.z);
+    }
+    return n;
+}
+
+// Triangle t lit on the side seen: its front colour with `n`, or its back colour with `-n`.
+fn shade_side(n: vec3<f32>, front: bool, t: u32, m: MeshParams) -> vec4<f32> {
+    if (front) {
+        return shade(n, unpack4x8unorm(tris[3u * t]), m);
+    }
+    return shade(-n, unpack4x8unorm(tris[3u * t + 1u]), m);
+}
+
+// `phong` with the material of a storage-buffer mesh (its exponent known at run time: pow).
 fn shade(n: vec3<f32>, col: vec4<f32>, m: MeshParams) -> vec4<f32> {
-    let L = u.light.xyz;
-    let V = vec3<f32>(0.0, 0.0, 1.0);
-    let H = safe_normalize(L + V);
-    let Is = m.mat.z * pow(abs(dot(n, H)), m.mat.w);
-    let Id = m.mat.y * max(dot(n, L), 0.0);
-    let sr = m.extra.x;
-    let rgb = min(u.light.w * ((m.mat.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), vec3<f32>(1.0));
-    return vec4<f32>(rgb, col.a);
+    let H = safe_normalize(u.light.xyz + vec3<f32>(0.0, 0.0, 1.0));
+    return phong(n, col, u.light, m.mat, m.extra.x, pow(abs(dot(n, H)), m.mat.w));
 }
 
 struct LineOut {

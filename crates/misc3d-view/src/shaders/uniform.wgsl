@@ -45,18 +45,14 @@ fn spec_pow(x: f32) -> f32 {
     return r;
 }
 
-// misc3d's phong lighting with the material of the draw; the specular power is skipped where the
-// material has no specular term.
+// `phong` with the material of the draw; the specular power is skipped where the material has
+// no specular term.
 fn shade_uni(n: vec3<f32>, col: vec4<f32>) -> vec4<f32> {
-    let L = u.light.xyz;
-    let Id = md.mat.y * max(dot(n, L), 0.0);
-    var Is = 0.0;
+    var nh_pow = 0.0;
     if (md.mat.z > 0.0) {
-        Is = md.mat.z * spec_pow(abs(dot(n, u.half.xyz)));
+        nh_pow = spec_pow(abs(dot(n, u.half.xyz)));
     }
-    let sr = md.extra.x;
-    // the 8-bit target clamps to [0, 1] (misc3d's min(·, 1))
-    return vec4<f32>(u.light.w * ((md.mat.x + Id + sr * Is) * col.rgb + (1.0 - sr) * Is), col.a);
+    return phong(n, col, u.light, md.mat, md.extra.x, nh_pow);
 }
 
 // Flat shading, lit per face in the vertex stage: each triangle's first (provoking) vertex is a
@@ -116,10 +112,6 @@ fn vs_uni_smooth(@location(0) p: vec3<f32>, @location(1) nv: vec3<f32>) -> UniSm
 
 @fragment
 fn fs_uni_smooth(in: UniSmoothOut, @builtin(front_facing) ff: bool) -> @location(0) vec4<f32> {
-    var n = safe_normalize(in.vnorm);
-    // keep the interpolated normal on the side of the face it belongs to
-    if ((n.z > 0.0) != ff) {
-        n = vec3<f32>(n.x, n.y, -n.z);
-    }
+    let n = on_side(in.vnorm, ff);
     return cue_uni(shade_uni(select(-n, n, ff), select(md.back, md.front, ff)), in.vz);
 }

@@ -40,7 +40,7 @@ def _reference_images() -> Path | None:
 
 def _stats(scene: Any) -> str:
     parts = []
-    for m in misc3d._triangles.scene_list(scene):
+    for m in misc3d._parts.scene_list(scene):
         if isinstance(m, misc3d.Triangles3D):
             c = m.edge_census()
             parts.append(
@@ -72,7 +72,7 @@ def main(argv: list[str]) -> int:
                 else:
                     scene, kwargs = result
                     stats = _stats(scene)
-                    tris = [m for m in misc3d._triangles.scene_list(scene)
+                    tris = [m for m in misc3d._parts.scene_list(scene)
                             if isinstance(m, misc3d.Triangles3D)]
                     if tris:
                         misc3d.export_scene(tris, str(out / "meshes" / f"{ex.name}.glb"))

@@ -32,7 +32,7 @@ def ball(**kw: object) -> misc3d.Triangles3D:
 def no_display(monkeypatch: pytest.MonkeyPatch) -> None:
     for k in ("DISPLAY", "WAYLAND_DISPLAY", "MISC3D_VIEW"):
         monkeypatch.delenv(k, raising=False)
-    monkeypatch.setattr(mview, "_WARNED", False)
+    monkeypatch.setattr(misc3d._engines, "_WARNED", False)
 
 
 # -- unknown keywords -------------------------------------------------------------------------

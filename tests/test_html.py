@@ -124,12 +124,12 @@ def test_translucent_layers_show_through(browser, tmp_path) -> None:
 def expected_after_turn(scene, view: _webscene.View, R: np.ndarray) -> np.ndarray:
     """draw_scene's picture for view matrix ``R M0``, framed with the first view's plot range
     (the camera model: a drag turns the view, the framing stays)."""
-    from misc3d._render import _mesh_dict
+    from misc3d._camera import mesh_dict as _mesh_dict
 
     m4 = np.eye(4)
     m4[:3, :3] = R
     rm = m4 @ view.matrix
-    meshes = [o for o in misc3d._triangles.scene_list(scene)]
+    meshes = [o for o in misc3d._parts.scene_list(scene)]
     prep = native.render_prepare(
         [_mesh_dict(m) for m in meshes], [], [None, None, None], [], True, (1.0, 1.0), rm,
         True, 0.0,

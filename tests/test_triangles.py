@@ -165,7 +165,8 @@ def test_aliases_resolve_to_canonical() -> None:
 
 
 def test_is_scene_and_scene_list() -> None:
-    from misc3d._triangles import is_scene, scene_list
+    from misc3d._parts import scene_list
+    from misc3d._scene import is_scene
 
     t = tet()
     assert is_scene(t) and is_scene([t, [t]]) and not is_scene([t, 3])

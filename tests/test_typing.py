@@ -27,14 +27,14 @@ reveal_type(misc3d.parametric3d(np.cos, np.sin, np.cos, umin=0, umax=1, vmin=0, 
 """
 
 WANT = [
-    "misc3d._triangles.Triangles3D | list[misc3d._triangles.Triangles3D]",
-    "misc3d._triangles.Triangles3D | list[misc3d._triangles.Triangles3D]",
-    "misc3d._render.Image",
+    "misc3d._scene.Triangles3D | list[misc3d._scene.Triangles3D]",
+    "misc3d._scene.Triangles3D | list[misc3d._scene.Triangles3D]",
+    "misc3d._image.Image",
     "misc3d.view.Viewer",
     "misc3d.view.Viewer",
-    "misc3d._render.Image",
-    "misc3d._triangles.Triangles3D",
-    "misc3d._render.Image",
+    "misc3d._image.Image",
+    "misc3d._scene.Triangles3D",
+    "misc3d._image.Image",
     "misc3d.view.Viewer",
 ]
 

@@ -126,21 +126,22 @@ def test_no_display_falls_back_to_standard(monkeypatch: pytest.MonkeyPatch) -> N
     for k in ("DISPLAY", "WAYLAND_DISPLAY", "MISC3D_VIEW"):
         monkeypatch.delenv(k, raising=False)
     calls: list[dict[str, object]] = []
-    import misc3d._render
+    from misc3d import _engines
 
-    real = misc3d._render.draw_scene
+    real = _engines._PROVIDED[("scene", "standard")]
 
     def spy_draw_scene(scene: object, **kw: object) -> object:
         calls.append(kw)
-        return real(scene, **kw)  # type: ignore[arg-type]
+        return real(scene, **kw)
 
-    monkeypatch.setattr(misc3d._render, "draw_scene", spy_draw_scene)
-    monkeypatch.setattr(mview, "_WARNED", False)
+    # the standard engine, as the dispatch module reaches it
+    monkeypatch.setitem(_engines._PROVIDED, ("scene", "standard"), spy_draw_scene)
+    monkeypatch.setattr(_engines, "_WARNED", False)
     with pytest.warns(RuntimeWarning, match="no display"):
         out = mview.draw_scene_view(_teapot(), light=(1, 0, 1), width=64, height=48)
     # a Viewer drawn by the software renderer (issue 29: the README's viewer.add(...) works)
     assert isinstance(out, mview.SoftwareViewer) and isinstance(out, mview.Viewer)
-    assert calls[0]["engine"] == "standard" and calls[0]["light"] == (1, 0, 1)
+    assert calls[0]["light"] == (1, 0, 1)
     assert out.image.width == 64 and out.image.height == 48
     # warns once only
     import warnings

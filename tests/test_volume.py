@@ -10,7 +10,7 @@ import pytest
 
 import misc3d
 from imagecmp import assert_image_close  # the project's one picture-comparison helper
-from misc3d import _volume
+from misc3d import _engines, _volume
 from misc3d._colors import to_rgba
 
 IMAGES = Path(__file__).resolve().parent / "images"
@@ -387,10 +387,10 @@ def test_image3d_reference_pictures(nmix50, jitter):
 
 def test_slices3d_view_without_a_window_falls_back_to_the_standard_picture(nmix40, monkeypatch):
     x, v = nmix40
-    monkeypatch.setattr(_volume, "_WARNED", False)
-    monkeypatch.delenv("DISPLAY", raising=False)
-    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
-    with pytest.warns(RuntimeWarning, match="slices3d: the viewer is unavailable"):
+    monkeypatch.setattr(_engines, "_WARNED", False)
+    for k in ("DISPLAY", "WAYLAND_DISPLAY", "MISC3D_VIEW"):
+        monkeypatch.delenv(k, raising=False)
+    with pytest.warns(RuntimeWarning, match="no display; slices3d's planes are drawn by the software"):
         img = misc3d.slices3d(v, width=300)  # engine="view" by default
     ref = misc3d.slices3d(v, width=300, engine="standard")
     assert isinstance(img, misc3d.Image)
@@ -417,19 +417,3 @@ def test_slice_extraction_matches_numpy_in_any_memory_order(order):
             got = _misc3d.volume_slice(v, axis, i, t)
             # rows top to bottom = the up axis decreasing; columns = the across axis
             np.testing.assert_array_equal(got, np.take(vt, i, axis=axis).T[::-1].astype(float))
-
-
-def test_show_waits_for_slices_windows() -> None:
-    """misc3d.show() blocks until a slices3d window (its own process) has closed."""
-    import sys
-    import time
-
-    from misc3d import view
-    from misc3d._volume import SlicesWindow
-
-    t0 = time.perf_counter()
-    w = SlicesWindow([sys.executable, "-c", "import time; time.sleep(1.0)"], [])
-    assert w in view._OTHER_WINDOWS and w.is_open()
-    misc3d.show()
-    assert not w.is_open() and time.perf_counter() - t0 >= 1.0
-    assert w not in view._OTHER_WINDOWS

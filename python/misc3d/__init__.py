@@ -2,6 +2,14 @@
 
 The canonical names are snake_case; misc3d's camelCase names and the lowercase spellings of
 its 2007 manual are aliases (the table ``ALIASES`` below is the one place they are defined).
+
+The modules form layers, each importing only those below it (``tests/test_architecture.py``
+checks that there is no cycle): the shared rules (``_checks``), the engine dispatch
+(``_engines``), the colours, the scene classes (``_scene``), the mesh store (``_dask``), the
+view arguments (``_camera``), then the engines (``_render`` the software renderer, ``view`` the
+viewer client, ``_webscene``/``_html``/``_widget`` the browser, ``_export`` the files) and the
+functions that make scenes (``_contour``, ``_volume``, ``_builders``, ...). Each engine
+registers what it draws with ``_engines`` as it is imported here.
 """
 
 from __future__ import annotations
@@ -13,6 +21,7 @@ from . import (
     datasets,
 )
 from ._builders import parametric3d, surface_triangles
+from ._checks import strict_keywords as _strict_keywords
 from ._colors import (
     cm_colors,
     color_names,
@@ -23,19 +32,17 @@ from ._colors import (
     topo_colors,
 )
 from ._contour import compute_contour3d, contour3d
-from ._convert import read_mesh
 from ._dask import StoredMesh, open_mesh
-from ._engines import strict_keywords as _strict_keywords
-from ._export import export_scene
+from ._export import export_scene, read_mesh
+from ._image import Image
 from ._kde import kde3d
+from ._lighting import persp_lighting, phong_lighting
 from ._limits import DEFAULT_OUTPUT_LIMIT, get_output_limit, output_limit, set_output_limit
 from ._misc3d import __version__
-from ._points import Points3D
-from ._render import Image, draw_scene, persp_lighting, phong_lighting
+from ._render import draw_scene
+from ._scene import Material, Points3D, Triangles3D
 from ._tetra import lines_tetrahedra, points_tetrahedra
 from ._triangles import (
-    Material,
-    Triangles3D,
     make_triangles,
     scale_triangles,
     transform_triangles,

@@ -10,13 +10,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
+from ._checks import user_stacklevel
 from ._colors import ColorArg
-from ._engines import check_render_args, normalize_engine, render, user_stacklevel
+from ._engines import check_render_args, normalize_engine, render
 from ._limits import check_output
-from ._triangles import MaterialSpec, Triangles3D
+from ._scene import MaterialSpec, Triangles3D
 
 if TYPE_CHECKING:
-    from ._render import Image
+    from ._image import Image
     from .view import Viewer
 
 __all__ = ["surface_triangles", "parametric3d", "eval_callable", "as_grid_vector"]

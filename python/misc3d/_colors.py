@@ -6,9 +6,10 @@ from collections.abc import Callable, Sequence
 from typing import Any, Union
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
+from ._limits import check_output
 
 __all__ = [
     "ColorArg",
@@ -16,6 +17,8 @@ __all__ = [
     "ColorSpec",
     "to_rgba",
     "resolve_colors",
+    "colormap",
+    "colormap_colors",
     "heat_colors",
     "terrain_colors",
     "topo_colors",
@@ -111,8 +114,6 @@ def resolve_colors(
     name, or a palette function such as :func:`heat_colors`) colours each triangle by the
     ``z`` of its midpoint, normalised over the mesh's range (as matplotlib's ``plot_surface``
     does with ``cmap``)."""
-    from ._interop import colormap, colormap_colors
-
     cmap = colormap(spec)
     if cmap is not None:
         if midpoints is None:
@@ -145,8 +146,6 @@ def _alpha_arg(alpha: float | None) -> float | None:
 def _n_arg(n: int) -> int:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
         raise ValueError(f"n: expected an integer >= 0, got {n!r}")
-    from ._limits import check_output
-
     # (a Python str of 9 characters per colour, and its list slot)
     check_output("n", 72.0 * int(n), f"{n} palette colours")
     return int(n)
@@ -345,3 +344,60 @@ def palette_colors(col: Any, arg: str = "col") -> NDArray[np.float64]:
     return to_rgba(col, arg)
 
 
+def _palettes() -> tuple[Callable[..., Any], ...]:
+    """misc3d's palette functions that ``color`` also takes as colour maps."""
+    return (heat_colors, terrain_colors, topo_colors, rainbow, cm_colors, gray_colors)
+
+
+def colormap(spec: object) -> Callable[[NDArray[np.float64]], NDArray[np.float64]] | None:
+    """A function from values in [0, 1] to ``(n, 4)`` RGBA, where ``spec`` is a colour map:
+    a matplotlib ``Colormap``, the name of one that is not also a colour name (``"viridis"``;
+    ``"gray"`` and ``"pink"`` stay colours), or one of misc3d's palette functions
+    (``heat_colors``, ...; 256 of their colours). ``None`` for anything else."""
+    t = type(spec)
+    if t.__module__.split(".")[0] == "matplotlib" and hasattr(spec, "N") and callable(spec):
+        cm = spec
+
+        def mpl(v: NDArray[np.float64]) -> NDArray[np.float64]:
+            return np.asarray(cm(v), dtype=np.float64).reshape(-1, 4)
+
+        return mpl
+    if isinstance(spec, str):
+        try:
+            _native.parse_colors([spec], "color")
+            return None
+        except ValueError:
+            pass
+        try:
+            import matplotlib
+        except ImportError:
+            return None
+        try:
+            named = matplotlib.colormaps[spec]
+        except KeyError:
+            return None
+        return colormap(named)
+    inner = getattr(spec, "__wrapped__", spec)  # misc3d.heat_colors is a keyword-checking wrapper
+    if callable(spec) and any(inner is p for p in _palettes()):
+        table = to_rgba(spec(256))
+
+        def pal(v: NDArray[np.float64]) -> NDArray[np.float64]:
+            i = np.clip(np.floor(np.asarray(v) * 256), 0, 255).astype(np.intp)
+            return np.ascontiguousarray(table[i])
+
+        return pal
+    return None
+
+
+def colormap_colors(
+    cmap: Callable[[NDArray[np.float64]], NDArray[np.float64]], values: ArrayLike
+) -> NDArray[np.float64]:
+    """``cmap`` at ``values`` normalised to [0, 1] over their finite range (all 0.5 where the
+    range is empty), as matplotlib's default ``Normalize`` does."""
+    v = np.asarray(values, dtype=np.float64).ravel()
+    fin = np.isfinite(v)
+    if not fin.any():
+        return cmap(np.full(len(v), 0.5))
+    lo, hi = float(v[fin].min()), float(v[fin].max())
+    t = np.full(len(v), 0.5) if hi <= lo else (v - lo) / (hi - lo)
+    return cmap(np.clip(np.where(fin, t, 0.5), 0.0, 1.0))

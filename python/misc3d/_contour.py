@@ -17,15 +17,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _dask
 from . import _misc3d as _native
-from ._colors import ColorArg
+from ._checks import call_on_grid, grid, volume
+from ._colors import ColorArg, colormap, colormap_colors
 from ._engines import check_render_args, normalize_engine, render
-from ._interop import colormap, colormap_colors, from_dataarray, is_dataarray, split_masked
+from ._interop import from_dataarray, is_dataarray, split_masked
 from ._limits import check_contour
 from ._progress import progress_enabled, reporting
-from ._triangles import Material, MaterialSpec, Triangles3D
+from ._scene import Material, MaterialSpec, Triangles3D
 
 if TYPE_CHECKING:
-    from ._render import Image
+    from ._image import Image
     from .view import Viewer
 
 #: ``level``: one number or several.
@@ -44,57 +45,13 @@ _AXES = ("x", "y", "z")
 
 def _grid(g: ArrayLike | None, n: int, arg: str) -> NDArray[np.float64]:
     """A strictly increasing float64 grid of ``n`` points (default ``0..n-1``)."""
-    if g is None:
-        return np.arange(n, dtype=np.float64)
-    a = np.asarray(g)
-    if a.dtype.kind not in "biuf":
-        raise TypeError(f"{arg}: expected a 1-D array of numbers, got dtype {a.dtype}")
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    if a.ndim != 1:
-        raise ValueError(f"{arg}: expected a 1-D grid, got shape {a.shape}")
-    if len(a) != n:
-        raise ValueError(f"{arg}: expected {n} grid points (the volume's extent), got {len(a)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{arg}: grid values must be finite")
-    if n > 1 and not np.all(np.diff(a) > 0):
-        i = int(np.flatnonzero(np.diff(a) <= 0)[0]) + 1
-        raise ValueError(
-            f"{arg}: grid must be strictly increasing, but element {i} ({a[i]}) <= "
-            f"element {i - 1} ({a[i - 1]})"
-        )
-    return a
-
-
-def _call_on_grid(fun: Callable[..., Any], grids: Sequence[NDArray[np.float64]], arg: str) -> NDArray[Any]:
-    shape = tuple(len(g) for g in grids)
-    xx, yy, zz = np.meshgrid(*grids, indexing="ij")
-    out = np.asarray(fun(xx, yy, zz))
-    if out.shape != shape:
-        try:
-            out = np.ascontiguousarray(np.broadcast_to(out, shape))
-        except ValueError:
-            raise ValueError(
-                f"{arg}: the function returned an array of shape {out.shape}; expected {shape} "
-                "(one value per grid point, np.meshgrid(x, y, z, indexing='ij'))"
-            ) from None
-    return out
+    return grid(g, n, arg)
 
 
 def _check_volume(vol: Any, arg: str = "f") -> NDArray[Any]:
     """The volume as an ndarray of a dtype the kernel reads in place (no copy for float32/64,
     integer and bool arrays in native byte order, whatever their strides; memmaps stay memmaps)."""
-    a = vol if isinstance(vol, np.ndarray) else np.asarray(vol)
-    if a.dtype.kind == "c":
-        raise TypeError(f"{arg}: complex values cannot be contoured; pass the real part or abs()")
-    if a.dtype.kind not in "biuf":
-        raise TypeError(f"{arg}: expected an array of real numbers, got dtype {a.dtype}")
-    if a.ndim != 3:
-        raise ValueError(f"{arg}: expected a 3D array (or a function of x, y, z), got shape {a.shape}")
-    if a.dtype.kind == "f" and a.dtype.itemsize not in (4, 8):
-        a = a.astype(np.float32 if a.dtype.itemsize < 4 else np.float64)
-    if not a.dtype.isnative:
-        a = a.astype(a.dtype.newbyteorder("="))
-    return a
+    return volume(vol, arg, (3,), hint=" (or a function of x, y, z)")
 
 
 def _volume_and_grids(
@@ -129,7 +86,7 @@ def _function_volume(
             missing = [n for n, g in zip(_AXES, (x, y, z)) if g is None]
             raise ValueError(f"{', '.join(missing)}: a function f needs the grids x, y and z")
         grids = [_grid(g, len(np.asarray(g)), n) for g, n in zip((x, y, z), _AXES)]
-        vol = _check_volume(_call_on_grid(f, grids, "f"))
+        vol = _check_volume(call_on_grid(f, grids, "f"))
         return vol, grids
     vol = _check_volume(f)
     grids = [_grid(g, n, name) for g, n, name in zip((x, y, z), vol.shape, _AXES)]
@@ -140,7 +97,7 @@ def _one_mask(m: Any, shape: tuple[int, ...], grids: Sequence[NDArray[np.float64
     if m is None:
         return None
     if callable(m):
-        m = _call_on_grid(m, grids, "mask")
+        m = call_on_grid(m, grids, "mask")
     a = np.asarray(m)
     if a.dtype.kind not in "biuf":
         raise TypeError(f"mask: expected booleans, got dtype {a.dtype}")

@@ -1,4 +1,4 @@
-"""Meshes in and out: trimesh, PyVista and meshio objects, and :func:`read_mesh`.
+"""Meshes in and out: trimesh, PyVista and meshio objects, and the mesh files :func:`read_mesh` reads.
 
 The packages are imported only when a conversion is asked for (they are optional: ``pip
 install misc3d[interop]``).
@@ -18,12 +18,14 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _misc3d as _native
+
 if TYPE_CHECKING:
     import meshio
     import pyvista
     import trimesh
 
-    from ._triangles import Triangles3D
+    from ._scene import Triangles3D
 
 __all__ = [
     "ORIENTATIONS",
@@ -36,7 +38,7 @@ __all__ = [
     "from_trimesh",
     "from_pyvista",
     "from_meshio",
-    "read_mesh",
+    "read_parts",
 ]
 
 Orientation = Literal["keep", "outward", "inward"]
@@ -72,13 +74,11 @@ def centred_volume(t: Triangles3D) -> float:
 def flipped(t: Triangles3D) -> Triangles3D:
     """``t`` turned over: each triangle's winding reversed, normals negated, ``color`` and
     ``color2`` swapped, so the picture is the same."""
-    from ._triangles import Triangles3D
-
     front = t.color if t.color2 is None else t.color2
     back = None if t.color2 is None else t.color
     n = None if t._normals is None else -np.asarray(t._normals)
     faces = np.ascontiguousarray(np.asarray(t.faces)[:, [0, 2, 1]])
-    return Triangles3D._trusted(
+    return type(t)._trusted(
         np.asarray(t.vertices),
         faces,
         n,
@@ -181,18 +181,18 @@ def _per_face(vcol: NDArray[np.float64], faces: NDArray[Any]) -> NDArray[np.floa
     return np.asarray(vcol[faces].mean(axis=1))
 
 
-def _make(v: Any, f: Any, colors: NDArray[np.float64] | None, **props: Any) -> Triangles3D:
-    from ._triangles import Triangles3D
-
+def _make(
+    cls: type[Triangles3D], v: Any, f: Any, colors: NDArray[np.float64] | None, **props: Any
+) -> Triangles3D:
     if colors is not None:
         if len(colors) and np.all(colors == colors[0]):
             colors = colors[:1]
         props.setdefault("color", colors)
-    return Triangles3D(np.asarray(v, dtype=np.float64), np.asarray(f), **props)
+    return cls(np.asarray(v, dtype=np.float64), np.asarray(f), **props)
 
 
-def from_trimesh(mesh: trimesh.Trimesh, **props: Any) -> Triangles3D:
-    """A :class:`Triangles3D` from a ``trimesh.Trimesh`` (vertices, faces and, where set, its
+def from_trimesh(cls: type[Triangles3D], mesh: trimesh.Trimesh, **props: Any) -> Triangles3D:
+    """A ``cls`` (:class:`Triangles3D`) from a ``trimesh.Trimesh`` (vertices, faces and, where set, its
     face or vertex colours, as per-triangle ``color``; the winding is kept). ``props`` are
     mesh properties (``color``, ``material``, ...) that win over the file's."""
     colors = None
@@ -202,11 +202,11 @@ def from_trimesh(mesh: trimesh.Trimesh, **props: Any) -> Triangles3D:
         "vertex",
     ):
         colors = _colors01(vis.face_colors)
-    return _make(mesh.vertices, mesh.faces, colors, **props)
+    return _make(cls, mesh.vertices, mesh.faces, colors, **props)
 
 
-def from_pyvista(mesh: pyvista.PolyData, **props: Any) -> Triangles3D:
-    """A :class:`Triangles3D` from a ``pyvista.PolyData`` (triangulated first where needed):
+def from_pyvista(cls: type[Triangles3D], mesh: pyvista.PolyData, **props: Any) -> Triangles3D:
+    """A ``cls`` (:class:`Triangles3D`) from a ``pyvista.PolyData`` (triangulated first where needed):
     points, triangles and colours from RGB(A) cell data (``"RGBA"``, ``"RGB"``, or the
     active scalars with 3 or 4 components) or point data (averaged per triangle)."""
     if not mesh.is_all_triangles:
@@ -223,11 +223,11 @@ def from_pyvista(mesh: pyvista.PolyData, **props: Any) -> Triangles3D:
                 break
         if colors is not None:
             break
-    return _make(mesh.points, faces, colors, **props)
+    return _make(cls, mesh.points, faces, colors, **props)
 
 
-def from_meshio(mesh: meshio.Mesh, **props: Any) -> Triangles3D:
-    """A :class:`Triangles3D` from a ``meshio.Mesh``: its triangle cells (all blocks) and
+def from_meshio(cls: type[Triangles3D], mesh: meshio.Mesh, **props: Any) -> Triangles3D:
+    """A ``cls`` (:class:`Triangles3D`) from a ``meshio.Mesh``: its triangle cells (all blocks) and
     colours from cell data ``"RGBA"``/``"RGB"`` (or point data of those names, averaged per
     triangle).
 
@@ -252,7 +252,7 @@ def from_meshio(mesh: meshio.Mesh, **props: Any) -> Triangles3D:
             if c is not None:
                 colors = _per_face(c, faces)
                 break
-    return _make(mesh.points, faces, colors, **props)
+    return _make(cls, mesh.points, faces, colors, **props)
 
 
 def _read_stl(path: str) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
@@ -273,44 +273,19 @@ def _read_stl(path: str) -> tuple[NDArray[np.float64], NDArray[np.int32]]:
             raise ValueError(f"path: {path!r}: truncated STL ({n} triangles announced)")
         rec = np.frombuffer(data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]), count=n, offset=84)
         corners = rec["v"].reshape(-1, 3).astype(np.float64)
-    from . import _misc3d as _native
-
     verts, faces = _native.mesh_weld(np.ascontiguousarray(corners))
     return verts, faces
 
 
-def read_mesh(path: str | os.PathLike[str]) -> Triangles3D | list[Triangles3D]:
-    """Reads a mesh file of a format :func:`export_scene` writes.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        ``.off``, ``.ply``, ``.obj`` (with its ``.mtl``), ``.glb`` (or ``.gltf``) or ``.stl``
-        (binary or ASCII). IDTF and Asymptote files are programs for other tools and are not
-        read.
-
-    Returns
-    -------
-    Triangles3D or list of Triangles3D
-        One mesh per mesh in the file (a list where there are several), with per-triangle
-        colours (per-vertex colours become their mean over each triangle; STL has none and
-        reads as misc3d's default red). The winding is the file's.
-
-    Raises
-    ------
-    ValueError
-        For an unsupported suffix or a malformed file (the message says where).
-    OSError
-        When the file cannot be read.
-    """
-    from . import _misc3d as _native
-    from ._triangles import Triangles3D
-
+def read_parts(path: str | os.PathLike[str]) -> list[tuple[Any, Any, dict[str, Any]]]:
+    """The meshes of a mesh file (what :func:`misc3d.read_mesh` reads) as ``(vertices, faces,
+    properties)``: per-triangle colours (per-vertex ones averaged) and alphas. Raises as
+    :func:`misc3d.read_mesh` says."""
     p = os.fspath(path)
     suffix = os.path.splitext(p)[1].lower()
     if suffix == ".stl":
         v, f = _read_stl(p)
-        return Triangles3D(v, f)
+        return [(v, f, {})]
     if suffix in (".idtf", ".asy"):
         raise ValueError(
             f"path: {suffix} files are programs for other tools (U3D, Asymptote); read_mesh "
@@ -349,5 +324,5 @@ def read_mesh(path: str | os.PathLike[str]) -> Triangles3D | list[Triangles3D]:
             alpha = alpha[:1]
         vv = np.asarray(v, dtype=np.float64).reshape(-1, 3)
         ff = np.asarray(f).reshape(-1, 3)
-        out.append(Triangles3D(vv, ff, color=colors.reshape(-1, 4), alpha=alpha))
-    return out[0] if len(out) == 1 else out
+        out.append((vv, ff, {"color": colors.reshape(-1, 4), "alpha": alpha}))
+    return out

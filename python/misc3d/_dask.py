@@ -29,6 +29,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _misc3d as _native
+from ._checks import call_on_grid as _call_on_grid
+from ._checks import volume as _check_volume
+from ._scene import Triangles3D
 
 __all__ = ["is_chunked", "contour_chunked", "open_mesh", "StoredMesh", "FORMAT_VERSION"]
 
@@ -191,8 +194,6 @@ def _block_task(
     lay: _Layout,
 ) -> list[_Share]:
     """Contours block ``b`` (``sub``: the block with its halo) at every level."""
-    from ._contour import _call_on_grid, _check_volume
-
     # C order, as the in-memory mesh it equals (the kernel walks memory order)
     sub = np.ascontiguousarray(_check_volume(sub, "f"))
     p0 = tuple(max(int(lay.starts[a][b[a]]) - _DEPTH[0], 0) for a in range(3))
@@ -584,8 +585,6 @@ class StoredMesh:
     def load(self, **props: Any) -> Any:
         """The mesh in memory, as a :class:`Triangles3D` (``props``: its properties, e.g.
         ``color``)."""
-        from ._triangles import Triangles3D
-
         v = np.ascontiguousarray(self.group["vertices"][...], dtype=np.float32)
         n = np.ascontiguousarray(self.group["normals"][...], dtype=np.float32)
         f = np.asarray(self.group["faces"][...])

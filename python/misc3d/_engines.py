@@ -1,37 +1,41 @@
-"""Engine dispatch: one place decides what ``engine=`` does for every drawing function.
+"""Engine dispatch: the one place that decides what ``engine=`` does.
 
-It also holds what every public function shares about its arguments: the check that refuses
-unknown keywords (naming the public function and suggesting the nearest valid name) and the
-``stacklevel`` that makes warnings point at the user's line.
+The engines sit above the scene classes and the functions that draw (``contour3d``,
+``slices3d``, ``Triangles3D._repr_png_``, ...), which reach them through this module alone:
+
+* :func:`render` draws a scene, :func:`render_slices` slices3d's planes, :func:`repr_png` a
+  notebook's picture and :func:`export` writes a file;
+* each engine module registers what it draws when it is imported (:func:`provides`; the
+  package's ``__init__`` imports them all), so that this module imports none of them;
+* where the viewer cannot open a window, :func:`viewer_fallback` says which engine draws
+  instead and gives the one warning.
 """
 
 from __future__ import annotations
 
-import difflib
-import functools
-import inspect
 import os
-import sys
-from collections.abc import Callable, Iterable, Mapping
-from typing import TYPE_CHECKING, Any, TypeVar, Union, cast
+import warnings
+from collections.abc import Callable, Mapping
+from typing import Any, TypeVar
 
-if TYPE_CHECKING:
-    from ._points import Points3D
-    from ._render import Image
-    from ._triangles import Triangles3D
-    from .view import Viewer
+from . import _misc3d as _native
+from ._checks import keyword_names, unexpected_keyword, user_stacklevel
 
 __all__ = [
     "ENGINES",
     "RENDER_ARGS",
     "VIEW_ARGS",
     "check_render_args",
+    "export",
+    "have_anywidget",
+    "in_kernel",
     "normalize_engine",
+    "provides",
     "render",
+    "render_slices",
     "repr_png",
-    "strict_keywords",
-    "unexpected_keyword",
-    "user_stacklevel",
+    "viewer_fallback",
+    "viewer_unavailable",
 ]
 
 #: Accepted engine names and the canonical engine each means.
@@ -56,85 +60,32 @@ RENDER_ARGS = frozenset(
 #: Arguments only the viewer takes (``engine="view"``).
 VIEW_ARGS = frozenset({"bbox"})
 
-#: A scene, what ``engine="none"`` returns.
-Scene = Union["Triangles3D", "Points3D", "list[Any]"]
+#: What each engine draws: ``(what, engine)`` -> function. ``what`` is ``"scene"`` (a scene and
+#: draw_scene's arguments), ``"slices"`` (slices3d's checked volumes and options) or
+#: ``"file"`` (``export_scene``); filled by :func:`provides`.
+_PROVIDED: dict[tuple[str, str], Callable[..., Any]] = {}
 
-_PKG_DIR = os.path.dirname(os.path.abspath(__file__)) + os.sep
-
-
-def user_stacklevel() -> int:
-    """The ``stacklevel`` for :func:`warnings.warn`, called from the function that warns, that
-    points at the first caller outside the misc3d package (the user's line)."""
-    f = sys._getframe(1)
-    level = 1
-    while f.f_back is not None and os.path.abspath(f.f_code.co_filename).startswith(_PKG_DIR):
-        f = f.f_back
-        level += 1
-    return level
-
-
-def unexpected_keyword(func: str, name: str, valid: Iterable[str]) -> TypeError:
-    """The ``TypeError`` for an unknown keyword ``name`` of the public function ``func``, with
-    the nearest valid name (R's dotted spellings such as ``col.mesh`` map to ``col_mesh``)."""
-    cands = sorted(set(valid))
-    hint: str | None = None
-    key = name.replace(".", "_")
-    if key != name and key in cands:
-        hint = key
-    else:
-        close = difflib.get_close_matches(key.lower(), cands, n=1, cutoff=0.6)
-        hint = close[0] if close else None
-    msg = f"{func}() got an unexpected keyword argument {name!r}"
-    if hint is not None:
-        msg += f"; did you mean {hint!r}?"
-    return TypeError(msg)
-
-
-def _keyword_names(fn: Callable[..., Any]) -> frozenset[str]:
-    return frozenset(
-        p.name
-        for p in inspect.signature(fn).parameters.values()
-        if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
-    )
-
-
-def check_render_args(
-    fn: Callable[..., Any], render_args: Mapping[str, Any], engine: str
-) -> None:
-    """Refuses ``render_args`` that no engine takes, naming the public function ``fn``.
-
-    Raises
-    ------
-    TypeError
-        For an unknown keyword (with the nearest valid name), or ``bbox`` with an engine other
-        than the viewer.
-    """
-    eng = normalize_engine(engine)
-    for k in render_args:
-        if k in RENDER_ARGS or (k in VIEW_ARGS and eng in ("view", "none")):
-            continue
-        if k in VIEW_ARGS:
-            raise TypeError(f"{fn.__name__}(): {k!r} is only for engine='view', not {engine!r}")
-        raise unexpected_keyword(fn.__name__, k, _keyword_names(fn) | RENDER_ARGS | VIEW_ARGS)
-
+#: Whether the no-viewer warning was given (once per session).
+_WARNED = False
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 
-def strict_keywords(fn: F) -> F:
-    """Wraps a public function without ``**kwargs`` so that an unknown keyword raises a
-    ``TypeError`` naming it and suggesting the nearest valid name (Python's own error has no
-    suggestion). The signature and docstring are kept."""
-    names = _keyword_names(fn)
+def provides(what: str, engine: str) -> Callable[[F], F]:
+    """Registers the decorated function as what draws ``what`` with ``engine``."""
 
-    @functools.wraps(fn)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        for k in kwargs:
-            if k not in names:
-                raise unexpected_keyword(fn.__name__, k, names)
-        return fn(*args, **kwargs)
+    def register(fn: F) -> F:
+        _PROVIDED[(what, engine)] = fn
+        return fn
 
-    return cast(F, wrapper)
+    return register
+
+
+def _provider(what: str, engine: str) -> Callable[..., Any]:
+    try:
+        return _PROVIDED[(what, engine)]
+    except KeyError:  # pragma: no cover - every engine module is imported by misc3d/__init__
+        raise RuntimeError(f"no {engine!r} engine for {what} is registered") from None
 
 
 def normalize_engine(engine: str) -> str:
@@ -154,31 +105,102 @@ def normalize_engine(engine: str) -> str:
         ) from None
 
 
-def render(
-    scene: Any, engine: str, add: Any = False, **render_args: Any
-) -> Triangles3D | Points3D | list[Any] | Image | Viewer:
+def check_render_args(fn: Callable[..., Any], render_args: Mapping[str, Any], engine: str) -> None:
+    """Refuses ``render_args`` that no engine takes, naming the public function ``fn``.
+
+    Raises
+    ------
+    TypeError
+        For an unknown keyword (with the nearest valid name), or ``bbox`` with an engine other
+        than the viewer.
+    """
+    eng = normalize_engine(engine)
+    for k in render_args:
+        if k in RENDER_ARGS or (k in VIEW_ARGS and eng in ("view", "none")):
+            continue
+        if k in VIEW_ARGS:
+            raise TypeError(f"{fn.__name__}(): {k!r} is only for engine='view', not {engine!r}")
+        raise unexpected_keyword(fn.__name__, k, keyword_names(fn) | RENDER_ARGS | VIEW_ARGS)
+
+
+def in_kernel() -> bool:
+    """True inside a Jupyter kernel (IPython with a kernel attached)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return False
+    ip = get_ipython()
+    return ip is not None and getattr(ip, "kernel", None) is not None
+
+
+def have_anywidget() -> bool:
+    """True where the ``notebook`` extra is installed."""
+    try:
+        import anywidget  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def offscreen() -> bool:
+    """``MISC3D_VIEW=offscreen``: viewers run headless."""
+    return os.environ.get("MISC3D_VIEW", "") == "offscreen"
+
+
+def viewer_unavailable() -> str | None:
+    """Why the viewer cannot show a window here (``"no viewer built"``, ``"no display"``), or
+    ``None`` where it can (a display, or ``MISC3D_VIEW=offscreen``)."""
+    if not getattr(_native, "HAS_VIEWER", False):
+        return "no viewer built"
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and not offscreen():
+        return "no display"
+    return None
+
+
+def viewer_fallback(what: str, why: str) -> str:
+    """The engine that draws ``what`` (``"the scene is"``, ``"slices3d's planes are"``) where the
+    viewer is unavailable (``why``): the notebook widget in a Jupyter kernel with anywidget,
+    otherwise the software renderer, announced by a warning (once per session)."""
+    global _WARNED
+    if in_kernel() and have_anywidget():
+        return "notebook"
+    if not _WARNED:
+        warnings.warn(
+            f'engine="view": {why}; {what} drawn by the software renderer instead (set '
+            "MISC3D_VIEW=offscreen for headless viewer screenshots)",
+            RuntimeWarning,
+            stacklevel=user_stacklevel(),
+        )
+        _WARNED = True
+    return "standard"
+
+
+def render(scene: Any, engine: str, add: Any = False, **render_args: Any) -> Any:
     """Draws ``scene`` with ``engine`` and returns what that engine returns (the scene itself
     for ``"none"``, an ``Image`` for ``"standard"``, a ``Viewer`` for ``"view"``, a
     ``SceneWidget`` for ``"notebook"``)."""
     eng = normalize_engine(engine)
     if eng == "none":
-        return cast("Triangles3D | Points3D | list[Any]", scene)
-    if eng == "standard":
-        from ._render import draw_scene
+        return scene
+    return _provider("scene", eng)(scene, add=add, **render_args)
 
-        return draw_scene(scene, add=add, engine="standard", **render_args)
-    if eng == "notebook":
-        from ._widget import widget
 
-        return widget(scene, add=add, **render_args)
-    from .view import draw_scene_view
-
-    return draw_scene_view(scene, add=add, **render_args)
+def render_slices(a1: Any, a2: Any, index: list[int], opts: dict[str, Any], engine: str) -> Any:
+    """slices3d's planes of the checked volumes ``a1`` (and ``a2``) drawn with ``engine``."""
+    eng = normalize_engine(engine)
+    if eng == "view":
+        why = viewer_unavailable()
+        if why is not None:
+            eng = viewer_fallback("slices3d's planes are", why)
+    return _provider("slices", eng)(a1, a2, index, opts)
 
 
 def repr_png(scene: Any) -> bytes | None:
-    """PNG bytes of ``scene`` drawn by the software renderer (notebook display)."""
-    from ._render import draw_scene
+    """PNG bytes of ``scene`` drawn by the software renderer (a notebook's display)."""
+    img = render(scene, "standard", width=400, height=400)
+    return img._repr_png_()  # type: ignore[no-any-return]
 
-    img = draw_scene(scene, width=400, height=400)
-    return img._repr_png_()
+
+def export(scene: Any, path: Any, **options: Any) -> str:
+    """``export_scene(scene, path, **options)``: the file writer."""
+    return _provider("file", "export")(scene, path, **options)  # type: ignore[no-any-return]

@@ -1,26 +1,25 @@
-"""``export_scene``: write a scene to a mesh file (the writers are in Rust)."""
+"""Mesh files: :func:`export_scene` writes a scene (the writers are in Rust), :func:`read_mesh`
+reads the formats it writes."""
 
 from __future__ import annotations
 
 import os
 import stat
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _dask
+from . import _dask, _engines
 from . import _misc3d as _native
-from ._convert import ORIENTATIONS, orient
+from ._checks import unexpected_keyword
+from ._convert import ORIENTATIONS, orient, read_parts
 from ._dask import StoredMesh
-from ._engines import unexpected_keyword
-from ._points import Points3D
-from ._triangles import Triangles3D, scene_list
+from ._html import write_html
+from ._parts import scene_list
+from ._scene import Points3D, SceneSpec, Triangles3D
 
-if TYPE_CHECKING:
-    from ._render import SceneSpec
-
-__all__ = ["export_scene", "FORMATS"]
+__all__ = ["export_scene", "read_mesh", "FORMATS"]
 
 #: Format name -> file extension. ``OFF``, ``IDTF`` and ``ASY`` are misc3d's three.
 FORMATS: dict[str, str] = {
@@ -118,6 +117,7 @@ DEFAULT_ORIENTATION: dict[str, str] = {
 }
 
 
+@_engines.provides("file", "export")
 def export_scene(
     scene: SceneSpec,
     path: str | os.PathLike[str],
@@ -239,8 +239,6 @@ def export_scene(
     if name == "html":
         if orientation is not None:
             raise ValueError("orientation: an HTML page draws both sides; leave it out for .html")
-        from ._html import write_html
-
         return write_html(scene_list(scene), p, **options)
     if options:
         key = sorted(options)[0]
@@ -273,3 +271,31 @@ def export_scene(
             )
     written = _native.export_write(p, name, meshes, points)
     return str(written[0])
+
+
+def read_mesh(path: str | os.PathLike[str]) -> Triangles3D | list[Triangles3D]:
+    """Reads a mesh file of a format :func:`export_scene` writes.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        ``.off``, ``.ply``, ``.obj`` (with its ``.mtl``), ``.glb`` (or ``.gltf``) or ``.stl``
+        (binary or ASCII). IDTF and Asymptote files are programs for other tools and are not
+        read.
+
+    Returns
+    -------
+    Triangles3D or list of Triangles3D
+        One mesh per mesh in the file (a list where there are several), with per-triangle
+        colours (per-vertex colours become their mean over each triangle; STL has none and
+        reads as misc3d's default red). The winding is the file's.
+
+    Raises
+    ------
+    ValueError
+        For an unsupported suffix or a malformed file (the message says where).
+    OSError
+        When the file cannot be read.
+    """
+    out = [Triangles3D(v, f, **props) for v, f, props in read_parts(path)]
+    return out[0] if len(out) == 1 else out

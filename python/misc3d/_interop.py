@@ -1,12 +1,12 @@
-"""What numpy, xarray and matplotlib users hand in: masked arrays, labelled arrays, colormaps.
+"""What numpy and xarray users hand in: masked arrays and labelled arrays (matplotlib's
+colour maps are recognised in :mod:`misc3d._colors`).
 
-Nothing here imports xarray or matplotlib: objects are recognised by their type's module and
-attributes, so neither is needed unless the caller already uses it.
+Nothing here imports xarray: objects are recognised by their type's module and attributes, so
+it is not needed unless the caller already uses it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -16,8 +16,6 @@ __all__ = [
     "is_dataarray",
     "from_dataarray",
     "split_masked",
-    "colormap",
-    "colormap_colors",
 ]
 
 
@@ -68,81 +66,3 @@ def split_masked(a: Any) -> tuple[Any, NDArray[np.bool_] | None]:
         m = np.ma.getmaskarray(a)
         return np.ma.getdata(a), (~m if m.any() else None)
     return a, None
-
-
-#: misc3d's palette functions that ``color`` also takes as colour maps (filled in lazily).
-_PALETTES: tuple[Callable[..., Any], ...] = ()
-
-
-def _palettes() -> tuple[Callable[..., Any], ...]:
-    global _PALETTES
-    if not _PALETTES:
-        from . import _colors as c
-
-        _PALETTES = (
-            c.heat_colors,
-            c.terrain_colors,
-            c.topo_colors,
-            c.rainbow,
-            c.cm_colors,
-            c.gray_colors,
-        )
-    return _PALETTES
-
-
-def colormap(spec: object) -> Callable[[NDArray[np.float64]], NDArray[np.float64]] | None:
-    """A function from values in [0, 1] to ``(n, 4)`` RGBA, where ``spec`` is a colour map:
-    a matplotlib ``Colormap``, the name of one that is not also a colour name (``"viridis"``;
-    ``"gray"`` and ``"pink"`` stay colours), or one of misc3d's palette functions
-    (``heat_colors``, ...; 256 of their colours). ``None`` for anything else."""
-    t = type(spec)
-    if t.__module__.split(".")[0] == "matplotlib" and hasattr(spec, "N") and callable(spec):
-        cm = spec
-
-        def mpl(v: NDArray[np.float64]) -> NDArray[np.float64]:
-            return np.asarray(cm(v), dtype=np.float64).reshape(-1, 4)
-
-        return mpl
-    if isinstance(spec, str):
-        from . import _misc3d as _native
-
-        try:
-            _native.parse_colors([spec], "color")
-            return None
-        except ValueError:
-            pass
-        try:
-            import matplotlib
-        except ImportError:
-            return None
-        try:
-            named = matplotlib.colormaps[spec]
-        except KeyError:
-            return None
-        return colormap(named)
-    inner = getattr(spec, "__wrapped__", spec)  # misc3d.heat_colors is a keyword-checking wrapper
-    if callable(spec) and any(inner is p for p in _palettes()):
-        from ._colors import to_rgba
-
-        table = to_rgba(spec(256))
-
-        def pal(v: NDArray[np.float64]) -> NDArray[np.float64]:
-            i = np.clip(np.floor(np.asarray(v) * 256), 0, 255).astype(np.intp)
-            return np.ascontiguousarray(table[i])
-
-        return pal
-    return None
-
-
-def colormap_colors(
-    cmap: Callable[[NDArray[np.float64]], NDArray[np.float64]], values: ArrayLike
-) -> NDArray[np.float64]:
-    """``cmap`` at ``values`` normalised to [0, 1] over their finite range (all 0.5 where the
-    range is empty), as matplotlib's default ``Normalize`` does."""
-    v = np.asarray(values, dtype=np.float64).ravel()
-    fin = np.isfinite(v)
-    if not fin.any():
-        return cmap(np.full(len(v), 0.5))
-    lo, hi = float(v[fin].min()), float(v[fin].max())
-    t = np.full(len(v), 0.5) if hi <= lo else (v - lo) / (hi - lo)
-    return cmap(np.clip(np.where(fin, t, 0.5), 0.0, 1.0))

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
+from ._progress import progress_enabled, reporting
 
 __all__ = ["kde3d", "bandwidth_nrd"]
 
@@ -125,7 +126,6 @@ def kde3d(
         elif len(lv) != 6:
             raise ValueError(f"lims: expected 2 or 6 limits, got {len(lv)}")
         ll = [float(v) for v in lv]
-    from ._progress import progress_enabled, reporting
 
     with reporting(progress_enabled(progress)):
         gx, gy, gz, d, used = _native.kde3d_grid(xs, ys, zs, nn, hh, ll)

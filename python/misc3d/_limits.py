@@ -17,6 +17,10 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+import numpy as np
+
+from . import _misc3d as _native
+
 __all__ = [
     "DEFAULT_OUTPUT_LIMIT",
     "get_output_limit",
@@ -179,10 +183,6 @@ def check_contour(vol: object, levels: object, per_vertex: float = CONTOUR_BYTES
     MemoryError
         Naming ``level`` (several levels) or ``f`` (one), the estimate and the limit.
     """
-    import numpy as np
-
-    from . import _misc3d as _native
-
     a = np.asarray(vol)
     lv = np.ascontiguousarray(levels, dtype=np.float64).ravel()
     nlev = len(lv)

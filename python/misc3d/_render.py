@@ -1,8 +1,10 @@
-"""The software renderer: :func:`draw_scene` (engine ``"standard"``/``"grid"``), :class:`Image`
-and misc3d's lighting functions.
+"""The standard engine, the software renderer: :func:`draw_scene` (engine ``"standard"``/
+``"grid"``), drawing :class:`~misc3d.Image` pictures.
 
 The work is done in Rust (``misc3d-core``'s ``view``, ``lighting`` and ``raster`` modules); this
-module checks and normalises the arguments.
+module checks and normalises the arguments (the view arguments in :mod:`misc3d._camera`, as
+every engine does). ``draw_scene(..., engine="view"|"notebook"|"none")`` hands the scene to
+:func:`misc3d._engines.render`.
 
 Differences from misc3d, on purpose:
 
@@ -16,162 +18,36 @@ Differences from misc3d, on purpose:
 from __future__ import annotations
 
 import os
-from collections.abc import Callable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, Literal, Union, overload
+from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _engines
 from . import _misc3d as _native
-from ._colors import ColorSpec, to_rgba
+from ._camera import (
+    ScreenSpec,
+    as_polynum,
+    as_size,
+    check_view,
+    mesh_dict,
+    one_color,
+    points_dict,
+    u8,
+)
+from ._colors import ColorSpec
+from ._image import Image
+from ._lighting import LightingFunction, persp_lighting, phong_lighting
 from ._limits import check_output
-from ._points import Points3D
+from ._parts import scene_list
 from ._progress import progress_enabled, reporting
-from ._triangles import Material, MaterialSpec, Triangles3D, resolve_material, scene_list
-
-__all__ = ["Image", "draw_scene", "phong_lighting", "persp_lighting", "current_image"]
+from ._scene import Points3D, SceneSpec, Triangles3D
 
 if TYPE_CHECKING:
+    # (the return type of engine="view" only: the standard engine never calls the viewer)
     from .view import Viewer
 
-ScreenSpec = Union[Mapping[str, float], Sequence[tuple[str, float]]]
-
-#: A scene: a mesh, a point set, or a (nested) list of them.
-SceneSpec = Union[Triangles3D, Points3D, Sequence[Any]]
-
-#: A lighting function ``f(normals, view, light, color, color2, alpha, material)`` returning
-#: ``(N, 4)`` RGBA in [0, 1] (:func:`phong_lighting`, :func:`persp_lighting` or your own).
-LightingFunction = Callable[..., ArrayLike]
-
-_MAX_SIDE = 16384
-
-
-class Image:
-    """A rendered picture: what :func:`draw_scene` returns for the standard engine.
-
-    Parameters
-    ----------
-    rgba : (H, W, 4) ndarray of uint8
-        The pixels, straight (not premultiplied) RGBA.
-    transform : (4, 4) array_like or None
-        The viewing transformation (misc3d's return value ``t(rot.mat)``, as for ``persp``).
-
-    Notes
-    -----
-    Pictures made by :func:`draw_scene` also remember what they show, so ``add=True`` (or
-    ``add=image``) redraws the old and the new objects together with correct occlusion.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import misc3d
-    >>> img = misc3d.draw_scene(misc3d.datasets.teapot(), width=120, height=80)
-    >>> img.to_numpy().shape, img.to_numpy().dtype
-    ((80, 120, 4), dtype('uint8'))
-    >>> img.transform.shape
-    (4, 4)
-    >>> img.png_bytes()[:4]
-    b'\x89PNG'
-    """
-
-    __slots__ = ("_rgba", "_transform", "_picture", "_ctx", "_underlay")
-
-    def __init__(self, rgba: ArrayLike, transform: ArrayLike | None = None) -> None:
-        a = np.asarray(rgba)
-        if a.ndim != 3 or a.shape[2] != 4:
-            raise ValueError(f"rgba: expected an (H, W, 4) array, got shape {a.shape}")
-        if a.dtype != np.uint8:
-            raise TypeError(f"rgba: expected dtype uint8, got {a.dtype}")
-        if a.shape[0] < 1 or a.shape[1] < 1:
-            raise ValueError(f"rgba: the picture must not be empty, got shape {a.shape}")
-        self._rgba: NDArray[np.uint8] = np.ascontiguousarray(a)
-        if transform is not None:
-            t = np.asarray(transform, dtype=np.float64)
-            if t.shape != (4, 4):
-                raise ValueError(f"transform: expected a 4x4 matrix, got shape {t.shape}")
-            self._transform: NDArray[np.float64] | None = t
-        else:
-            self._transform = None
-        self._picture: Any = None
-        self._ctx: dict[str, Any] | None = None
-        self._underlay: NDArray[np.uint8] | None = None
-
-    @property
-    def transform(self) -> NDArray[np.float64] | None:
-        """The 4×4 viewing transformation misc3d returns (``t(rot.mat)``), or ``None``."""
-        return self._transform
-
-    @property
-    def width(self) -> int:
-        """Width in pixels."""
-        return int(self._rgba.shape[1])
-
-    @property
-    def height(self) -> int:
-        """Height in pixels."""
-        return int(self._rgba.shape[0])
-
-    def to_numpy(self) -> NDArray[np.uint8]:
-        """The ``(H, W, 4)`` uint8 RGBA pixels (the picture's own array, not a copy)."""
-        return self._rgba
-
-    def png_bytes(self) -> bytes:
-        """The picture encoded as PNG."""
-        return bytes(_native.png_encode(self._rgba))
-
-    def save(self, path: str | os.PathLike[str]) -> str:
-        """Writes the picture as PNG to ``path`` (which must end in ``.png``).
-
-        SVG output of the same picture comes from ``draw_scene(..., file="x.svg")``.
-
-        Returns
-        -------
-        str
-            The path written.
-        """
-        p = os.fspath(path)
-        suffix = os.path.splitext(p)[1].lower()
-        if suffix == ".svg" and self._picture is not None:
-            # (made whole in memory, then written whole or not at all: see export_scene)
-            _native.write_file(p, self._svg().encode("utf-8"))
-            return p
-        if suffix != ".png":
-            raise ValueError(f"path: unsupported file type {suffix!r}; expected '.png'")
-        _native.write_file(p, self.png_bytes())
-        return p
-
-    def _svg(self) -> str:
-        if self._picture is None or self._ctx is None:
-            raise ValueError("file: SVG output needs a picture drawn by draw_scene")
-        c = self._ctx
-        return str(
-            self._picture.svg(
-                self.width, self.height, c["frame"], c["range"], c["background"], c["line_width"]
-            )
-        )
-
-    def _repr_png_(self) -> bytes:
-        return self.png_bytes()
-
-    def __array__(self, dtype: Any = None, copy: bool | None = None) -> NDArray[Any]:
-        """The ``(H, W, 4)`` uint8 RGBA pixels, so that ``np.asarray(img)`` and
-        ``plt.imshow(img)`` work (a copy only where ``dtype`` or ``copy=True`` asks for one)."""
-        if copy is True:
-            return np.array(self._rgba, dtype=dtype, copy=True)
-        if dtype is not None and np.dtype(dtype) != self._rgba.dtype:
-            if copy is False:
-                raise ValueError(f"Image: cannot give dtype {np.dtype(dtype)} without a copy")
-            return self._rgba.astype(dtype)
-        return self._rgba
-
-    @property
-    def shape(self) -> tuple[int, int, int]:
-        """``(height, width, 4)``, the shape of the pixel array."""
-        h, w, c = self._rgba.shape
-        return (int(h), int(w), int(c))
-
-    def __repr__(self) -> str:
-        return f"Image({self.width}x{self.height})"
+__all__ = ["Image", "draw_scene", "phong_lighting", "persp_lighting", "current_image"]
 
 
 _current: Image | None = None
@@ -180,111 +56,6 @@ _current: Image | None = None
 def current_image() -> Image | None:
     """The last picture the standard engine drew (what ``add=True`` draws over)."""
     return _current
-
-
-def _as_light(light: ArrayLike) -> list[float]:
-    try:
-        a = np.asarray(light, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise TypeError(f"light: expected 3 or 4 numbers, got {light!r}") from None
-    if a.ndim != 1 or len(a) not in (3, 4):
-        raise ValueError(
-            f"light: expected a direction of 3 numbers and an optional intensity (3 or 4 "
-            f"numbers), got shape {a.shape}"
-        )
-    if not np.isfinite(a).all():
-        raise ValueError("light: entries must be finite")
-    if not np.any(a[:3]):
-        raise ValueError("light: the direction must not be zero")
-    if len(a) == 4 and a[3] < 0:
-        raise ValueError(f"light: the intensity (4th element) must be >= 0, got {a[3]}")
-    return [float(x) for x in a]
-
-
-def _as_screen(screen: ScreenSpec) -> list[tuple[str, float]]:
-    if isinstance(screen, Mapping):
-        items = list(screen.items())
-    elif isinstance(screen, (list, tuple)):
-        items = []
-        for e in screen:
-            if not (isinstance(e, (list, tuple)) and len(e) == 2):
-                raise ValueError(
-                    f"screen: expected (axis, angle) pairs such as ('z', 40), got {e!r}"
-                )
-            items.append((e[0], e[1]))
-    else:
-        raise TypeError(
-            "screen: expected a dict such as {'z': 40, 'x': -60} or a list of (axis, angle) "
-            f"pairs, got {type(screen).__name__}"
-        )
-    out = []
-    for axis, angle in items:
-        if axis not in ("x", "y", "z"):
-            raise ValueError(f"screen: unknown rotation axis {axis!r}; expected 'x', 'y' or 'z'")
-        try:
-            ang = float(angle)
-        except (TypeError, ValueError):
-            raise TypeError(f"screen: the angle for {axis!r} must be a number, got {angle!r}") from None
-        if not np.isfinite(ang):
-            raise ValueError(f"screen: the angle for {axis!r} must be finite")
-        out.append((str(axis), ang))
-    return out
-
-
-def _as_lim(lim: ArrayLike | None, arg: str) -> tuple[float, float] | None:
-    if lim is None:
-        return None
-    a = np.asarray(lim, dtype=np.float64)
-    if a.shape != (2,) or not np.isfinite(a).all() or a[1] < a[0]:
-        raise ValueError(f"{arg}: expected (min, max) with min <= max, got {lim!r}")
-    return (float(a[0]), float(a[1]))
-
-
-def _as_size(v: Any, arg: str) -> int:
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-        raise TypeError(f"{arg}: expected an integer number of pixels, got {v!r}")
-    if not 1 <= int(v) <= _MAX_SIDE:
-        raise ValueError(f"{arg}: must lie in [1, {_MAX_SIDE}], got {v}")
-    return int(v)
-
-
-def _one_color(spec: Any, arg: str) -> list[float]:
-    c = to_rgba(spec, arg)
-    if len(c) != 1:
-        raise ValueError(f"{arg}: expected one colour, got {len(c)}")
-    return [float(x) for x in c[0]]
-
-
-def _u8(c: Sequence[float]) -> list[int]:
-    return [int(np.floor(255.0 * min(max(x, 0.0), 1.0) + 0.5)) for x in c]
-
-
-def _mesh_dict(t: Triangles3D) -> dict[str, Any]:
-    v = t.vertices
-    v = np.ascontiguousarray(v) if v.dtype in (np.float32, np.float64) else v.astype(np.float64)
-    return {
-        "vertices": v,
-        "faces": t.faces,
-        "color": np.ascontiguousarray(t.color, dtype=np.float64),
-        "color2": None if t.color2 is None else np.ascontiguousarray(t.color2, dtype=np.float64),
-        "alpha": np.ascontiguousarray(t.alpha, dtype=np.float64),
-        "fill": bool(t.fill),
-        "col_mesh": None
-        if t.col_mesh is None
-        else np.ascontiguousarray(t.col_mesh, dtype=np.float64),
-        "smooth": int(t.smooth),
-        "material": tuple(float(x) for x in t.material.as_tuple()),
-    }
-
-
-def _points_dict(p: Points3D) -> dict[str, Any]:
-    return {
-        "positions": p.positions,
-        "colors": np.ascontiguousarray(p.colors, dtype=np.float64),
-        "alphas": np.ascontiguousarray(p.alphas, dtype=np.float64),
-        "radius": float(p.radius),
-        "sprites": bool(p.sprites),
-    }
 
 
 @overload
@@ -518,63 +289,44 @@ def draw_scene(
     >>> out.exists()
     True
     """
-    from ._engines import normalize_engine
-
-    eng = normalize_engine(engine)
-    if eng == "none":
-        return scene
+    eng = _engines.normalize_engine(engine)
     if eng == "notebook":
-        from ._widget import widget
-
-        return widget(
-            scene, add=add, light=light, screen=screen, scale=scale, r_mat=r_mat,
+        return _engines.render(
+            scene, "notebook", add=add, light=light, screen=screen, scale=scale, r_mat=r_mat,
             perspective=perspective, distance=distance, fill=fill, xlim=xlim, ylim=ylim,
             zlim=zlim, aspect=aspect, col_mesh=col_mesh, lighting=lighting,
             col_bg="white" if col_bg == "transparent" else col_bg, depth=depth,
         )  # fmt: skip
     if eng == "view":
-        from .view import draw_scene_view
-
-        return draw_scene_view(
-            scene, add=isinstance(add, Image) or bool(add), light=light, screen=screen,
+        return _engines.render(
+            scene, "view", add=isinstance(add, Image) or bool(add), light=light, screen=screen,
             scale=scale, r_mat=r_mat, perspective=perspective, distance=distance, fill=fill,
             xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect, col_mesh=col_mesh, polynum=polynum,
             lighting=lighting, col_bg=col_bg, depth=depth, width=width, height=height,
             file=file,
         )  # fmt: skip
+    if eng == "none":
+        return scene
     frame = "grid" if engine == "grid" else "standard"
 
     objects = scene_list(scene)
     meshes = [o for o in objects if isinstance(o, Triangles3D)]
     points = [o for o in objects if isinstance(o, Points3D)]
-    lt = _as_light(light)
-    scr = _as_screen({"z": 40, "x": -60} if screen is None else screen)
-    if not isinstance(scale, (bool, np.bool_)):
-        raise TypeError(f"scale: expected True or False, got {scale!r}")
-    if not isinstance(fill, (bool, np.bool_)):
-        raise TypeError(f"fill: expected True or False, got {fill!r}")
-    if not isinstance(perspective, (bool, np.bool_)):
-        raise TypeError(f"perspective: expected True or False, got {perspective!r}")
-    asp = np.asarray(aspect, dtype=np.float64)
-    if asp.shape != (2,) or not (np.isfinite(asp).all() and (asp > 0).all()):
-        raise ValueError(f"aspect: expected two positive numbers, got {aspect!r}")
-    lims = [_as_lim(xlim, "xlim"), _as_lim(ylim, "ylim"), _as_lim(zlim, "zlim")]
-    if isinstance(polynum, bool) or not isinstance(polynum, (int, np.integer)) or polynum < 1:
-        raise ValueError(f"polynum: expected a positive integer, got {polynum!r}")
-    try:
-        dep = float(depth)
-    except (TypeError, ValueError):
-        raise TypeError(f"depth: expected a number in [0, 1], got {depth!r}") from None
-    if not 0 <= dep <= 1:
-        raise ValueError(f"depth: must lie in [0, 1], got {depth}")
-    w = _as_size(width, "width")
-    h = _as_size(height, "height")
+    va = check_view(
+        light=light, screen=screen, scale=scale, r_mat=r_mat, perspective=perspective,
+        distance=distance, fill=fill, xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect,
+        depth=depth,
+    )  # fmt: skip
+    lt, scr, scale, fill, asp, lims, dep = va.light, va.screen, va.scale, va.fill, va.aspect, va.lims, va.depth
+    as_polynum(polynum)
+    w = as_size(width, "width")
+    h = as_size(height, "height")
     if file is not None:
         suffix = os.path.splitext(os.fspath(file))[1].lower()
         if suffix not in (".png", ".svg"):
             raise ValueError(f"file: unsupported file type {suffix!r}; expected '.png' or '.svg'")
-    bg = _one_color(col_bg, "col_bg")
-    cm = _one_color("black" if col_mesh is None else col_mesh, "col_mesh")
+    bg = one_color(col_bg, "col_bg")
+    cm = one_color("black" if col_mesh is None else col_mesh, "col_mesh")
 
     # add: draw over a picture.
     base: Image | None = None
@@ -587,32 +339,19 @@ def draw_scene(
     elif not (add is False or isinstance(add, np.bool_)):
         raise TypeError(f"add: expected True, False or an Image, got {type(add).__name__}")
 
-    if distance is None:
-        if perspective:
-            dist = 0.2
-        elif base is not None and base._ctx is not None:
-            dist = float(base._ctx["distance"])
-        else:
-            dist = 0.0
+    if va.distance is None and not perspective and base is not None and base._ctx is not None:
+        dist = float(base._ctx["distance"])
     else:
-        try:
-            dist = float(distance)
-        except (TypeError, ValueError):
-            raise TypeError(f"distance: expected a number in [0, 1], got {distance!r}") from None
-    if not 0 <= dist <= 1:
-        raise ValueError(f"distance: must lie in [0, 1], got {distance}")
+        dist = va.default_distance()
 
     use_add = False
-    if r_mat is None:
-        rm = np.eye(4)
-        if base is not None and base._ctx is not None:
-            rm = base._ctx["view"]
-            use_add = True
-    else:
-        rm = np.asarray(r_mat, dtype=np.float64)
-        if rm.shape != (4, 4) or not np.isfinite(rm).all():
-            raise ValueError(f"r_mat: expected a finite 4x4 matrix, got shape {rm.shape}")
+    rm: NDArray[np.float64] = np.eye(4)
+    if va.r_mat is not None:
+        rm = va.r_mat
         use_add = base is not None
+    elif base is not None and base._ctx is not None:
+        rm = base._ctx["view"]
+        use_add = True
     if base is not None:
         w, h = base.width, base.height
         if base._ctx is not None:
@@ -663,8 +402,8 @@ def _draw(
     """The picture of :func:`draw_scene`'s checked arguments."""
     global _current
     prep = _native.render_prepare(
-        [_mesh_dict(m) for m in meshes],
-        [_points_dict(p) for p in points],
+        [mesh_dict(m) for m in meshes],
+        [points_dict(p) for p in points],
         lims,
         scr,
         bool(scale),
@@ -698,7 +437,7 @@ def _draw(
             prep.set_lit(i, np.ascontiguousarray(arr))
     picture = prep.compose(bool(fill), cm, dep, bg)
 
-    background = [0, 0, 0, 0] if bg[3] == 0 else _u8(bg)
+    background = [0, 0, 0, 0] if bg[3] == 0 else u8(bg)
     line_width = max(1.0, min(w, h) / 600.0)
     underlay = None
     if base is not None:
@@ -730,133 +469,5 @@ def _draw(
     return img
 
 
-def _lighting(
-    kind: str,
-    normals: ArrayLike,
-    view: ArrayLike,
-    light: ArrayLike,
-    color: Any,
-    color2: Any,
-    alpha: ArrayLike,
-    material: MaterialSpec | Material,
-) -> NDArray[np.float64]:
-    n = np.ascontiguousarray(np.asarray(normals, dtype=np.float64))
-    if n.ndim == 1 and n.shape == (3,):
-        n = n[None, :]
-    if n.ndim != 2 or n.shape[1] != 3:
-        raise ValueError(f"normals: expected an (N, 3) array, got shape {n.shape}")
-    v = np.asarray(view, dtype=np.float64)
-    if v.shape != (3,) or not np.isfinite(v).all() or not np.any(v):
-        raise ValueError(f"view: expected a non-zero direction of 3 numbers, got {view!r}")
-    lt = _as_light(light)
-
-    def colors(spec: Any, arg: str) -> NDArray[np.float64]:
-        c = np.ascontiguousarray(to_rgba(spec, arg), dtype=np.float64)
-        if len(c) not in (1, len(n)):
-            raise ValueError(f"{arg}: expected 1 or {len(n)} colours, got {len(c)}")
-        return c
-
-    c = colors(color, "color")
-    c2 = None if color2 is None else colors(color2, "color2")
-    a = np.ascontiguousarray(np.atleast_1d(np.asarray(alpha, dtype=np.float64)))
-    if a.ndim != 1 or len(a) not in (1, len(n)):
-        raise ValueError(f"alpha: expected a number or {len(n)} values, got shape {a.shape}")
-    if not ((a >= 0) & (a <= 1)).all():
-        raise ValueError("alpha: values must lie in [0, 1]")
-    mat = resolve_material(material)
-    return np.asarray(
-        _native.lighting_eval(
-            kind, n, [float(x) for x in v], lt, c, c2, a, mat.as_tuple()
-        )
-    )
-
-
-def phong_lighting(
-    normals: ArrayLike,
-    view: ArrayLike,
-    light: ArrayLike,
-    color: ColorSpec,
-    color2: ColorSpec | None = None,
-    alpha: ArrayLike = 1.0,
-    material: MaterialSpec | Material = "default",
-) -> NDArray[np.float64]:
-    """misc3d's ``phongLighting``: ambient, diffuse and specular light per triangle.
-
-    Parameters
-    ----------
-    normals : (N, 3) array_like
-        Unit normals.
-    view : (3,) array_like
-        Direction to the viewer.
-    light : (3,) or (4,) array_like
-        Direction to the light, with an optional intensity.
-    color, color2 : colour spec
-        Colours of the sides facing along the normals (``N · view > 0``) and against them
-        (``None``: the same as ``color``); 1 or N colours.
-    alpha : float or (N,) array_like
-        Opacity (multiplied with the colours' own alpha).
-    material : str, mapping or Material
-        ``"default"``, ``"dull"``, ``"shiny"``, ``"metal"`` or the constants.
-
-    Returns
-    -------
-    (N, 4) ndarray of float64
-        Straight RGBA in [0, 1]: ``min(LI((ambient + Id + sr Is) C + (1 - sr) Is), 1)``
-        with ``Id = diffuse max(N·L, 0)``, ``Is = specular |N·H|^exponent``. (misc3d returns
-        colour strings.)
-
-    Examples
-    --------
-    A face turned to the light and the viewer is lit at its brightest:
-
-    >>> import numpy as np
-    >>> import misc3d
-    >>> normals = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
-    >>> rgba = misc3d.phong_lighting(normals, (0, 0, 1), (0, 0, 1), "red", "green", 1.0)
-    >>> rgba.round(3).tolist()
-    [[1.0, 0.1, 0.1, 1.0], [0.1, 1.0, 0.1, 1.0]]
-    """
-    return _lighting("phong", normals, view, light, color, color2, alpha, material)
-
-
-def persp_lighting(
-    normals: ArrayLike,
-    view: ArrayLike,
-    light: ArrayLike,
-    color: ColorSpec,
-    color2: ColorSpec | None = None,
-    alpha: ArrayLike = 1.0,
-    material: MaterialSpec | Material = "default",
-) -> NDArray[np.float64]:
-    """misc3d's ``perspLighting``: ``I = (max(1 + N·L, 0) / 2) ^ (exponent · 3 / 40)``,
-    colour ``I · LI · C`` (clamped to [0, 1], where misc3d raises an error).
-
-    Parameters
-    ----------
-    normals : (N, 3) array_like of float
-        The triangles' normals.
-    view : (3,) array_like of float
-        The direction to the viewer.
-    light : (3,) or (4,) array_like of float
-        The direction to the light, with an optional intensity.
-    color, color2 : colour spec
-        Front and back colours (one, or one per normal).
-    alpha : float or (N,) array_like
-        Opacity in [0, 1].
-    material : str, Material or mapping
-        ``"default"``, ``"dull"``, ``"shiny"``, ``"metal"`` or the constants.
-
-    Returns
-    -------
-    (N, 4) ndarray of float64
-        Straight RGBA in [0, 1].
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> import misc3d
-    >>> normals = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
-    >>> misc3d.persp_lighting(normals, (0, 0, 1), (0, 0, 1), "white", None, 1.0).round(3).tolist()
-    [[1.0, 1.0, 1.0, 1.0], [0.595, 0.595, 0.595, 1.0]]
-    """
-    return _lighting("persp", normals, view, light, color, color2, alpha, material)
+# the standard engine: draw_scene(..., engine="standard") for every function that draws
+_engines.provides("scene", "standard")(draw_scene)

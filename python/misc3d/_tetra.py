@@ -9,8 +9,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
+from ._checks import keyword_names, unexpected_keyword
 from ._colors import ColorSpec
-from ._triangles import Triangles3D
+from ._scene import Triangles3D
 
 __all__ = ["points_tetrahedra", "lines_tetrahedra"]
 
@@ -36,14 +37,9 @@ _PROPS = ("color2", "alpha", "fill", "col_mesh", "smooth", "material")
 
 
 def _check_props(props: dict[str, Any], fn: Any) -> None:
-    from ._engines import unexpected_keyword
-
     for k in props:
         if k not in _PROPS:
-            import inspect
-
-            names = set(inspect.signature(fn).parameters) | set(_PROPS)
-            raise unexpected_keyword(fn.__name__, k, names - {"props"})
+            raise unexpected_keyword(fn.__name__, k, (keyword_names(fn) | set(_PROPS)) - {"props"})
 
 
 def points_tetrahedra(

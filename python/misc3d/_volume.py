@@ -9,20 +9,22 @@ memory order.
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _engines
 from . import _misc3d as _native
+from ._checks import grid, volume
 from ._colors import ColorSpec, gray_colors, heat_colors, palette_colors, to_rgba
-from ._engines import user_stacklevel
-from ._points import Points3D
+from ._image import Image
+from ._interop import from_dataarray, is_dataarray
+from ._limits import check_output
+from ._scene import Points3D
 
 if TYPE_CHECKING:
-    from ._render import Image
     from .view import Viewer
 
 __all__ = ["image3d", "slices3d", "plane_layout", "image3d_bins"]
@@ -30,44 +32,9 @@ __all__ = ["image3d", "slices3d", "plane_layout", "image3d_bins"]
 #: The seed used when ``jitter=True`` (any int passed as ``jitter`` is used as the seed).
 JITTER_SEED = 20070101
 
-_NATIVE_DTYPES = {
-    np.dtype(t)
-    for t in (
-        np.float64,
-        np.float32,
-        np.int8,
-        np.int16,
-        np.int32,
-        np.int64,
-        np.uint8,
-        np.uint16,
-        np.uint32,
-        np.uint64,
-        np.bool_,
-    )
-}
-
-
 def _volume(v: Any, arg: str, ndims: tuple[int, ...]) -> NDArray[Any]:
     """``v`` as a numpy array the core reads in place (native dtype, any strides)."""
-    a = np.asarray(v)
-    if a.dtype.kind == "c":
-        raise TypeError(f"{arg}: expected a real array, got dtype {a.dtype}")
-    if a.dtype.kind not in "fiub":
-        try:
-            a = a.astype(np.float64)
-        except (TypeError, ValueError):
-            raise TypeError(f"{arg}: expected a real array, got dtype {a.dtype}") from None
-    if a.dtype.newbyteorder("=") in _NATIVE_DTYPES and not a.dtype.isnative:
-        a = a.astype(a.dtype.newbyteorder("="))
-    if a.dtype not in _NATIVE_DTYPES:  # float16, longdouble, ...
-        a = a.astype(np.float64)
-    if a.ndim not in ndims:
-        want = " or ".join(f"{d}D" for d in ndims)
-        raise ValueError(f"{arg}: expected a {want} array, got {a.ndim} dimensions {a.shape}")
-    if 0 in a.shape:
-        raise ValueError(f"{arg}: empty axis in shape {a.shape}")
-    return a
+    return volume(v, arg, ndims, nonempty=True)
 
 
 def _labelled(
@@ -75,24 +42,11 @@ def _labelled(
 ) -> tuple[Any, ArrayLike | None, ArrayLike | None, ArrayLike | None]:
     """An ``xarray.DataArray``'s values and coordinates (as the grids not given); a
     ``numpy.ma.MaskedArray``'s values with NaN where masked (not drawn)."""
-    from ._interop import from_dataarray, is_dataarray
-
     if is_dataarray(v):
         v, x, y, z = from_dataarray(v, x, y, z, arg)
     if isinstance(v, np.ma.MaskedArray):
         v = np.ma.filled(v.astype(np.float64), np.nan)
     return v, x, y, z
-
-
-def _grid(g: ArrayLike | None, n: int, arg: str) -> NDArray[np.float64]:
-    if g is None:
-        return np.arange(n, dtype=np.float64)
-    a = np.ascontiguousarray(g, dtype=np.float64)
-    if a.ndim != 1 or len(a) != n:
-        raise ValueError(f"{arg}: expected {n} values (the volume's length along it), got {a.shape}")
-    if not np.all(np.isfinite(a)) or np.any(np.diff(a) <= 0):
-        raise ValueError(f"{arg}: must be finite and strictly increasing")
-    return a
 
 
 def _limits(lim: Any, arg: str) -> tuple[float, float]:
@@ -205,17 +159,14 @@ def image3d(
     >>> img.width
     200
     """
-    from ._engines import check_render_args, normalize_engine, render
-
-    eng = normalize_engine(engine)
-    check_render_args(image3d, render_args, engine)
+    eng = _engines.normalize_engine(engine)
+    _engines.check_render_args(image3d, render_args, engine)
     v, x, y, z = _labelled(v, x, y, z, "v")
     a = _volume(v, "v", (3,))
-    from ._limits import check_output
 
     # (at most one point per grid point: position, colour, alpha and bin)
     check_output("v", 80.0 * a.size, f"up to {a.size} points")
-    gx, gy, gz = (_grid(g, n, name) for g, n, name in zip((x, y, z), a.shape, "xyz"))
+    gx, gy, gz = (grid(g, n, name) for g, n, name in zip((x, y, z), a.shape, "xyz"))
     cols = palette_colors(heat_colors(256) if col is None else col, "col")
     nc = len(cols)
     if alpha is None:
@@ -248,7 +199,7 @@ def image3d(
         steps = [float(np.min(np.diff(g))) for g in (gx, gy, gz) if len(g) > 1]
         radius = min(steps) if steps else 1.0
     pts = Points3D(pos, cols[bins] if len(bins) else cols[:1], alphas[bins] if len(bins) else alphas[:1], radius, sprites)
-    return render(pts, eng, add, **render_args)  # type: ignore[return-value]
+    return _engines.render(pts, eng, add, **render_args)  # type: ignore[return-value]
 
 
 def plane_layout(
@@ -280,7 +231,7 @@ def _spacing(spacing: Any, shape: tuple[int, ...]) -> list[float]:
     for s, n, name in zip(items, shape[:3], "xyz"):
         arr = np.asarray(s, dtype=np.float64)
         if arr.ndim == 1 and arr.size > 1:
-            g = _grid(arr, n, f"spacing ({name} grid)")
+            g = grid(arr, n, f"spacing ({name} grid)")
             out.append(float((g[-1] - g[0]) / (n - 1)))
         else:
             d = float(arr.reshape(-1)[0]) if arr.size else float("nan")
@@ -307,13 +258,6 @@ def _index(index: Any, shape: tuple[int, ...]) -> list[int]:
     return idx
 
 
-def _make_image(rgba: NDArray[np.uint8]) -> Image:
-    """The ``Image`` the standard engine returns (the software renderer's class)."""
-    from ._render import Image
-
-    return Image(rgba, None)
-
-
 def slices3d(
     vol1: ArrayLike | None = None,
     vol2: ArrayLike | None = None,
@@ -334,7 +278,7 @@ def slices3d(
     bg: ColorSpec = "white",
     vol: ArrayLike | None = None,
     col: ColorSpec | None = None,
-) -> SlicesWindow | Viewer | Image:
+) -> Viewer | Image | Any:
     """The three orthogonal planes of a 3D or 4D volume through a point (misc3d's
     ``slices3d``), with an optional overlay volume.
 
@@ -382,9 +326,11 @@ def slices3d(
 
     Returns
     -------
-    SlicesWindow or Image
-        The window's handle (``.wait()``, ``.close()``); where no window can be opened a warning
-        and the ``Image`` of the standard engine.
+    Viewer, Image or the notebook panel
+        ``"view"``: the :class:`Viewer` of the window showing the panel (``.screenshot()``,
+        ``.wait()``, ``.close()``; headless with ``MISC3D_VIEW=offscreen``); where no window
+        can be opened, a warning and the ``Image`` of the standard engine (the notebook panel
+        in a Jupyter kernel with anywidget).
 
     Raises
     ------
@@ -407,8 +353,6 @@ def slices3d(
     >>> img.to_numpy().ndim
     3
     """
-    from ._engines import normalize_engine
-
     if vol is not None:
         if vol1 is not None:
             raise TypeError("slices3d: give vol1 or vol (the seed's name), not both")
@@ -419,11 +363,9 @@ def slices3d(
         if col1 is not None:
             raise TypeError("slices3d: give col1 or col (the seed's name), not both")
         col1 = col
-    eng = normalize_engine(engine)
+    eng = _engines.normalize_engine(engine)
     if eng == "none":
         raise ValueError('engine: slices3d draws; use "view", "standard" or "notebook"')
-    from ._interop import is_dataarray
-
     if is_dataarray(vol1) and spacing is None and np.ndim(vol1) == 3:
         # the coordinates set the voxel size (slices3d's spacing takes three grids)
         vol1, gx, gy, gz = _labelled(vol1, None, None, None, "vol1")
@@ -474,132 +416,17 @@ def slices3d(
         "layout": str(layout),
         "width": w,
     }
-    if eng == "notebook":
-        from ._widget import slices_widget
-
-        return slices_widget(a1, a2, idx, opts)
-    if eng == "view":
-        viewer = _open_viewer(a1, a2, idx, opts)
-        if viewer is not None:
-            return viewer
-    rgba, _ = _native.slices3d_render(
-        a1,
-        a2,
-        c1,
-        lim1,
-        c2,
-        lim2,
-        alpha,
-        bool(cross),
-        str(opts["main"]),
-        bgc,
-        sp,
-        str(layout),
-        w,
-        idx,
-    )
-    return _make_image(rgba)
+    return _engines.render_slices(a1, a2, idx, opts, engine)
 
 
-_WARNED = False
-
-
-def _hex(rgba: NDArray[np.float64]) -> str:
-    c = np.round(np.clip(rgba, 0, 1) * 255).astype(int)
-    return ",".join("#{:02X}{:02X}{:02X}{:02X}".format(*tuple(r)) for r in c)
-
-
-class SlicesWindow:
-    """Handle of a slices3d viewer window (its own process, so the prompt stays free).
-
-    The window is ``misc3d-view --slices``; the volumes are handed over in temporary ``.npy``
-    files that the viewer deletes once it has read them.
-    """
-
-    def __init__(self, cmd: list[str], files: list[str]) -> None:
-        import subprocess
-        import tempfile
-
-        #: The temporary ``.npy`` files handed to the viewer (it deletes them once read).
-        self.files = files
-        self._stderr = tempfile.TemporaryFile()
-        self._proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stderr=self._stderr)
-        self.offscreen = False
-        from .view import register_window
-
-        register_window(self)  # misc3d.show() waits for it
-
-    @property
-    def pid(self) -> int:
-        """Process id of the viewer."""
-        return self._proc.pid
-
-    def is_open(self) -> bool:
-        """Whether the window is still open."""
-        return self._proc.poll() is None
-
-    def wait(self) -> int:
-        """Blocks until the window is closed; returns the viewer's exit code."""
-        return self._proc.wait()
-
-    def close(self, timeout: float = 10.0) -> None:
-        """Closes the window."""
-        import subprocess
-
-        if self.is_open():
-            self._proc.terminate()
-            try:
-                self._proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self._proc.kill()
-                self._proc.wait()
-
-    def __repr__(self) -> str:
-        return f"SlicesWindow(pid={self.pid}, {'open' if self.is_open() else 'closed'})"
-
-
-def _open_viewer(
+@_engines.provides("slices", "standard")
+def _slices_picture(
     a1: NDArray[Any], a2: NDArray[Any] | None, idx: list[int], opts: dict[str, Any]
-) -> SlicesWindow | Viewer | None:
-    """Opens the viewer's slices panel, or returns None (after one warning) where no window can
-    be opened (no viewer built, no display, or ``MISC3D_VIEW=offscreen``: the panel has no
-    headless screenshots, the standard picture is the same layout), so the caller falls back
-    to the standard engine."""
-    global _WARNED
-    import os
-    import sys
-    import tempfile
-
-    if not getattr(_native, "HAS_VIEWER", False):
-        reason = "this build has no viewer"
-    elif os.environ.get("MISC3D_VIEW", "") == "offscreen":
-        reason = "MISC3D_VIEW=offscreen"
-    elif not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        reason = "no display"
-    else:
-        tmp = tempfile.mkdtemp(prefix="misc3d-slices-")
-        f1 = os.path.join(tmp, "vol1.npy")
-        np.save(f1, a1)
-        cmd = [sys.executable, "-m", "misc3d.view", "--slices", f1, "--unlink",
-               "--rlim1", "{!r},{!r}".format(*tuple(opts["rlim1"])), "--col1", _hex(opts["col1"]),
-               "--alpha", repr(opts["alpha"]), "--layout", opts["layout"],
-               "--spacing", ",".join(repr(s) for s in opts["spacing"]),
-               "--scale", repr(opts["width"] / 800), "--index", ",".join(str(i) for i in idx),
-               "--title", opts["main"], "--bg", _hex(np.asarray([opts["bg"]]))]  # fmt: skip
-        if not opts["cross"]:
-            cmd.append("--no-cross")
-        f2 = ""
-        if a2 is not None:
-            f2 = os.path.join(tmp, "vol2.npy")
-            np.save(f2, a2)
-            cmd += ["--overlay", f2, "--rlim2", "{!r},{!r}".format(*tuple(opts["rlim2"])),
-                    "--col2", _hex(opts["col2"])]  # fmt: skip
-        return SlicesWindow(cmd, [f1] + ([f2] if a2 is not None else []))
-    if not _WARNED:
-        warnings.warn(
-            f"slices3d: the viewer is unavailable ({reason}); drawing with engine='standard'",
-            RuntimeWarning,
-            stacklevel=user_stacklevel(),
-        )
-        _WARNED = True
-    return None
+) -> Image:
+    """slices3d's picture, drawn by the core (the standard engine)."""
+    rgba, _ = _native.slices3d_render(
+        a1, a2, opts["col1"], opts["rlim1"], opts["col2"], opts["rlim2"], opts["alpha"],
+        opts["cross"], opts["main"], opts["bg"], opts["spacing"], opts["layout"],
+        opts["width"], idx,
+    )  # fmt: skip
+    return Image(rgba, None)

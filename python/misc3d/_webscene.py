@@ -18,9 +18,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _misc3d as _native
+from ._camera import ViewArgs, check_view, mesh_dict, one_color, points_dict
 from ._colors import to_rgba
-from ._points import Points3D
-from ._triangles import Triangles3D, scene_list
+from ._lighting import phong_lighting
+from ._parts import scene_list
+from ._scene import Points3D, Triangles3D
 
 __all__ = ["scene_spec", "MAX_BUFFER_BYTES", "mesh_spec", "points_spec", "View"]
 
@@ -79,46 +81,13 @@ class View:
     """draw_scene's view of a scene (matrix, perspective distance and plot range) and the model
     space the buffers are written in: ``model = (data - center) * factor``."""
 
-    def __init__(
-        self,
-        objects: list[Any],
-        *,
-        light: ArrayLike,
-        screen: Any,
-        scale: bool,
-        r_mat: ArrayLike | None,
-        perspective: bool,
-        distance: float | None,
-        xlim: ArrayLike | None,
-        ylim: ArrayLike | None,
-        zlim: ArrayLike | None,
-        aspect: ArrayLike,
-    ) -> None:
-        from ._render import _as_light, _as_lim, _as_screen, _mesh_dict, _points_dict
-
-        self.light = _as_light(light)
+    def __init__(self, objects: list[Any], va: ViewArgs) -> None:
+        self.light = list(va.light)
         if len(self.light) == 3:
             self.light.append(1.0)
-        scr = _as_screen({"z": 40, "x": -60} if screen is None else screen)
-        for name, flag in (("scale", scale), ("perspective", perspective)):
-            if not isinstance(flag, (bool, np.bool_)):
-                raise TypeError(f"{name}: expected True or False, got {flag!r}")
-        asp = np.asarray(aspect, dtype=np.float64)
-        if asp.shape != (2,) or not (np.isfinite(asp).all() and (asp > 0).all()):
-            raise ValueError(f"aspect: expected two positive numbers, got {aspect!r}")
-        lims = [_as_lim(xlim, "xlim"), _as_lim(ylim, "ylim"), _as_lim(zlim, "zlim")]
-        if distance is None:
-            dist = 0.2 if perspective else 0.0
-        else:
-            try:
-                dist = float(distance)
-            except (TypeError, ValueError):
-                raise TypeError(f"distance: expected a number in [0, 1], got {distance!r}") from None
-        if not 0 <= dist <= 1:
-            raise ValueError(f"distance: must lie in [0, 1], got {distance}")
-        rm = np.eye(4) if r_mat is None else np.asarray(r_mat, dtype=np.float64)
-        if rm.shape != (4, 4) or not np.isfinite(rm).all():
-            raise ValueError(f"r_mat: expected a finite 4x4 matrix, got shape {rm.shape}")
+        scr, scale, asp, lims = va.screen, va.scale, va.aspect, va.lims
+        dist = va.default_distance()
+        rm = np.eye(4) if va.r_mat is None else va.r_mat
         meshes = [o for o in objects if isinstance(o, Triangles3D)]
         points = [o for o in objects if isinstance(o, Points3D)]
         # The view needs only the ranges: one triangle per mesh spanning its bounds keeps
@@ -127,14 +96,14 @@ class View:
         for m in meshes:
             b = m.bounds()
             proxy = Triangles3D(np.array([b[0], b[1], b[1]]), np.array([[0, 1, 2]]))
-            proxies.append(_mesh_dict(proxy))
+            proxies.append(mesh_dict(proxy))
         pts = []
         for p in points:
             ok = np.isfinite(p.positions).all(axis=1)
             if ok.any():
                 q = p.positions[ok]
                 pts.append(
-                    _points_dict(Points3D(np.stack([q.min(axis=0), q.max(axis=0)]), p.colors[:1]))
+                    points_dict(Points3D(np.stack([q.min(axis=0), q.max(axis=0)]), p.colors[:1]))
                 )
         prep = _native.render_prepare(
             proxies, pts, lims, scr, bool(scale), (float(asp[0]), float(asp[1])),
@@ -347,8 +316,6 @@ def scene_spec(
     TypeError
         ``scene`` is not a scene, or an argument of the wrong type.
     """
-    from ._render import phong_lighting
-
     objects = scene_list(scene)
     if lighting is not None and lighting is not phong_lighting:
         raise ValueError(
@@ -362,28 +329,20 @@ def scene_spec(
             "scene: nothing to draw: the scene has no triangles and no points "
             f"({len(objects)} objects, all empty)"
         )
-    try:
-        dep = float(depth)
-    except (TypeError, ValueError):
-        raise TypeError(f"depth: expected a number in [0, 1], got {depth!r}") from None
-    if not 0 <= dep <= 1:
-        raise ValueError(f"depth: must lie in [0, 1], got {depth}")
+    va = check_view(
+        light=light, screen=screen, scale=scale, r_mat=r_mat, perspective=perspective,
+        distance=distance, fill=fill, xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect,
+        depth=depth,
+    )  # fmt: skip
+    dep, fill = va.depth, va.fill
     if isinstance(height, bool) or not isinstance(height, (int, np.integer)) or not (
         16 <= height <= 16384
     ):
         raise ValueError(f"height: expected a number of pixels in [16, 16384], got {height!r}")
-    view = View(
-        objects, light=light, screen=screen, scale=scale, r_mat=r_mat, perspective=perspective,
-        distance=distance, xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect,
-    )  # fmt: skip
-    bg_spec = "white" if col_bg in (None, "transparent") else col_bg
-    bg = to_rgba(bg_spec, "col_bg")
-    if len(bg) != 1:
-        raise ValueError(f"col_bg: expected one colour, got {len(bg)}")
+    view = View(objects, va)
+    bg = np.asarray([one_color("white" if col_bg in (None, "transparent") else col_bg, "col_bg")])
     if not isinstance(bbox, (bool, np.bool_)):
         raise TypeError(f"bbox: expected True or False, got {bbox!r}")
-    if not isinstance(fill, (bool, np.bool_)):
-        raise TypeError(f"fill: expected True or False, got {fill!r}")
     spec, notes = parts_spec(objects, view, fill=bool(fill), col_mesh=col_mesh)
     spec.update(
         version=1,

@@ -16,31 +16,18 @@ import numpy as np
 if TYPE_CHECKING:
     import anywidget
 
-from ._triangles import scene_list
+from . import _engines
+from . import _misc3d as _native
+from ._engines import in_kernel
+from ._html import module_source
+from ._image import Image
+from ._parts import scene_list
+from ._render import draw_scene
 from ._webscene import View, parts_spec, scene_spec
 
-__all__ = ["widget", "in_kernel", "have_anywidget"]
+__all__ = ["widget", "slices_widget"]
 
 _LAST: list[Any] = []
-
-
-def in_kernel() -> bool:
-    """True inside a Jupyter kernel (IPython with a kernel attached)."""
-    try:
-        from IPython import get_ipython
-    except ImportError:
-        return False
-    ip = get_ipython()
-    return ip is not None and getattr(ip, "kernel", None) is not None
-
-
-def have_anywidget() -> bool:
-    """True where the ``notebook`` extra is installed."""
-    try:
-        import anywidget  # noqa: F401
-    except ImportError:
-        return False
-    return True
 
 
 def _require() -> Any:
@@ -67,8 +54,6 @@ def _binary(obj: Any) -> Any:
 def _widget_class() -> type:
     anywidget = _require()
     import traitlets
-
-    from ._html import module_source
 
     class SceneWidget(anywidget.AnyWidget):  # type: ignore[misc,name-defined]
         """A scene in a notebook cell (WebGL2): drag turns it, the wheel or a pinch zooms, a
@@ -138,9 +123,6 @@ def _widget_class() -> type:
                 No view of the widget has sent a picture (it is not shown in a running
                 notebook, or the cell that shows it has not finished drawing).
             """
-            from . import _misc3d as _native
-            from ._render import Image
-
             ident = self._next_id
             self._next_id += 1
             self.send({"type": "screenshot", "id": ident})
@@ -204,8 +186,6 @@ def __getattr__(name: str) -> Any:
 
 def _fallback_png(objects: list[Any], view_args: dict[str, Any]) -> str:
     """draw_scene's picture of the first view, base64 PNG (for frontends without the widget)."""
-    from ._render import draw_scene
-
     keep = {
         k: v for k, v in view_args.items()
         if k in ("light", "screen", "scale", "r_mat", "perspective", "distance", "fill",
@@ -216,6 +196,7 @@ def _fallback_png(objects: list[Any], view_args: dict[str, Any]) -> str:
     return base64.b64encode(img.png_bytes()).decode("ascii")
 
 
+@_engines.provides("scene", "notebook")
 def widget(
     scene: Any, add: Any = False, height: int = 400, **view_args: Any
 ) -> anywidget.AnyWidget:
@@ -264,6 +245,7 @@ def widget(
     return w
 
 
+@_engines.provides("slices", "notebook")
 def slices_widget(a1: Any, a2: Any, index: list[int], opts: dict[str, Any]) -> Any:
     """``slices3d(..., engine="notebook")``: the three planes with ipywidgets sliders for the
     position, the time index of a 4D volume and the overlay's alpha (called by
@@ -279,9 +261,6 @@ def slices_widget(a1: Any, a2: Any, index: list[int], opts: dict[str, Any]) -> A
     anywidget = _require()
     import ipywidgets
     import traitlets
-
-    from . import _misc3d as _native
-    from ._render import Image
 
     class SlicesCanvas(anywidget.AnyWidget):  # type: ignore[misc,name-defined]
         _esm = _static_text("slices.js")

@@ -14,7 +14,7 @@ from importlib import resources
 import numpy as np
 from numpy.typing import NDArray
 
-from ._triangles import Triangles3D
+from ._scene import Triangles3D
 
 __all__ = ["teapot", "volcano", "quakes"]
 

@@ -17,14 +17,31 @@ import struct
 import subprocess
 import sys
 import tempfile
-import warnings
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, Any
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from ._render import Image
+from . import _engines
+from . import _misc3d as _native
+from ._camera import (
+    DEFAULT_SCREEN,
+    ViewArgs,
+    as_light,
+    as_polynum,
+    as_screen,
+    as_size,
+    as_unit,
+    check_view,
+    mesh_dict,
+    one_color,
+    points_dict,
+)
+from ._image import Image
+from ._lighting import phong_lighting
+from ._limits import check_output
+from ._parts import scene_list
+from ._scene import Material, Points3D, Triangles3D
 
 __all__ = [
     "SoftwareViewer",
@@ -37,15 +54,10 @@ __all__ = [
 ]
 
 _OPEN: list[Viewer] = []
-_WARNED = False
 
 
 class ViewerError(RuntimeError):
     """The viewer process failed, was closed, or did not answer in time."""
-
-
-def _offscreen() -> bool:
-    return os.environ.get("MISC3D_VIEW", "") == "offscreen"
 
 
 def _timeout() -> float:
@@ -70,9 +82,8 @@ def _encode_scene(
     distance: float = 0.0,
     depth: float = 0.0,
 ) -> bytes:
-    from ._points import Points3D
-    from ._triangles import Triangles3D, scene_list
-
+    """The ``SCENE`` request (opcode 1) of the pipe protocol: the byte layout is documented,
+    and decoded, in ``crates/misc3d-view/src/protocol.rs``; this is its only encoder."""
     items = scene_list(scene)
     meshes = [o for o in items if isinstance(o, Triangles3D)]
     points = [o for o in items if isinstance(o, Points3D)]
@@ -140,6 +151,8 @@ def _frames(a: Any) -> tuple[Any, int, bool]:
 
 
 def _encode_slices(a1: Any, a2: Any, index: Any, opts: dict[str, Any]) -> bytes:
+    """The ``SLICES`` request (opcode 5) of slices3d's checked volumes and options (layout and
+    decoder: ``crates/misc3d-view/src/protocol.rs``; this is its only encoder)."""
     d1, f1, four1 = _frames(a1)
     nx, ny, nz = np.asarray(a1).shape[:3]
     out = [struct.pack("<BIIIIB", 5, nx, ny, nz, f1, int(four1)), d1.tobytes()]
@@ -202,7 +215,7 @@ class Viewer:
     """
 
     def __init__(self, offscreen: bool | None = None, size: tuple[int, int] | None = None) -> None:
-        self.offscreen = _offscreen() if offscreen is None else bool(offscreen)
+        self.offscreen = _engines.offscreen() if offscreen is None else bool(offscreen)
         cmd = [sys.executable, "-m", "misc3d.view", "--serve"]
         if self.offscreen:
             cmd.append("--offscreen")
@@ -292,24 +305,20 @@ class Viewer:
         ``screen``, ``scale`` and ``distance`` (perspective, 0 = orthographic) set the first
         camera as in ``draw_scene`` (default ``{"z": 40, "x": -60}``, ``True``, 0); ``depth``
         is draw_scene's depth cueing (0 = off)."""
-        from ._colors import to_rgba
-
-        bg = to_rgba("white" if col_bg in (None, "transparent") else col_bg, "col_bg")[0]
-        li = [float(x) for x in np.asarray(light, dtype=float).ravel()]
-        if len(li) not in (3, 4):
-            raise ValueError(f"light: expected 3 or 4 numbers, got {len(li)}")
+        bg = one_color("white" if col_bg in (None, "transparent") else col_bg, "col_bg")
+        li = as_light(light)
         if len(li) == 3:
             li.append(1.0)
         payload = _encode_scene(
             scene,
             add,
-            tuple(float(x) for x in bg),  # type: ignore[arg-type]
-            tuple(li),  # type: ignore[arg-type]
+            (bg[0], bg[1], bg[2], bg[3]),
+            (li[0], li[1], li[2], li[3]),
             bool(bbox),
-            _screen_list(screen),
+            as_screen(DEFAULT_SCREEN if screen is None else screen),
             bool(scale),
-            _distance(False, distance),
-            _unit("depth", depth),
+            as_unit("distance", distance),
+            as_unit("depth", depth),
         )
         self._request(payload)
         return self
@@ -331,8 +340,6 @@ class Viewer:
         another is refused before anything is rendered. The file is written whole or not at
         all (a temporary file beside it, renamed into place).
         """
-        from ._limits import check_output
-
         p = Path(path).resolve()
         if p.suffix.lower() not in (".png", ".jpg", ".jpeg"):
             raise ValueError(
@@ -384,9 +391,7 @@ class Viewer:
 
 
 def _standard(scene: Any, **args: Any) -> Image:
-    from ._render import Image, draw_scene
-
-    img = draw_scene(scene, engine="standard", **args)
+    img = _engines.render(scene, "standard", **args)
     assert isinstance(img, Image)
     return img
 
@@ -483,26 +488,6 @@ class SoftwareViewer(Viewer):
         return f"<misc3d SoftwareViewer {self.image.width}x{self.image.height} {state}>"
 
 
-def _screen_list(screen: Any) -> list[tuple[str, float]]:
-    """misc3d's ``screen``: a dict or a sequence of ``(axis, degrees)`` pairs, in order."""
-    if screen is None:
-        return [("z", 40.0), ("x", -60.0)]
-    items = list(screen.items()) if isinstance(screen, dict) else list(screen)
-    out: list[tuple[str, float]] = []
-    for it in items:
-        try:
-            axis, angle = it
-        except (TypeError, ValueError):
-            raise ValueError(f"screen: expected (axis, degrees) pairs, got {it!r}") from None
-        if axis not in ("x", "y", "z"):
-            raise ValueError(f"screen: axis must be 'x', 'y' or 'z', got {axis!r}")
-        a = float(angle)
-        if not np.isfinite(a):
-            raise ValueError(f"screen: angles must be finite, got {angle!r}")
-        out.append((axis, a))
-    return out
-
-
 def _last_open() -> Viewer | None:
     for v in reversed(_OPEN):
         if v.is_open():
@@ -510,61 +495,21 @@ def _last_open() -> Viewer | None:
     return None
 
 
-def _unit(name: str, x: Any) -> float:
-    """A number in [0, 1] for argument ``name``."""
-    try:
-        d = float(x)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name}: expected a number in [0, 1], got {x!r}") from None
-    if not 0 <= d <= 1:
-        raise ValueError(f"{name}: must lie in [0, 1], got {x}")
-    return d
-
-
-def _distance(perspective: Any, distance: Any) -> float:
-    """draw_scene's perspective ``distance``: given, else 0.2 with ``perspective``, else 0."""
-    if not isinstance(perspective, (bool, np.bool_)):
-        raise TypeError(f"perspective: expected True or False, got {perspective!r}")
-    if distance is None:
-        return 0.2 if perspective else 0.0
-    return _unit("distance", distance)
-
-
-def _view_transform(
-    scene: Any,
-    screen: Any,
-    scale: bool,
-    r_mat: Any,
-    xlim: Any,
-    ylim: Any,
-    zlim: Any,
-    aspect: Any,
-) -> tuple[Any, Any]:
-    """The standard engine's data-to-view matrix for these arguments (misc3d's
-    ``makeViewTransform``: limits, aspect, ``r_mat``, then ``screen``) and the corners of the
-    box the picture is framed on, in view coordinates."""
-    from . import _misc3d as _native
-    from ._points import Points3D
-    from ._render import _as_lim, _as_screen, _mesh_dict, _points_dict
-    from ._triangles import Triangles3D, scene_list
-
+def _view_transform(scene: Any, va: ViewArgs) -> tuple[Any, Any]:
+    """The standard engine's data-to-view matrix for the checked view arguments ``va``
+    (misc3d's ``makeViewTransform``: limits, aspect, ``r_mat``, then ``screen``) and the
+    corners of the box the picture is framed on, in view coordinates."""
     items = scene_list(scene)
     meshes = [o for o in items if isinstance(o, Triangles3D)]
     points = [o for o in items if isinstance(o, Points3D)]
-    asp = np.asarray(aspect, dtype=np.float64)
-    if asp.shape != (2,) or not (np.isfinite(asp).all() and (asp > 0).all()):
-        raise ValueError(f"aspect: expected two positive numbers, got {aspect!r}")
-    lims = [_as_lim(xlim, "xlim"), _as_lim(ylim, "ylim"), _as_lim(zlim, "zlim")]
-    rm = np.eye(4) if r_mat is None else np.asarray(r_mat, dtype=np.float64)
-    if rm.shape != (4, 4) or not np.isfinite(rm).all():
-        raise ValueError(f"r_mat: expected a finite 4x4 matrix, got shape {rm.shape}")
-    scr = _as_screen({"z": 40, "x": -60} if screen is None else screen)
+    asp, lims = va.aspect, va.lims
+    rm = np.eye(4) if va.r_mat is None else va.r_mat
     prep = _native.render_prepare(
-        [_mesh_dict(m) for m in meshes],
-        [_points_dict(p) for p in points],
+        [mesh_dict(m) for m in meshes],
+        [points_dict(p) for p in points],
         lims,
-        scr,
-        bool(scale),
+        va.screen,
+        va.scale,
         (float(asp[0]), float(asp[1])),
         np.ascontiguousarray(rm, dtype=np.float64),
         False,
@@ -598,9 +543,6 @@ def _in_view_space(scene: Any, view: Any, corners: Any) -> list[Any]:
     """The scene with its coordinates mapped into the standard engine's view space, and a
     mesh of eight zero-area triangles at the box's corners (they draw nothing; they make the
     viewer frame the box as the standard engine does)."""
-    from ._points import Points3D
-    from ._triangles import Triangles3D, scene_list
-
     out: list[Any] = []
     nmat = np.linalg.inv(view[:3, :3]).T
     for o in scene_list(scene):
@@ -621,10 +563,7 @@ def _in_view_space(scene: Any, view: Any, corners: Any) -> list[Any]:
 def _bake_lighting(scene: Any, lighting: Any, light: Any, view: Any) -> list[Any]:
     """The scene with every mesh's colours lit by ``lighting`` once, on the CPU, per triangle
     in view space (as the standard engine does), and a material that shows them unchanged."""
-    from ._render import _as_light
-    from ._triangles import Material, Triangles3D, scene_list
-
-    lt = np.asarray(_as_light(light))
+    lt = np.asarray(as_light(light))
     flat = Material(1.0, 0.0, 0.0, 1.0, 0.0, "baked")
     out: list[Any] = []
     for o in scene_list(scene):
@@ -655,6 +594,7 @@ def _bake_lighting(scene: Any, lighting: Any, light: Any, view: Any) -> list[Any
     return out
 
 
+@_engines.provides("scene", "view")
 def draw_scene_view(
     scene: Any,
     add: bool | Viewer = False,
@@ -743,15 +683,14 @@ def draw_scene_view(
     True
     >>> v.close()
     """
-    global _WARNED
-    from . import _misc3d
-    from ._engines import user_stacklevel
-    from ._render import _as_size, phong_lighting
-
-    w = _as_size(width, "width")
-    h = _as_size(height, "height")
-    if isinstance(polynum, bool) or not isinstance(polynum, (int, np.integer)) or polynum < 1:
-        raise ValueError(f"polynum: expected a positive integer, got {polynum!r}")
+    w = as_size(width, "width")
+    h = as_size(height, "height")
+    va = check_view(
+        light=light, screen=screen, scale=scale, r_mat=r_mat, perspective=perspective,
+        distance=distance, fill=fill, xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect,
+        depth=depth,
+    )  # fmt: skip
+    as_polynum(polynum)
     if lighting is not None and not callable(lighting):
         raise TypeError(f"lighting: expected a lighting function, got {type(lighting).__name__}")
     if file is not None:
@@ -761,42 +700,28 @@ def draw_scene_view(
                 f"file: unsupported file type {suffix!r} for the viewer; expected '.png' "
                 "(engine='standard' also writes '.svg')"
             )
-    std_args: dict[str, Any] = dict(
-        light=light, col_bg=col_bg, fill=fill, col_mesh=col_mesh, screen=screen, scale=scale,
-        perspective=perspective, distance=distance, depth=depth, r_mat=r_mat, xlim=xlim,
-        ylim=ylim, zlim=zlim, aspect=aspect, polynum=polynum, lighting=lighting,
-        width=w, height=h,
-    )  # fmt: skip
-    no_display = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-    if not getattr(_misc3d, "HAS_VIEWER", False) or (no_display and not _offscreen()):
-        from ._widget import have_anywidget, in_kernel
-
-        if in_kernel() and have_anywidget():
+    why = _engines.viewer_unavailable()
+    if why is not None:
+        if _engines.viewer_fallback("the scene is", why) == "notebook":
             # In a notebook on a machine without a display: the notebook widget.
-            from ._widget import widget
-
-            return widget(
-                scene, add=add, light=light, col_bg=col_bg, fill=fill, col_mesh=col_mesh,
-                bbox=bbox, screen=screen, scale=scale, perspective=perspective,
-                distance=distance, depth=depth, r_mat=r_mat, xlim=xlim, ylim=ylim, zlim=zlim,
-                aspect=aspect,
+            return _engines.render(  # type: ignore[no-any-return]
+                scene, "notebook", add=add, light=light, col_bg=col_bg, fill=fill,
+                col_mesh=col_mesh, bbox=bbox, screen=screen, scale=scale,
+                perspective=perspective, distance=distance, depth=depth, r_mat=r_mat,
+                xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect,
             )  # fmt: skip
-        if not _WARNED:
-            why = "no display" if getattr(_misc3d, "HAS_VIEWER", False) else "no viewer built"
-            warnings.warn(
-                f'engine="view": {why}; drawing with the software renderer instead (the '
-                "returned SoftwareViewer has the Viewer's add, screenshot and close; set "
-                "MISC3D_VIEW=offscreen for headless viewer screenshots)",
-                RuntimeWarning,
-                stacklevel=user_stacklevel(),
-            )
-            _WARNED = True
         if isinstance(add, SoftwareViewer):
             return add.add(scene)
         if add and not isinstance(add, Viewer):
             last = _last_open()
             if isinstance(last, SoftwareViewer):
                 return last.add(scene)
+        std_args: dict[str, Any] = dict(
+            light=light, col_bg=col_bg, fill=fill, col_mesh=col_mesh, screen=screen,
+            scale=scale, perspective=perspective, distance=distance, depth=depth, r_mat=r_mat,
+            xlim=xlim, ylim=ylim, zlim=zlim, aspect=aspect, polynum=polynum, lighting=lighting,
+            width=w, height=h,
+        )  # fmt: skip
         sv = SoftwareViewer(scene, std_args)
         if file is not None:
             sv.screenshot(file, w, h)
@@ -806,7 +731,7 @@ def draw_scene_view(
         tuple(np.asarray(aspect, dtype=np.float64).ravel()) != (1.0, 1.0)
     )
     if moved or custom_light:
-        view, corners = _view_transform(scene, screen, scale, r_mat, xlim, ylim, zlim, aspect)
+        view, corners = _view_transform(scene, va)
         if custom_light:
             scene = _bake_lighting(scene, lighting, light, view)
         if moved:
@@ -814,10 +739,9 @@ def draw_scene_view(
             screen, scale = [], False
     if not fill:
         scene = _as_wire(scene, "black" if col_mesh is None else col_mesh)
-    dist = _distance(perspective, distance)
     opts: dict[str, Any] = dict(
-        col_bg=col_bg, light=light, bbox=bbox, screen=screen, scale=scale, distance=dist,
-        depth=_unit("depth", depth),
+        col_bg=col_bg, light=light, bbox=bbox, screen=screen, scale=scale,
+        distance=va.default_distance(), depth=va.depth,
     )  # fmt: skip
     if isinstance(add, Viewer):
         v = add.show_scene(scene, add=True, **opts)
@@ -837,21 +761,13 @@ def draw_scene_view(
     return v
 
 
-def slices3d_view(a1: Any, a2: Any = None, index: Any = (0, 0, 0, 0), **opts: Any) -> Viewer:
-    """slices3d's interactive panel (called by :func:`misc3d.slices3d` with ``engine="view"``).
-
-    Raises
-    ------
-    RuntimeError
-        Where no display can be opened (the caller falls back to the standard engine).
-    """
-    from . import _misc3d
-
-    if not getattr(_misc3d, "HAS_VIEWER", False):
-        raise RuntimeError("this build has no viewer")
-    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) and not _offscreen():
-        raise RuntimeError("no display")
-    v = Viewer()
+@_engines.provides("slices", "view")
+def _slices_window(a1: Any, a2: Any, index: Any, opts: dict[str, Any]) -> Viewer:
+    """A viewer window (its own process, fed over the pipe as every scene) showing slices3d's
+    panel of the checked volumes ``a1`` (overlay ``a2``); sized for the panel as
+    ``misc3d-view --slices`` sizes its window."""
+    side = int(opts.get("width", 800)) + 40
+    v = Viewer(size=(side, int(side * 1.2)))
     try:
         return v.show_slices(a1, a2, index, opts)
     except Exception:
@@ -859,22 +775,27 @@ def slices3d_view(a1: Any, a2: Any = None, index: Any = (0, 0, 0, 0), **opts: An
         raise
 
 
-def _as_wire(scene: Any, col_mesh: Any) -> list[Any]:
-    from ._triangles import Triangles3D, scene_list, update_triangles
+def slices3d_view(a1: Any, a2: Any = None, index: Any = (0, 0, 0, 0), **opts: Any) -> Viewer:
+    """slices3d's interactive panel in a viewer window (what :func:`misc3d.slices3d` opens
+    with ``engine="view"``); ``opts`` are slices3d's checked options.
 
+    Raises
+    ------
+    RuntimeError
+        Where no window can be opened (no viewer built, or no display and no
+        ``MISC3D_VIEW=offscreen``).
+    """
+    why = _engines.viewer_unavailable()
+    if why is not None:
+        raise RuntimeError(why)
+    return _slices_window(a1, a2, index, opts)
+
+
+def _as_wire(scene: Any, col_mesh: Any) -> list[Any]:
     return [
-        update_triangles(o, fill=False, col_mesh=col_mesh) if isinstance(o, Triangles3D) else o
+        o.update(fill=False, col_mesh=col_mesh) if isinstance(o, Triangles3D) else o
         for o in scene_list(scene)
     ]
-
-
-#: Other windows ``show()`` waits for (slices3d's windows register themselves here).
-_OTHER_WINDOWS: list[Any] = []
-
-
-def register_window(window: Any) -> None:
-    """Makes :func:`show` wait for ``window`` too (anything with ``wait()`` and ``close()``)."""
-    _OTHER_WINDOWS.append(window)
 
 
 def show() -> None:
@@ -894,8 +815,6 @@ def show() -> None:
         if v.offscreen:
             continue
         v.wait()
-    while _OTHER_WINDOWS:
-        _OTHER_WINDOWS.pop(0).wait()
 
 
 @atexit.register
@@ -903,18 +822,14 @@ def _close_all() -> None:
     # windows close with Python (like rgl's): `show()` keeps a script alive until they are closed
     for v in list(_OPEN):
         v.close()
-    for w in list(_OTHER_WINDOWS):
-        w.close()
 
 
 def main(argv: list[str] | None = None) -> None:
     """The ``misc3d-view`` console script: the same code as the cargo binary."""
-    from . import _misc3d
-
     args = sys.argv[1:] if argv is None else list(argv)
-    if not getattr(_misc3d, "HAS_VIEWER", False):
+    if not getattr(_native, "HAS_VIEWER", False):
         raise SystemExit("misc3d-view: this build of misc3d has no viewer (feature 'view')")
-    raise SystemExit(_misc3d.view_main(args))
+    raise SystemExit(_native.view_main(args))
 
 
 if __name__ == "__main__":

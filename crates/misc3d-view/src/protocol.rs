@@ -1,4 +1,9 @@
-//! The pipe protocol between Python and a viewer process.
+//! The pipe protocol between Python and a viewer process: this side only decodes.
+//!
+//! Python is the client and the one encoder of requests (`misc3d.view._encode_scene` and
+//! `_encode_slices`, with `struct`); the tests decode frames that encoder wrote
+//! (`tests/reference/protocol/`, made by `tests/reference/protocol_frames.py`).
+//! `misc3d-view --slices FILE` decodes its command line into the same [`SlicesRequest`].
 //!
 //! Frames, both ways: `u32 length (LE)` then `length` bytes. A request starts with an opcode
 //! byte; a reply with a status byte (0 ok, 1 error) and a UTF-8 message. All numbers are little
@@ -81,7 +86,7 @@ pub enum Command {
     Info,
 }
 
-/// The volumes and options of a `SLICES` request.
+/// The volumes and options of a `SLICES` request, or of `misc3d-view --slices`.
 #[derive(Debug)]
 pub struct SlicesRequest {
     /// The base volume.
@@ -90,6 +95,27 @@ pub struct SlicesRequest {
     pub vol2: Option<crate::slices::VolumeData>,
     /// Colours, limits, layout, title and the starting point.
     pub opts: crate::slices::SlicesOptions,
+}
+
+impl SlicesRequest {
+    /// The request for `vol1` (and the overlay `vol2`) drawn in `style` from the point `index`
+    /// (`None`: the centre). The panel is `style.width` points wide, as the picture is
+    /// pixels: slices3d's `scale` (`width = 800 * scale`).
+    ///
+    /// # Errors
+    /// When `vol1` has no finite values.
+    pub fn new(
+        vol1: crate::slices::VolumeData,
+        vol2: Option<crate::slices::VolumeData>,
+        style: misc3d_core::volume::SlicesStyle,
+        index: Option<[usize; 4]>,
+    ) -> Result<Self, String> {
+        let mut opts = crate::slices::SlicesOptions::defaults(&vol1, &style.main)?;
+        opts.scale = style.width as f32 / 800.0;
+        opts.style = style;
+        opts.index = index;
+        Ok(SlicesRequest { vol1, vol2, opts })
+    }
 }
 
 /// What the pipe reader hands to the UI: a request, or why one could not be decoded.
@@ -358,7 +384,7 @@ fn scale(c: &mut Cursor<'_>, arg: &'static str) -> Result<misc3d_core::volume::C
 }
 
 fn decode_slices(c: &mut Cursor<'_>) -> Result<SlicesRequest, String> {
-    use crate::slices::{SlicesOptions, VolumeData};
+    use crate::slices::VolumeData;
     let dims = [c.n("nx")?, c.n("ny")?, c.n("nz")?];
     let frames = c.n("frames")?;
     let four_d = c.u8("four_d")? != 0;
@@ -393,8 +419,7 @@ fn decode_slices(c: &mut Cursor<'_>) -> Result<SlicesRequest, String> {
     let main = text(c, "main")?;
     let layout =
         misc3d_core::volume::Layout::parse(&text(c, "layout")?).map_err(|e| e.to_string())?;
-    let mut opts = SlicesOptions::defaults(&vol1, &main)?;
-    opts.style = misc3d_core::volume::SlicesStyle {
+    let style = misc3d_core::volume::SlicesStyle {
         scale1,
         scale2,
         alpha,
@@ -405,131 +430,84 @@ fn decode_slices(c: &mut Cursor<'_>) -> Result<SlicesRequest, String> {
         layout,
         width: width.clamp(16, 8192),
     };
-    opts.index = Some([idx[0], idx[1], idx[2], idx[3]].map(|i| i as usize));
-    Ok(SlicesRequest { vol1, vol2, opts })
-}
-
-/// Encodes a scene request (Rust senders: tests and benchmarks).
-pub fn encode_scene(add: bool, scene: &Scene, s: &Settings) -> Vec<u8> {
-    encode_scene_view(add, scene, s, &crate::camera::DEFAULT_SCREEN, true, 0.0)
-}
-
-/// Encodes a scene request with misc3d's `screen`, `scale` and perspective `distance`.
-pub fn encode_scene_view(
-    add: bool,
-    scene: &Scene,
-    s: &Settings,
-    screen: &[(Axis, f32)],
-    scale: bool,
-    distance: f32,
-) -> Vec<u8> {
-    let mut b = vec![1u8, u8::from(add)];
-    let f = |b: &mut Vec<u8>, v: &[f32]| v.iter().for_each(|x| b.extend(x.to_le_bytes()));
-    let u = |b: &mut Vec<u8>, x: u32| b.extend(x.to_le_bytes());
-    f(&mut b, &s.background);
-    f(&mut b, &s.light);
-    b.push(u8::from(s.bbox));
-    b.push(u8::from(scale));
-    u(&mut b, screen.len() as u32);
-    for &(a, d) in screen {
-        b.push(match a {
-            Axis::X => 0,
-            Axis::Y => 1,
-            Axis::Z => 2,
-        });
-        f(&mut b, &[d]);
-    }
-    f(&mut b, &[distance, s.depth]);
-    u(&mut b, scene.meshes.len() as u32);
-    for m in &scene.meshes {
-        u(&mut b, m.vertices.len() as u32);
-        u(&mut b, m.faces.len() as u32);
-        b.push(u8::from(!m.normals.is_empty()));
-        u(&mut b, m.color.len() as u32);
-        u(&mut b, m.color2.len() as u32);
-        u(&mut b, m.alpha.len() as u32);
-        b.push(u8::from(m.col_mesh.is_some()));
-        b.push(u8::from(m.fill));
-        u(&mut b, m.smooth);
-        let mt = m.material;
-        f(
-            &mut b,
-            &[mt.ambient, mt.diffuse, mt.specular, mt.exponent, mt.sr],
-        );
-        f(&mut b, m.vertices.as_flattened());
-        f(&mut b, m.normals.as_flattened());
-        m.faces.as_flattened().iter().for_each(|&i| u(&mut b, i));
-        f(&mut b, m.color.as_flattened());
-        f(&mut b, m.color2.as_flattened());
-        f(&mut b, &m.alpha);
-        if let Some(c) = m.col_mesh {
-            f(&mut b, &c);
-        }
-    }
-    u(&mut b, scene.points.len() as u32);
-    for p in &scene.points {
-        u(&mut b, p.positions.len() as u32);
-        u(&mut b, p.colors.len() as u32);
-        u(&mut b, p.alphas.len() as u32);
-        f(&mut b, &[p.radius]);
-        b.push(u8::from(p.sprites));
-        f(&mut b, p.positions.as_flattened());
-        f(&mut b, p.colors.as_flattened());
-        f(&mut b, &p.alphas);
-    }
-    b
+    let index = [idx[0], idx[1], idx[2], idx[3]].map(|i| i as usize);
+    SlicesRequest::new(vol1, vol2, style, Some(index))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    /// A frame Python's encoder wrote (`tests/reference/protocol_frames.py`).
+    fn frame(name: &str) -> Vec<u8> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let p = dir.join("../../tests/reference/protocol").join(name);
+        std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    }
+
     #[test]
-    fn scene_round_trip_and_truncation() {
-        let mut m = Mesh::new(
-            vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
-            vec![[0, 1, 2]],
-            [1.0, 0.0, 0.0, 1.0],
-        );
-        m.col_mesh = Some([0.0, 0.0, 0.0, 1.0]);
-        m.smooth = 2;
-        let p = Points {
-            positions: vec![[0.5; 3]],
-            colors: vec![[0.0, 1.0, 0.0, 1.0]],
-            alphas: vec![0.5],
-            radius: 0.1,
-            sprites: true,
-        };
-        let scene = Scene {
-            meshes: vec![m],
-            points: vec![p],
-        };
-        let bytes = encode_scene(true, &scene, &Settings::default());
+    fn python_scene_frames_decode_and_truncation_is_refused() {
+        let bytes = frame("scene.bin");
         match decode(&bytes).unwrap() {
-            Command::Scene { add, scene: s, .. } => {
+            Command::Scene {
+                add,
+                scene: s,
+                view,
+                settings,
+            } => {
+                // (what protocol_frames.py put in: a smoothed triangle with a wire colour and
+                // two colours, one translucent point, added, perspective 0.2)
                 assert!(add);
-                assert_eq!(s.meshes[0].faces, scene.meshes[0].faces);
-                assert_eq!(s.meshes[0].col_mesh, scene.meshes[0].col_mesh);
-                assert_eq!(s.meshes[0].smooth, 2);
+                let m = &s.meshes[0];
+                assert_eq!(m.faces, vec![[0, 1, 2]]);
+                assert_eq!(m.vertices[1], [1.0, 0.0, 0.0]);
+                assert_eq!(m.normals.len(), 3);
+                assert_eq!(m.col_mesh, Some([0.0, 0.0, 0.0, 1.0]));
+                assert_eq!(m.smooth, 2);
+                assert_eq!(m.color2, vec![[0.0, 0.0, 1.0, 1.0]]);
+                assert_eq!(m.material.exponent, 25.0);
                 assert_eq!(s.points[0].alphas, vec![0.5]);
+                let v = view.unwrap();
+                assert_eq!(v.distance, 0.2);
+                assert_eq!(v.screen, vec![(Axis::Z, 40.0), (Axis::X, -60.0)]);
+                assert_eq!(settings.unwrap().depth, 0.25);
             }
             c => panic!("{c:?}"),
         }
-        let persp = encode_scene_view(false, &scene, &Settings::default(), &[], true, 0.2);
-        match decode(&persp).unwrap() {
-            Command::Scene { view, .. } => assert_eq!(view.map(|v| v.distance), Some(0.2)),
-            c => panic!("{c:?}"),
-        }
-        let far = encode_scene_view(false, &scene, &Settings::default(), &[], true, 1.5);
-        assert!(decode(&far).unwrap_err().contains("distance"));
         for cut in [1, 10, bytes.len() / 2, bytes.len() - 1] {
             assert!(decode(&bytes[..cut]).is_err(), "cut at {cut}");
         }
-        // an index out of range is refused, not drawn
-        let mut bad = scene.clone();
-        bad.meshes[0].faces[0][2] = 7;
-        assert!(decode(&encode_scene(false, &bad, &Settings::default()))
+        // hostile frames: a perspective distance past 1, a face index past the vertices
+        assert!(decode(&frame("scene_far.bin"))
+            .unwrap_err()
+            .contains("distance"));
+        assert!(decode(&frame("scene_bad_index.bin"))
             .unwrap_err()
             .contains("out of range"));
+    }
+
+    #[test]
+    fn python_slices_frame_decodes_into_the_request() {
+        use misc3d_core::volume::{Layout, Voxels};
+        let bytes = frame("slices.bin");
+        let Command::Slices(r) = decode(&bytes).unwrap() else {
+            panic!("not a slices request");
+        };
+        assert_eq!(r.vol1.dims(), [4, 3, 2, 1]);
+        // value = 100 i + 10 j + k (C order, as numpy writes it)
+        assert_eq!(r.vol1.get(3, 2, 1, 0), 321.0);
+        assert!(r.vol2.is_some());
+        let st = &r.opts.style;
+        assert_eq!(st.layout, Layout::Clockwise);
+        assert_eq!(st.main, "frame");
+        assert_eq!(st.width, 400);
+        assert_eq!(r.opts.scale, 0.5);
+        assert_eq!(st.spacing, [1.0, 1.0, 2.0]);
+        assert!(!st.cross);
+        assert_eq!(r.opts.index, Some([1, 2, 0, 0]));
+        assert_eq!(st.scale1.colors.len(), 2);
+        for cut in [1, 20, bytes.len() - 1] {
+            assert!(decode(&bytes[..cut]).is_err(), "cut at {cut}");
+        }
     }
 }

@@ -470,7 +470,8 @@ fn background_around(area: Rect, holes: &[Rect], color: Color32) -> egui::Shape 
 }
 
 // ---------------------------------------------------------------------------------------------
-// The `misc3d-view --slices` window (also what Python's `slices3d(engine="view")` starts)
+// `misc3d-view --slices`: the command line decoded into the pipe's `SlicesRequest`, shown by the
+// same code as Python's `slices3d(engine="view")` (`app::SlicesView` in an `app::App`)
 // ---------------------------------------------------------------------------------------------
 
 /// Usage of `misc3d-view --slices`.
@@ -506,11 +507,14 @@ fn load_npy(path: &std::path::Path) -> Result<VolumeData, String> {
     VolumeData::new(v.data, v.dims, v.frames, v.frames > 1)
 }
 
-/// Parses the `--slices` command line (without `--slices`) into the panel.
+/// Parses the `--slices` command line (without `--slices`) into the request the pipe's
+/// `SLICES` decodes into, and the window's title.
 ///
 /// # Errors
 /// A message for bad arguments or unreadable files.
-pub fn panel_from_args(args: &[String]) -> Result<(SlicesPanel, String), String> {
+pub fn request_from_args(
+    args: &[String],
+) -> Result<(crate::protocol::SlicesRequest, String), String> {
     let mut it = args.iter();
     let file = it.next().ok_or(SLICES_USAGE)?;
     if file.starts_with('-') {
@@ -553,7 +557,8 @@ pub fn panel_from_args(args: &[String]) -> Result<(SlicesPanel, String), String>
                 if !(x.is_finite() && x > 0.0) {
                     return Err(format!("--scale: expected a positive number, got {x}"));
                 }
-                o.scale = x as f32;
+                // slices3d's scale: the picture (and the panel) is 800 * scale wide
+                o.style.width = (800.0 * x).round().clamp(16.0, 8192.0) as u32;
             }
             "--index" => {
                 let i = numbers(it.next(), "--index", &[3, 4])?;
@@ -615,17 +620,17 @@ pub fn panel_from_args(args: &[String]) -> Result<(SlicesPanel, String), String>
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default()
     );
-    Ok((SlicesPanel::new(vol1, vol2, o)?, title))
+    let request = crate::protocol::SlicesRequest::new(vol1, vol2, o.style, o.index)?;
+    Ok((request, title))
 }
 
-struct SlicesApp {
-    panel: SlicesPanel,
-}
-
-impl eframe::App for SlicesApp {
-    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        egui::ScrollArea::both().show(ui, |ui| self.panel.ui(ui));
-    }
+/// The panel of the `--slices` command line (what the window shows), and the title.
+///
+/// # Errors
+/// As [`request_from_args`], and for a starting point outside the volume.
+pub fn panel_from_args(args: &[String]) -> Result<(crate::app::SlicesView, String), String> {
+    let (request, title) = request_from_args(args)?;
+    Ok((crate::app::SlicesView::new(request)?, title))
 }
 
 /// Runs `misc3d-view --slices ...` (the arguments after `--slices`); returns the exit code.
@@ -651,7 +656,7 @@ pub fn run_cli(args: &[String]) -> i32 {
             rest.push(a.clone());
         }
     }
-    let (panel, title) = match panel_from_args(&rest) {
+    let (view, title) = match panel_from_args(&rest) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("misc3d-view: {e}");
@@ -659,10 +664,8 @@ pub fn run_cli(args: &[String]) -> i32 {
         }
     };
     if let Some(out) = shot {
-        return match panel.picture().and_then(|img| {
-            img.save(&out)
-                .map_err(|e| format!("cannot write {}: {e}", out.display()))
-        }) {
+        // as the pipe's SCREENSHOT of a slices panel: the software picture
+        return match view.picture().and_then(|img| crate::save_image(&img, &out)) {
             Ok(()) => 0,
             Err(e) => {
                 eprintln!("misc3d-view: {e}");
@@ -674,17 +677,24 @@ pub fn run_cli(args: &[String]) -> i32 {
         eprintln!("misc3d-view: {}", crate::NO_DISPLAY);
         return crate::EXIT_BAD_INPUT;
     }
-    let w = 800.0 * panel.opts.scale + 40.0;
+    let w = 800.0 * view.panel.opts.scale + 40.0;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_inner_size([w, w * 1.2])
             .with_title(title.clone()),
         ..Default::default()
     };
+    let mut app = crate::app::App::new(Vec::new(), None, None);
+    app.slices = Some(view);
+    app.mode = crate::app::Mode::Slices;
     match eframe::run_native(
         &title,
         options,
-        Box::new(move |_cc| Ok(Box::new(SlicesApp { panel }))),
+        Box::new(move |cc| {
+            Ok(Box::new(
+                app.with_render_state(cc.wgpu_render_state.clone()),
+            ))
+        }),
     ) {
         Ok(()) => 0,
         Err(e) => {
@@ -808,7 +818,7 @@ mod tests {
         std::fs::write(&f, &b).unwrap();
         let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
         let path = f.to_string_lossy().into_owned();
-        let (p, _) = panel_from_args(&s(&[
+        let (v, _) = panel_from_args(&s(&[
             &path,
             "--index",
             "1,2,3",
@@ -824,16 +834,14 @@ mod tests {
             "1,1,2",
         ]))
         .unwrap();
+        let p = &v.panel;
         assert_eq!(p.index(), [1, 2, 3, 0]);
         assert!(p.describe([1, 2, 3]).contains("vol1 = 23"));
         assert_eq!(p.opts.style.layout, Layout::Clockwise);
         assert_eq!(p.opts.style.scale1.colors.len(), 2);
-        assert!(panel_from_args(&s(&[&path, "--alpha", "2"]))
-            .unwrap_err()
-            .contains("--alpha"));
-        assert!(panel_from_args(&s(&[&path, "--index", "2,0,0"]))
-            .unwrap_err()
-            .contains("index"));
+        let refused = |a: &[&str]| panel_from_args(&s(a)).err().expect("refused");
+        assert!(refused(&[&path, "--alpha", "2"]).contains("--alpha"));
+        assert!(refused(&[&path, "--index", "2,0,0"]).contains("index"));
         assert!(panel_from_args(&s(&[&path, "--bogus"])).is_err());
         let (_, _) = panel_from_args(&s(&[&path, "--unlink"])).unwrap();
         assert!(!f.exists(), "--unlink removes the handed-over file");

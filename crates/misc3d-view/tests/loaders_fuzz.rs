@@ -1,16 +1,17 @@
 //! Property tests (fuzz) of the mesh loaders (PLY, OBJ, OFF, GLB) and of the viewer's scene
 //! transport (the pipe protocol): arbitrary and mutated inputs never panic, whatever loads is
 //! a valid scene (indices inside the vertex array), and what is held is bounded by a multiple
-//! of the input's size.
+//! of the input's size. The transport's seeds are frames Python's encoder wrote (the one
+//! encoder: `tests/reference/protocol/`, made by `tests/reference/protocol_frames.py`).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use misc3d_core::export::{write_to, ExportMesh, ExportPoints, Format};
+use misc3d_core::volume::Voxels;
 use misc3d_view::loaders::{check_loaded, load_mesh, parse_glb, parse_obj, parse_off, parse_ply};
-use misc3d_view::protocol::{decode, encode_scene};
-use misc3d_view::renderer::Settings;
-use misc3d_view::scene::{Mesh, Scene};
+use misc3d_view::protocol::{decode, Command};
+use misc3d_view::scene::Scene;
 use proptest::prelude::*;
 
 /// A small valid file of `format`: a coloured tetrahedron and a one-triangle mesh.
@@ -222,23 +223,29 @@ proptest! {
 
     #[test]
     fn scene_transport_never_panics(
-        nv in 0usize..6,
-        faces in proptest::collection::vec([0u32..8, 0u32..8, 0u32..8], 0..5),
+        seed in prop::sample::select(protocol_seeds()),
         flips in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 0..8),
         cut in proptest::option::of(any::<prop::sample::Index>()),
-        opcode in 0u8..8,
+        opcode in proptest::option::of(0u8..8),
     ) {
-        let mut scene = Scene::default();
-        let verts: Vec<[f32; 3]> = (0..nv).map(|i| [i as f32, 1.0, 2.0]).collect();
-        scene.meshes.push(Mesh::new(verts, faces, [1.0, 0.0, 0.0, 1.0]));
-        let mut frame = encode_scene(false, &scene, &Settings::default());
-        if !frame.is_empty() && opcode != 1 {
-            frame[0] = opcode;
+        let mut frame = seed;
+        if let Some(op) = opcode {
+            frame[0] = op;
         }
         let frame = mutate(frame, &flips, cut);
         let len = frame.len();
-        if let Ok(misc3d_view::protocol::Command::Scene { scene, .. }) = decode(&frame) {
-            check_scene(&scene, len, "scene frame");
+        match decode(&frame) {
+            Ok(Command::Scene { scene, .. }) => check_scene(&scene, len, "scene frame"),
+            Ok(Command::Slices(r)) => {
+                // the volumes hold at most the frame's floats
+                let held: usize = [Some(&r.vol1), r.vol2.as_ref()]
+                    .into_iter()
+                    .flatten()
+                    .map(|v| v.dims().iter().product::<usize>())
+                    .sum();
+                assert!(4 * held <= len, "slices frame: {held} values from {len} bytes");
+            }
+            _ => {}
         }
     }
 }
@@ -280,4 +287,25 @@ fn hostile_counts_are_refused_without_allocating() {
     let p = temp_file("off", b"OFF\n99999999999 99999999999 0\n0 0 0\n");
     assert!(load_mesh(&p).is_err());
     let _ = std::fs::remove_file(&p);
+}
+
+/// The frames Python's encoder wrote (every file of `tests/reference/protocol/`).
+fn protocol_seeds() -> Vec<Vec<u8>> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/reference/protocol");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "bin"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 4, "{names:?}");
+    names.iter().map(|p| std::fs::read(p).unwrap()).collect()
+}
+
+#[test]
+fn python_frames_decode() {
+    let seeds = protocol_seeds();
+    let ok = seeds.iter().filter(|f| decode(f).is_ok()).count();
+    // scene.bin and slices.bin decode; the two hostile frames are refused
+    assert_eq!(ok, 2, "of {}", seeds.len());
 }

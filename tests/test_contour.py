@@ -13,25 +13,10 @@ import pytest
 
 import misc3d
 from conftest import REFERENCE, soup_rows
+from fields import ball, nmix3
 from misc3d import _misc3d as native
 
 REF = json.loads((REFERENCE / "misc3d-r.json").read_text())
-
-
-def ball(x, y, z):
-    return x**2 + y**2 + z**2
-
-
-def dnorm(x, m, s):
-    return np.exp(-0.5 * ((x - m) / s) ** 2) / (s * np.sqrt(2 * np.pi))
-
-
-def nmix3(x, y, z, m=0.5, s=0.5):
-    return (
-        0.4 * dnorm(x, m, s) * dnorm(y, m, s) * dnorm(z, m, s)
-        + 0.3 * dnorm(x, -m, s) * dnorm(y, -m, s) * dnorm(z, -m, s)
-        + 0.3 * dnorm(x, m, s) * dnorm(y, -1.5 * m, s) * dnorm(z, m, s)
-    )
 
 
 def soup_vertices(name: str) -> np.ndarray:

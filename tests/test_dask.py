@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import misc3d
+from fields import nmix3
 from misc3d import _dask
 
 da = pytest.importorskip("dask.array", reason="the dask extra is installed for the tests")
@@ -49,13 +50,6 @@ def ply_mesh(path: str):
     rows = np.frombuffer(raw, dtype=[("p", "<f4", 3), ("n", "<f4", 3)], count=len(m.vertices), offset=len(head))
     assert np.array_equal(rows["p"], np.asarray(m.vertices, np.float32))
     return misc3d.Triangles3D(rows["p"].copy(), np.asarray(m.faces), normals=rows["n"].copy())
-
-
-def nmix3(x, y, z, m=0.5, s=0.5):
-    def dn(t, mu):
-        return np.exp(-0.5 * ((t - mu) / s) ** 2) / (s * np.sqrt(2 * np.pi))
-
-    return 0.4 * dn(x, m) * dn(y, m) * dn(z, m) + 0.3 * dn(x, -m) * dn(y, -m) * dn(z, -m) + 0.3 * dn(x, m) * dn(y, -1.5 * m) * dn(z, m)
 
 
 SHAPE = (23, 19, 17)

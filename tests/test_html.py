@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import misc3d
+from fields import nmix3
 from misc3d import _misc3d as native
 from misc3d import _webscene
 from webpage import compare, messages, open_page, shot, start_chromium
@@ -29,18 +30,6 @@ def browser():
     d = start_chromium()
     yield d
     d.quit()
-
-
-def nmix3(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-    def dnorm(t: np.ndarray, m: float) -> np.ndarray:
-        return np.exp(-0.5 * ((t - m) / 0.5) ** 2) / (0.5 * np.sqrt(2 * np.pi))
-
-    m = 0.5
-    return (
-        0.4 * dnorm(x, m) * dnorm(y, m) * dnorm(z, m)
-        + 0.3 * dnorm(x, -m) * dnorm(y, -m) * dnorm(z, -m)
-        + 0.3 * dnorm(x, m) * dnorm(y, -1.5 * m) * dnorm(z, m)
-    )
 
 
 def nmix3_scene() -> list[misc3d.Triangles3D]:

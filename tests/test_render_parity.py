@@ -15,6 +15,7 @@ import pytest
 
 import misc3d
 from conftest import REFERENCE
+from fields import nmix3
 from imagecmp import image_diff, over_white
 from misc3d import datasets
 from misc3d._colors import to_rgba
@@ -224,18 +225,7 @@ def test_smooth_levels_multiply_polygons() -> None:
     assert len(rendered("teapot_metal_heat_smooth2")._picture.polygons()["zmean"]) == 4 * 3751
 
 
-def nmix3(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """The seed's ``nmix3(x, y, z, .5, .5)``: a mixture of three normal densities."""
 
-    def dnorm(t: np.ndarray, m: float) -> np.ndarray:
-        return np.exp(-0.5 * ((t - m) / 0.5) ** 2) / (0.5 * np.sqrt(2 * np.pi))
-
-    m = 0.5
-    return (
-        0.4 * dnorm(x, m) * dnorm(y, m) * dnorm(z, m)
-        + 0.3 * dnorm(x, -m) * dnorm(y, -m) * dnorm(z, -m)
-        + 0.3 * dnorm(x, m) * dnorm(y, -1.5 * m) * dnorm(z, m)
-    )
 
 
 def test_nmix3_five_translucent_levels() -> None:

@@ -9,29 +9,12 @@ import numpy as np
 import pytest
 
 import misc3d
+from fields import nmix3_volume
 from imagecmp import assert_image_close  # the project's one picture-comparison helper
 from misc3d import _engines, _volume
 from misc3d._colors import to_rgba
 
 IMAGES = Path(__file__).resolve().parent / "images"
-
-
-def dnorm(x, m, s):
-    return np.exp(-0.5 * ((x - m) / s) ** 2) / (s * np.sqrt(2 * np.pi))
-
-
-def nmix3(x, y, z, m=0.5, s=0.5):
-    return (
-        0.4 * dnorm(x, m, s) * dnorm(y, m, s) * dnorm(z, m, s)
-        + 0.3 * dnorm(x, -m, s) * dnorm(y, -m, s) * dnorm(z, -m, s)
-        + 0.3 * dnorm(x, m, s) * dnorm(y, -1.5 * m, s) * dnorm(z, m, s)
-    )
-
-
-def nmix3_volume(n):
-    x = np.linspace(-2, 2, n)
-    g = np.meshgrid(x, x, x, indexing="ij")
-    return x, nmix3(*g)
 
 
 @pytest.fixture(scope="module")

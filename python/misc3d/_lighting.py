@@ -14,11 +14,39 @@ from ._camera import as_light
 from ._colors import ColorSpec, to_rgba
 from ._scene import Material, MaterialSpec, resolve_material
 
-__all__ = ["LightingFunction", "persp_lighting", "phong_lighting"]
+__all__ = ["LightingFunction", "lit_colors", "persp_lighting", "phong_lighting"]
 
 #: A lighting function ``f(normals, view, light, color, color2, alpha, material)`` returning
 #: ``(N, 4)`` RGBA in [0, 1] (:func:`phong_lighting`, :func:`persp_lighting` or your own).
 LightingFunction = Callable[..., ArrayLike]
+
+
+def lit_colors(res: Any, n: int) -> NDArray[np.float64]:
+    """What a user's lighting function returned for ``n`` triangles, checked: ``(n, 4)`` RGBA
+    in [0, 1].
+
+    Raises
+    ------
+    TypeError
+        For something that is not an array of numbers.
+    ValueError
+        For another shape, or values outside [0, 1].
+    """
+    try:
+        arr = np.asarray(res, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(
+            "lighting: the lighting function must return an (N, 4) float RGBA array, got "
+            f"{type(res).__name__}"
+        ) from None
+    if arr.shape != (n, 4):
+        raise ValueError(
+            f"lighting: the lighting function must return an ({n}, 4) RGBA array in [0, 1], "
+            f"got shape {arr.shape}"
+        )
+    if not (np.isfinite(arr).all() and (arr >= 0).all() and (arr <= 1).all()):
+        raise ValueError("lighting: the lighting function returned values outside [0, 1]")
+    return arr
 
 
 def _lighting(

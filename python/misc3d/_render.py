@@ -37,7 +37,7 @@ from ._camera import (
 )
 from ._colors import ColorSpec
 from ._image import Image
-from ._lighting import LightingFunction, persp_lighting, phong_lighting
+from ._lighting import LightingFunction, lit_colors, persp_lighting, phong_lighting
 from ._limits import check_output
 from ._parts import scene_list
 from ._progress import progress_enabled, reporting
@@ -420,21 +420,7 @@ def _draw(
         for i, m in enumerate(meshes):
             normals, c, c2, a = prep.lighting_inputs(i)
             res = lighting(normals, view, np.asarray(lt), c, c2, a, m.material)
-            try:
-                arr = np.asarray(res, dtype=np.float64)
-            except (TypeError, ValueError):
-                raise TypeError(
-                    "lighting: the lighting function must return an (N, 4) float RGBA array, got "
-                    f"{type(res).__name__}"
-                ) from None
-            if arr.shape != (len(normals), 4):
-                raise ValueError(
-                    f"lighting: the lighting function must return an ({len(normals)}, 4) RGBA "
-                    f"array in [0, 1], got shape {arr.shape}"
-                )
-            if not (np.isfinite(arr).all() and (arr >= 0).all() and (arr <= 1).all()):
-                raise ValueError("lighting: the lighting function returned values outside [0, 1]")
-            prep.set_lit(i, np.ascontiguousarray(arr))
+            prep.set_lit(i, np.ascontiguousarray(lit_colors(res, len(normals))))
     picture = prep.compose(bool(fill), cm, dep, bg)
 
     background = [0, 0, 0, 0] if bg[3] == 0 else u8(bg)

@@ -38,7 +38,7 @@ from ._camera import (
     points_dict,
 )
 from ._image import Image
-from ._lighting import phong_lighting
+from ._lighting import lit_colors, phong_lighting
 from ._limits import check_output
 from ._parts import scene_list
 from ._scene import Material, Points3D, Triangles3D
@@ -576,18 +576,7 @@ def _bake_lighting(scene: Any, lighting: Any, light: Any, view: Any) -> list[Any
         n = np.cross(b - a, c - b)
         n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
         res = lighting(n, np.array([0.0, 0.0, 1.0]), lt, o.color, o.color2, o.alpha, o.material)
-        try:
-            arr = np.asarray(res, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise TypeError(
-                "lighting: the lighting function must return an (N, 4) float RGBA array, got "
-                f"{type(res).__name__}"
-            ) from None
-        if arr.shape != (len(f), 4) or not (np.isfinite(arr).all() and (arr >= 0).all() and (arr <= 1).all()):
-            raise ValueError(
-                f"lighting: the lighting function must return an ({len(f)}, 4) RGBA array in "
-                f"[0, 1], got shape {arr.shape}"
-            )
+        arr = lit_colors(res, len(f))
         out.append(
             o.update(color=arr, color2=arr, alpha=1.0, material=flat, smooth=0)
         )

@@ -12,7 +12,9 @@ def dnorm(x: np.ndarray, m: float, s: float) -> np.ndarray:
     return np.exp(-0.5 * ((x - m) / s) ** 2) / (s * np.sqrt(2 * np.pi))
 
 
-def nmix3(x: np.ndarray, y: np.ndarray, z: np.ndarray, m: float = 0.5, s: float = 0.5) -> np.ndarray:
+def nmix3(
+    x: np.ndarray, y: np.ndarray, z: np.ndarray, m: float = 0.5, s: float = 0.5
+) -> np.ndarray:
     """The seed's ``nmix3(x, y, z, m, s)``: a mixture of three normal densities (misc3d's
     examples use ``m = s = 0.5``)."""
     return (

@@ -52,7 +52,9 @@ def scan(path: Path) -> tuple[set[str], list[str]]:
         for child in ast.iter_child_nodes(node):
             if _is_type_checking(child):
                 continue
-            func = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))
+            func = in_function or isinstance(
+                child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)
+            )
             for name in _siblings(child):
                 if func:
                     inner.append(f"{path.name}:{child.lineno}: {name}")

@@ -88,7 +88,9 @@ def as_screen(screen: ScreenSpec) -> list[tuple[str, float]]:
         try:
             ang = float(angle)
         except (TypeError, ValueError):
-            raise TypeError(f"screen: the angle for {axis!r} must be a number, got {angle!r}") from None
+            raise TypeError(
+                f"screen: the angle for {axis!r} must be a number, got {angle!r}"
+            ) from None
         if not np.isfinite(ang):
             raise ValueError(f"screen: the angle for {axis!r} must be finite")
         out.append((str(axis), ang))

@@ -84,9 +84,7 @@ def _lighting(
         raise ValueError("alpha: values must lie in [0, 1]")
     mat = resolve_material(material)
     return np.asarray(
-        _native.lighting_eval(
-            kind, n, [float(x) for x in v], lt, c, c2, a, mat.as_tuple()
-        )
+        _native.lighting_eval(kind, n, [float(x) for x in v], lt, c, c2, a, mat.as_tuple())
     )
 
 

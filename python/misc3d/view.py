@@ -755,7 +755,7 @@ def _slices_window(a1: Any, a2: Any, index: Any, opts: dict[str, Any]) -> Viewer
     """A viewer window (its own process, fed over the pipe as every scene) showing slices3d's
     panel of the checked volumes ``a1`` (overlay ``a2``); sized for the panel as
     ``misc3d-view --slices`` sizes its window."""
-    side = int(opts.get("width", 800)) + 40
+    side = min(int(opts.get("width", 800)), 8192) + 40  # (the panel is at most 8192 wide)
     v = Viewer(size=(side, int(side * 1.2)))
     try:
         return v.show_slices(a1, a2, index, opts)

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import misc3d
+from fields import nmix3
 from misc3d import _misc3d as native
 from misc3d import _webscene
 from webpage import compare, messages, open_page, shot, start_chromium
@@ -29,18 +30,6 @@ def browser():
     d = start_chromium()
     yield d
     d.quit()
-
-
-def nmix3(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-    def dnorm(t: np.ndarray, m: float) -> np.ndarray:
-        return np.exp(-0.5 * ((t - m) / 0.5) ** 2) / (0.5 * np.sqrt(2 * np.pi))
-
-    m = 0.5
-    return (
-        0.4 * dnorm(x, m) * dnorm(y, m) * dnorm(z, m)
-        + 0.3 * dnorm(x, -m) * dnorm(y, -m) * dnorm(z, -m)
-        + 0.3 * dnorm(x, m) * dnorm(y, -1.5 * m) * dnorm(z, m)
-    )
 
 
 def nmix3_scene() -> list[misc3d.Triangles3D]:
@@ -124,12 +113,12 @@ def test_translucent_layers_show_through(browser, tmp_path) -> None:
 def expected_after_turn(scene, view: _webscene.View, R: np.ndarray) -> np.ndarray:
     """draw_scene's picture for view matrix ``R M0``, framed with the first view's plot range
     (the camera model: a drag turns the view, the framing stays)."""
-    from misc3d._render import _mesh_dict
+    from misc3d._camera import mesh_dict as _mesh_dict
 
     m4 = np.eye(4)
     m4[:3, :3] = R
     rm = m4 @ view.matrix
-    meshes = [o for o in misc3d._triangles.scene_list(scene)]
+    meshes = [o for o in misc3d._parts.scene_list(scene)]
     prep = native.render_prepare(
         [_mesh_dict(m) for m in meshes], [], [None, None, None], [], True, (1.0, 1.0), rm,
         True, 0.0,

@@ -106,8 +106,6 @@ def pictures(scenes: dict[str, misc3d.Triangles3D]) -> dict[str, str]:
             np.arange(z.shape[0]) * 10.0, np.arange(z.shape[1]) * 10.0, z, color="green"
         )
     )
-    u = np.linspace(0, 2 * np.pi, 60)
-    v = np.linspace(0, np.pi, 30)
     out["parametric"] = pic(
         misc3d.parametric3d(
             lambda u, v: np.cos(u) * np.sin(v),

@@ -5,7 +5,7 @@ whole and the naive ``map_blocks(skimage.measure.marching_cubes)`` recipe.
 Usage::
 
     python benches/dask_bench.py smooth --n 1024 --chunk 256 --dir /work/bench31
-    python benches/dask_bench.py noise --n 512 --chunk 128 --dir /work/bench31 --memory-limit 2GiB
+    python benches/dask_bench.py noise --n 1024 --nz 640 --chunk 256 --dir /work/bench31 --memory-limit 6GiB
 
 ``smooth``: writes the gyroid ``sin x cos y + sin y cos z + sin z cos x`` over ``[0, 8π]³`` as a
 float32 zarr store (once; reused), then times, each on a fresh cluster of ``--workers``
@@ -231,7 +231,9 @@ def run_noise(a) -> dict:
     mp = os.path.join(a.dir, "noise_mesh.zarr")
     cluster, client = fresh_cluster(a.workers, a.memory_limit)
     try:
-        vol = da.random.default_rng(31).standard_normal((a.n,) * 3, chunks=a.chunk, dtype=np.float32)
+        shape = (a.n, a.n, a.nz or a.n)
+        out["shape"] = list(shape)
+        vol = da.random.default_rng(31).standard_normal(shape, chunks=a.chunk, dtype=np.float32)
         t = time.perf_counter()
         s = misc3d.contour3d(vol, 0.1, out=mp)
         out["out_s"] = time.perf_counter() - t
@@ -253,6 +255,7 @@ def main() -> None:
     p.add_argument("what", choices=["smooth", "noise"])
     p.add_argument("--n", type=int, default=256)
     p.add_argument("--chunk", type=int, default=128)
+    p.add_argument("--nz", type=int, default=None, help="noise: points along the last axis (default: --n)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--memory-limit", default="6GiB")
     p.add_argument("--dir", default="/tmp/misc3d_bench")

@@ -3,13 +3,14 @@
 Each block of cells is contoured in its own Dask task (``misc3d._misc3d.contour3d_block``),
 from the block and a halo of one grid point below it and two above (:func:`dask.array.overlap.
 overlap`), so that the central-difference normals read exactly the values the in-memory path
-reads. The kernel returns each vertex's global key (its grid edge, or its cell for MC33's
-interior vertices) and whether the block owns it: a vertex on an edge that several blocks cut
-is owned by the block of the first valid cell (in a fixed order) of the edge's up to four
-cells, which every block that has the vertex can tell from its own halo. Each block keeps the
-vertices it owns, in its own order, and refers to the others by key. Vertex ids are then the blocks' offsets plus their own ranks,
-and the references are resolved through the seam tables of the owners (the owned vertices on a
-block's boundary). Every cell belongs to one block, so no triangle is made twice: the mesh is
+reads. The kernel (the in-memory walk, restricted to the block's cells) gives each vertex a
+global key (its grid edge, or its cell for MC33's interior vertices); a vertex on an edge that
+several blocks cut is owned by the block of the first valid cell (in a fixed order) of the
+edge's up to four cells, which every block that has the vertex can tell from its own halo. The
+kernel returns the block's share: the vertices it owns, in its own order, references by key to
+the others, and its seam table (its owned vertices that other blocks make too). Vertex ids are
+then the blocks' offsets plus their own ranks, and the references are resolved through the
+owners' seam tables. Every cell belongs to one block, so no triangle is made twice: the mesh is
 the in-memory one, vertex for vertex and bit for bit, up to the order of vertices and faces.
 
 With ``out=``, the workers write the mesh to a zarr group (see :func:`open_mesh`) in two
@@ -146,43 +147,6 @@ class _Share:
     seam_ranks: NDArray[np.int64]
 
 
-def _share(
-    v: NDArray[np.float32],
-    nrm: NDArray[np.float32],
-    f: NDArray[np.int32],
-    keys: NDArray[np.uint64],
-    flags: NDArray[np.uint8],
-) -> _Share:
-    """A block's share from the kernel's output (``flags``: bit 0 owned, bit 1 shared with
-    another block)."""
-    own = (flags & 1) != 0
-    if own.all():
-        # no seam vertex of another block's (one block, or none that touches a seam)
-        seam = (flags & 2) != 0
-        sk = keys[seam]
-        so = np.argsort(sk, kind="stable")
-        return _Share(v, nrm, f, keys[:0], sk[so], np.flatnonzero(seam)[so])
-    nown = int(own.sum())
-    ids = np.empty(len(keys), dtype=np.int64)
-    ids[own] = np.arange(nown)
-    fkeys = keys[~own]
-    order = np.argsort(fkeys, kind="stable")
-    ranks = np.empty(len(order), dtype=np.int64)
-    ranks[order] = np.arange(len(order))
-    ids[~own] = nown + ranks
-    seam = own & ((flags & 2) != 0)
-    sk = keys[seam]
-    so = np.argsort(sk, kind="stable")
-    return _Share(
-        vertices=v[own],
-        normals=nrm[own],
-        faces=ids.astype(np.int32)[f] if len(f) else np.zeros((0, 3), dtype=np.int32),
-        foreign=fkeys[order],
-        seam_keys=sk[so],
-        seam_ranks=ids[seam][so],
-    )
-
-
 def _block_task(
     sub: NDArray[Any],
     msks: list[Any],
@@ -209,10 +173,11 @@ def _block_task(
             m = np.asarray(m)
             m = m if m.dtype == np.bool_ else m.astype(bool)
         gx, gy, gz = grids
+        # the kernel makes the share: own vertices kept, the others referred to by key
         arrays = _native.contour3d_block(
             sub, float(lev), gx, gy, gz, m, cells, list(p0), list(lay.dims)
         )
-        out.append(_share(*arrays))
+        out.append(_Share(*arrays))
     return out
 
 

@@ -1,7 +1,7 @@
 //! One block of a chunked volume (Dask tasks): its cells contoured exactly as the whole
 //! volume's, with each vertex's global key (see `misc3d_core::isosurface::block`).
 
-use misc3d_core::isosurface::block::{contour_block, BlockMesh};
+use misc3d_core::isosurface::block::{contour_block, BlockShare};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray3};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -14,14 +14,17 @@ type BlockArrays<'py> = (
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray2<i32>>,
     Bound<'py, PyArray1<u64>>,
-    Bound<'py, PyArray1<u8>>,
+    Bound<'py, PyArray1<u64>>,
+    Bound<'py, PyArray1<i64>>,
 );
 
-/// `(vertices, normals, faces, keys, flags)` of the cells `cells[a][0]..cells[a][1]` (block point
-/// indices per axis) of `vol`, a block with its halo whose first point is the volume's point
-/// `origin`, in a volume of `dims` points. `x, y, z` are the block's grid values. Runs on the
-/// calling thread alone (a Dask task is one thread's work), without the GIL. `flags`: bit 0,
-/// this block owns the vertex; bit 1, another block makes it too.
+/// The share `(vertices, normals, faces, foreign, seam_keys, seam_ranks)` of the mesh of the
+/// cells `cells[a][0]..cells[a][1]` (block point indices per axis) of `vol`, a block with its
+/// halo whose first point is the volume's point `origin`, in a volume of `dims` points (see
+/// `BlockShare`: the owned vertices, faces whose ids past them index `foreign`, the sorted keys
+/// of the vertices other blocks own, and the sorted keys and ids of the owned vertices other
+/// blocks make). `x, y, z` are the block's grid values. Runs on the calling thread alone (a
+/// Dask task is one thread's work), without the GIL.
 #[pyfunction]
 #[pyo3(signature = (vol, level, x, y, z, mask, cells, origin, dims))]
 #[allow(clippy::too_many_arguments)]
@@ -46,6 +49,7 @@ fn contour3d_block<'py>(
                     let v = a.as_array();
                     let mesh = run_released_serial(py, || {
                         contour_block(v, level, [gx, gy, gz], m, cells, origin, dims)
+                            .map(|b| b.share())
                     })?;
                     return arrays(py, mesh);
                 }
@@ -58,13 +62,14 @@ fn contour3d_block<'py>(
     ))
 }
 
-fn arrays(py: Python<'_>, m: BlockMesh) -> PyResult<BlockArrays<'_>> {
+fn arrays(py: Python<'_>, m: BlockShare) -> PyResult<BlockArrays<'_>> {
     Ok((
         to_array3(py, m.vertices)?,
         to_array3(py, m.normals)?,
         faces_to_array(py, m.faces)?,
-        PyArray1::from_vec(py, m.keys),
-        PyArray1::from_vec(py, m.flags),
+        PyArray1::from_vec(py, m.foreign),
+        PyArray1::from_vec(py, m.seam_keys),
+        PyArray1::from_vec(py, m.seam_ranks.into_iter().map(i64::from).collect()),
     ))
 }
 

@@ -12,15 +12,15 @@
 //! normals are bit for bit those of [`super::contour`] of the whole volume in the same memory
 //! order.
 //!
-//! Cells are walked one by one (not by Flying Edges: a block is one task's share, and the
-//! in-memory path's speed is left as it is); each cut edge's vertex is made once, by
-//! [`Ctx::edge_point`], and each cell's triangles by [`Ctx::cell`], the in-memory path's own
-//! functions.
+//! The block's cells are walked by the in-memory path's own code ([`Ctx::chunk`], Flying-Edges
+//! marking and batched vertex creation) on the sub-volume, restricted to the block's window of
+//! cells: edges outside it are unmarked, its cells alone are contoured, and every vertex gets
+//! its key as it is made. Ownership needs a look at the neighbouring cells only for vertices on
+//! the window's faces; the others are the block's own.
 
 use ndarray::ArrayView3;
 
-use super::{central_reciprocals, check_grid, edge_origin, sign_code, table, ChunkOut, Ctx};
-use super::{Sample, NONE};
+use super::{check_inputs, sign_code, ChunkOut, Ctx, EdgeIds, Sample, Scratch};
 use crate::error::{Error, Result};
 
 /// Bit set in the key of a vertex inside a cell (MC33's extra vertices), which no other block
@@ -59,6 +59,78 @@ pub struct BlockMesh {
     pub flags: Vec<u8>,
 }
 
+/// A block's share of the gathered mesh: the vertices it owns (in its own order), its faces
+/// (an id below `vertices.len()` is one of those; `vertices.len() + r` is `foreign[r]`, a
+/// vertex another block owns), the sorted keys of those foreign vertices, and its seam table:
+/// the sorted keys of the owned vertices that other blocks make too, with their ids here.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BlockShare {
+    /// The owned vertices.
+    pub vertices: Vec<[f32; 3]>,
+    /// Their normals.
+    pub normals: Vec<[f32; 3]>,
+    /// Triangles, in the ids above.
+    pub faces: Vec<[u32; 3]>,
+    /// Keys of the vertices other blocks own, increasing.
+    pub foreign: Vec<u64>,
+    /// Keys of the owned vertices that other blocks make, increasing.
+    pub seam_keys: Vec<u64>,
+    /// Their ids among the owned vertices.
+    pub seam_ranks: Vec<u32>,
+}
+
+impl BlockMesh {
+    /// The block's share: its own vertices kept, the others referred to by key.
+    pub fn share(self) -> BlockShare {
+        let n = self.keys.len();
+        let mut ids = vec![0u32; n];
+        let (mut far, mut seam) = (Vec::new(), Vec::new());
+        let mut own = 0u32;
+        for (v, (&key, &fl)) in self.keys.iter().zip(&self.flags).enumerate() {
+            if fl & OWNED != 0 {
+                ids[v] = own;
+                if fl & SHARED != 0 {
+                    seam.push((key, own));
+                }
+                own += 1;
+            } else {
+                far.push((key, v as u32));
+            }
+        }
+        far.sort_unstable();
+        seam.sort_unstable();
+        for (r, &(_, v)) in far.iter().enumerate() {
+            ids[v as usize] = own + r as u32;
+        }
+        let keep = |a: Vec<[f32; 3]>| -> Vec<[f32; 3]> {
+            if far.is_empty() {
+                return a;
+            }
+            a.into_iter()
+                .zip(&self.flags)
+                .filter(|(_, &fl)| fl & OWNED != 0)
+                .map(|(x, _)| x)
+                .collect()
+        };
+        let faces = if far.is_empty() {
+            self.faces
+        } else {
+            self.faces
+                .iter()
+                .map(|f| f.map(|x| ids[x as usize]))
+                .collect()
+        };
+        BlockShare {
+            vertices: keep(self.vertices),
+            normals: keep(self.normals),
+            faces,
+            foreign: far.into_iter().map(|(k, _)| k).collect(),
+            seam_ranks: seam.iter().map(|&(_, r)| r).collect(),
+            seam_keys: seam.into_iter().map(|(k, _)| k).collect(),
+        }
+    }
+}
+
 /// The cells `cells[a][0]..cells[a][1]` (per volume axis, in `vol`'s point indices) of the
 /// sub-volume `vol` whose first point is the point `origin` of a volume of `dims` points; see
 /// the module's notes for the halo `vol` must carry. `grids` and `mask` are those of `vol`'s
@@ -75,20 +147,7 @@ pub fn contour_block<T: Sample>(
 ) -> Result<BlockMesh> {
     let sh = vol.shape();
     let sh = [sh[0], sh[1], sh[2]];
-    for (a, name) in ["x", "y", "z"].into_iter().enumerate() {
-        check_grid(grids[a], sh[a], name)?;
-    }
-    if let Some(m) = &mask {
-        if m.shape() != sh {
-            return Err(Error::shape(
-                "mask",
-                format!("expected shape {sh:?} (the block's), got {:?}", m.shape()),
-            ));
-        }
-    }
-    if level.is_nan() {
-        return Err(Error::value("level", "must be a number, got NaN"));
-    }
+    check_inputs(sh, level, grids, mask.as_ref(), "the block's")?;
     for a in 0..3 {
         let [c0, c1] = cells[a];
         if origin[a] + sh[a] > dims[a] {
@@ -129,49 +188,36 @@ pub fn contour_block<T: Sample>(
     if cells.iter().any(|[c0, c1]| c0 == c1) {
         return Ok(BlockMesh::default());
     }
-    // The internal axes and context exactly as `contour_parts` makes them.
-    let st = vol.strides();
-    let mut perm = [0usize, 1, 2];
-    perm.sort_by_key(|&a| (st[a].unsigned_abs(), a));
-    let odd = (perm[0] > perm[1]) as u8 + (perm[0] > perm[2]) as u8 + (perm[1] > perm[2]) as u8;
-    let v = vol.permuted_axes(perm);
-    let fast = if v.strides().iter().all(|&s| s >= 0) {
-        let st = [
-            v.strides()[0] as usize,
-            v.strides()[1] as usize,
-            v.strides()[2] as usize,
-        ];
-        v.to_slice_memory_order().map(|d| (d, st))
-    } else {
-        None
-    };
-    let ctx = Ctx {
-        v,
-        fast,
-        mask: mask.map(|m| m.permuted_axes(perm)),
-        g: perm.map(|a| grids[a]),
-        inv2: perm.map(|a| central_reciprocals(grids[a])),
-        inv_perm: [0, 1, 2].map(|b| perm.iter().position(|&a| a == b).unwrap_or(b)),
-        n: perm.map(|a| sh[a]),
-        level,
-        flip: !odd.is_multiple_of(2),
-        coff: fast.map_or([0; 8], |(_, st)| {
-            std::array::from_fn(|c| (c & 1) * st[0] + (c >> 1 & 1) * st[1] + (c >> 2 & 1) * st[2])
-        }),
-    };
-    let walk = Walk {
-        cells: perm.map(|a| cells[a]),
+    // The in-memory path's context (the same axes, differences and reciprocals), walking
+    // the block's window alone.
+    let (mut ctx, perm) = Ctx::new(vol, level, grids, mask);
+    ctx.win = perm.map(|a| cells[a]);
+    ctx.block = Some(Walk {
         origin: perm.map(|a| origin[a]),
         perm,
         dims,
-    };
-    Ok(ctx.block(&walk))
+    });
+    let [ni, nj, _] = ctx.n;
+    let mut sc = Scratch::pooled(ni, nj);
+    let [k0, k1] = ctx.win[2];
+    let out = ctx.chunk(&mut sc, ChunkOut::default(), k0, k1);
+    sc.recycle();
+    if crate::cancel::requested() {
+        // (a stop asked for while the block ran: its walk may have stopped early)
+        return Err(Error::value("f", "contouring was interrupted"));
+    }
+    debug_assert_eq!(out.keys.len(), out.verts.len(), "a key per vertex");
+    Ok(BlockMesh {
+        vertices: out.verts,
+        normals: out.norms,
+        faces: out.faces,
+        keys: out.keys,
+        flags: out.flags,
+    })
 }
 
-/// A block's cell range, origin and axis order (internal axis `a` is volume axis `perm[a]`).
-struct Walk {
-    /// Per internal axis, the cells to contour.
-    cells: [[usize; 2]; 3],
+/// A block's place in its volume (internal axis `a` is volume axis `perm[a]`).
+pub(super) struct Walk {
     /// Per internal axis, the block's first point in the volume.
     origin: [usize; 3],
     perm: [usize; 3],
@@ -192,165 +238,55 @@ impl Walk {
 }
 
 impl<T: Sample> Ctx<'_, T> {
-    /// The sign codes (bit 0 above, bit 1 valid) of plane `k`'s points `i0..=i1`, `j0..=j1`,
-    /// made as the in-memory path makes them (by [`Sample::codes`] on contiguous rows: `f32`
-    /// compares in `f32`).
-    fn block_codes(
-        &self,
-        k: usize,
-        [i0, i1]: [usize; 2],
-        [j0, _]: [usize; 2],
-        out: &mut [u8],
-        bits: &mut Vec<u64>,
-    ) {
-        let wi = i1 - i0 + 1;
-        bits.resize(wi.div_ceil(64), 0);
-        for (jj, row) in out.chunks_exact_mut(wi).enumerate() {
-            let j = j0 + jj;
-            match self.fast {
-                Some((d, st)) if st[0] == 1 => {
-                    let at = i0 + j * st[1] + k * st[2];
-                    T::codes(&d[at..at + wi], self.level, row, bits);
-                }
-                _ => {
-                    for (ii, o) in row.iter_mut().enumerate() {
-                        *o = sign_code(self.v[[i0 + ii, j, k]], self.level);
-                    }
-                }
-            }
-            if let Some(m) = &self.mask {
-                for (ii, o) in row.iter_mut().enumerate() {
-                    if !m[[i0 + ii, j, k]] {
-                        *o = 0;
-                    }
-                }
-            }
-        }
-    }
-
-    fn block(&self, w: &Walk) -> BlockMesh {
-        let [ci, cj, ck] = w.cells;
-        let (wi, wj) = (ci[1] - ci[0] + 1, cj[1] - cj[0] + 1);
-        let plane = wi * wj;
-        let tb = table::tables();
-        let mut out = ChunkOut::default();
-        let mut keys: Vec<u64> = Vec::new();
-        let mut flags: Vec<u8> = Vec::new();
-        let pvalid = self.valid_points();
-        // Sign codes of the slab's two planes, and the vertex ids of the x and y edges of each
-        // plane (slot = plane parity) and of the slab's z edges, by point.
-        let mut codes = [vec![0u8; plane], vec![0u8; plane]];
-        let mut xy = [vec![NONE; 2 * plane], vec![NONE; 2 * plane]];
-        let mut zid = vec![NONE; plane];
-        let mut qrow = vec![0u8; wi];
-        let mut bits = Vec::new();
-        self.block_codes(ck[0], ci, cj, &mut codes[ck[0] & 1], &mut bits);
-        // Per cell edge: its axis, its origin's offsets from the cell's, and its corners.
-        let edges: [(usize, [usize; 3], usize, usize); 12] = std::array::from_fn(|e| {
-            let (axis, q) = edge_origin(e, [0, 0, 0]);
-            let c0 = q[0] | q[1] << 1 | q[2] << 2;
-            (axis, q, c0, c0 | 1 << axis)
-        });
-        for k in ck[0]..ck[1] {
-            let (lo, hi) = (k & 1, (k + 1) & 1);
-            self.block_codes(k + 1, ci, cj, &mut codes[hi], &mut bits);
-            xy[hi].fill(NONE);
-            zid.fill(NONE);
-            for jj in 0..wj - 1 {
-                let rows = [
-                    &codes[lo][jj * wi..(jj + 1) * wi],
-                    &codes[lo][(jj + 1) * wi..(jj + 2) * wi],
-                    &codes[hi][jj * wi..(jj + 1) * wi],
-                    &codes[hi][(jj + 1) * wi..(jj + 2) * wi],
-                ];
-                // Per point, the four rows' codes (two bits each, in the order of the corners'
-                // numbers), as the in-memory path packs them; a row of cells all valid and on
-                // one side is skipped whole.
-                for (i, q) in qrow.iter_mut().enumerate() {
-                    *q = rows[0][i] | rows[1][i] << 2 | rows[2][i] << 4 | rows[3][i] << 6;
-                }
-                let first = qrow[0];
-                if (first == 0xAA || first == 0xFF) && qrow.iter().all(|&q| q == first) {
-                    continue;
-                }
-                for ii in 0..wi - 1 {
-                    let (q0, q1) = (qrow[ii], qrow[ii + 1]);
-                    if q0 & q1 & 0xAA != 0xAA || (q0 == q1 && (q0 == 0xAA || q0 == 0xFF)) {
-                        continue;
-                    }
-                    let case = (q0 & 0x55) | ((q1 & 0x55) << 1);
-                    if case == 0 || case == 0xFF {
-                        continue;
-                    }
-                    let p = [ci[0] + ii, cj[0] + jj, k];
-                    let mut local = [NONE; 16];
-                    for (e, &(axis, o, c0, c1)) in edges.iter().enumerate() {
-                        if (case >> c0 ^ case >> c1) & 1 == 0 {
-                            continue;
-                        }
-                        let at = (jj + o[1]) * wi + ii + o[0];
-                        let slot = match axis {
-                            2 => &mut zid[at],
-                            a => &mut xy[(k + o[2]) & 1][a * plane + at],
-                        };
-                        if *slot == NONE {
-                            let e0 = [p[0] + o[0], p[1] + o[1], p[2] + o[2]];
-                            let (pos, nrm) = self.edge_point(axis, e0);
-                            *slot = out.verts.len() as u32;
-                            out.verts.push(self.out(pos));
-                            out.norms.push(self.out(nrm));
-                            keys.push(3 * w.linear(e0) + w.perm[axis] as u64);
-                            flags.push(self.ownership(w, pvalid.as_deref(), axis, e0));
-                        }
-                        local[e] = *slot;
-                    }
-                    let id = |e: usize| {
-                        debug_assert_ne!(local[e], NONE, "edge {e} of case {case} not cut");
-                        local[e]
-                    };
-                    self.cell(tb, id, &mut out, p, case);
-                    // MC33's extra vertices, which the cell made after its edges' ones.
-                    let cell_key = INTERIOR_KEY | (32 * w.linear(p));
-                    for x in 0..(out.verts.len() - keys.len()) as u64 {
-                        keys.push(cell_key + x);
-                        flags.push(OWNED);
-                    }
-                }
-            }
-        }
-        BlockMesh {
-            vertices: out.verts,
-            normals: out.norms,
-            faces: out.faces,
-            keys,
-            flags,
-        }
-    }
-
-    /// Per point of the block (internal order, `i` fastest): whether it is valid (as the sign
-    /// codes say: not NaN, not masked out); `None` when all are.
-    fn valid_points(&self) -> Option<Vec<bool>> {
-        let [ni, nj, nk] = self.n;
-        let mut codes = vec![0u8; ni * nj];
-        let mut bits = Vec::new();
-        let mut out: Option<Vec<bool>> = None;
-        for k in 0..nk {
-            self.block_codes(k, [0, ni - 1], [0, nj - 1], &mut codes, &mut bits);
-            if out.is_none() && codes.iter().all(|&c| c & 2 != 0) {
+    /// The keys and flags of the vertices just made for the marked edges `ids` along
+    /// internal `axis` from plane `k` (in the order [`Ctx::emit`] made them).
+    pub(super) fn key_edges(&self, ids: &EdgeIds, axis: usize, k: usize, out: &mut ChunkOut) {
+        let Some(w) = &self.block else { return };
+        let ni = self.n[0];
+        let wpr = ni.div_ceil(64);
+        let vol_axis = w.perm[axis] as u64;
+        // the two other axes; a vertex strictly inside the window along both is this
+        // block's alone
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let inner = |e0: [usize; 3], a: usize| self.win[a][0] < e0[a] && e0[a] < self.win[a][1];
+        for (j, words) in ids.bits.chunks_exact(wpr).enumerate() {
+            if words.iter().all(|&x| x == 0) {
                 continue;
             }
-            let v = out.get_or_insert_with(|| vec![true; ni * nj * nk]);
-            for (o, &c) in v[k * ni * nj..(k + 1) * ni * nj].iter_mut().zip(&codes) {
-                *o = c & 2 != 0;
+            for (wx, &word) in words.iter().enumerate() {
+                let mut bits = word;
+                while bits != 0 {
+                    let i = wx * 64 + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let e0 = [i, j, k];
+                    out.keys.push(3 * w.linear(e0) + vol_axis);
+                    out.flags.push(if inner(e0, u) && inner(e0, v) {
+                        OWNED
+                    } else {
+                        self.ownership(w, axis, e0)
+                    });
+                }
             }
         }
-        out
+    }
+
+    /// The key and flags of the `x`th extra vertex of the cell at `p`, just made.
+    pub(super) fn key_extra(&self, p: [usize; 3], x: usize, out: &mut ChunkOut) {
+        if let Some(w) = &self.block {
+            out.keys
+                .push((INTERIOR_KEY | (32 * w.linear(p))) + x as u64);
+            out.flags.push(OWNED);
+        }
+    }
+
+    /// Whether the point `q` is valid (as the sign codes say: not NaN, not masked out).
+    fn point_valid(&self, q: [usize; 3]) -> bool {
+        sign_code(self.v[q], self.level) & 2 != 0 && self.mask.as_ref().is_none_or(|m| m[q])
     }
 
     /// The [`OWNED`] and [`SHARED`] bits of the vertex on the edge from the block's point `e0`
     /// along internal `axis`.
-    fn ownership(&self, w: &Walk, valid: Option<&[bool]>, axis: usize, e0: [usize; 3]) -> u8 {
-        let [ni, nj, _] = self.n;
+    fn ownership(&self, w: &Walk, axis: usize, e0: [usize; 3]) -> u8 {
         // the two other axes, in the volume's axis order
         let (mut u, mut v) = ((axis + 1) % 3, (axis + 2) % 3);
         if w.perm[u] > w.perm[v] {
@@ -370,16 +306,13 @@ impl<T: Sample> Ctx<'_, T> {
             if (0..3).any(|a| w.origin[a] + c[a] + 1 >= w.dims[w.perm[a]]) {
                 continue;
             }
-            if let Some(valid) = valid {
-                let ok = (0..8).all(|q| {
-                    let (i, j, k) = (c[0] + (q & 1), c[1] + (q >> 1 & 1), c[2] + (q >> 2 & 1));
-                    valid[(k * nj + j) * ni + i]
-                });
-                if !ok {
-                    continue;
-                }
+            let ok = (0..8).all(|q| {
+                self.point_valid([c[0] + (q & 1), c[1] + (q >> 1 & 1), c[2] + (q >> 2 & 1)])
+            });
+            if !ok {
+                continue;
             }
-            let inside = (0..3).all(|a| (w.cells[a][0]..w.cells[a][1]).contains(&c[a]));
+            let inside = (0..3).all(|a| (self.win[a][0]..self.win[a][1]).contains(&c[a]));
             owner.get_or_insert(inside);
             shared |= !inside;
         }
@@ -392,8 +325,8 @@ impl<T: Sample> Ctx<'_, T> {
 #[cfg(test)]
 mod tests {
     use super::{contour_block, BlockMesh, INTERIOR_KEY, OWNED, SHARED};
-    use crate::isosurface::contour;
-    use ndarray::{s, Array3};
+    use crate::isosurface::{contour, Sample};
+    use ndarray::{s, Array3, ArrayView3, ShapeBuilder};
     use rand_core::{Rng, SeedableRng};
     use std::collections::HashMap;
 
@@ -402,15 +335,17 @@ mod tests {
         (0..n).step_by(size).collect()
     }
 
-    /// The whole volume's mesh, merged from blocks of `size` points per axis, each cut from the
-    /// volume with its halo; vertices merged by key (their bits checked equal).
-    fn by_blocks(vol: &Array3<f64>, level: f64, g: [&[f64]; 3], size: [usize; 3]) -> BlockMesh {
+    /// The blocks of `size` points per axis of `vol`, each cut from the volume with its halo.
+    fn blocks<T: Sample>(
+        vol: ArrayView3<'_, T>,
+        level: f64,
+        g: [&[f64]; 3],
+        mask: Option<ArrayView3<'_, bool>>,
+        size: [usize; 3],
+    ) -> Vec<BlockMesh> {
         let dims = [vol.shape()[0], vol.shape()[1], vol.shape()[2]];
-        let mut merged = BlockMesh::default();
-        let mut at: HashMap<u64, u32> = HashMap::new();
-        // per key: the blocks that own it, and those that make it with or without SHARED
-        let mut owners: HashMap<u64, (u32, u32, u32)> = HashMap::new();
         let st = [0, 1, 2].map(|a| starts(dims[a], size[a]));
+        let mut out = vec![];
         for &x0 in &st[0] {
             for &y0 in &st[1] {
                 for &z0 in &st[2] {
@@ -423,39 +358,60 @@ mod tests {
                     }
                     let p0 = b.map(|v| v.saturating_sub(1));
                     let p1 = [0, 1, 2].map(|a| (c1[a] + 2).min(dims[a]));
-                    let sub = vol.slice(s![p0[0]..p1[0], p0[1]..p1[1], p0[2]..p1[2]]);
+                    let cut = s![p0[0]..p1[0], p0[1]..p1[1], p0[2]..p1[2]];
                     let grids = [0, 1, 2].map(|a| &g[a][p0[a]..p1[a]]);
                     let cells = [0, 1, 2].map(|a| [b[a] - p0[a], c1[a] - p0[a]]);
-                    let m = contour_block(sub, level, grids, None, cells, p0, dims).unwrap();
-                    for (&key, &fl) in m.keys.iter().zip(&m.flags) {
-                        let e = owners.entry(key).or_default();
-                        e.0 += u32::from(fl & OWNED != 0);
-                        e.1 += u32::from(fl & SHARED != 0);
-                        e.2 += 1;
-                    }
-                    let ids: Vec<u32> = (0..m.keys.len())
-                        .map(|v| {
-                            let key = m.keys[v];
-                            if let Some(&id) = at.get(&key) {
-                                let id = id as usize;
-                                assert_eq!(merged.vertices[id], m.vertices[v], "key {key}");
-                                assert_eq!(merged.normals[id], m.normals[v], "key {key}");
-                                assert_eq!(key & INTERIOR_KEY, 0, "an interior vertex twice");
-                                return id as u32;
-                            }
-                            let id = merged.vertices.len() as u32;
-                            at.insert(key, id);
-                            merged.vertices.push(m.vertices[v]);
-                            merged.normals.push(m.normals[v]);
-                            merged.keys.push(key);
-                            id
-                        })
-                        .collect();
-                    merged
-                        .faces
-                        .extend(m.faces.iter().map(|f| f.map(|v| ids[v as usize])));
+                    let msub = mask.map(|m| m.slice_move(cut));
+                    let sub = vol.slice(cut);
+                    out.push(contour_block(sub, level, grids, msub, cells, p0, dims).unwrap());
                 }
             }
+        }
+        out
+    }
+
+    /// The whole volume's mesh, merged from [`blocks`]; vertices merged by key (their bits
+    /// checked equal), and each key checked owned once and flagged shared where several
+    /// blocks make it.
+    fn by_blocks<T: Sample>(
+        vol: ArrayView3<'_, T>,
+        level: f64,
+        g: [&[f64]; 3],
+        mask: Option<ArrayView3<'_, bool>>,
+        size: [usize; 3],
+    ) -> BlockMesh {
+        let mut merged = BlockMesh::default();
+        let mut at: HashMap<u64, u32> = HashMap::new();
+        // per key: the blocks that own it, and those that make it with or without SHARED
+        let mut owners: HashMap<u64, (u32, u32, u32)> = HashMap::new();
+        for m in blocks(vol, level, g, mask, size) {
+            for (&key, &fl) in m.keys.iter().zip(&m.flags) {
+                let e = owners.entry(key).or_default();
+                e.0 += u32::from(fl & OWNED != 0);
+                e.1 += u32::from(fl & SHARED != 0);
+                e.2 += 1;
+            }
+            let ids: Vec<u32> = (0..m.keys.len())
+                .map(|v| {
+                    let key = m.keys[v];
+                    if let Some(&id) = at.get(&key) {
+                        let id = id as usize;
+                        assert_eq!(merged.vertices[id], m.vertices[v], "key {key}");
+                        assert_eq!(merged.normals[id], m.normals[v], "key {key}");
+                        assert_eq!(key & INTERIOR_KEY, 0, "an interior vertex twice");
+                        return id as u32;
+                    }
+                    let id = merged.vertices.len() as u32;
+                    at.insert(key, id);
+                    merged.vertices.push(m.vertices[v]);
+                    merged.normals.push(m.normals[v]);
+                    merged.keys.push(key);
+                    id
+                })
+                .collect();
+            merged
+                .faces
+                .extend(m.faces.iter().map(|f| f.map(|v| ids[v as usize])));
         }
         for (key, (own, shared, makers)) in owners {
             assert_eq!(own, 1, "key {key}: {own} owners");
@@ -510,17 +466,121 @@ mod tests {
         let gy: Vec<f64> = (0..dims[1]).map(|i| i as f64).collect();
         let gz: Vec<f64> = (0..dims[2]).map(|i| i as f64 * 0.25 - 1.0).collect();
         let g = [&gx[..], &gy[..], &gz[..]];
+        let sizes = [[1, 1, 1], [2, 3, 7], [5, 4, 2], [64, 64, 64], [7, 2, 1]];
         for (vol, level) in [(&noise, 2.0), (&noise, 2.5), (&smooth, 0.3)] {
-            let whole = contour(vol.view(), level, g, None).unwrap();
-            assert!(!whole.faces.is_empty());
-            let want = canon(&whole.vertices, &whole.normals, &whole.faces);
-            for size in [[1, 1, 1], [2, 3, 7], [5, 4, 2], [64, 64, 64], [7, 2, 1]] {
-                let m = by_blocks(vol, level, g, size);
-                let got = canon(&m.vertices, &m.normals, &m.faces);
-                assert_eq!(got.0, want.0, "vertices, blocks {size:?}, level {level}");
-                assert_eq!(got.1, want.1, "faces, blocks {size:?}, level {level}");
+            check_blocks(vol.view(), level, g, None, &sizes);
+        }
+    }
+
+    /// `vol`'s mesh by blocks of each of `sizes` equals its in-memory mesh (canonically).
+    fn check_blocks<T: Sample>(
+        vol: ArrayView3<'_, T>,
+        level: f64,
+        g: [&[f64]; 3],
+        mask: Option<ArrayView3<'_, bool>>,
+        sizes: &[[usize; 3]],
+    ) {
+        let whole = contour(vol, level, g, mask).unwrap();
+        assert!(!whole.faces.is_empty());
+        let want = canon(&whole.vertices, &whole.normals, &whole.faces);
+        for &size in sizes {
+            let m = by_blocks(vol, level, g, mask, size);
+            let got = canon(&m.vertices, &m.normals, &m.faces);
+            assert_eq!(got.0, want.0, "vertices, blocks {size:?}, level {level}");
+            assert_eq!(got.1, want.1, "faces, blocks {size:?}, level {level}");
+            let m = by_shares(vol, level, g, mask, size);
+            let got = canon(&m.vertices, &m.normals, &m.faces);
+            assert_eq!(
+                got.0, want.0,
+                "shares' vertices, blocks {size:?}, level {level}"
+            );
+            assert_eq!(
+                got.1, want.1,
+                "shares' faces, blocks {size:?}, level {level}"
+            );
+        }
+    }
+
+    /// The blocks' shares of `vol` (as [`by_blocks`] cuts them) gathered as the Dask path
+    /// gathers them: owned vertices concatenated, foreign ones found in the seam tables.
+    fn by_shares<T: Sample>(
+        vol: ArrayView3<'_, T>,
+        level: f64,
+        g: [&[f64]; 3],
+        mask: Option<ArrayView3<'_, bool>>,
+        size: [usize; 3],
+    ) -> BlockMesh {
+        let shares: Vec<_> = blocks(vol, level, g, mask, size)
+            .into_iter()
+            .map(BlockMesh::share)
+            .collect();
+        let mut seam: HashMap<u64, u32> = HashMap::new();
+        let mut merged = BlockMesh::default();
+        let mut offs = vec![];
+        for sh in &shares {
+            let off = merged.vertices.len() as u32;
+            offs.push(off);
+            for (&k, &r) in sh.seam_keys.iter().zip(&sh.seam_ranks) {
+                assert!(seam.insert(k, off + r).is_none(), "key {k} owned twice");
+            }
+            merged.vertices.extend(&sh.vertices);
+            merged.normals.extend(&sh.normals);
+            assert!(sh.foreign.windows(2).all(|w| w[0] < w[1]));
+            assert!(sh.seam_keys.windows(2).all(|w| w[0] < w[1]));
+        }
+        for (sh, off) in shares.iter().zip(offs) {
+            let nown = sh.vertices.len() as u32;
+            let id = |x: u32| {
+                if x < nown {
+                    off + x
+                } else {
+                    seam[&sh.foreign[(x - nown) as usize]]
+                }
+            };
+            merged.faces.extend(sh.faces.iter().map(|f| f.map(id)));
+        }
+        merged
+    }
+
+    #[test]
+    fn wide_blocks_masks_and_memory_orders_give_the_whole_volumes_mesh() {
+        // rows wider than a word of edge bits (windows that start and end inside and at the
+        // ends of words), f32 values, a mask, NaN points only where a block's halo reads
+        // them, and a Fortran-order volume (other internal axes)
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(11);
+        let dims = [140, 12, 10];
+        let g: Vec<Vec<f64>> = dims
+            .iter()
+            .map(|&n| (0..n).map(|i| i as f64 * 0.5).collect())
+            .collect();
+        let g = [&g[0][..], &g[1][..], &g[2][..]];
+        let smooth = Array3::from_shape_fn(dims, |(i, j, k)| {
+            ((i as f32) * 0.21).sin() + ((j as f32) * 0.6).cos() * ((k as f32) * 0.4).sin()
+        });
+        let sizes = [
+            [64, 5, 4],
+            [63, 12, 10],
+            [65, 3, 3],
+            [1, 4, 9],
+            [140, 12, 10],
+            [70, 6, 2],
+        ];
+        check_blocks(smooth.view(), 0.2, g, None, &sizes);
+        let noise = Array3::from_shape_fn(dims, |_| (rng.next_u32() % 7) as f32 - 3.0);
+        check_blocks(noise.view(), 0.0, g, None, &sizes);
+        // NaN on the planes next to the blocks' seams (read by the halo only, or cut off)
+        let mut holes = smooth.clone();
+        for ((i, j, k), v) in holes.indexed_iter_mut() {
+            if i == 64 || (j == 4 && k % 3 == 0) || (i == 63 && j == 7) {
+                *v = f32::NAN;
             }
         }
+        check_blocks(holes.view(), 0.2, g, None, &sizes);
+        let mask = Array3::from_shape_fn(dims, |(i, j, k)| (i * 7 + j * 3 + k) % 11 != 0);
+        check_blocks(smooth.view(), 0.2, g, Some(mask.view()), &sizes);
+        let mut fortran = Array3::<f64>::zeros(dims.f());
+        fortran.zip_mut_with(&noise, |a, &b| *a = f64::from(b));
+        check_blocks(fortran.view(), 0.5, g, None, &sizes);
     }
 
     #[test]

@@ -280,18 +280,29 @@ pub fn contour_parts<T: Sample>(
 ) -> Result<Contoured> {
     let dims = vol.shape();
     let dims = [dims[0], dims[1], dims[2]];
+    check_inputs(dims, level, grids, mask.as_ref(), "the volume's")?;
+    if dims.iter().any(|&n| n < 2) {
+        return Ok(Contoured::default());
+    }
+    Ok(Ctx::new(vol, level, grids, mask).0.run())
+}
+
+/// Checks a volume's (or a block's: `whose`) grids, mask shape and level.
+fn check_inputs(
+    dims: [usize; 3],
+    level: f64,
+    grids: [&[f64]; 3],
+    mask: Option<&ArrayView3<'_, bool>>,
+    whose: &str,
+) -> Result<()> {
     for (a, name) in ["x", "y", "z"].into_iter().enumerate() {
         check_grid(grids[a], dims[a], name)?;
     }
-    if let Some(m) = &mask {
+    if let Some(m) = mask {
         if m.shape() != dims {
             return Err(Error::shape(
                 "mask",
-                format!(
-                    "expected shape {:?} (the volume's), got {:?}",
-                    dims,
-                    m.shape()
-                ),
+                format!("expected shape {:?} ({whose}), got {:?}", dims, m.shape()),
             ));
         }
     }
@@ -306,40 +317,7 @@ pub fn contour_parts<T: Sample>(
             format!("must be finite, got {level}"),
         ));
     }
-    if dims.iter().any(|&n| n < 2) {
-        return Ok(Contoured::default());
-    }
-    // Internal axes (i, j, k): fastest to slowest in memory.
-    let st = vol.strides();
-    let mut perm = [0usize, 1, 2];
-    perm.sort_by_key(|&a| (st[a].unsigned_abs(), a));
-    let odd = (perm[0] > perm[1]) as u8 + (perm[0] > perm[2]) as u8 + (perm[1] > perm[2]) as u8;
-    let v = vol.permuted_axes(perm);
-    let fast = if v.strides().iter().all(|&s| s >= 0) {
-        let st = [
-            v.strides()[0] as usize,
-            v.strides()[1] as usize,
-            v.strides()[2] as usize,
-        ];
-        v.to_slice_memory_order().map(|d| (d, st))
-    } else {
-        None
-    };
-    let ctx = Ctx {
-        v,
-        fast,
-        mask: mask.map(|m| m.permuted_axes(perm)),
-        g: perm.map(|a| grids[a]),
-        inv2: perm.map(|a| central_reciprocals(grids[a])),
-        inv_perm: [0, 1, 2].map(|b| perm.iter().position(|&a| a == b).unwrap_or(b)),
-        n: perm.map(|a| dims[a]),
-        level,
-        flip: !odd.is_multiple_of(2),
-        coff: fast.map_or([0; 8], |(_, st)| {
-            std::array::from_fn(|c| (c & 1) * st[0] + (c >> 1 & 1) * st[1] + (c >> 2 & 1) * st[2])
-        }),
-    };
-    Ok(ctx.run())
+    Ok(())
 }
 
 /// The number of vertices of the isosurfaces of `vol` at all the `levels` together: one per
@@ -706,6 +684,62 @@ struct Ctx<'a, T> {
     /// With `fast`: the offsets of a cell's eight corners from its origin (corner `c` at
     /// `+ (c & 1, c >> 1 & 1, c >> 2 & 1)`).
     coff: [usize; 8],
+    /// Per internal axis, the points `win[a][0]..=win[a][1]` whose cells are contoured: all of
+    /// them (`[0, n - 1]`), or a block's cells inside a volume that carries its halo (the
+    /// points around them are read for gradients only; see [`block`]).
+    win: [[usize; 2]; 3],
+    /// A block's place in its volume: its vertices then get global keys (see [`block`]).
+    block: Option<block::Walk>,
+}
+
+impl<'a, T: Sample> Ctx<'a, T> {
+    /// The context of a checked volume of at least two points per axis, all of its cells;
+    /// internal axes (i, j, k) are fastest to slowest in memory: internal axis `a` is the
+    /// volume's axis `perm[a]` (returned with it).
+    fn new(
+        vol: ArrayView3<'a, T>,
+        level: f64,
+        grids: [&'a [f64]; 3],
+        mask: Option<ArrayView3<'a, bool>>,
+    ) -> (Self, [usize; 3]) {
+        let sh = vol.shape();
+        let dims = [sh[0], sh[1], sh[2]];
+        let st = vol.strides();
+        let mut perm = [0usize, 1, 2];
+        perm.sort_by_key(|&a| (st[a].unsigned_abs(), a));
+        let odd = (perm[0] > perm[1]) as u8 + (perm[0] > perm[2]) as u8 + (perm[1] > perm[2]) as u8;
+        let v = vol.permuted_axes(perm);
+        let fast = if v.strides().iter().all(|&s| s >= 0) {
+            let st = [
+                v.strides()[0] as usize,
+                v.strides()[1] as usize,
+                v.strides()[2] as usize,
+            ];
+            v.to_slice_memory_order().map(|d| (d, st))
+        } else {
+            None
+        };
+        let n = perm.map(|a| dims[a]);
+        let ctx = Ctx {
+            v,
+            fast,
+            mask: mask.map(|m| m.permuted_axes(perm)),
+            g: perm.map(|a| grids[a]),
+            inv2: perm.map(|a| central_reciprocals(grids[a])),
+            inv_perm: [0, 1, 2].map(|b| perm.iter().position(|&a| a == b).unwrap_or(b)),
+            n,
+            level,
+            flip: !odd.is_multiple_of(2),
+            coff: fast.map_or([0; 8], |(_, st)| {
+                std::array::from_fn(|c| {
+                    (c & 1) * st[0] + (c >> 1 & 1) * st[1] + (c >> 2 & 1) * st[2]
+                })
+            }),
+            win: n.map(|m| [0, m - 1]),
+            block: None,
+        };
+        (ctx, perm)
+    }
 }
 
 /// A row of edges of a contiguous volume whose ends lie inside the grid in y and z: the
@@ -752,6 +786,10 @@ pub struct ChunkOut {
     /// Triangles; an index with [`FOREIGN`] set is a vertex of the next chunk's first plane
     /// (its rank there: that chunk creates those vertices first, in rank order).
     faces: Vec<[u32; 3]>,
+    /// A block's vertices' global keys and [`block::OWNED`] / [`block::SHARED`] flags (empty
+    /// elsewhere).
+    keys: Vec<u64>,
+    flags: Vec<u8>,
 }
 
 impl ChunkOut {
@@ -773,6 +811,7 @@ impl ChunkOut {
             verts: reuse::take_kept(KEPT_CHUNK_BYTES).unwrap_or_default(),
             norms: reuse::take_kept(KEPT_CHUNK_BYTES).unwrap_or_default(),
             faces: reuse::take_kept(KEPT_CHUNK_BYTES).unwrap_or_default(),
+            ..ChunkOut::default()
         }
     }
     /// Returns a cleared output to the pool, or, past [`POOL_BYTES`], its arrays to
@@ -797,6 +836,8 @@ impl ChunkOut {
         self.verts.clear();
         self.norms.clear();
         self.faces.clear();
+        self.keys.clear();
+        self.flags.clear();
         self
     }
 }
@@ -1121,6 +1162,30 @@ fn mark_bits(
         }
         out[last] &= tail;
         out[last + 1..].iter_mut().for_each(|o| *o = 0);
+    }
+    ids.finish();
+}
+
+/// Unmarks the edges of `ids` (`wpr` words per row) outside `rows` and, in those, outside
+/// `cols` (a block's window), and sets the running counts again.
+fn clip(ids: &mut EdgeIds, wpr: usize, rows: std::ops::Range<usize>, cols: std::ops::Range<usize>) {
+    // the columns' bits in word `wx`
+    let word = |wx: usize| {
+        let (lo, hi) = (64 * wx, 64 * wx + 64);
+        let (a, b) = (cols.start.clamp(lo, hi) - lo, cols.end.clamp(lo, hi) - lo);
+        if a >= b {
+            0
+        } else {
+            (u64::MAX >> (64 - (b - a))) << a
+        }
+    };
+    let masks: Vec<u64> = (0..wpr).map(word).collect();
+    for (r, row) in ids.bits.chunks_exact_mut(wpr).enumerate() {
+        if rows.contains(&r) {
+            row.iter_mut().zip(&masks).for_each(|(w, m)| *w &= m);
+        } else {
+            row.fill(0);
+        }
     }
     ids.finish();
 }
@@ -1493,20 +1558,23 @@ impl<T: Sample> Ctx<'_, T> {
     /// Marks the x and y edges of plane `kk` that carry a vertex (its sign codes and those of
     /// the planes around it are in `sc.signs`).
     fn mark_plane(&self, sc: &mut Scratch, kk: usize) {
-        let [ni, nj, nk] = self.n;
-        let near = kk.saturating_sub(1)..(kk + 2).min(nk);
+        let [ni, nj, _] = self.n;
+        let [wi, wj, wk] = self.win;
+        // (the planes of the slabs contoured beside this one)
+        let near = kk.saturating_sub(1).max(wk[0])..(kk + 2).min(wk[1] + 1);
         if near.clone().all(|q| sc.valid[q % 3]) {
             let (pl, bits) = (&mut sc.planes[kk & 1], &sc.above[kk % 3]);
             let wpr = ni.div_ceil(64);
             mark_bits(&mut pl.x, bits, bits, wpr, nj, ni - 1, true);
             mark_bits(&mut pl.y, bits, &bits[wpr..], wpr, nj - 1, ni, false);
+            self.clip_plane(pl);
             return;
         }
         near.clone().for_each(|q| self.ensure_coded(sc, q));
         let signs = &sc.signs;
         let plane = &signs[kk % 3];
         // Cells (i, j, k') of the slabs beside the plane.
-        let slabs = kk.saturating_sub(1)..kk.min(nk - 2) + 1;
+        let slabs = kk.saturating_sub(1).max(wk[0])..kk.min(wk[1] - 1) + 1;
         let cell = |i: usize, j: usize| {
             slabs
                 .clone()
@@ -1514,36 +1582,59 @@ impl<T: Sample> Ctx<'_, T> {
         };
         let uni = &sc.uni[kk % 3];
         let pl = &mut sc.planes[kk & 1];
-        let x_used =
-            |i: usize, j: usize| (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| cell(i, jj));
+        let x_used = |i: usize, j: usize| {
+            (j.saturating_sub(1).max(wj[0])..j.min(wj[1] - 1) + 1).any(|jj| cell(i, jj))
+        };
         let x_uni = |j: usize| uni[j] != 4;
         mark_edges(&mut pl.x, plane, plane, ni, nj, ni - 1, 1, x_uni, x_used);
-        let y_used =
-            |i: usize, j: usize| (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell(ii, j));
+        let y_used = |i: usize, j: usize| {
+            (i.saturating_sub(1).max(wi[0])..i.min(wi[1] - 1) + 1).any(|ii| cell(ii, j))
+        };
         let y_uni = |j: usize| uni[j] != 4 && uni[j] == uni[j + 1];
         mark_edges(&mut pl.y, plane, plane, ni, nj - 1, ni, ni, y_uni, y_used);
+        self.clip_plane(pl);
+    }
+
+    /// In a block, unmarks a plane's x and y edges outside its window of cells (the halo's).
+    #[inline]
+    fn clip_plane(&self, pl: &mut PlaneIds) {
+        if self.block.is_some() {
+            let [wi, wj, _] = self.win;
+            let wpr = self.n[0].div_ceil(64);
+            clip(&mut pl.x, wpr, wj[0]..wj[1] + 1, wi[0]..wi[1]);
+            clip(&mut pl.y, wpr, wj[0]..wj[1], wi[0]..wi[1] + 1);
+        }
     }
 
     /// Marks the z edges of slab `k` that carry a vertex.
     fn mark_z(&self, sc: &mut Scratch, k: usize) {
         let [ni, nj, _] = self.n;
         let all_valid = sc.valid[k % 3] && sc.valid[(k + 1) % 3];
+        let [wi, wj, _] = self.win;
+        let clip_z = |z: &mut EdgeIds| {
+            if self.block.is_some() {
+                clip(z, ni.div_ceil(64), wj[0]..wj[1] + 1, wi[0]..wi[1] + 1);
+            }
+        };
         if all_valid {
             let (a, b) = (&sc.above[k % 3], &sc.above[(k + 1) % 3]);
             mark_bits(&mut sc.z, a, b, ni.div_ceil(64), nj, ni, false);
+            clip_z(&mut sc.z);
             return;
         }
         self.ensure_coded(sc, k);
         self.ensure_coded(sc, k + 1);
         let (lo, hi) = (&sc.signs[k % 3], &sc.signs[(k + 1) % 3]);
         let used = |i: usize, j: usize| {
-            (j.saturating_sub(1)..j.min(nj - 2) + 1).any(|jj| {
-                (i.saturating_sub(1)..i.min(ni - 2) + 1).any(|ii| cell_valid(lo, hi, ni, ii, jj))
+            (j.saturating_sub(1).max(wj[0])..j.min(wj[1] - 1) + 1).any(|jj| {
+                (i.saturating_sub(1).max(wi[0])..i.min(wi[1] - 1) + 1)
+                    .any(|ii| cell_valid(lo, hi, ni, ii, jj))
             })
         };
         let (ulo, uhi) = (&sc.uni[k % 3], &sc.uni[(k + 1) % 3]);
         let uniform = |j: usize| ulo[j] != 4 && ulo[j] == uhi[j];
         mark_edges(&mut sc.z, lo, hi, ni, nj, ni, 0, uniform, used);
+        clip_z(&mut sc.z);
     }
 
     /// Creates the vertices of the marked edges of one family (`axis`, from plane `k`), in
@@ -1672,6 +1763,10 @@ impl<T: Sample> Ctx<'_, T> {
         let [vx, vy] = vid_planes(&mut sc.vid, self.n, kk);
         self.emit::<0>(&pl.x, vx, out, kk);
         self.emit::<1>(&pl.y, vy, out, kk);
+        if self.block.is_some() {
+            self.key_edges(&pl.x, 0, kk, out);
+            self.key_edges(&pl.y, 1, kk, out);
+        }
         base
     }
 
@@ -1775,6 +1870,15 @@ impl<T: Sample> Ctx<'_, T> {
         sc.planes[k0 & 1].base = self.emit_plane(sc, &mut out, k0);
         let tb = table::tables();
         let wpr = ni.div_ceil(64);
+        // A block's cells in a row: those of its window.
+        let cols = self.block.as_ref().map(|_| {
+            let mut c = EdgeIds {
+                bits: vec![u64::MAX; wpr],
+                ..EdgeIds::default()
+            };
+            clip(&mut c, wpr, 0..1, self.win[0][0]..self.win[0][1]);
+            c.bits
+        });
         for k in k0..k1 {
             // a stop asked for (once per slab of ni * nj cells): the chunk is discarded
             if crate::cancel::requested() {
@@ -1788,9 +1892,12 @@ impl<T: Sample> Ctx<'_, T> {
             sc.z_base = out.verts.len() as u32;
             let plane = ni * nj;
             self.emit::<2>(&sc.z, &mut sc.vid[4 * plane..5 * plane], &mut out, k);
+            if self.block.is_some() {
+                self.key_edges(&sc.z, 2, k, &mut out);
+            }
             // The top plane: this chunk's, or the next chunk's first plane.
             self.mark_plane(sc, k + 1);
-            sc.planes[(k + 1) & 1].base = if k + 1 < k1 || k1 == nk - 1 {
+            sc.planes[(k + 1) & 1].base = if k + 1 < k1 || k1 == self.win[2][1] {
                 self.emit_plane(sc, &mut out, k + 1)
             } else {
                 self.foreign_plane(sc, k + 1);
@@ -1816,7 +1923,7 @@ impl<T: Sample> Ctx<'_, T> {
             let ids = SlabIds::new(sc, k, wpr);
             let word = |f: usize, jj: usize, wx: usize| ids.fam[f].bits[jj * wpr + wx];
             act.resize(wpr, 0);
-            for j in 0..nj - 1 {
+            for j in self.win[1][0]..self.win[1][1] {
                 let u = [
                     sc.uni[lo][j],
                     sc.uni[lo][j + 1],
@@ -1867,6 +1974,9 @@ impl<T: Sample> Ctx<'_, T> {
                 }
                 // (no cell at the last point)
                 act[(ni - 1) / 64] &= !(1u64 << ((ni - 1) % 64));
+                if let Some(cols) = &cols {
+                    act.iter_mut().zip(cols).for_each(|(a, c)| *a &= c);
+                }
                 let signs = &sc.signs;
                 let row = |sl: usize, jj: usize| &signs[sl][jj * ni..(jj + 1) * ni];
                 let (a, b, c, d) = (row(lo, j), row(lo, j + 1), row(hi, j), row(hi, j + 1));
@@ -2030,6 +2140,9 @@ impl<T: Sample> Ctx<'_, T> {
             }
             out.verts.push(self.out(pos));
             out.norms.push(self.out(ns.map(|c| c / len)));
+            if self.block.is_some() {
+                self.key_extra(p, x, out);
+            }
             ext[x] = (out.verts.len() - 1) as u32;
         }
         let id = |i: u8| {

@@ -1,14 +1,24 @@
 //! misc3d's core: marching cubes 33, mesh builders, colours, lighting and the software
 //! renderer. Pure and deterministic; no GPU or Python dependencies.
+//!
+//! The public surface is one module per topic, each re-exporting its own items from private
+//! files of one topic: [`isosurface`] (marching cubes 33, chunked blocks), [`surface`],
+//! [`tetra`] and [`kde`] (the other mesh builders), [`mesh`] (welding, edge census, normals of
+//! meshes), [`color`], [`lighting`], [`view`] (misc3d's view transform), [`raster`] (the
+//! software renderer, PNG and SVG), [`volume`] (image3d and slices3d), [`export`] (mesh file
+//! formats), [`closure`] (closed-mesh tests for hidden-face culling), and two small services
+//! the bindings and the viewer share: [`cancel`] (Ctrl-C's stop flag and progress) and
+//! [`atomic`] (writing a file whole or not at all). The crate root re-exports the error type
+//! and the functions most callers need.
 #![warn(missing_docs)]
 
 pub mod atomic;
 pub mod cancel;
 pub mod closure;
 pub mod color;
-pub mod error;
+mod error;
 pub mod export;
-pub mod grid;
+mod grid;
 // The pedantic lints isosurface/ still trips, beyond the crate's allowed set (Cargo.toml):
 // to be fixed in isosurface/ itself, with its split (issue 27), and then this list removed.
 #[allow(
@@ -38,5 +48,6 @@ pub mod view;
 pub mod volume;
 
 pub use error::{Error, Result};
+pub use grid::check_grid;
 pub use isosurface::{contour, contour_parts, Contoured, IsoMesh, Sample};
 pub use mesh::{EdgeCensus, Vec3};

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use misc3d_core::export::{self, ExportMesh, ExportPoints, Format};
-use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::PyReadonlyArray2;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -19,19 +19,6 @@ type MeshArgs<'py> = (
 );
 
 type PointArgs<'py> = (PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, f64>);
-
-fn rgba<'a>(c: &'a PyReadonlyArray2<'_, f64>) -> PyResult<&'a [[f64; 4]]> {
-    if c.shape()[1] != 4 {
-        return Err(PyValueError::new_err(format!(
-            "colors: expected an (n, 4) array, got shape {:?}",
-            c.shape()
-        )));
-    }
-    let cs = c
-        .as_slice()
-        .map_err(|_| PyValueError::new_err("colors: array must be C-contiguous"))?;
-    Ok(bytemuck::cast_slice(cs))
-}
 
 /// Writes `meshes` (tuples `(vertices, faces, normals, colors, material)`, colours `(1, 4)` or
 /// `(N, 4)` RGBA with alpha = opacity) and `points` (tuples `(positions, colors)`) to `path` in
@@ -53,7 +40,7 @@ fn export_write(
             vertices: vec3s(v, "vertices")?,
             faces: faces(f, "faces")?,
             normals: vec3s(n, "normals")?,
-            colors: rgba(c)?,
+            colors: crate::convert::rgba_rows(c, "colors")?,
             material: *mat,
         });
     }
@@ -61,7 +48,7 @@ fn export_write(
     for (p, c) in &points {
         pviews.push(ExportPoints {
             positions: vec3s(p, "positions")?,
-            colors: rgba(c)?,
+            colors: crate::convert::rgba_rows(c, "colors")?,
         });
     }
     let written = run_released(py, || export::export_scene(&path, fmt, &views, &pviews))?;

@@ -18,25 +18,12 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use crate::convert::{faces, to_array3, to_rows, vec3s};
+use crate::convert::{faces, rgba_rows, to_array3, to_rows, vec3s};
 use crate::errors::{run_interruptible, run_released, run_released_serial};
 
 /// Work (triangles, pixels) from which a call can be stopped with Ctrl-C: below it a call
 /// takes a few milliseconds and skips the helper thread that watches for signals.
 const BIG_WORK: usize = 1 << 20;
-
-fn rows4<'a>(a: &'a PyReadonlyArray2<'_, f64>, arg: &str) -> PyResult<&'a [[f64; 4]]> {
-    if a.shape()[1] != 4 {
-        return Err(PyValueError::new_err(format!(
-            "{arg}: expected an (n, 4) RGBA array, got shape {:?}",
-            a.shape()
-        )));
-    }
-    let s = a
-        .as_slice()
-        .map_err(|_| PyValueError::new_err(format!("{arg}: array must be C-contiguous")))?;
-    Ok(s.as_chunks::<4>().0)
-}
 
 fn slice1<'a>(a: &'a PyReadonlyArray1<'_, f64>, arg: &str) -> PyResult<&'a [f64]> {
     a.as_slice()
@@ -171,14 +158,18 @@ fn render_prepare(
         inputs.push(MeshInput {
             vertices: verts_of(&a.v)?,
             faces: faces(&a.f, "faces")?,
-            color: rows4(&a.color, "color")?,
-            color2: a.color2.as_ref().map(|c| rows4(c, "color2")).transpose()?,
+            color: rgba_rows(&a.color, "color")?,
+            color2: a
+                .color2
+                .as_ref()
+                .map(|c| rgba_rows(c, "color2"))
+                .transpose()?,
             alpha: slice1(&a.alpha, "alpha")?,
             fill: a.fill,
             col_mesh: a
                 .col_mesh
                 .as_ref()
-                .map(|c| rows4(c, "col_mesh"))
+                .map(|c| rgba_rows(c, "col_mesh"))
                 .transpose()?,
             smooth: a.smooth,
             material: a.material,
@@ -207,7 +198,7 @@ fn render_prepare(
     for p in &parr {
         pin.push(PointsInput {
             positions: vec3s(&p.0, "positions")?,
-            colors: rows4(&p.1, "colors")?,
+            colors: rgba_rows(&p.1, "colors")?,
             alphas: slice1(&p.2, "alphas")?,
             radius: p.3,
             sprites: p.4,
@@ -303,7 +294,7 @@ impl Prepared {
         i: usize,
         colors: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<()> {
-        let c = rows4(&colors, "lighting")?.to_vec();
+        let c = rgba_rows(&colors, "lighting")?.to_vec();
         let inner = &mut self.inner;
         run_released_serial(py, || inner.set_lit(i, c))
     }
@@ -489,8 +480,11 @@ fn lighting_eval<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let kind = kind_of(kind)?;
     let n = vec3s(&normals, "normals")?;
-    let c = rows4(&color, "color")?;
-    let c2 = color2.as_ref().map(|c| rows4(c, "color2")).transpose()?;
+    let c = rgba_rows(&color, "color")?;
+    let c2 = color2
+        .as_ref()
+        .map(|c| rgba_rows(c, "color2"))
+        .transpose()?;
     let a = slice1(&alpha, "alpha")?;
     let m = material_of(material);
     let out = run_released(py, || {

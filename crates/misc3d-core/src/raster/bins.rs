@@ -7,8 +7,7 @@ use rayon::prelude::*;
 /// so a band reads a slot's primitives from memory in order, chunk by chunk, in drawing order.
 /// The triangles' slots are depth buckets and [`TRANSLUCENT`], the discs' opaque and
 /// translucent. (Sorted here, while a chunk's primitives are in the cache: a counting sort of
-/// each band's copies moved every triangle once more; without it the raster phase of the 251k
-/// gyroid takes 19.6 ms instead of 20.9 on one thread, medians of interleaved runs.)
+/// each band's copies afterwards would move every triangle once more.)
 pub(super) struct Bins<T> {
     nslot: usize,
     chunks: Vec<Chunk<T>>,

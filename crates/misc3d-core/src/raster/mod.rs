@@ -131,10 +131,9 @@ const NS: usize = 4;
 const SUB: i64 = 256;
 /// D3D's standard 4× rotated-grid sample positions in 1/16 pixel from the centre.
 const PATTERN: [(i64, i64); NS] = [(-2, -6), (6, -2), (-6, 2), (2, 6)];
-/// Rows per band (a worker's unit). 32 rows: fewer triangles straddle two bands than with 24,
-/// and 25 bands of an 800-pixel picture still balance two workers (251k gyroid, minimum of
-/// interleaved runs: one thread raster 28.8 -> 27.6 ms, two threads 15.0 -> 14.4 ms; 48 rows:
-/// one thread 27.1 ms, but two threads' median worse, 15.5 ms; 16 rows: 29.9 ms).
+/// Rows per band (a worker's unit). 32 rows: fewer triangles straddle two bands than with 16
+/// or 24, and the 25 bands of an 800-pixel picture still balance two workers, which 48 rows
+/// do not.
 const BAND: usize = 32;
 /// A box `[lo, hi]` (1/256 px) contains samples of pixel columns `(lo + LO) / SUB ..= (hi - HI) /
 /// SUB` only: the samples lie at 32..=224 (1/256 px) within a pixel.
@@ -180,10 +179,9 @@ struct Disc {
     color: [u8; 4],
 }
 
-/// Depth buckets of the opaque triangles (their [`Bins`] slots, nearest first). 16: the
-/// 251k gyroid in its marching-cubes order draws as fast as with 256 (with none, in the
-/// reverse order, 12.4 -> 27.7 ms); faces shuffled, 16 buckets draw 0.5 ms slower than 32,
-/// but in the mesh's order, 0.2 ms faster.
+/// Depth buckets of the opaque triangles (their [`Bins`] slots, nearest first), so that near
+/// triangles are drawn first and hide the far ones early. 16 buckets are as good as 256 for
+/// meshes in marching-cubes order, and a little worse than 32 only for shuffled faces.
 const NBUCKET: usize = 16;
 /// The [`Bins`] slot of translucent triangles.
 const TRANSLUCENT: u8 = NBUCKET as u8;

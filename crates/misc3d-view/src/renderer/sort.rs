@@ -72,8 +72,7 @@ impl<T> Default for DepthSort<T> {
 impl<T: Copy + Send + Sync> DepthSort<T> {
     /// Sorts `items` by `depth` ascending (back to front), ties in their previous order: an
     /// LSD radix sort of (order-preserving key bits, index) pairs in three 11-bit passes, the
-    /// keys computed once (a comparison sort recomputed two depths per comparison: 50-70 ms
-    /// for image3d's 1M points, against 30-48 ms).
+    /// keys computed once (a comparison sort would recompute two depths per comparison).
     pub(super) fn sort(&mut self, items: &mut Vec<T>, depth: impl Fn(&T) -> f32 + Sync) {
         const BITS: u32 = 11;
         const BUCKETS: usize = 1 << BITS;

@@ -94,7 +94,7 @@ fn prepare_with(
             Verts::F32(v) => to_view(v, &mat, affine),
         };
         // (collected in parallel straight into the new buffer: zeroing it first and copying
-        // into it wrote it twice, 0.42 ms for 251k faces on one thread)
+        // into it would write it twice)
         let faces: Vec<[u32; 3]> = m.faces.par_iter().copied().with_min_len(1 << 14).collect();
         let flat = m.smooth == 0;
         let shaded = if flat {

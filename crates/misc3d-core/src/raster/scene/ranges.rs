@@ -80,7 +80,7 @@ pub fn scene_ranges(
                 }
             });
             // In chunks with a plain loop each (per-vertex rayon items cost more than the
-            // comparisons: 1.0 of 1.6 ms for 125k vertices on two threads).
+            // comparisons).
             match m.vertices {
                 Verts::F64(v) => used_range(v, &used, CHUNK),
                 Verts::F32(v) => used_range(v, &used, CHUNK),

@@ -328,9 +328,9 @@ def _part_task(shares: list[_Share], path: str, name: str) -> list[dict[str, Any
             ("foreign", s.foreign),
         ):
             a = np.ascontiguousarray(arr)
-            z = g.create_array(
-                key, shape=a.shape, dtype=a.dtype, chunks=tuple(max(1, n) for n in a.shape), overwrite=True
-            )
+            # chunked as the final arrays' rows, so that pass 2 reads only the rows it writes
+            rows = max(1, min(a.shape[0], _ROWS))
+            z = g.create_array(key, shape=a.shape, dtype=a.dtype, chunks=(rows,) + a.shape[1:], overwrite=True)
             if a.size:
                 z[...] = a
         v = s.vertices

@@ -28,6 +28,9 @@ pub mod grid;
 pub mod isosurface;
 pub mod kde;
 pub mod lighting;
+// (the isosurface allow list covers the moved memory code until the lints are fixed)
+#[allow(clippy::single_match_else)]
+mod memory;
 pub mod mesh;
 pub mod raster;
 pub mod surface;

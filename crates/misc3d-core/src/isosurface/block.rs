@@ -20,7 +20,10 @@
 
 use ndarray::ArrayView3;
 
-use super::{check_inputs, sign_code, ChunkOut, Ctx, EdgeIds, Sample, Scratch};
+use super::gather::ChunkOut;
+use super::marks::{EdgeIds, Scratch};
+use super::sample::sign_code;
+use super::{check_inputs, Ctx, Sample};
 use crate::error::{Error, Result};
 
 /// Bit set in the key of a vertex inside a cell (MC33's extra vertices), which no other block

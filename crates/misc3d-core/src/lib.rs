@@ -9,27 +9,12 @@ pub mod color;
 pub mod error;
 pub mod export;
 pub mod grid;
-// The pedantic lints isosurface/ still trips, beyond the crate's allowed set (Cargo.toml):
-// to be fixed in isosurface/ itself, with its split (issue 27), and then this list removed.
-#[allow(
-    clippy::cast_lossless,
-    clippy::items_after_statements,
-    clippy::manual_is_power_of_two,
-    clippy::match_wildcard_for_single_variants,
-    clippy::missing_errors_doc,
-    clippy::missing_panics_doc,
-    clippy::needless_pass_by_value,
-    clippy::range_plus_one,
-    clippy::redundant_closure_for_method_calls,
-    clippy::single_match_else,
-    clippy::trivially_copy_pass_by_ref,
-    clippy::unchecked_time_subtraction
-)]
+// ndarray's views are borrowed handles, passed by value as ndarray's own functions take them
+// (a reference would change the public signatures of `contour` and its kin).
+#[allow(clippy::needless_pass_by_value)]
 pub mod isosurface;
 pub mod kde;
 pub mod lighting;
-// (the isosurface allow list covers the moved memory code until the lints are fixed)
-#[allow(clippy::single_match_else)]
 mod memory;
 pub mod mesh;
 pub mod raster;

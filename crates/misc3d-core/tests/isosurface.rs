@@ -1,12 +1,4 @@
 //! Marching cubes 33: topology on single cells and random fields, parity with misc3d.
-// The pedantic lints these tests trip beyond the crate's allowed set (Cargo.toml): to be fixed
-// with the isosurface split (issue 27), and then this list removed.
-#![allow(
-    clippy::cast_lossless,
-    clippy::explicit_iter_loop,
-    clippy::needless_pass_by_value,
-    clippy::unreadable_literal
-)]
 
 use std::collections::HashMap;
 
@@ -37,6 +29,8 @@ fn index_grid(n: usize) -> Vec<f64> {
     (0..n).map(|i| i as f64).collect()
 }
 
+// (a view by value, as `contour` takes it)
+#[allow(clippy::needless_pass_by_value)]
 fn run(v: ArrayView3<'_, f64>, level: f64) -> misc3d_core::IsoMesh {
     let sh = v.shape();
     let (gx, gy, gz) = (index_grid(sh[0]), index_grid(sh[1]), index_grid(sh[2]));
@@ -44,7 +38,7 @@ fn run(v: ArrayView3<'_, f64>, level: f64) -> misc3d_core::IsoMesh {
 }
 
 fn verts64(m: &misc3d_core::IsoMesh) -> Vec<[f64; 3]> {
-    m.vertices.iter().map(|v| v.map(|c| c as f64)).collect()
+    m.vertices.iter().map(|v| v.map(f64::from)).collect()
 }
 
 /// Boundary edges (one triangle) that do not lie in a wall of the `dims` index box.
@@ -598,9 +592,21 @@ fn ball_matches_misc3d() {
     // same edge points (the same interpolation); only the choice of quad diagonals differs
     // from misc3d's tables, which moves area and volume by well under 0.05 %.
     for (n, ntri, nv, area, vol) in [
-        (20, 3308, 1656, 50.0328384600955, 33.2315355704938),
-        (64, 37148, 18576, 50.2443577889056, 33.4849900136586),
-        (128, 151724, 75864, 50.2602844949341, 33.5040885671765),
+        (20, 3308, 1656, 50.032_838_460_095_5, 33.231_535_570_493_8),
+        (
+            64,
+            37_148,
+            18_576,
+            50.244_357_788_905_6,
+            33.484_990_013_658_6,
+        ),
+        (
+            128,
+            151_724,
+            75_864,
+            50.260_284_494_934_1,
+            33.504_088_567_176_5,
+        ),
     ] {
         let (v, x) = ball(n);
         let m = contour(v.view(), 4.0, [&x, &x, &x], None).unwrap();
@@ -639,7 +645,7 @@ fn corner_masked_ball_matches_misc3d() {
     assert_eq!(m.vertices.len(), 1449);
     let vv = verts64(&m);
     let a = mesh::area(&vv, &m.faces);
-    assert!((a - 42.7561179543469).abs() < 5e-4 * 42.76, "area {a}");
+    assert!((a - 42.756_117_954_346_9).abs() < 5e-4 * 42.76, "area {a}");
     let c = edge_census(&m.faces);
     assert_eq!((c.boundary, c.nonmanifold, c.inconsistent), (57, 0, 0));
     assert_eq!(c.euler(), 1);
@@ -661,11 +667,32 @@ fn nmix3_levels_match_misc3d() {
     let v = Array3::from_shape_fn((40, 40, 40), |(i, j, k)| f(x[i], x[j], x[k]));
     // (level, triangles, area, |volume|, components, chi) from misc3d-r.json.
     for (level, ntri, area, vol, comps, chi) in [
-        (0.05, 5552, 19.7312404596578, 6.85374595638015, 1, 2),
-        (0.0875, 3632, 13.091002321273, 3.31997116658785, 1, 2),
-        (0.125, 2004, 7.26600987039422, 1.24032956405285, 2, 4),
-        (0.1625, 612, 2.11546561804316, 0.247883548003954, 2, 4),
-        (0.2, 100, 0.329923602175488, 0.0167772167972546, 1, 2),
+        (0.05, 5552, 19.731_240_459_657_8, 6.853_745_956_380_15, 1, 2),
+        (0.0875, 3632, 13.091_002_321_273, 3.319_971_166_587_85, 1, 2),
+        (
+            0.125,
+            2004,
+            7.266_009_870_394_22,
+            1.240_329_564_052_85,
+            2,
+            4,
+        ),
+        (
+            0.1625,
+            612,
+            2.115_465_618_043_16,
+            0.247_883_548_003_954,
+            2,
+            4,
+        ),
+        (
+            0.2,
+            100,
+            0.329_923_602_175_488,
+            0.016_777_216_797_254_6,
+            1,
+            2,
+        ),
     ] {
         let m = contour(v.view(), level, [&x, &x, &x], None).unwrap();
         assert_eq!(m.faces.len(), ntri, "level {level}");
@@ -806,7 +833,7 @@ fn nan_and_masked_random_fields_have_no_unused_vertices() {
         let n = [3 + round % 5, 2 + round % 4, 6 + round % 7];
         let mut v = random_field(&mut rng, n, round % 2 == 0);
         let mask = Array3::from_shape_fn((n[0], n[1], n[2]), |_| !rng.next().is_multiple_of(9));
-        for x in v.iter_mut() {
+        for x in &mut v {
             if rng.next().is_multiple_of(13) {
                 *x = f64::NAN;
             }

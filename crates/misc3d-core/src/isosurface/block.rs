@@ -138,6 +138,12 @@ impl BlockMesh {
 /// sub-volume `vol` whose first point is the point `origin` of a volume of `dims` points; see
 /// the module's notes for the halo `vol` must carry. `grids` and `mask` are those of `vol`'s
 /// points.
+///
+/// # Errors
+///
+/// Those of [`super::contour`] for the block (its grids, mask and level), a block that does
+/// not fit in the volume (`origin`), and cells outside the block or without their halo, or
+/// an interruption (`cells`, `f`).
 #[allow(clippy::too_many_arguments)]
 pub fn contour_block<T: Sample>(
     vol: ArrayView3<'_, T>,
@@ -455,7 +461,7 @@ mod tests {
         let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
         let dims = [13, 11, 9];
         // white noise with ties, a smooth field with a NaN slab, uneven grids
-        let noise = Array3::from_shape_fn(dims, |_| (rng.next_u32() % 5) as f64);
+        let noise = Array3::from_shape_fn(dims, |_| f64::from(rng.next_u32() % 5));
         let smooth = Array3::from_shape_fn(dims, |(i, j, k)| {
             if j == 5 {
                 f64::NAN
@@ -589,7 +595,7 @@ mod tests {
     #[test]
     fn a_block_without_its_halo_is_refused() {
         let vol = Array3::<f64>::zeros([6, 6, 6]);
-        let g: Vec<f64> = (0..6).map(|i| i as f64).collect();
+        let g: Vec<f64> = (0..6).map(f64::from).collect();
         let sub = vol.slice(s![0..4, .., ..]);
         let gs = [&g[..4], &g[..], &g[..]];
         // cells 0..3 along x end at point 3, whose central difference needs point 4

@@ -41,7 +41,7 @@ impl<T: Sample> Ctx<'_, T> {
             }
             let mut comp: [Option<[u8; 8]>; 2] = [None, None];
             for (t, cd) in cfg.cands.iter().enumerate() {
-                let slot = cd.positive as usize;
+                let slot = usize::from(cd.positive);
                 let cc = *comp[slot].get_or_insert_with(|| interior::components(&r, cd.positive));
                 if cc[cd.c1 as usize] == cc[cd.c2 as usize] {
                     v = cfg.variants[t + 1];

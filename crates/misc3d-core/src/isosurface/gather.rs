@@ -44,10 +44,14 @@ impl Contoured {
     }
 
     /// The mesh in arrays of its own.
+    ///
+    /// # Panics
+    ///
+    /// Never: the arrays it fills are made of the counted sizes.
     pub fn into_mesh(self) -> IsoMesh {
         match self {
             Contoured::Mesh(m) => m,
-            parts => {
+            parts @ Contoured::Parts { .. } => {
                 let (nv, nf) = parts.counts();
                 let mut mesh = IsoMesh {
                     vertices: vec![[0.0; 3]; nv],
@@ -64,6 +68,10 @@ impl Contoured {
 
     /// Writes the mesh into `vertices`, `normals` and `faces` (of [`Contoured::counts`]'s
     /// sizes), in parallel, and keeps the chunk buffers for the next call.
+    ///
+    /// # Errors
+    ///
+    /// Arrays of other sizes (`vertices`).
     pub fn fill(
         self,
         vertices: &mut [[f32; 3]],

@@ -14,9 +14,6 @@
 /// The component label (smallest member corner) of each corner of the chosen sign, `u8::MAX`
 /// for the others. `r` holds the eight corner values minus the level.
 pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
-    let class = |v: f64| if positive { v > 0.0 } else { v <= 0.0 };
-    // Nodes: slice s (0 = bottom face, then intervals, last = top face), corner sc: 4 s + sc.
-    let mut parent: [u8; 48] = std::array::from_fn(|i| i as u8);
     fn find(p: &mut [u8; 48], mut x: u8) -> u8 {
         while p[x as usize] != x {
             x = p[x as usize];
@@ -29,6 +26,35 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
             p[a.max(b) as usize] = a.min(b);
         }
     }
+    // Slice `s`: adjacent corners of the class are joined; an ambiguous diagonal pair `(a, b)`
+    // (other diagonal `(u, w)`) when `joined(a, b, u, w)`.
+    fn link(
+        p: &mut [u8; 48],
+        s: u8,
+        cls: [bool; 4],
+        joined: &dyn Fn(usize, usize, usize, usize) -> bool,
+    ) {
+        for (a, b) in [(0usize, 1usize), (1, 3), (3, 2), (2, 0)] {
+            if cls[a] && cls[b] {
+                union(p, 4 * s + a as u8, 4 * s + b as u8);
+            }
+        }
+        for (a, b, u, w) in [(0usize, 3usize, 1usize, 2usize), (1, 2, 0, 3)] {
+            if cls[a] && cls[b] && !cls[u] && !cls[w] && joined(a, b, u, w) {
+                union(p, 4 * s + a as u8, 4 * s + b as u8);
+            }
+        }
+    }
+    fn carry(p: &mut [u8; 48], s: u8, cls: [bool; 4], prev: [bool; 4]) {
+        for c in 0..4 {
+            if cls[c] && prev[c] {
+                union(p, 4 * (s - 1) + c as u8, 4 * s + c as u8);
+            }
+        }
+    }
+    let class = |v: f64| if positive { v > 0.0 } else { v <= 0.0 };
+    // Nodes: slice s (0 = bottom face, then intervals, last = top face), corner sc: 4 s + sc.
+    let mut parent: [u8; 48] = std::array::from_fn(|i| i as u8);
     let r0: [f64; 4] = [r[0], r[1], r[2], r[3]];
     let r1: [f64; 4] = [r[4], r[5], r[6], r[7]];
     let c0 = r0.map(class);
@@ -47,32 +73,6 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
     ev.sort_by(|a, b| a.0.total_cmp(&b.0));
 
     let d: [f64; 4] = std::array::from_fn(|i| r1[i] - r0[i]);
-    // Slice `s`: adjacent corners of the class are joined; an ambiguous diagonal pair `(a, b)`
-    // (other diagonal `(u, w)`) when `joined(a, b, u, w)`.
-    fn link(
-        p: &mut [u8; 48],
-        s: u8,
-        cls: &[bool; 4],
-        joined: &dyn Fn(usize, usize, usize, usize) -> bool,
-    ) {
-        for (a, b) in [(0usize, 1usize), (1, 3), (3, 2), (2, 0)] {
-            if cls[a] && cls[b] {
-                union(p, 4 * s + a as u8, 4 * s + b as u8);
-            }
-        }
-        for (a, b, u, w) in [(0usize, 3usize, 1usize, 2usize), (1, 2, 0, 3)] {
-            if cls[a] && cls[b] && !cls[u] && !cls[w] && joined(a, b, u, w) {
-                union(p, 4 * s + a as u8, 4 * s + b as u8);
-            }
-        }
-    }
-    fn carry(p: &mut [u8; 48], s: u8, cls: &[bool; 4], prev: &[bool; 4]) {
-        for c in 0..4 {
-            if cls[c] && prev[c] {
-                union(p, 4 * (s - 1) + c as u8, 4 * s + c as u8);
-            }
-        }
-    }
     // The faces themselves: the decider on exact corner values (as on the cube's surface).
     let face = |v: [f64; 4]| {
         move |a: usize, b: usize, u: usize, w: usize| {
@@ -104,7 +104,7 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
             }
         }
     };
-    link(&mut parent, 0, &c0, &face(r0));
+    link(&mut parent, 0, c0, &face(r0));
     let mut cls = c0;
     let mut prev = c0;
     let mut s: u8 = 0;
@@ -122,8 +122,8 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
         let hi = if k < nev { ev[k].0 } else { 1.0 };
         if hi > lo {
             s += 1;
-            link(&mut parent, s, &cls, &interval(lo, hi));
-            carry(&mut parent, s, &cls, &prev);
+            link(&mut parent, s, cls, &interval(lo, hi));
+            carry(&mut parent, s, cls, prev);
             prev = cls;
             lo = hi;
         }
@@ -139,8 +139,8 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
         if !positive && hi > 0.0 && hi < 1.0 {
             let evc: [bool; 4] = std::array::from_fn(|c| cls[c] || after[c]);
             s += 1;
-            link(&mut parent, s, &evc, &at_event(hi));
-            carry(&mut parent, s, &evc, &prev);
+            link(&mut parent, s, evc, &at_event(hi));
+            carry(&mut parent, s, evc, prev);
             prev = evc;
         }
         cls = after;
@@ -148,8 +148,8 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
     // Top face.
     s += 1;
     debug_assert_eq!(cls, c1);
-    link(&mut parent, s, &c1, &face(r1));
-    carry(&mut parent, s, &c1, &prev);
+    link(&mut parent, s, c1, &face(r1));
+    carry(&mut parent, s, c1, prev);
     let mut out = [u8::MAX; 8];
     for c in 0..4 {
         if c0[c] {

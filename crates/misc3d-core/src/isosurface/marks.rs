@@ -405,15 +405,14 @@ impl<T: Sample> Ctx<'_, T> {
                 }
                 _ => {
                     let row = self.v.slice(s![.., j, k]);
-                    match row.as_slice() {
-                        Some(sl) => T::codes(sl, lev, o, bits),
-                        None => {
-                            o.iter_mut()
-                                .zip(row.iter())
-                                .for_each(|(o, &v)| *o = sign_code(v, lev));
-                            pack_above(o, bits);
-                            and_or(o)
-                        }
+                    if let Some(sl) = row.as_slice() {
+                        T::codes(sl, lev, o, bits)
+                    } else {
+                        o.iter_mut()
+                            .zip(row.iter())
+                            .for_each(|(o, &v)| *o = sign_code(v, lev));
+                        pack_above(o, bits);
+                        and_or(o)
                     }
                 }
             };
@@ -518,12 +517,12 @@ impl<T: Sample> Ctx<'_, T> {
         let uni = &sc.uni[kk % 3];
         let pl = &mut sc.planes[kk & 1];
         let x_used = |i: usize, j: usize| {
-            (j.saturating_sub(1).max(wj[0])..j.min(wj[1] - 1) + 1).any(|jj| cell(i, jj))
+            (j.saturating_sub(1).max(wj[0])..=j.min(wj[1] - 1)).any(|jj| cell(i, jj))
         };
         let x_uni = |j: usize| uni[j] != 4;
         mark_edges(&mut pl.x, plane, plane, ni, nj, ni - 1, 1, x_uni, x_used);
         let y_used = |i: usize, j: usize| {
-            (i.saturating_sub(1).max(wi[0])..i.min(wi[1] - 1) + 1).any(|ii| cell(ii, j))
+            (i.saturating_sub(1).max(wi[0])..=i.min(wi[1] - 1)).any(|ii| cell(ii, j))
         };
         let y_uni = |j: usize| uni[j] != 4 && uni[j] == uni[j + 1];
         mark_edges(&mut pl.y, plane, plane, ni, nj - 1, ni, ni, y_uni, y_used);
@@ -561,8 +560,8 @@ impl<T: Sample> Ctx<'_, T> {
         self.ensure_coded(sc, k + 1);
         let (lo, hi) = (&sc.signs[k % 3], &sc.signs[(k + 1) % 3]);
         let used = |i: usize, j: usize| {
-            (j.saturating_sub(1).max(wj[0])..j.min(wj[1] - 1) + 1).any(|jj| {
-                (i.saturating_sub(1).max(wi[0])..i.min(wi[1] - 1) + 1)
+            (j.saturating_sub(1).max(wj[0])..=j.min(wj[1] - 1)).any(|jj| {
+                (i.saturating_sub(1).max(wi[0])..=i.min(wi[1] - 1))
                     .any(|ii| cell_valid(lo, hi, ni, ii, jj))
             })
         };

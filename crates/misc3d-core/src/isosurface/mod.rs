@@ -65,6 +65,11 @@ pub struct IsoMesh {
 /// `mask`, when given, must have the volume's shape: only cells whose eight corners are `true`
 /// are contoured. A level outside the data's range gives an empty mesh. The mesh is the same
 /// whatever the number of threads.
+///
+/// # Errors
+///
+/// A grid that is not of its axis's length, finite and increasing (`x`, `y`, `z`), a mask
+/// of another shape (`mask`), or a level that is NaN or infinite (`level`).
 pub fn contour<T: Sample>(
     vol: ArrayView3<'_, T>,
     level: f64,
@@ -77,6 +82,10 @@ pub fn contour<T: Sample>(
 /// [`contour`], stopping before a small mesh is gathered into one set of arrays: the caller
 /// may allocate them (`Contoured::counts`) where it likes (numpy's allocator, which asks for
 /// huge pages) and fill them. A large mesh is gathered into its own arrays as it is made.
+///
+/// # Errors
+///
+/// Those of [`contour`].
 pub fn contour_parts<T: Sample>(
     vol: ArrayView3<'_, T>,
     level: f64,
@@ -224,7 +233,8 @@ impl<'a, T: Sample> Ctx<'a, T> {
         let st = vol.strides();
         let mut perm = [0usize, 1, 2];
         perm.sort_by_key(|&a| (st[a].unsigned_abs(), a));
-        let odd = (perm[0] > perm[1]) as u8 + (perm[0] > perm[2]) as u8 + (perm[1] > perm[2]) as u8;
+        let odd =
+            u8::from(perm[0] > perm[1]) + u8::from(perm[0] > perm[2]) + u8::from(perm[1] > perm[2]);
         let v = vol.permuted_axes(perm);
         let fast = if v.strides().iter().all(|&s| s >= 0) {
             let st = [

@@ -59,7 +59,7 @@ pub(super) fn and_or(codes: &[u8]) -> [u8; 2] {
 #[inline(always)]
 pub(super) fn sign_code<T: Sample>(v: T, level: f64) -> u8 {
     let r = v.to_f64() - level;
-    (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
+    u8::from(r > 0.0) | (u8::from(!r.is_nan()) << 1)
 }
 
 macro_rules! sample {
@@ -67,17 +67,32 @@ macro_rules! sample {
         impl Sample for $t {
             #[inline(always)]
             fn to_f64(self) -> f64 {
-                self as f64
+                f64::from(self)
             }
         }
     )*};
 }
-sample!(f64, i8, i16, i32, i64, u8, u16, u32, u64);
+sample!(f64, i8, i16, i32, u8, u16, u32);
+
+// (64-bit integers past 2^53 round to the nearest `f64`, as numpy's comparisons do)
+impl Sample for i64 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+impl Sample for u64 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
 
 impl Sample for f32 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
-        self as f64
+        f64::from(self)
     }
 
     /// Compares in `f32` (twice the lanes, no conversions): `v > level` exactly when `v` is
@@ -112,7 +127,7 @@ impl Sample for f32 {
             bits[t / 4] |= bit0s(x) << (16 * (t % 4));
         }
         for (i, (o, &v)) in out[whole..n].iter_mut().zip(&row[whole..n]).enumerate() {
-            *o = (v > a) as u8 | ((!v.is_nan() as u8) << 1);
+            *o = u8::from(v > a) | (u8::from(!v.is_nan()) << 1);
             bits[(whole + i) / 64] |= u64::from(*o & 1) << ((whole + i) % 64);
         }
         let [ta, to] = and_or(&out[whole..n]);
@@ -156,7 +171,7 @@ impl Sample for f32 {
 impl Sample for bool {
     #[inline(always)]
     fn to_f64(self) -> f64 {
-        self as u8 as f64
+        f64::from(u8::from(self))
     }
 }
 
@@ -194,7 +209,7 @@ mod tests {
         row.iter()
             .map(|&v| {
                 let r = f64::from(v) - level;
-                (r > 0.0) as u8 | ((!r.is_nan() as u8) << 1)
+                u8::from(r > 0.0) | (u8::from(!r.is_nan()) << 1)
             })
             .collect()
     }

@@ -65,7 +65,11 @@ pub(crate) const FACE_CORNERS: [[u8; 4]; 6] = {
 };
 
 fn corner_pos(c: u8) -> [f64; 3] {
-    [(c & 1) as f64, ((c >> 1) & 1) as f64, ((c >> 2) & 1) as f64]
+    [
+        f64::from(c & 1),
+        f64::from((c >> 1) & 1),
+        f64::from((c >> 2) & 1),
+    ]
 }
 
 fn edge_mid(e: u8) -> [f64; 3] {
@@ -98,7 +102,7 @@ fn same_face(a: u8, b: u8) -> bool {
 
 fn edge_between(c1: u8, c2: u8) -> u8 {
     let d = c1 ^ c2;
-    debug_assert!(d.count_ones() == 1);
+    debug_assert!(d.is_power_of_two());
     let axis = d.trailing_zeros() as u8;
     let lo = c1.min(c2);
     let bit = |k: u8| (lo >> k) & 1;
@@ -405,11 +409,11 @@ pub(crate) const TOWARD_CENTRE: u16 = 1 << 15;
 /// cell's centre) where no strip avoids chords in the faces (7.4.2, ...): `3 (|a| + |b|)`
 /// triangles, every edge unique to the cell.
 fn ring_tube(a: &[u8], b: &[u8], tris: &mut Vec<[u8; 3]>, extras: &mut Vec<u16>, ext0: usize) {
+    // (cost, steps: advance along `a`?, rung (i, j) before the step)
+    type Loft = (f64, Vec<(bool, usize, usize)>);
     let b: Vec<u8> = b.iter().rev().copied().collect();
     let (na, nb) = (a.len(), b.len());
     // The shortest plain loft, starting on `a` and ending on `b`.
-    // (cost, steps: advance along `a`?, rung (i, j) before the step)
-    type Loft = (f64, Vec<(bool, usize, usize)>);
     let mut best: Option<Loft> = None;
     for i0 in 0..na {
         for j0 in 0..nb {

@@ -174,7 +174,9 @@ impl<T: Sample> Ctx<'_, T> {
             }
             sc.recycle();
         });
-        let sink = sink.into_inner().unwrap_or_else(|e| e.into_inner());
+        let sink = sink
+            .into_inner()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         if crate::cancel::requested() {
             // incomplete: the caller that asked for the stop discards it
             return Contoured::default();
@@ -377,9 +379,8 @@ impl<T: Sample> Ctx<'_, T> {
 
 /// The first slabs of the chunks of `nslab` slabs, and `nslab` at the end: 24 chunks (or
 /// one per slab) whose sizes fall linearly from about a twelfth of the slabs to one slab, so
-/// that the workers' last chunks are short and they finish together (measured on the noise
-/// volume: with 16 equal chunks one of two workers sat idle for 5-68 ms at the end of a
-/// 530-730 ms call, with these 3-9 ms).
+/// that the workers' last chunks are short and they finish together (with equal chunks, a
+/// worker can sit idle at the end while another finishes a large one).
 fn chunk_starts(nslab: usize) -> Vec<usize> {
     const N: usize = 24;
     let n = N.min(nslab.max(1));

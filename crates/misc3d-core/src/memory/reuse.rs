@@ -205,16 +205,13 @@ impl Store {
                 })?;
             Some(s.take_out(fit))
         });
-        match kept {
-            Some(mut v) => {
-                v.reserve(want);
-                v
-            }
-            None => {
-                let v = Vec::with_capacity(want);
-                super::advise_huge_pages(&v);
-                v
-            }
+        if let Some(mut v) = kept {
+            v.reserve(want);
+            v
+        } else {
+            let v = Vec::with_capacity(want);
+            super::advise_huge_pages(&v);
+            v
         }
     }
 

@@ -27,11 +27,13 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
         }
     }
     // Slice `s`: adjacent corners of the class are joined; an ambiguous diagonal pair `(a, b)`
-    // (other diagonal `(u, w)`) when `joined(a, b, u, w)`.
+    // (other diagonal `(u, w)`) when `joined(a, b, u, w)`. (The classes by reference: by
+    // value, the interior test of a noisy volume's many ambiguous cells runs slower.)
+    #[allow(clippy::trivially_copy_pass_by_ref)]
     fn link(
         p: &mut [u8; 48],
         s: u8,
-        cls: [bool; 4],
+        cls: &[bool; 4],
         joined: &dyn Fn(usize, usize, usize, usize) -> bool,
     ) {
         for (a, b) in [(0usize, 1usize), (1, 3), (3, 2), (2, 0)] {
@@ -45,7 +47,8 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
             }
         }
     }
-    fn carry(p: &mut [u8; 48], s: u8, cls: [bool; 4], prev: [bool; 4]) {
+    #[allow(clippy::trivially_copy_pass_by_ref)]
+    fn carry(p: &mut [u8; 48], s: u8, cls: &[bool; 4], prev: &[bool; 4]) {
         for c in 0..4 {
             if cls[c] && prev[c] {
                 union(p, 4 * (s - 1) + c as u8, 4 * s + c as u8);
@@ -104,7 +107,7 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
             }
         }
     };
-    link(&mut parent, 0, c0, &face(r0));
+    link(&mut parent, 0, &c0, &face(r0));
     let mut cls = c0;
     let mut prev = c0;
     let mut s: u8 = 0;
@@ -122,8 +125,8 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
         let hi = if k < nev { ev[k].0 } else { 1.0 };
         if hi > lo {
             s += 1;
-            link(&mut parent, s, cls, &interval(lo, hi));
-            carry(&mut parent, s, cls, prev);
+            link(&mut parent, s, &cls, &interval(lo, hi));
+            carry(&mut parent, s, &cls, &prev);
             prev = cls;
             lo = hi;
         }
@@ -139,8 +142,8 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
         if !positive && hi > 0.0 && hi < 1.0 {
             let evc: [bool; 4] = std::array::from_fn(|c| cls[c] || after[c]);
             s += 1;
-            link(&mut parent, s, evc, &at_event(hi));
-            carry(&mut parent, s, evc, prev);
+            link(&mut parent, s, &evc, &at_event(hi));
+            carry(&mut parent, s, &evc, &prev);
             prev = evc;
         }
         cls = after;
@@ -148,8 +151,8 @@ pub(crate) fn components(r: &[f64; 8], positive: bool) -> [u8; 8] {
     // Top face.
     s += 1;
     debug_assert_eq!(cls, c1);
-    link(&mut parent, s, c1, &face(r1));
-    carry(&mut parent, s, c1, prev);
+    link(&mut parent, s, &c1, &face(r1));
+    carry(&mut parent, s, &c1, &prev);
     let mut out = [u8::MAX; 8];
     for c in 0..4 {
         if c0[c] {

@@ -16,11 +16,11 @@
 //! Cells with a NaN corner, or a masked-out one, are skipped.
 //!
 //! The files, in the order a call runs through them: this one checks the inputs and sets up
-//! the volume's context ([`Ctx`]); [`walk`] cuts the slabs into chunks and walks them, with
-//! the sign planes and edge marks of [`marks`], the edge points of [`field`] and the cells of
-//! [`cell`]; [`gather`] gathers the chunks' outputs into one mesh. [`sample`] holds the volume
-//! element types, [`block`] one block of a chunked volume; what is kept between calls is
-//! [`crate::memory`]'s.
+//! the volume's context (`Ctx`); `walk.rs` cuts the slabs into chunks and walks them, with
+//! the sign planes and edge marks of `marks.rs`, the edge points of `field.rs` and the cells
+//! of `cell.rs`; `gather.rs` gathers the chunks' outputs into one mesh. `sample.rs` holds the
+//! volume element types, [`block`] one block of a chunked volume; what is kept between calls
+//! is the memory module's (`src/memory/`).
 //!
 //! Vertex ids follow Flying Edges: per plane (x and y edges) and per slab (z edges), the edges
 //! that carry a vertex are marked in bitmaps (`EdgeIds`); their owner creates the vertices

@@ -16,7 +16,7 @@
 //! [`MIN_BYTES`] are not kept (they cost little to fault in, and the C allocator often reuses
 //! them). Kept arrays are empty.
 //!
-//! The process keeps one [`Store`] of shelves, which the functions here use; a test can make
+//! The process keeps one `Store` of shelves, which the functions here use; a test can make
 //! its own.
 
 use std::sync::{Condvar, Mutex};

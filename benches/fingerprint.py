@@ -39,6 +39,18 @@ def _dnorm(x: np.ndarray, mu: float, sd: float) -> np.ndarray:
     return np.exp(-0.5 * ((x - mu) / sd) ** 2) / (sd * math.sqrt(2 * math.pi))
 
 
+def nmix3(n: int) -> np.ndarray:
+    """misc3d's three-normal mixture density on ``[-2, 2]^3`` (float32)."""
+    x, y, z = _grid(-2, 2, n)
+    m, s = 0.5, 0.5
+
+    def nd(mx: float, my: float, mz: float) -> np.ndarray:
+        return _dnorm(x, mx, s) * _dnorm(y, my, s) * _dnorm(z, mz, s)
+
+    f = 0.4 * nd(m, m, m) + 0.3 * nd(-m, -m, -m) + 0.3 * nd(m, -1.5 * m, m)
+    return f.astype(np.float32)
+
+
 def volumes(n: int = 96) -> dict[str, tuple[np.ndarray, float, float]]:
     """The four benchmark volumes as ``(vol, level, half-width)``."""
     out = {}
@@ -47,14 +59,7 @@ def volumes(n: int = 96) -> dict[str, tuple[np.ndarray, float, float]]:
     x, y, z = _grid(-3 * math.pi, 3 * math.pi, n)
     g = np.sin(x) * np.cos(y) + np.sin(y) * np.cos(z) + np.sin(z) * np.cos(x)
     out["gyroid"] = (g.astype(np.float32), 0.0, 3 * math.pi)
-    x, y, z = _grid(-2, 2, n)
-    m, s = 0.5, 0.5
-
-    def nd(mx: float, my: float, mz: float) -> np.ndarray:
-        return _dnorm(x, mx, s) * _dnorm(y, my, s) * _dnorm(z, mz, s)
-
-    f = 0.4 * nd(m, m, m) + 0.3 * nd(-m, -m, -m) + 0.3 * nd(m, -1.5 * m, m)
-    out["nmix3"] = (f.astype(np.float32), 0.1, 2.0)
+    out["nmix3"] = (nmix3(n), 0.1, 2.0)
     w = np.random.default_rng(1).standard_normal((n, n, n))
     # a 3-point box filter per axis, edges reflected (scipy's uniform_filter, size 3)
     for a in range(3):
@@ -91,7 +96,7 @@ def pictures(scenes: dict[str, misc3d.Triangles3D]) -> dict[str, str]:
 
     out = {name: pic(t) for name, t in scenes.items()}
     out["teapot"] = pic(misc3d.datasets.teapot(color="tan"))
-    vol = volumes(40)["nmix3"][0]
+    vol = nmix3(40)
     x = np.linspace(-2, 2, 40)
     lev = [0.05, 0.1, 0.15, 0.2]
     out["nmix3_levels"] = pic(

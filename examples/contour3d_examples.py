@@ -49,26 +49,28 @@ def _f(x, y, z):
     return nmix3(x, y, z, 0.5, 0.5)
 
 
+#: example 2's five levels and its grid
+TH5 = np.linspace(0.05, 0.2, 5)
+X40 = np.linspace(-2, 2, 40)
+
+
 @example("contour3d_ex2_nmix3_alpha",
          "g(40, 5)  # contour3d(f, th, x, x, x, color = rev(heat.colors(5)), alpha = seq(0.1, 0.5, len = 5))",
          "contour3d_ex2_nmix3_alpha_standard.png")
 def ex2_nested():
-    th = np.linspace(0.05, 0.2, 5)
     col = misc3d.heat_colors(5)[::-1]
     al = np.linspace(0.1, 0.5, 5)
-    x = np.linspace(-2, 2, 40)
-    return misc3d.contour3d(_f, th, x, x, x, color=col, alpha=list(al), engine="none"), {}
+    return misc3d.contour3d(_f, TH5, X40, X40, X40, color=col, alpha=list(al), engine="none"), {}
 
 
 @example("contour3d_ex2_nmix3_masked",
          'gs(40, 5, screen = list(z = 130, x = -80), color2 = "lightgray", cmap = rainbow)',
          "contour3d_ex2_nmix3_masked_standard.png")
 def ex2_masked():
-    th = np.linspace(0.05, 0.2, 5)
     col = misc3d.rainbow(5)[::-1]
-    x = np.linspace(-2, 2, 40)
-    m = misc3d.contour3d(_f, th, x, x, x, color=col, mask=lambda x, y, z: (x > 0.25) | (y < -0.3),
-                         color2="lightgray", engine="none")
+    m = misc3d.contour3d(_f, TH5, X40, X40, X40, color=col,
+                         mask=lambda x, y, z: (x > 0.25) | (y < -0.3), color2="lightgray",
+                         engine="none")
     return m, {"screen": [("z", 130), ("x", -80)], "scale": False}
 
 

@@ -17,15 +17,19 @@ import misc3d
 from _common import example, nmix3
 
 
+def _nmix3_volume():
+    """The manual's 40^3 array of nmix3 over [-2, 2]^3."""
+    x = np.linspace(-2, 2, 40)
+    return nmix3(*np.meshgrid(x, x, x, indexing="ij"), 0.5, 0.5)
+
+
 @example("slices3d_ex1_nmix3",
          "x <- seq(-2, 2, len=40); g <- expand.grid(x = x, y = x, z = x)\n"
          "v <- array(nmix3(g$x, g$y, g$z, .5, .5), c(40, 40, 40))\n"
          'slices3d(vol1=v, main="View of a mixture of three tri-variate normals", '
          "col1=heat.colors(256))")
 def ex1():
-    x = np.linspace(-2, 2, 40)
-    v = nmix3(*np.meshgrid(x, x, x, indexing="ij"), 0.5, 0.5)
-    return misc3d.slices3d(vol1=v, main="View of a mixture of three tri-variate normals",
+    return misc3d.slices3d(vol1=_nmix3_volume(), main="View of a mixture of three tri-variate normals",
                            col1=misc3d.heat_colors(256), engine="standard")
 
 
@@ -62,9 +66,7 @@ def ex2():
          'slices3d(v, main="view of a mixture of three tri-variate normals", col=heat.colors(256))\n'
          "(the 0.4-1 manual's keywords; layout = \"clockwise\")")
 def seed():
-    x = np.linspace(-2, 2, 40)
-    v = nmix3(*np.meshgrid(x, x, x, indexing="ij"), 0.5, 0.5)
-    return misc3d.slices3d(vol=v, main="view of a mixture of three tri-variate normals",
+    return misc3d.slices3d(vol=_nmix3_volume(), main="view of a mixture of three tri-variate normals",
                            col=misc3d.heat_colors(256), layout="clockwise", engine="standard")
 
 

@@ -34,17 +34,20 @@ def _material(name: str):
          'drawScene(updateTriangles(ttri, material = "metal", color2 = heat.colors(3751), smooth = 1), ...)',
          "teapot_metal_heatcolor2_smooth1.png")
 def smooth1():
-    t = ttri()
-    return t.update(material="metal", color2=misc3d.heat_colors(len(t)), smooth=1), {
-        "screen": SCREEN, "scale": False}
+    return _metal_heat(smooth=1)
 
 
 @example("teapot_metal_heatcolor2_smooth2",
          'drawScene(updateTriangles(ttri, material = "metal", color2 = heat.colors(3751), smooth = 2), ...)',
          "teapot_metal_heatcolor2_smooth2.png")
 def smooth2():
+    return _metal_heat(smooth=2)
+
+
+def _metal_heat(smooth):
+    """The teapot in metal with heat colours on its back faces, smoothed ``smooth`` times."""
     t = ttri()
-    return t.update(material="metal", color2=misc3d.heat_colors(len(t)), smooth=2), {
+    return t.update(material="metal", color2=misc3d.heat_colors(len(t)), smooth=smooth), {
         "screen": SCREEN, "scale": False}
 
 

@@ -56,6 +56,36 @@ def _viewer_picture(scene: object, screen: object, scale: bool, tmp: Path) -> np
     return np.asarray(Image.open(p).convert("RGB"), dtype=np.int16)
 
 
+def _fg(img: np.ndarray) -> np.ndarray:
+    """The pixels that differ from the background by more than 10/255 in some channel."""
+    return np.abs(img.astype(np.int16) - BG).max(axis=2) > 10
+
+
+def _inner(fg: np.ndarray) -> np.ndarray:
+    """``fg`` less its edge pixels (where MSAA blends with the background)."""
+    inner = fg.copy()
+    for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+        inner &= np.roll(fg, (dy, dx), axis=(0, 1))
+    return inner
+
+
+def _assert_agree(
+    name: str, want: np.ndarray, got: np.ndarray, tmp_path: Path, min_iou: float, max_diff: float
+) -> None:
+    """The two pictures' silhouettes agree (IoU >= ``min_iou``) and so do their mean colours
+    inside both silhouettes, away from the edges (<= ``max_diff`` per channel); both pictures
+    are saved to ``tmp_path`` when they do not."""
+    fg_w, fg_g = _fg(want), _fg(got)
+    iou = (fg_w & fg_g).sum() / (fg_w | fg_g).sum()
+    inner = _inner(fg_w & fg_g)
+    mean_diff = np.abs(want[inner].astype(np.int16) - got[inner]).mean(axis=0)
+    if iou < min_iou or mean_diff.max() > max_diff:
+        Image.fromarray(want.astype(np.uint8)).save(tmp_path / "want.png")
+        Image.fromarray(got.astype(np.uint8)).save(tmp_path / "viewer.png")
+    assert iou >= min_iou, f"{name}: silhouette IoU {iou:.4f} (pictures in {tmp_path})"
+    assert mean_diff.max() <= max_diff, f"{name}: mean colour difference {mean_diff} (in {tmp_path})"
+
+
 def _teapot() -> misc3d.Triangles3D:
     t = misc3d.datasets.teapot()
     return misc3d.Triangles3D(t.vertices, t.faces, color="red", color2="green")
@@ -79,20 +109,7 @@ def test_viewer_matches_misc3d_polygons(
     make, screen, scale = CASES[name]
     want = _misc3d_picture(name)
     got = _viewer_picture(make(), screen, scale, tmp_path)
-    fg_w = np.abs(want - BG).max(axis=2) > 10
-    fg_g = np.abs(got - BG).max(axis=2) > 10
-    iou = (fg_w & fg_g).sum() / (fg_w | fg_g).sum()
-    both = fg_w & fg_g
-    # inner pixels only (away from silhouette edges, where MSAA blends with the background)
-    inner = both.copy()
-    for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-        inner &= np.roll(both, (dy, dx), axis=(0, 1))
-    mean_diff = np.abs(want[inner] - got[inner]).mean(axis=0)
-    if iou < 0.96 or mean_diff.max() > 6:
-        Image.fromarray(want.astype(np.uint8)).save(tmp_path / "misc3d.png")
-        Image.fromarray(got.astype(np.uint8)).save(tmp_path / "viewer.png")
-    assert iou >= 0.96, f"{name}: silhouette IoU {iou:.4f} (pictures in {tmp_path})"
-    assert mean_diff.max() <= 6, f"{name}: mean colour difference {mean_diff} (in {tmp_path})"
+    _assert_agree(name, want, got, tmp_path, min_iou=0.96, max_diff=6)
 
 
 def _volcano() -> misc3d.Triangles3D:
@@ -137,18 +154,7 @@ def test_viewer_agrees_with_the_software_renderer(
     soft = misc3d.draw_scene(scene, width=S, height=S, col_bg="#808080").to_numpy()
     soft = soft[..., :3].astype(np.int16)
     got = _viewer_picture(scene, None, True, tmp_path)
-    fg_s = np.abs(soft - BG).max(axis=2) > 10
-    fg_g = np.abs(got - BG).max(axis=2) > 10
-    iou = (fg_s & fg_g).sum() / (fg_s | fg_g).sum()
-    inner = fg_s & fg_g
-    for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-        inner &= np.roll(fg_s & fg_g, (dy, dx), axis=(0, 1))
-    mean_diff = np.abs(soft[inner] - got[inner]).mean(axis=0)
-    if iou < 0.97 or mean_diff.max() > 8:
-        Image.fromarray(soft.astype(np.uint8)).save(tmp_path / "software.png")
-        Image.fromarray(got.astype(np.uint8)).save(tmp_path / "viewer.png")
-    assert iou >= 0.97, f"{name}: silhouette IoU {iou:.4f} (pictures in {tmp_path})"
-    assert mean_diff.max() <= 8, f"{name}: mean colour difference {mean_diff} (in {tmp_path})"
+    _assert_agree(name, soft, got, tmp_path, min_iou=0.97, max_diff=8)
 
 
 def test_viewer_perspective_and_depth_cueing_match_misc3d(
@@ -172,8 +178,7 @@ def test_viewer_perspective_and_depth_cueing_match_misc3d(
     finally:
         v.close()
     got = got.astype(np.int16)
-    fg_w = np.abs(want - BG).max(axis=2) > 10
-    fg_g = np.abs(got - BG).max(axis=2) > 10
+    fg_w, fg_g = _fg(want), _fg(got)
     iou = (fg_w & fg_g).sum() / (fg_w | fg_g).sum()
     if iou < 0.96:
         Image.fromarray(want.astype(np.uint8)).save(tmp_path / "misc3d.png")
@@ -188,9 +193,7 @@ def test_viewer_perspective_and_depth_cueing_match_misc3d(
         cued = np.asarray(Image.open(v.screenshot(tmp_path / "c.png", S, S)).convert("RGB"))
     finally:
         v.close()
-    inner = fg_w & fg_g
-    for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-        inner &= np.roll(fg_w & fg_g, (dy, dx), axis=(0, 1))
+    inner = _inner(fg_w & fg_g)
     diff = np.abs(want[inner] - cued.astype(np.int16)[inner]).mean(axis=0)
     if diff.max() > 8:
         Image.fromarray(cued).save(tmp_path / "viewer_depth.png")
@@ -202,5 +205,5 @@ def test_viewer_perspective_and_depth_cueing_match_misc3d(
         flat = np.asarray(Image.open(v.screenshot(tmp_path / "o.png", S, S)).convert("RGB"))
     finally:
         v.close()
-    fg_o = np.abs(flat.astype(np.int16) - BG).max(axis=2) > 10
+    fg_o = _fg(flat)
     assert (fg_w & fg_o).sum() / (fg_w | fg_o).sum() < iou - 0.02

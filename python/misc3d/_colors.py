@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, Union
+from typing import Any, TypeVar, Union
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -151,9 +151,8 @@ def _n_arg(n: int) -> int:
     return int(n)
 
 
-def heat_colors(n: int, alpha: float | None = None) -> list[str]:
-    """R's ``heat.colors(n)``: ``n`` hex colours from red through yellow to white.
-
+#: The Parameters and Returns sections of R's palettes' docstrings (``_palette_doc``).
+_PALETTE_SECTIONS = """
     Parameters
     ----------
     n : int
@@ -165,6 +164,24 @@ def heat_colors(n: int, alpha: float | None = None) -> list[str]:
     -------
     list of str
         ``n`` hex colours, exactly R's.
+"""
+
+
+_Palette = TypeVar("_Palette", bound=Callable[..., list[str]])
+
+
+def _palette_doc(f: _Palette) -> _Palette:
+    """Puts the palettes' shared sections between ``f``'s summary and its examples."""
+    if not f.__doc__:  # python -OO
+        return f
+    summary, examples = f.__doc__.split("\n\n", 1)
+    f.__doc__ = summary + "\n" + _PALETTE_SECTIONS + "\n    " + examples.lstrip()
+    return f
+
+
+@_palette_doc
+def heat_colors(n: int, alpha: float | None = None) -> list[str]:
+    """R's ``heat.colors(n)``: ``n`` hex colours from red through yellow to white.
 
     Examples
     --------
@@ -177,20 +194,9 @@ def heat_colors(n: int, alpha: float | None = None) -> list[str]:
     return list(_native.palette("heat", _n_arg(n), _alpha_arg(alpha)))
 
 
+@_palette_doc
 def terrain_colors(n: int, alpha: float | None = None) -> list[str]:
     """R's ``terrain.colors(n)``: ``n`` hex colours, green through brown to white.
-
-    Parameters
-    ----------
-    n : int
-        How many colours (``n >= 0``).
-    alpha : float, optional
-        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
-
-    Returns
-    -------
-    list of str
-        ``n`` hex colours, exactly R's.
 
     Examples
     --------
@@ -201,20 +207,9 @@ def terrain_colors(n: int, alpha: float | None = None) -> list[str]:
     return list(_native.palette("terrain", _n_arg(n), _alpha_arg(alpha)))
 
 
+@_palette_doc
 def topo_colors(n: int, alpha: float | None = None) -> list[str]:
     """R's ``topo.colors(n)``: ``n`` hex colours, blue through green and yellow to tan.
-
-    Parameters
-    ----------
-    n : int
-        How many colours (``n >= 0``).
-    alpha : float, optional
-        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
-
-    Returns
-    -------
-    list of str
-        ``n`` hex colours, exactly R's.
 
     Examples
     --------
@@ -225,20 +220,9 @@ def topo_colors(n: int, alpha: float | None = None) -> list[str]:
     return list(_native.palette("topo", _n_arg(n), _alpha_arg(alpha)))
 
 
+@_palette_doc
 def rainbow(n: int, alpha: float | None = None) -> list[str]:
     """R's ``rainbow(n)``: ``n`` hex colours, hues around the colour wheel, red first.
-
-    Parameters
-    ----------
-    n : int
-        How many colours (``n >= 0``).
-    alpha : float, optional
-        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
-
-    Returns
-    -------
-    list of str
-        ``n`` hex colours, exactly R's.
 
     Examples
     --------
@@ -249,20 +233,9 @@ def rainbow(n: int, alpha: float | None = None) -> list[str]:
     return list(_native.palette("rainbow", _n_arg(n), _alpha_arg(alpha)))
 
 
+@_palette_doc
 def cm_colors(n: int, alpha: float | None = None) -> list[str]:
     """R's ``cm.colors(n)``: ``n`` hex colours, cyan through white to magenta.
-
-    Parameters
-    ----------
-    n : int
-        How many colours (``n >= 0``).
-    alpha : float, optional
-        An opacity in [0, 1] appended to each colour as ``#RRGGBBAA``; ``None`` gives ``#RRGGBB``.
-
-    Returns
-    -------
-    list of str
-        ``n`` hex colours, exactly R's.
 
     Examples
     --------

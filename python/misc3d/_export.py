@@ -34,15 +34,20 @@ FORMATS: dict[str, str] = {
 }
 
 
-def _rgba(t: Triangles3D) -> NDArray[np.float64]:
-    """The mesh's colours with its alpha folded in: ``(1, 4)`` or ``(N, 4)``."""
-    color, alpha = t.color, t.alpha
+def _with_alpha(color: NDArray[Any], alpha: NDArray[Any], n: int) -> NDArray[np.float64]:
+    """``(1, 4)`` or ``(n, 4)`` RGBA rows with the opacities ``alpha`` folded in: one row when
+    both hold one value, ``n`` rows otherwise."""
     if len(color) == 1 and len(alpha) == 1:
         out = color.astype(np.float64, copy=True)
     else:
-        out = np.array(np.broadcast_to(color, (len(t), 4)), dtype=np.float64)
+        out = np.array(np.broadcast_to(color, (n, 4)), dtype=np.float64)
     out[:, 3] = out[:, 3] * alpha
     return np.ascontiguousarray(out)
+
+
+def _rgba(t: Triangles3D) -> NDArray[np.float64]:
+    """The mesh's colours with its alpha folded in: ``(1, 4)`` or ``(N, 4)``."""
+    return _with_alpha(t.color, t.alpha, len(t))
 
 
 def _mesh_args(t: Triangles3D) -> tuple[Any, ...]:
@@ -56,13 +61,8 @@ def _mesh_args(t: Triangles3D) -> tuple[Any, ...]:
 
 
 def _point_args(p: Points3D) -> tuple[Any, ...]:
-    colors, alphas = p.colors, p.alphas
-    if len(colors) == 1 and len(alphas) == 1:
-        out = colors.astype(np.float64, copy=True)
-    else:
-        out = np.array(np.broadcast_to(colors, (len(p), 4)), dtype=np.float64)
-    out[:, 3] = out[:, 3] * alphas
-    return (np.ascontiguousarray(p.positions, dtype=np.float64), np.ascontiguousarray(out))
+    rgba = _with_alpha(p.colors, p.alphas, len(p))
+    return (np.ascontiguousarray(p.positions, dtype=np.float64), rgba)
 
 
 #: The formats that hold point sets.

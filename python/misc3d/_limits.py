@@ -121,8 +121,8 @@ def output_limit(nbytes: int) -> Iterator[int]:
     --------
     >>> import numpy as np
     >>> import misc3d
-    >>> x = np.linspace(-2, 2, 20)
-    >>> vol = np.add.outer(np.add.outer(x**2, x**2), x**2)
+    >>> g = np.mgrid[-2:2:20j, -2:2:20j, -2:2:20j]
+    >>> vol = (g**2).sum(axis=0)  # r^2 on a 20^3 grid
     >>> with misc3d.output_limit(1000):  # far too small for 40 levels
     ...     misc3d.contour3d(vol, np.linspace(0.5, 4, 40), engine="none")
     Traceback (most recent call last):

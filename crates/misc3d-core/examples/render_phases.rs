@@ -68,6 +68,7 @@ fn main() {
         add: false,
         distance: 0.0,
     };
+    let light = Light::from_slice(&[0.0, 0.0, 1.0]).unwrap();
     let mut t = [0f64; 4];
     let mut tmin = [f64::INFINITY; 4];
     for r in 0..reps + 2 {
@@ -80,19 +81,8 @@ fn main() {
         let t0 = Instant::now();
         let mut prep = scene::prepare_scene(&[input], &[], [None; 3], &spec).unwrap();
         let t1 = t0.elapsed().as_secs_f64();
-        prep.light_builtin(
-            LightingKind::Phong,
-            Light::from_slice(&[0.0, 0.0, 1.0]).unwrap(),
-        )
-        .unwrap();
-        let pic = prep
-            .compose(&ComposeOptions {
-                fill: true,
-                col_mesh: [0.0, 0.0, 0.0, 1.0],
-                depth: 0.0,
-                col_bg: [1.0, 1.0, 1.0, 0.0],
-            })
-            .unwrap();
+        prep.light_builtin(LightingKind::Phong, light).unwrap();
+        let pic = prep.compose(&ComposeOptions::default()).unwrap();
         let t2 = t0.elapsed().as_secs_f64();
         let range = prep.view.range;
         let opts = RasterOptions {

@@ -302,24 +302,32 @@ fn viewer(h: &Headless, m: &Mesh, alpha: f32) -> Viewer {
 }
 
 impl Viewer {
+    /// The commands of one frame with the camera turned by `degrees`.
+    fn encode(&mut self, h: &Headless, degrees: f32) -> wgpu::CommandEncoder {
+        let mut c = self.cam.clone();
+        c.orbit(degrees, 0.0);
+        let mut enc = h.device.create_command_encoder(&Default::default());
+        h.renderer.render(
+            &h.queue,
+            &mut enc,
+            &self.target,
+            &mut self.gpu,
+            &c,
+            &Settings::default(),
+        );
+        enc
+    }
+
     /// One frame with rotation `i`, timed in two parts: encoding (CPU work: sorting, binning)
     /// and submit + wait (the GPU), each (wall ms, process CPU ms).
     fn split_frame(&mut self, h: &Headless, i: usize) -> ((f64, f64), (f64, f64)) {
-        let mut c = self.cam.clone();
-        c.orbit(i as f32 + 0.5, 0.0);
-        let mut enc = h.device.create_command_encoder(&Default::default());
+        let mut enc = None;
         let e = timed(|| {
             let t0 = Instant::now();
-            h.renderer.render(
-                &h.queue,
-                &mut enc,
-                &self.target,
-                &mut self.gpu,
-                &c,
-                &Settings::default(),
-            );
+            enc = Some(self.encode(h, i as f32 + 0.5));
             t0.elapsed().as_secs_f64() * 1e3
         });
+        let enc = enc.expect("encoded");
         let g = timed(|| {
             let t0 = Instant::now();
             h.queue.submit([enc.finish()]);
@@ -331,18 +339,8 @@ impl Viewer {
 
     /// One frame with rotation `i`: submit and wait, milliseconds.
     fn frame(&mut self, h: &Headless, i: usize) -> f64 {
-        let mut c = self.cam.clone();
-        c.orbit(i as f32, 0.0);
         let t0 = Instant::now();
-        let mut enc = h.device.create_command_encoder(&Default::default());
-        h.renderer.render(
-            &h.queue,
-            &mut enc,
-            &self.target,
-            &mut self.gpu,
-            &c,
-            &Settings::default(),
-        );
+        let enc = self.encode(h, i as f32);
         h.queue.submit([enc.finish()]);
         wait(h);
         t0.elapsed().as_secs_f64() * 1e3
@@ -627,21 +625,9 @@ fn slices(h: &Headless) {
     println!("| volume | slider | planes re-uploaded | redraw ms (median) | slice extraction + colouring ms |");
     println!("|---|---|---:|---:|---:|");
     let size = [1024u32, 800];
-    let tex = h.device.create_texture(&wgpu::TextureDescriptor {
-        label: None,
-        size: wgpu::Extent3d {
-            width: size[0],
-            height: size[1],
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: misc3d_view::renderer::COLOR_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
-    });
-    let view = tex.create_view(&Default::default());
+    // the panel draws into a single-sampled target, as the window's
+    let target = Target::new(&h.device, size, 1);
+    let view = &target.resolved_view;
     let cases: [(&str, [usize; 3], usize); 2] = [
         ("512³ float32", [512, 512, 512], 1),
         ("256×256×128×100", [256, 256, 128], 100),
@@ -706,7 +692,7 @@ fn slices(h: &Headless) {
                     .begin_render_pass(&wgpu::RenderPassDescriptor {
                         label: None,
                         color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                            view: &view,
+                            view,
                             depth_slice: None,
                             resolve_target: None,
                             ops: wgpu::Operations {

@@ -14,6 +14,21 @@ fn bin() -> Command {
     c
 }
 
+/// The message of `misc3d-view FILE --screenshot`, asserted to exit with status 2 and
+/// without a panic.
+fn refused(file: &Path, name: &str) -> String {
+    let out = bin()
+        .arg(file)
+        .arg("--screenshot")
+        .arg(tmp("never.png"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+    assert!(!err.contains("panicked"), "{name}: {err}");
+    err
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("misc3d-view-cli-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -22,42 +37,32 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn bad_npy_files_exit_2_with_a_message() {
+    // a C-order .npy of `descr` and `shape` followed by `n` zero bytes
+    let npy = |descr: &str, shape: &str, n: usize| npy_bytes(descr, false, shape, &vec![0u8; n]);
     let cases: Vec<(&str, Vec<u8>, &str)> = vec![
         ("garbage.npy", b"not numpy at all".to_vec(), "bad magic"),
         (
             "truncated.npy",
-            npy_bytes("<f4", false, "(4, 4, 4)", &[0u8; 100]),
+            npy("<f4", "(4, 4, 4)", 100),
             "truncated data",
         ),
         (
             "huge.npy",
-            npy_bytes("<f8", false, "(100000, 100000, 100000)", &[0u8; 8]),
+            npy("<f8", "(100000, 100000, 100000)", 8),
             "truncated data",
         ),
         (
             "complex.npy",
-            npy_bytes("<c8", false, "(2, 2, 2)", &[0u8; 64]),
+            npy("<c8", "(2, 2, 2)", 64),
             "unsupported dtype",
         ),
-        (
-            "flat.npy",
-            npy_bytes("<f4", false, "(8,)", &[0u8; 32]),
-            "3D or 4D",
-        ),
+        ("flat.npy", npy("<f4", "(8,)", 32), "3D or 4D"),
     ];
     for (name, bytes, want) in cases {
         let p = tmp(name);
         std::fs::write(&p, bytes).unwrap();
-        let out = bin()
-            .arg(&p)
-            .arg("--screenshot")
-            .arg(tmp("never.png"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        let err = refused(&p, name);
         assert!(err.contains(want), "{name}: {err}");
-        assert!(!err.contains("panicked"), "{name}: {err}");
     }
     let out = bin().arg(tmp("missing.npy")).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
@@ -284,15 +289,7 @@ fn fuzz_crash_inputs_are_refused_with_one_line() {
     ] {
         let p = tmp(&format!("{name}.{ext}"));
         std::fs::copy(crashes.join(name), &p).unwrap();
-        let out = bin()
-            .arg(&p)
-            .arg("--screenshot")
-            .arg(tmp("never.png"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        let err = refused(&p, name);
         assert_eq!(err.trim().lines().count(), 1, "{name}: {err}");
-        assert!(!err.contains("panicked"), "{name}: {err}");
     }
 }

@@ -161,28 +161,40 @@ fn translucent_layers_blend_back_to_front_from_both_sides() {
     );
 }
 
+/// The ball drawn at 200 x 200 through `cam`: its foreground pixels, and the ball's radius in
+/// view coordinates (the mesh's extent / half-range).
+fn ball_picture(scene: &Scene, cam: &Camera) -> (Vec<(u32, u32)>, f32) {
+    let img = gpu()
+        .screenshot(scene, cam, &Settings::default(), 200, 200)
+        .unwrap();
+    let [lo, hi] = scene.ranges();
+    let radius = (0..3).map(|k| (hi[k] - lo[k]) / 2.0).fold(0.0, f32::max) / cam.half.max_element();
+    (foreground(&img, [255, 255, 255]), radius)
+}
+
+/// Asserts that `fg` covers the disc of `r_view` view units drawn through `cam` at 200 pixels
+/// wide (1 / rr_half pixels per unit), within the relative tolerance `tol`.
+fn assert_disc_area(fg: &[(u32, u32)], cam: &Camera, r_view: f32, tol: f32) {
+    let r_px = r_view / cam.rr_half * 200.0 / 2.0;
+    let disc = std::f32::consts::PI * r_px * r_px;
+    let area = fg.len() as f32;
+    assert!(
+        (area / disc - 1.0).abs() < tol,
+        "area {area} vs disc {disc}"
+    );
+}
+
 #[test]
 fn ball_silhouette_is_the_analytic_disc() {
     let _g = gpu_lock();
     let scene = ball();
     let cam = Camera::default_for(scene.ranges());
-    let (w, h) = (200u32, 200u32);
-    let img = gpu()
-        .screenshot(&scene, &cam, &Settings::default(), w, h)
-        .unwrap();
-    let fg = foreground(&img, [255, 255, 255]);
     // the ball of radius 2 fills its own data range: in view coordinates a sphere of radius
-    // about 1 (the mesh's extent / half-range), drawn with 1 / rr_half pixels per unit
-    let [lo, hi] = scene.ranges();
-    let radius_view =
-        (0..3).map(|k| (hi[k] - lo[k]) / 2.0).fold(0.0, f32::max) / cam.half.max_element();
-    let r_px = radius_view / cam.rr_half * w as f32 / 2.0;
-    let disc = std::f32::consts::PI * r_px * r_px;
+    // about 1
+    let (fg, radius_view) = ball_picture(&scene, &cam);
+    assert_disc_area(&fg, &cam, radius_view, 0.04);
+    let (w, h) = (200u32, 200u32);
     let area = fg.len() as f32;
-    assert!(
-        (area / disc - 1.0).abs() < 0.04,
-        "area {area} vs disc {disc}"
-    );
     let cx = fg.iter().map(|p| p.0 as f32).sum::<f32>() / area;
     let cy = fg.iter().map(|p| p.1 as f32).sum::<f32>() / area;
     assert!(
@@ -196,24 +208,11 @@ fn ball_in_perspective_is_the_projected_disc() {
     let _g = gpu_lock();
     let scene = ball();
     let cam = Camera::default_for(scene.ranges()).with_perspective(0.2);
-    let (w, h) = (200u32, 200u32);
-    let img = gpu()
-        .screenshot(&scene, &cam, &Settings::default(), w, h)
-        .unwrap();
-    let fg = foreground(&img, [255, 255, 255]);
     // misc3d's x' = x / (1/d - z): seen from the eye at z = 1/d, a sphere of radius rho at the
     // origin has the silhouette radius rho / sqrt(1/d^2 - rho^2)
-    let [lo, hi] = scene.ranges();
-    let rho = (0..3).map(|k| (hi[k] - lo[k]) / 2.0).fold(0.0, f32::max) / cam.half.max_element();
+    let (fg, rho) = ball_picture(&scene, &cam);
     let e = 1.0 / 0.2f32;
-    let r_proj = rho / (e * e - rho * rho).sqrt();
-    let r_px = r_proj / cam.rr_half * w as f32 / 2.0;
-    let disc = std::f32::consts::PI * r_px * r_px;
-    let area = fg.len() as f32;
-    assert!(
-        (area / disc - 1.0).abs() < 0.05,
-        "area {area} vs disc {disc}"
-    );
+    assert_disc_area(&fg, &cam, rho / (e * e - rho * rho).sqrt(), 0.05);
     // the plot range was refitted to the projected box: the picture is not the orthographic one
     let ortho = Camera::default_for(scene.ranges());
     assert!(

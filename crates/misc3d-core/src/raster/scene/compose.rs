@@ -344,19 +344,9 @@ mod tests {
         ] {
             assert!(e.to_string().contains("scene element 1"), "{e}");
         }
-        p.light_builtin(
-            LightingKind::Phong,
-            Light::from_slice(&[0.0, 0.0, 1.0]).unwrap(),
-        )
-        .unwrap();
-        let pic = p
-            .compose(&ComposeOptions {
-                fill: true,
-                col_mesh: [0.0, 0.0, 0.0, 1.0],
-                depth: 0.0,
-                col_bg: [1.0, 1.0, 1.0, 0.0],
-            })
-            .unwrap();
+        let front = Light::from_slice(&[0.0, 0.0, 1.0]).unwrap();
+        p.light_builtin(LightingKind::Phong, front).unwrap();
+        let pic = p.compose(&ComposeOptions::default()).unwrap();
         assert_eq!(pic.tris[0].verts[0], [-1.0, -1.0, -1.0]);
         assert_eq!(pic.tris[0].fill.as_ref().unwrap().len(), 1);
     }

@@ -222,6 +222,19 @@ pub struct ComposeOptions {
     pub col_bg: [f64; 4],
 }
 
+impl Default for ComposeOptions {
+    /// drawScene's defaults: filled, black wire frames, no depth cueing, a transparent white
+    /// background.
+    fn default() -> Self {
+        Self {
+            fill: true,
+            col_mesh: [0.0, 0.0, 0.0, 1.0],
+            depth: 0.0,
+            col_bg: [1.0, 1.0, 1.0, 0.0],
+        }
+    }
+}
+
 /// The error for a face index past mesh `k`'s vertices.
 fn face_index_error(k: usize) -> Error {
     Error::value(

@@ -36,6 +36,7 @@ import json
 import os
 import resource
 import shutil
+import threading
 import time
 
 import numpy as np
@@ -167,7 +168,23 @@ def run_smooth(a) -> dict:
         try:
             t = time.perf_counter()
             if what == "dask":
-                m = misc3d.contour3d(zarr.open_array(path, mode="r"), level, engine="none")
+                # the client's assembly of the gathered shares, timed apart
+                from misc3d import _dask
+
+                assemble = _dask._assemble
+
+                def timed(*args, _f=assemble):
+                    t0 = time.perf_counter()
+                    try:
+                        return _f(*args)
+                    finally:
+                        out["dask_client_assemble_s"] = time.perf_counter() - t0
+
+                _dask._assemble = timed
+                try:
+                    m = misc3d.contour3d(zarr.open_array(path, mode="r"), level, engine="none")
+                finally:
+                    _dask._assemble = assemble
                 v, f = m.vertices, m.faces
             elif what == "dask_out":
                 mp = os.path.join(a.dir, "mesh_out.zarr")
@@ -234,9 +251,28 @@ def run_noise(a) -> dict:
         shape = (a.n, a.n, a.nz or a.n)
         out["shape"] = list(shape)
         vol = da.random.default_rng(31).standard_normal(shape, chunks=a.chunk, dtype=np.float32)
+        # the store's size on disk, sampled every 5 s while it is written
+        peak = [0.0]
+        stop = threading.Event()
+
+        def sample() -> None:
+            while not stop.wait(5.0):
+                if os.path.isdir(mp):
+                    try:
+                        peak[0] = max(peak[0], dir_gib(mp))
+                    except OSError:  # a file deleted while it was counted
+                        pass
+
+        sampler = threading.Thread(target=sample, daemon=True)
+        sampler.start()
         t = time.perf_counter()
-        s = misc3d.contour3d(vol, 0.1, out=mp)
+        try:
+            s = misc3d.contour3d(vol, 0.1, out=mp)
+        finally:
+            stop.set()
+            sampler.join()
         out["out_s"] = time.perf_counter() - t
+        out["store_peak_disk_gib"] = peak[0]
         out["worker_peak_rss_gib"] = worker_rss(client)
     finally:
         client.close()

@@ -236,6 +236,71 @@ def test_store_matches_gathered_mesh_and_refuses_interrupted_writes(tmp_path):
         misc3d.open_mesh(str(tmp_path / "nothing.zarr"))
 
 
+def test_a_block_task_reads_its_chunk_and_only_thin_pieces_of_the_others(monkeypatch):
+    """Memory: the first pass holds one chunk; the second gets only the pieces of its own and
+    its neighbours' chunks that the shell's gradients read (a few points deep), so no task
+    holds more than one chunk of the volume."""
+    n = 130
+    g = np.linspace(-2, 2, n)
+    x, y, z = np.meshgrid(g, g, g, indexing="ij")
+    vol = (x**2 + y**2 + 0.5 * z**2).astype(np.float32)
+    firsts, seconds = [], []
+    first, second = _dask._first_pass, _dask._second_pass
+
+    def spy_first(chunk, *args):
+        firsts.append(chunk.size)
+        return first(chunk, *args)
+
+    def spy_second(pieces, *args):
+        seconds.append(sum(a.size for per in pieces for _, _, arrs in per for a in arrs))
+        return second(pieces, *args)
+
+    monkeypatch.setattr(_dask, "_first_pass", spy_first)
+    monkeypatch.setattr(_dask, "_second_pass", spy_second)
+    got = misc3d.contour3d(da.from_array(vol, chunks=64), 2.0, g, g, g, engine="none")
+    same_mesh(got, misc3d.contour3d(vol, 2.0, g, g, g, engine="none"))
+    assert sorted(firsts) == sorted([64 * 64 * 64] * 8 + [64 * 64 * 2] * 12 + [64 * 2 * 2] * 6 + [8])
+    # 27 blocks (the last chunk along each axis, of 2 points, has one layer of cells); each
+    # second pass reads < 40 % of the 67^3 points around a 64^3 block
+    assert len(seconds) == 27
+    assert max(seconds) < 0.4 * 67**3, seconds
+
+
+def test_out_deletes_each_scratch_part_once_its_rows_are_written(tmp_path, monkeypatch):
+    """The scratch parts are deleted one by one during the second pass (each after the final
+    chunks that read it), not all at the end: the store never holds two copies of the mesh."""
+    vol, level = field("smooth")
+    path = str(tmp_path / "mesh.zarr")
+    dropped: list[tuple[int, str, tuple[str, ...]]] = []
+    drop = _dask._drop_part
+
+    def spy(path, lev, name, what, done):
+        assert len(done) >= 1  # after the writes that read the part
+        g = zarr.open_group(path, mode="r")[f"_parts/{lev}/{name}"]
+        assert all(k in g for k in what), (name, what, list(g))
+        drop(path, lev, name, what, done)
+        g = zarr.open_group(path, mode="r")[f"_parts/{lev}/{name}"]
+        assert not any(k in g for k in what), (name, what, list(g))
+        dropped.append((lev, name, tuple(what)))
+        return 0
+
+    monkeypatch.setattr(_dask, "_drop_part", spy)
+    # final chunks of 500 rows: most parts feed two chunks, some chunks read many parts
+    s = _dask.contour_chunked(
+        da.from_array(vol, chunks=(7, 7, 7)), np.array([level]), [GX, GY, GZ], [None], out=path, chunk_rows=500
+    )
+    same_mesh(s.load(), in_memory(vol, level))
+    vo = np.diff(s.group["block_vertex_offsets"][...])
+    fo = np.diff(s.group["block_face_offsets"][...])
+    assert (vo > 0).sum() >= 10
+    names = [f"{i}.{j}.{k}" for i in range(4) for j in range(3) for k in range(3)]
+    want = {(0, names[b], ("vertices",)) for b in np.flatnonzero(vo)}
+    want |= {(0, names[b], ("normals",)) for b in np.flatnonzero(vo)}
+    want |= {(0, names[b], ("faces", "foreign")) for b in np.flatnonzero(fo)}
+    assert sorted(dropped) == sorted(want)
+    assert not os.path.exists(os.path.join(path, "_parts"))
+
+
 def test_stored_mesh_streams_to_ply_stl_glb_and_draws(tmp_path):
     trimesh = pytest.importorskip("trimesh")
     vol, level = field("smooth")

@@ -1,21 +1,26 @@
 """Chunked volumes: :func:`contour3d` of Dask and zarr arrays, block by block on Dask.
 
-Each block of cells is contoured in its own Dask task (``misc3d._misc3d.contour3d_block``),
-from the block and a halo of one grid point below it and two above (:func:`dask.array.overlap.
-overlap`), so that the central-difference normals read exactly the values the in-memory path
-reads. The kernel (the in-memory walk, restricted to the block's cells) gives each vertex a
+Each block of cells (a chunk's) is contoured in two Dask tasks. The first reads the chunk,
+contours its interior (the cells whose points and central-difference gradients lie inside the
+chunk), cuts the thin pieces of the chunk that the shells of its own and its neighbours'
+blocks read (the points up to two below and above a seam), and frees the chunk. The second
+contours the block's shell (the cells along its faces, in up to six slabs) from those pieces:
+the kernel reads exactly the values the in-memory path reads, and no task holds more than one
+chunk. The kernel (the in-memory walk, restricted to a window of cells) gives each vertex a
 global key (its grid edge, or its cell for MC33's interior vertices); a vertex on an edge that
-several blocks cut is owned by the block of the first valid cell (in a fixed order) of the
-edge's up to four cells, which every block that has the vertex can tell from its own halo. The
-kernel returns the block's share: the vertices it owns, in its own order, references by key to
-the others, and its seam table (its owned vertices that other blocks make too). Vertex ids are
-then the blocks' offsets plus their own ranks, and the references are resolved through the
-owners' seam tables. Every cell belongs to one block, so no triangle is made twice: the mesh is
-the in-memory one, vertex for vertex and bit for bit, up to the order of vertices and faces.
+several windows cut is owned by the window of the first valid cell (in a fixed order) of the
+edge's up to four cells, which every window that has the vertex can tell from the points around
+it. The kernel returns the window's share: the vertices it owns, in its own order, references
+by key to the others, and its seam table (its owned vertices that other windows make too); a
+block's windows' shares are joined into one. Vertex ids are then the blocks' offsets plus their
+own ranks, and the references are resolved through the owners' seam tables. Every cell belongs
+to one window, so no triangle is made twice: the mesh is the in-memory one, vertex for vertex
+and bit for bit, up to the order of vertices and faces.
 
 With ``out=``, the workers write the mesh to a zarr group (see :func:`open_mesh`) in two
 passes: each block's share to a scratch group, then the final arrays, chunk by chunk, each
-chunk by one task, with the references resolved; the client gathers only counts.
+chunk by one task, with the references resolved, each scratch part deleted once the chunks that
+read it are written; the client gathers only counts.
 """
 
 from __future__ import annotations
@@ -36,7 +41,7 @@ from ._scene import Triangles3D
 
 __all__ = ["is_chunked", "contour_chunked", "open_mesh", "StoredMesh", "FORMAT_VERSION"]
 
-#: Halo points below and above a block.
+#: The points below and above a block's cells that its gradients read.
 _DEPTH = (1, 2)
 #: The version written to a stored mesh's attributes (``misc3d_mesh``).
 FORMAT_VERSION = 1
@@ -118,21 +123,110 @@ def _thin_axes_rechunked(vol: Any) -> Any:
     return vol if new == vol.chunks else vol.rechunk(new)
 
 
-# -- one block ---------------------------------------------------------------------------------
+# -- the blocks' windows -----------------------------------------------------------------------
+#
+# A block's cells are split into an interior box, whose points and gradients lie inside its own
+# chunk, and up to six shell boxes along its faces. The interior is contoured by the task that
+# reads the chunk, which then cuts the thin pieces of the chunk that shell boxes (its own and
+# its neighbours') read, and frees the chunk; a second task per block contours the shell boxes
+# from those pieces. No task holds more than one chunk, and between the two passes the workers
+# hold only the pieces (about 7 % of the volume) and the meshes. A window is a box of points
+# ``[[p0, p1]] * 3`` (global, inclusive) whose cells ``p0 .. p1 - 1`` are contoured; its region,
+# the points the kernel reads, is one point below and one above it, inside the volume.
+
+Window = list[list[int]]
 
 
 @dataclass
 class _Layout:
-    """The volume's block partition: per axis, the first point of each block (its first cell)
-    and the volume's points, and the grids."""
+    """The volume's chunks: per axis, the first point of every chunk; the volume's points, the
+    grids, and the blocks (chunks with cells) by chunk index."""
 
     starts: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
     dims: tuple[int, int, int]
     grids: Sequence[NDArray[np.float64]]
 
-    def cell_end(self, axis: int, b: int) -> int:
+    def points(self, axis: int, i: int) -> tuple[int, int]:
+        """Chunk ``i``'s points ``[s, e)`` along ``axis``."""
         s = self.starts[axis]
-        return int(s[b + 1]) if b + 1 < len(s) else self.dims[axis] - 1
+        return int(s[i]), int(s[i + 1]) if i + 1 < len(s) else self.dims[axis]
+
+    def cells(self, axis: int, i: int) -> list[int]:
+        """Block ``i``'s window along ``axis``: its chunk's first point to the next chunk's."""
+        s, e = self.points(axis, i)
+        return [s, min(e, self.dims[axis] - 1)]
+
+    def has_cells(self, c: tuple[int, int, int]) -> bool:
+        return all(self.cells(a, c[a])[0] < self.cells(a, c[a])[1] for a in range(3))
+
+    def region(self, w: Window) -> Window:
+        """The points ``[q0, q1)`` per axis that the kernel reads for window ``w``."""
+        return [[max(p0 - 1, 0), min(p1 + 2, self.dims[a])] for a, (p0, p1) in enumerate(w)]
+
+
+def _interior(lay: _Layout, c: tuple[int, int, int]) -> Window | None:
+    """The window of block ``c``'s cells whose region lies inside its chunk (``None`` if none)."""
+    w = []
+    for a in range(3):
+        s, e = lay.points(a, c[a])
+        p0 = s + 1 if s > 0 else s
+        p1 = e - 2 if e < lay.dims[a] else e - 1
+        if p0 >= p1:
+            return None
+        w.append([p0, p1])
+    return w
+
+
+def _shell(lay: _Layout, c: tuple[int, int, int]) -> list[Window]:
+    """Block ``c``'s cells outside its interior, as disjoint windows: the whole block when it
+    has no interior, else a low and a high slab along axis 0, then along axis 1 between those,
+    then along axis 2 between all four (empty slabs left out)."""
+    whole = [lay.cells(a, c[a]) for a in range(3)]
+    inner = _interior(lay, c)
+    if inner is None:
+        return [whole]
+    out = []
+    box = [list(r) for r in whole]
+    for a in range(3):
+        (b0, b1), (i0, i1) = box[a], inner[a]
+        for lo, hi in ((b0, i0), (i1, b1)):
+            if lo < hi:
+                w = [list(r) for r in box]
+                w[a] = [lo, hi]
+                out.append(w)
+        box[a] = [i0, i1]
+    return out
+
+
+def _name(c: tuple[int, int, int]) -> str:
+    return f"{c[0]}.{c[1]}.{c[2]}"
+
+
+def _neighbours(lay: _Layout, c: tuple[int, int, int]) -> list[tuple[int, int, int]]:
+    """The chunks around chunk ``c`` and ``c`` itself."""
+    n = [len(s) for s in lay.starts]
+    return [
+        (c[0] + d0, c[1] + d1, c[2] + d2)
+        for d0 in (-1, 0, 1)
+        for d1 in (-1, 0, 1)
+        for d2 in (-1, 0, 1)
+        if 0 <= c[0] + d0 < n[0] and 0 <= c[1] + d1 < n[1] and 0 <= c[2] + d2 < n[2]
+    ]
+
+
+def _cut(region: Window, lay: _Layout, c: tuple[int, int, int]) -> Window | None:
+    """The points of chunk ``c`` inside ``region`` (``None`` if none), as ``[q0, q1)``."""
+    out = []
+    for a in range(3):
+        s, e = lay.points(a, c[a])
+        q0, q1 = max(region[a][0], s), min(region[a][1], e)
+        if q0 >= q1:
+            return None
+        out.append([q0, q1])
+    return out
+
+
+# -- the two passes ----------------------------------------------------------------------------
 
 
 @dataclass
@@ -150,36 +244,128 @@ class _Share:
     seam_ranks: NDArray[np.int64]
 
 
-def _block_task(
-    sub: NDArray[Any],
-    msks: list[Any],
+def _contour_window(
+    arrays: list[NDArray[Any]],
+    origin: list[int],
+    w: Window,
     levels: Sequence[float],
-    b: tuple[int, int, int],
+    masks: list[Any],
     lay: _Layout,
 ) -> list[_Share]:
-    """Contours block ``b`` (``sub``: the block with its halo) at every level."""
-    # C order, as the in-memory mesh it equals (the kernel walks memory order)
-    sub = np.ascontiguousarray(_check_volume(sub, "f"))
-    p0 = tuple(max(int(lay.starts[a][b[a]]) - _DEPTH[0], 0) for a in range(3))
-    shape = sub.shape
-    grids = [np.ascontiguousarray(lay.grids[a][p0[a] : p0[a] + shape[a]]) for a in range(3)]
-    c0 = [int(lay.starts[a][b[a]]) - p0[a] for a in range(3)]
-    c1 = [lay.cell_end(a, b[a]) - p0[a] for a in range(3)]
-    cells = [[c0[a], c1[a]] for a in range(3)]
+    """The shares of window ``w`` at every level, from ``arrays`` (the volume's points from
+    ``origin``, then the array masks' in the same place)."""
+    sub = arrays[0]
+    grids = [np.ascontiguousarray(lay.grids[a][origin[a] : origin[a] + sub.shape[a]]) for a in range(3)]
+    cells = [[w[a][0] - origin[a], w[a][1] - origin[a]] for a in range(3)]
     out = []
-    for lev, m in zip(levels, msks):
+    for lev, m in zip(levels, masks):
+        mk: NDArray[Any] | None
         if callable(m):
-            m = _call_on_grid(m, grids, "mask")
-        if m is not None:
-            m = np.asarray(m)
-            m = m if m.dtype == np.bool_ else m.astype(bool)
+            mk = np.asarray(_call_on_grid(m, grids, "mask"))
+            mk = mk if mk.dtype == np.bool_ else mk.astype(bool)
+        else:
+            mk = None if m is None else arrays[m]
         gx, gy, gz = grids
         # the kernel makes the share: own vertices kept, the others referred to by key
-        arrays = _native.contour3d_block(
-            sub, float(lev), gx, gy, gz, m, cells, list(p0), list(lay.dims)
-        )
-        out.append(_Share(*arrays))
+        shares = _native.contour3d_block(sub, float(lev), gx, gy, gz, mk, cells, origin, list(lay.dims))
+        out.append(_Share(*shares))
     return out
+
+
+def _first_pass(
+    chunk: NDArray[Any],
+    mask_chunks: list[NDArray[Any]],
+    levels: Sequence[float],
+    masks: list[Any],
+    c: tuple[int, int, int],
+    lay: _Layout,
+    wants: dict[tuple[int, int, int], list[tuple[int, Window]]],
+) -> tuple[list[_Share] | None, dict[str, list[tuple[int, Window, list[NDArray[Any]]]]]]:
+    """Chunk ``c``'s interior shares (``None`` without an interior), and the pieces of it that
+    the blocks around it read: per block, ``(shell window index, points [q0, q1), arrays)``,
+    copies, so that the chunk is freed when this task ends."""
+    # C order, as the in-memory mesh it equals (the kernel walks memory order)
+    arrays = [np.ascontiguousarray(_check_volume(chunk, "f"))]
+    arrays += [np.ascontiguousarray(m if m.dtype == np.bool_ else np.asarray(m).astype(bool)) for m in mask_chunks]
+    origin = [lay.points(a, c[a])[0] for a in range(3)]
+    inner = _interior(lay, c) if lay.has_cells(c) else None
+    shares = None if inner is None else _contour_window(arrays, origin, inner, levels, masks, lay)
+    pieces: dict[str, list[tuple[int, Window, list[NDArray[Any]]]]] = {}
+    for b, cuts in wants.items():
+        pieces[_name(b)] = [
+            (k, q, [a[tuple(slice(q[d][0] - origin[d], q[d][1] - origin[d]) for d in range(3))].copy() for a in arrays])
+            for k, q in cuts
+        ]
+    return shares, pieces
+
+
+def _second_pass(
+    pieces: list[list[tuple[int, Window, list[NDArray[Any]]]]],
+    inner: list[_Share] | None,
+    levels: Sequence[float],
+    masks: list[Any],
+    c: tuple[int, int, int],
+    lay: _Layout,
+) -> list[_Share]:
+    """Block ``c``'s share at every level: its shell windows contoured from the pieces, joined
+    with its interior's shares."""
+    windows = _shell(lay, c)
+    nmask = max((m for m in masks if isinstance(m, int)), default=0)
+    # the dtype the first pass gave the volume's pieces (a block that is all interior has none)
+    dtype = next((arrs[0].dtype for per_chunk in pieces for _, _, arrs in per_chunk), None)
+    parts: list[list[_Share]] = [] if inner is None else [inner]
+    for k, w in enumerate(windows):
+        reg = lay.region(w)
+        shape = tuple(q1 - q0 for q0, q1 in reg)
+        arrays = [np.empty(shape, dtype=dtype)] + [np.empty(shape, dtype=bool) for _ in range(nmask)]
+        filled = 0
+        for per_chunk in pieces:
+            for kk, q, arrs in per_chunk:
+                if kk != k:
+                    continue
+                at = tuple(slice(q[d][0] - reg[d][0], q[d][1] - reg[d][0]) for d in range(3))
+                for dst, src in zip(arrays, arrs):
+                    dst[at] = src
+                filled += arrs[0].size
+        if filled != arrays[0].size:  # pragma: no cover
+            raise RuntimeError("misc3d internal error (please report): a block's shell has no data")
+        parts.append(_contour_window(arrays, [q0 for q0, _ in reg], w, levels, masks, lay))
+    return [_join([p[lev] for p in parts]) for lev in range(len(levels))]
+
+
+def _join(parts: list[_Share]) -> _Share:
+    """One share of a block's windows' shares: their own vertices one after another, and the
+    references between them resolved through their seam tables (those to other blocks' vertices
+    stay references by key)."""
+    if len(parts) == 1:
+        return parts[0]
+    cat = np.concatenate
+    nown = [len(p.vertices) for p in parts]
+    voff = np.concatenate([[0], np.cumsum(nown)]).astype(np.int64)
+    keys = cat([p.seam_keys for p in parts])
+    ids = cat([p.seam_ranks.astype(np.int64) + voff[i] for i, p in enumerate(parts)])
+    order = np.argsort(keys, kind="stable")
+    keys, ids = keys[order], ids[order]
+    total = int(voff[-1])
+    faces, foreign, nfar = [], [], 0
+    for i, p in enumerate(parts):
+        at = np.minimum(np.searchsorted(keys, p.foreign), max(len(keys) - 1, 0))
+        hit = keys[at] == p.foreign if len(keys) else np.zeros(len(p.foreign), dtype=bool)
+        far = p.foreign[~hit]
+        # a foreign vertex's id: the owning window's, or its place among the block's foreign
+        ref = np.where(hit, ids[at] if len(keys) else 0, total + nfar + np.cumsum(~hit) - 1)
+        f = p.faces.astype(np.int64)
+        faces.append(np.where(f < nown[i], f + voff[i], ref[np.maximum(f - nown[i], 0)] if len(ref) else 0))
+        foreign.append(far)
+        nfar += len(far)
+    return _Share(
+        vertices=cat([p.vertices for p in parts]),
+        normals=cat([p.normals for p in parts]),
+        faces=cat(faces).astype(np.int32).reshape(-1, 3),
+        foreign=cat(foreign),
+        seam_keys=keys,
+        seam_ranks=ids,
+    )
 
 
 # -- the graph ---------------------------------------------------------------------------------
@@ -188,40 +374,49 @@ def _block_task(
 def _prepare(
     f: Any, levels: NDArray[np.float64], grids: Sequence[NDArray[np.float64]], masks: list[Any]
 ) -> tuple[list[Any], list[tuple[int, int, int]], _Layout]:
-    """The block tasks (Delayed, each a list of one ``_Share`` per level) and their blocks."""
+    """The blocks' tasks (Delayed, each a list of one ``_Share`` per level) and their blocks."""
     dask = _dask()
-    from dask.array.overlap import overlap
-
     vol = _thin_axes_rechunked(f)
-    depth = {a: _DEPTH for a in range(3)}
-    ov = overlap(vol, depth=depth, boundary="none")
     starts = tuple(np.concatenate([[0], np.cumsum(cs)[:-1]]).astype(np.int64) for cs in vol.chunks)
     dims = tuple(int(n) for n in vol.shape)
-    # blocks whose cells are none (a last chunk of one point) own nothing: drop them
-    keep = [np.array([cs_start < d - 1 for cs_start in s]) for s, d in zip(starts, dims)]
-    lay = _Layout(
-        starts=tuple(s[k] for s, k in zip(starts, keep)),  # type: ignore[arg-type]
-        dims=dims,  # type: ignore[arg-type]
-        grids=grids,
-    )
-    blocks_v = ov.to_delayed(optimize_graph=False)
-    mask_blocks: list[Any] = []
+    lay = _Layout(starts=starts, dims=dims, grids=grids)  # type: ignore[arg-type]
+    chunks_v = vol.to_delayed(optimize_graph=False)
+    # the array masks, each cut once (a mask given for several levels is one array)
+    sources: dict[str, Any] = {}
+    per_level: list[Any] = []
     for m in masks:
         if m is None or callable(m):
-            mask_blocks.append(m)
+            per_level.append(m)
             continue
-        mo = overlap(_thin_axes_rechunked(m) if m.chunks == f.chunks else m, depth=depth, boundary="none")
-        mask_blocks.append(mo.to_delayed(optimize_graph=False))
-    task = dask.delayed(_block_task, pure=True)
-    tasks, ids = [], []
-    index = [np.flatnonzero(k) for k in keep]
-    for bi, i in enumerate(index[0]):
-        for bj, j in enumerate(index[1]):
-            for bk, k in enumerate(index[2]):
-                msk = [mb if (mb is None or callable(mb)) else mb[i, j, k] for mb in mask_blocks]
-                tasks.append(task(blocks_v[i, j, k], msk, [float(x) for x in levels], (bi, bj, bk), lay))
-                ids.append((bi, bj, bk))
-    return tasks, ids, lay
+        mv = _thin_axes_rechunked(m) if m.chunks == f.chunks else m
+        if mv.name not in sources:
+            sources[mv.name] = mv.to_delayed(optimize_graph=False)
+        per_level.append(1 + list(sources).index(mv.name))
+    mask_v = list(sources.values())
+    lv = [float(x) for x in levels]
+    grid = [len(s) for s in starts]
+    all_chunks = list(np.ndindex(*grid))
+    blocks = [c for c in all_chunks if lay.has_cells(c)]
+    # which pieces each chunk cuts, for which block's shell windows
+    wants: dict[tuple[int, int, int], dict[tuple[int, int, int], list[tuple[int, Window]]]] = {c: {} for c in all_chunks}
+    for b in blocks:
+        for k, w in enumerate(_shell(lay, b)):
+            reg = lay.region(w)
+            for c in _neighbours(lay, b):
+                q = _cut(reg, lay, c)
+                if q is not None:
+                    wants[c].setdefault(b, []).append((k, q))
+    first = dask.delayed(_first_pass, pure=True, nout=2)
+    second = dask.delayed(_second_pass, pure=True)
+    inner, pieces = {}, {}
+    for c in all_chunks:
+        mc = [mv[c] for mv in mask_v]
+        inner[c], pieces[c] = first(chunks_v[c], mc, lv, per_level, c, lay, wants[c])
+    tasks = []
+    for b in blocks:
+        got = [pieces[c][_name(b)] for c in _neighbours(lay, b) if b in wants[c]]
+        tasks.append(second(got, inner[b], lv, per_level, b, lay))
+    return tasks, blocks, lay
 
 
 def _resolve(shares: list[_Share], voff: NDArray[np.int64]) -> list[NDArray[np.int64]]:
@@ -394,6 +589,16 @@ def _write_rows(
     return row1 - row0
 
 
+def _drop_part(path: str, lev: int, name: str, what: list[str], done: list[int]) -> int:
+    """Deletes block ``name``'s scratch arrays ``what`` (``done``: the writes that read them)."""
+    zarr = _zarr()
+    g = zarr.open_group(path, mode="r+")[f"_parts/{lev}/{name}"]
+    for key in what:
+        if key in g:
+            del g[key]
+    return 0
+
+
 def _finish(path: str, done: list[int], attrs: dict[str, Any]) -> int:
     zarr = _zarr()
     root = zarr.open_group(path, mode="r+")
@@ -421,7 +626,7 @@ def _write_store(
     nlev = len(levels)
     root = zarr.open_group(path, mode="w")
     root.attrs.update({"misc3d_mesh": FORMAT_VERSION, "complete": False, "levels": [float(x) for x in levels]})
-    names = [f"{b[0]}.{b[1]}.{b[2]}" for b in ids]
+    names = [_name(b) for b in ids]
     # pass 1: the blocks' shares to the scratch group; their metadata stays with the workers
     part = dask.delayed(_part_task, pure=True)
     metas = [part(t, path, nm) for t, nm in zip(tasks, names)]
@@ -430,7 +635,9 @@ def _write_store(
     bmeta = dask.compute([dask.delayed(_bounds, pure=True)(m) for m in metas])[0]
     nb = len(ids)
     where = {b: i for i, b in enumerate(ids)}
-    writes = []
+    writes: list[Any] = []
+    drops: list[Any] = []
+    readers: dict[tuple[int, str], list[int]] = {}
     level_attrs = []
     for lev in range(nlev):
         nv = np.array([counts[i][lev][0] for i in range(nb)], dtype=np.int64)
@@ -478,9 +685,17 @@ def _write_store(
                         continue
                     fm = fmaps[i] if what == "faces" else None
                     pieces.append((names[i], a, e, int(nv[i]), int(voff[i]), fm))
+                    readers.setdefault((i, what), []).append(len(writes))
                 writes.append(write(path, lev, what, r0, r1, pieces))
+        # each scratch part is deleted once the final chunks that read it are written: the
+        # scratch shrinks as the final arrays grow
+        drop = dask.delayed(_drop_part, pure=True)
+        for (i, what), at in readers.items():
+            parts = [what] if what != "faces" else ["faces", "foreign"]
+            drops.append(drop(path, lev, names[i], parts, [writes[k] for k in at]))
+        readers.clear()
     attrs = {"levels": [float(x) for x in levels], "n_blocks": nb, "per_level": level_attrs}
-    dask.delayed(_finish, pure=True)(path, writes, attrs).compute()
+    dask.delayed(_finish, pure=True)(path, writes + drops, attrs).compute()
     return open_mesh(path)
 
 

@@ -4,7 +4,7 @@
 //! `render_prepare` → `Prepared.light_builtin` or `Prepared.lighting_inputs` + `Prepared.set_lit`
 //! → `Prepared.compose` → `Picture.raster` / `Picture.svg`.
 
-use misc3d_core::lighting::{self, Light, LightingKind, Material};
+use misc3d_core::lighting::{self, Light, LightingKind, Material, Paint};
 use misc3d_core::raster::scene::{
     self, ComposeOptions, MeshInput, PointsInput, Prepared as CorePrepared, Verts, ViewSpec,
 };
@@ -488,7 +488,13 @@ fn lighting_eval<'py>(
     let a = slice1(&alpha, "alpha")?;
     let m = material_of(material);
     let out = run_released(py, || {
-        lighting::light(kind, n, view, Light::from_slice(&light)?, c, c2, a, m)
+        let paint = Paint {
+            color: c,
+            color2: c2,
+            alpha: a,
+            material: m,
+        };
+        lighting::light(kind, n, view, Light::from_slice(&light)?, paint)
     })?;
     to_rows(py, out)
 }

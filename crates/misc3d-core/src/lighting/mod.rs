@@ -7,7 +7,7 @@
 //! | topic | file |
 //! |---|---|
 //! | [`Material`] (`material`, `materials.database`), [`Light`] (`light`), [`LightingKind`] | `mod.rs` |
-//! | [`light`], [`Lighter`], [`quantize`] (`phongLighting`, `perspLighting`, `rgb()`) | `phong.rs` |
+//! | [`light`], [`Lighter`], [`Paint`], [`quantize`] (`phongLighting`, `perspLighting`, `rgb()`) | `phong.rs` |
 //! | [`shade`], [`Shaded`], [`t2ve`], face normals (`smooth`) | `normals.rs` |
 
 // Per-sample and per-channel loops index several arrays at once.
@@ -83,6 +83,21 @@ pub enum LightingKind {
     Phong,
     /// `perspLighting`.
     Persp,
+}
+
+/// What a mesh's triangles are painted with: front colours, back colours (`color2`; `None`:
+/// the front ones), opacities and the material. Each of `color`, `color2` and `alpha` holds one
+/// entry for all triangles or one per triangle.
+#[derive(Debug, Clone, Copy)]
+pub struct Paint<'a> {
+    /// Front colours, straight RGBA in [0, 1].
+    pub color: &'a [[f64; 4]],
+    /// Back colours.
+    pub color2: Option<&'a [[f64; 4]]>,
+    /// Opacities (multiplying the colours' own alpha).
+    pub alpha: &'a [f64],
+    /// The material.
+    pub material: Material,
 }
 
 /// A light: a direction (viewer coordinates) and an intensity.

@@ -4,29 +4,25 @@
 use rayon::prelude::*;
 use wide::f64x4;
 
-use super::{check_len, dot, pick, unit, Light, LightingKind, Material};
+use super::{check_len, dot, pick, unit, Light, LightingKind, Material, Paint};
 use crate::error::{Error, Result};
 use crate::mesh::Vec3;
 
 /// misc3d's lighting for `normals` (one unit normal per triangle): front faces (`N·V > 0`) take
-/// `color`, the others `color2` (or `color` when `None`) with the normal flipped. Returns straight
-/// RGBA in [0, 1]; alpha is `alpha[i]` times the colour's own alpha. NaN results become 0 (so
-/// degenerate triangles come out black, as in misc3d).
+/// `paint.color`, the others `paint.color2` (or `color` when `None`) with the normal flipped.
+/// Returns straight RGBA in [0, 1]; alpha is `alpha[i]` times the colour's own alpha. NaN
+/// results become 0 (so degenerate triangles come out black, as in misc3d).
 ///
 /// # Errors
 /// As [`Lighter::new`].
-#[allow(clippy::too_many_arguments)]
 pub fn light(
     kind: LightingKind,
     normals: &[Vec3],
     view: Vec3,
     light: Light,
-    color: &[[f64; 4]],
-    color2: Option<&[[f64; 4]]>,
-    alpha: &[f64],
-    material: Material,
+    paint: Paint<'_>,
 ) -> Result<Vec<[f64; 4]>> {
-    let l = Lighter::new(kind, normals, view, light, color, color2, alpha, material)?;
+    let l = Lighter::new(kind, normals, view, light, paint)?;
     Ok((0..normals.len())
         .into_par_iter()
         .map(|i| l.at(i))
@@ -57,28 +53,14 @@ impl<'a> Lighter<'a> {
     /// # Errors
     /// `Error::Shape` when `color`, `color2` or `alpha` has neither 1 nor one entry per normal;
     /// `Error::Value` naming `view` for a zero or non-finite view direction.
-    #[allow(clippy::too_many_arguments)]
     pub fn new(
         kind: LightingKind,
         normals: &'a [Vec3],
         view: Vec3,
         light: Light,
-        color: &'a [[f64; 4]],
-        color2: Option<&'a [[f64; 4]]>,
-        alpha: &'a [f64],
-        material: Material,
+        paint: Paint<'a>,
     ) -> Result<Self> {
-        Self::with_count(
-            kind,
-            normals,
-            normals.len(),
-            view,
-            light,
-            color,
-            color2,
-            alpha,
-            material,
-        )
+        Self::with_count(kind, normals, normals.len(), view, light, paint)
     }
 
     /// Like [`Lighter::new`] for `n` triangles whose normals are passed to
@@ -86,18 +68,20 @@ impl<'a> Lighter<'a> {
     ///
     /// # Errors
     /// As [`Lighter::new`].
-    #[allow(clippy::too_many_arguments)]
     pub fn with_count(
         kind: LightingKind,
         normals: &'a [Vec3],
         n: usize,
         view: Vec3,
         light: Light,
-        color: &'a [[f64; 4]],
-        color2: Option<&'a [[f64; 4]]>,
-        alpha: &'a [f64],
-        material: Material,
+        paint: Paint<'a>,
     ) -> Result<Self> {
+        let Paint {
+            color,
+            color2,
+            alpha,
+            material,
+        } = paint;
         check_len(color, n, "color")?;
         if let Some(c2) = color2 {
             check_len(c2, n, "color2")?;
@@ -352,10 +336,12 @@ mod tests {
             &n,
             [0.0, 0.0, 1.0],
             l,
-            &red,
-            Some(&blue),
-            &[1.0],
-            Material::DEFAULT,
+            Paint {
+                color: &red,
+                color2: Some(&blue),
+                alpha: &[1.0],
+                material: Material::DEFAULT,
+            },
         )
         .unwrap();
         // 0.3 + 0.7 + 0.1 on red, 0.1 on the others: #FF1A1A and #1A1AFF in misc3d.
@@ -409,8 +395,13 @@ mod tests {
                     intensity: 0.5 + u(),
                 };
                 let view = [0.0, 0.0, 1.0];
-                let l = Lighter::new(LightingKind::Phong, &normals, view, light, c, c2, a, mat)
-                    .unwrap();
+                let paint = Paint {
+                    color: c,
+                    color2: c2,
+                    alpha: a,
+                    material: mat,
+                };
+                let l = Lighter::new(LightingKind::Phong, &normals, view, light, paint).unwrap();
                 assert!(l.has_quantized4());
                 // A start that is not a multiple of 64 and a length with a tail.
                 let (i0, len) = (3, n - 3 - 5);
@@ -430,10 +421,12 @@ mod tests {
             &normals,
             [0.0, 0.0, 1.0],
             Light::from_slice(&[0.0, 0.0, 1.0]).unwrap(),
-            &one,
-            None,
-            &[1.0],
-            Material::DEFAULT,
+            Paint {
+                color: &one,
+                color2: None,
+                alpha: &[1.0],
+                material: Material::DEFAULT,
+            },
         )
         .unwrap();
         assert!(!l.has_quantized4());

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use super::{ComposeOptions, Lit, Prepared};
 use crate::error::{Error, Result};
-use crate::lighting::{self, pick, quantize, quantize4, Light, Lighter, LightingKind};
+use crate::lighting::{self, pick, quantize, quantize4, Light, Lighter, LightingKind, Paint};
 use crate::mesh::Vec3;
 use crate::raster::{Picture, PointLayer, TriLayer};
 use crate::view;
@@ -114,17 +114,7 @@ impl Prepared {
                 Lit::Colors(lit) => staged.push((zms(), Some(lit))),
                 Lit::Builtin(kind, light) if m.flat => {
                     // Face normal, lighting and quantising with the mean z.
-                    let l = Lighter::with_count(
-                        kind,
-                        &[],
-                        n,
-                        view,
-                        light,
-                        &m.color,
-                        m.color2.as_deref(),
-                        &m.alpha,
-                        m.material,
-                    )?;
+                    let l = Lighter::with_count(kind, &[], n, view, light, m.paint())?;
                     let mut zm = vec![0.0; if lazy_z { 0 } else { n }];
                     let mut q = vec![[0u8; 4]; n];
                     q.par_chunks_mut(LIGHT_CHUNK)
@@ -159,18 +149,15 @@ impl Prepared {
                     let normals = &m.shaded.normals;
                     let inputs = m.shaded.parent.as_ref().map(|_| m.lighting_inputs());
                     let l = match &inputs {
-                        None => Lighter::new(
-                            kind,
-                            normals,
-                            view,
-                            light,
-                            &m.color,
-                            m.color2.as_deref(),
-                            &m.alpha,
-                            m.material,
-                        )?,
+                        None => Lighter::new(kind, normals, view, light, m.paint())?,
                         Some((c, c2, a)) => {
-                            Lighter::new(kind, normals, view, light, c, Some(c2), a, m.material)?
+                            let paint = Paint {
+                                color: c,
+                                color2: Some(c2),
+                                alpha: a,
+                                material: m.material,
+                            };
+                            Lighter::new(kind, normals, view, light, paint)?
                         }
                     };
                     let mut q = vec![[0u8; 4]; n];

@@ -161,6 +161,16 @@ impl PreparedMesh {
         self.shaded.parent.as_ref().map_or(i, |p| p[i] as usize)
     }
 
+    /// The mesh's own colours, opacities and material, for a [`lighting::Lighter`].
+    pub fn paint(&self) -> lighting::Paint<'_> {
+        lighting::Paint {
+            color: &self.color,
+            color2: self.color2.as_deref(),
+            alpha: &self.alpha,
+            material: self.material,
+        }
+    }
+
     /// The lighting function's inputs, one row per triangle: front colours, back colours (the
     /// front ones where there are none) and alphas.
     pub fn lighting_inputs(&self) -> (Vec<[f64; 4]>, Vec<[f64; 4]>, Vec<f64>) {

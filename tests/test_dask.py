@@ -284,19 +284,27 @@ def test_out_deletes_each_scratch_part_once_its_rows_are_written(tmp_path, monke
         dropped.append((lev, name, tuple(what)))
         return 0
 
+    written: list[tuple[str, int, int]] = []
+    part = _dask._part_task
+
+    def spy_part(shares, path, name):
+        meta = part(shares, path, name)
+        written.append((name, meta[0]["nv"], meta[0]["nf"]))
+        return meta
+
     monkeypatch.setattr(_dask, "_drop_part", spy)
+    monkeypatch.setattr(_dask, "_part_task", spy_part)
     # final chunks of 500 rows: most parts feed two chunks, some chunks read many parts
     s = _dask.contour_chunked(
         da.from_array(vol, chunks=(7, 7, 7)), np.array([level]), [GX, GY, GZ], [None], out=path, chunk_rows=500
     )
     same_mesh(s.load(), in_memory(vol, level))
-    vo = np.diff(s.group["block_vertex_offsets"][...])
-    fo = np.diff(s.group["block_face_offsets"][...])
-    assert (vo > 0).sum() >= 10
-    names = [f"{i}.{j}.{k}" for i in range(4) for j in range(3) for k in range(3)]
-    want = {(0, names[b], ("vertices",)) for b in np.flatnonzero(vo)}
-    want |= {(0, names[b], ("normals",)) for b in np.flatnonzero(vo)}
-    want |= {(0, names[b], ("faces", "foreign")) for b in np.flatnonzero(fo)}
+    # 36 blocks; the 7^3 chunks have interiors (written apart from their shells)
+    assert len(written) > 36 and sum(nv > 0 for _, nv, _ in written) >= 10
+    assert len(s.group["block_vertex_offsets"][...]) == 36 + 1
+    want = {(0, name, ("vertices",)) for name, nv, _ in written if nv}
+    want |= {(0, name, ("normals",)) for name, nv, _ in written if nv}
+    want |= {(0, name, ("faces", "foreign")) for name, _, nf in written if nf}
     assert sorted(dropped) == sorted(want)
     assert not os.path.exists(os.path.join(path, "_parts"))
 

@@ -377,9 +377,16 @@ def _join(parts: list[_Share]) -> _Share:
 
 
 def _prepare(
-    f: Any, levels: NDArray[np.float64], grids: Sequence[NDArray[np.float64]], masks: list[Any]
+    f: Any,
+    levels: NDArray[np.float64],
+    grids: Sequence[NDArray[np.float64]],
+    masks: list[Any],
+    split: bool = False,
 ) -> tuple[list[Any], list[tuple[int, int, int]], _Layout]:
-    """The blocks' tasks (Delayed, each a list of one ``_Share`` per level) and their blocks."""
+    """The blocks' tasks (Delayed, each a list of one ``_Share`` per level) and their blocks;
+    with ``split``, a block's interior and its shell are two tasks (two shares of the block, in
+    that order), so that the interior's share can be written as soon as its first pass ends
+    instead of waiting in memory for the block's neighbours."""
     dask = _dask()
     vol = _thin_axes_rechunked(f)
     starts = tuple(np.concatenate([[0], np.cumsum(cs)[:-1]]).astype(np.int64) for cs in vol.chunks)
@@ -417,11 +424,20 @@ def _prepare(
     for c in all_chunks:
         mc = [mv[c] for mv in mask_v]
         inner[c], pieces[c] = first(chunks_v[c], mc, lv, per_level, c, lay, wants[c])
-    tasks = []
+    tasks, units = [], []
     for b in blocks:
         got = [pieces[c][_name(b)] for c in _neighbours(lay, b) if b in wants[c]]
-        tasks.append(second(got, inner[b], lv, per_level, b, lay))
-    return tasks, blocks, lay
+        if not split:
+            tasks.append(second(got, inner[b], lv, per_level, b, lay))
+            units.append(b)
+            continue
+        if _interior(lay, b) is not None:
+            tasks.append(inner[b])
+            units.append(b)
+        if _shell(lay, b):
+            tasks.append(second(got, None, lv, per_level, b, lay))
+            units.append(b)
+    return tasks, units, lay
 
 
 def _resolve(shares: list[_Share], voff: NDArray[np.int64]) -> list[NDArray[np.int64]]:
@@ -496,7 +512,7 @@ def contour_chunked(
     (``compute=False``) a ``dask.delayed.Delayed`` that computes it, or (``out``) the
     :class:`StoredMesh` list written there."""
     dask = _dask()
-    tasks, ids, lay = _prepare(f, levels, grids, masks)
+    tasks, ids, lay = _prepare(f, levels, grids, masks, split=out is not None)
     if out is None:
         if not compute:
             return dask.delayed(_assemble, pure=True)(tasks, len(levels))
@@ -652,7 +668,8 @@ def _write_store(
     nlev = len(levels)
     root = zarr.open_group(path, mode="w")
     root.attrs.update({"misc3d_mesh": FORMAT_VERSION, "complete": False, "levels": [float(x) for x in levels]})
-    names = [_name(b) for b in ids]
+    # a block's shares (its interior's and its shell's) are next to each other in ``ids``
+    names = [f"{_name(b)}-{i}" for i, b in enumerate(ids)]
     # pass 1: the blocks' shares to the scratch group; their metadata stays with the workers
     part = dask.delayed(_part_task, pure=True)
     metas = [part(t, path, nm) for t, nm in zip(tasks, names)]
@@ -660,7 +677,11 @@ def _write_store(
     counts = dask.compute([dask.delayed(_counts, pure=True)(m) for m in metas])[0]
     bmeta = dask.compute([dask.delayed(_bounds, pure=True)(m) for m in metas])[0]
     nb = len(ids)
-    where = {b: i for i, b in enumerate(ids)}
+    where: dict[tuple[int, int, int], list[int]] = {}
+    for i, b in enumerate(ids):
+        where.setdefault(b, []).append(i)
+    # per block, its first share's index (the stored offsets are the blocks')
+    first = np.array([where[b][0] for b in where] + [nb], dtype=np.int64)
     writes: list[Any] = []
     drops: list[Any] = []
     readers: dict[tuple[int, str], list[int]] = {}
@@ -675,8 +696,8 @@ def _write_store(
         g = root.require_group(str(lev))
         for key, shape, dt in (("vertices", (V, 3), np.float32), ("normals", (V, 3), np.float32), ("faces", (F, 3), itype)):
             g.create_array(key, shape=shape, dtype=dt, chunks=(chunk_rows, 3), overwrite=True, compressors=_codec())
-        g.create_array("block_vertex_offsets", shape=voff.shape, dtype=np.int64, chunks=voff.shape, overwrite=True)[...] = voff
-        g.create_array("block_face_offsets", shape=foff.shape, dtype=np.int64, chunks=foff.shape, overwrite=True)[...] = foff
+        for key, offs in (("block_vertex_offsets", voff[first]), ("block_face_offsets", foff[first])):
+            g.create_array(key, shape=offs.shape, dtype=np.int64, chunks=offs.shape, overwrite=True)[...] = offs
         los = [bmeta[i][lev][0] for i in range(nb) if bmeta[i][lev][0] is not None]
         his = [bmeta[i][lev][1] for i in range(nb) if bmeta[i][lev][1] is not None]
         bounds = [np.min(los, axis=0).tolist(), np.max(his, axis=0).tolist()] if los else None
@@ -689,12 +710,14 @@ def _write_store(
             if counts[i][lev][2] == 0:
                 fmaps[i] = np.zeros(0, dtype=np.int64)
                 continue
+            # the shares of the blocks around (the block's own other share included)
             nbrs = [
-                where[(b[0] + d0, b[1] + d1, b[2] + d2)]
+                j
                 for d0 in (-1, 0, 1)
                 for d1 in (-1, 0, 1)
                 for d2 in (-1, 0, 1)
-                if (d0, d1, d2) != (0, 0, 0) and (b[0] + d0, b[1] + d1, b[2] + d2) in where
+                for j in where.get((b[0] + d0, b[1] + d1, b[2] + d2), [])
+                if j != i
             ]
             fmaps[i] = fmap_task(path, lev, names[i], [metas[j] for j in nbrs], [int(voff[j]) for j in nbrs])
         write = dask.delayed(_write_rows, pure=True)
@@ -720,7 +743,7 @@ def _write_store(
             parts = [what] if what != "faces" else ["faces", "foreign"]
             drops.append(drop(path, lev, names[i], parts, [writes[k] for k in at]))
         readers.clear()
-    attrs = {"levels": [float(x) for x in levels], "n_blocks": nb, "per_level": level_attrs}
+    attrs = {"levels": [float(x) for x in levels], "n_blocks": len(where), "per_level": level_attrs}
     dask.delayed(_finish, pure=True)(path, writes + drops, attrs).compute()
     return open_mesh(path)
 

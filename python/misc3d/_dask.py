@@ -377,11 +377,7 @@ def _join(parts: list[_Share]) -> _Share:
 
 
 def _prepare(
-    f: Any,
-    levels: NDArray[np.float64],
-    grids: Sequence[NDArray[np.float64]],
-    masks: list[Any],
-    split: bool = False,
+    f: Any, levels: NDArray[np.float64], grids: Sequence[NDArray[np.float64]], masks: list[Any], split: bool = False
 ) -> tuple[list[Any], list[tuple[int, int, int]], _Layout]:
     """The blocks' tasks (Delayed, each a list of one ``_Share`` per level) and their blocks;
     with ``split``, a block's interior and its shell are two tasks (two shares of the block, in

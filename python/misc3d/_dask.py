@@ -3,7 +3,7 @@
 Each block of cells (a chunk's) is contoured in two Dask tasks. The first reads the chunk,
 contours its interior (the cells whose points and central-difference gradients lie inside the
 chunk), cuts the thin pieces of the chunk that the shells of its own and its neighbours'
-blocks read (the points up to two below and above a seam), and frees the chunk. The second
+blocks read (the points up to three deep along each of its faces), and frees the chunk. The second
 contours the block's shell (the cells along its faces, in up to six slabs) from those pieces:
 the kernel reads exactly the values the in-memory path reads, and no task holds more than one
 chunk. The kernel (the in-memory walk, restricted to a window of cells) gives each vertex a
@@ -41,7 +41,8 @@ from ._scene import Triangles3D
 
 __all__ = ["is_chunked", "contour_chunked", "open_mesh", "StoredMesh", "FORMAT_VERSION"]
 
-#: The points below and above a block's cells that its gradients read.
+#: A window ``[p0, p1]``'s region, the points the kernel reads for its cells' corners and
+#: gradients: ``p0 - _DEPTH[0]`` up to (not including) ``p1 + _DEPTH[1]``, one point either side.
 _DEPTH = (1, 2)
 #: The version written to a stored mesh's attributes (``misc3d_mesh``).
 FORMAT_VERSION = 1
@@ -139,8 +140,8 @@ Window = list[list[int]]
 
 @dataclass
 class _Layout:
-    """The volume's chunks: per axis, the first point of every chunk; the volume's points, the
-    grids, and the blocks (chunks with cells) by chunk index."""
+    """The volume's chunks: per axis, the first point of every chunk; the volume's points and
+    the grids. Block ``c`` is chunk ``c``'s cells (its points and the first of the next chunk's)."""
 
     starts: tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]
     dims: tuple[int, int, int]
@@ -161,7 +162,7 @@ class _Layout:
 
     def region(self, w: Window) -> Window:
         """The points ``[q0, q1)`` per axis that the kernel reads for window ``w``."""
-        return [[max(p0 - 1, 0), min(p1 + 2, self.dims[a])] for a, (p0, p1) in enumerate(w)]
+        return [[max(p0 - _DEPTH[0], 0), min(p1 + _DEPTH[1], self.dims[a])] for a, (p0, p1) in enumerate(w)]
 
 
 def _interior(lay: _Layout, c: tuple[int, int, int]) -> Window | None:
@@ -169,8 +170,8 @@ def _interior(lay: _Layout, c: tuple[int, int, int]) -> Window | None:
     w = []
     for a in range(3):
         s, e = lay.points(a, c[a])
-        p0 = s + 1 if s > 0 else s
-        p1 = e - 2 if e < lay.dims[a] else e - 1
+        p0 = s + _DEPTH[0] if s > 0 else s
+        p1 = e - _DEPTH[1] if e < lay.dims[a] else e - 1
         if p0 >= p1:
             return None
         w.append([p0, p1])
@@ -333,6 +334,34 @@ def _second_pass(
     return [_join([p[lev] for p in parts]) for lev in range(len(levels))]
 
 
+_Table = tuple[NDArray[np.uint64], NDArray[np.int64]]
+
+
+def _seam_table(keys: list[NDArray[np.uint64]], ids: list[NDArray[np.int64]]) -> _Table:
+    """Seam tables joined into one: the keys, sorted, with their vertices' ids."""
+    k = np.concatenate(keys) if keys else np.zeros(0, dtype=np.uint64)
+    g = np.concatenate(ids) if ids else np.zeros(0, dtype=np.int64)
+    order = np.argsort(k, kind="stable")
+    return k[order], g[order]
+
+
+def _look_up(table: _Table, wanted: NDArray[np.uint64]) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+    """Which of the keys ``wanted`` the table holds, and their ids (meaningless where not)."""
+    keys, ids = table
+    if len(keys) == 0:
+        return np.zeros(len(wanted), dtype=bool), np.zeros(len(wanted), dtype=np.int64)
+    at = np.minimum(np.searchsorted(keys, wanted), len(keys) - 1)
+    return keys[at] == wanted, ids[at]
+
+
+def _owners(table: _Table, wanted: NDArray[np.uint64]) -> NDArray[np.int64]:
+    """The ids of the keys ``wanted``, which the table must all hold."""
+    hit, ids = _look_up(table, wanted)
+    if not hit.all():  # pragma: no cover
+        raise RuntimeError("misc3d internal error (please report): a seam vertex has no owner")
+    return ids
+
+
 def _join(parts: list[_Share]) -> _Share:
     """One share of a block's windows' shares: their own vertices one after another, and the
     references between them resolved through their seam tables (those to other blocks' vertices
@@ -342,10 +371,7 @@ def _join(parts: list[_Share]) -> _Share:
     cat = np.concatenate
     nown = [len(p.vertices) for p in parts]
     voff = np.concatenate([[0], np.cumsum(nown)]).astype(np.int64)
-    keys = cat([p.seam_keys for p in parts])
-    ids = cat([p.seam_ranks.astype(np.int64) + voff[i] for i, p in enumerate(parts)])
-    order = np.argsort(keys, kind="stable")
-    keys, ids = keys[order], ids[order]
+    table = _seam_table([p.seam_keys for p in parts], [p.seam_ranks.astype(np.int64) + voff[i] for i, p in enumerate(parts)])
     total = int(voff[-1])
     faces = np.empty((sum(len(p.faces) for p in parts), 3), dtype=np.int32)
     foreign, nfar, f0 = [], 0, 0
@@ -356,9 +382,8 @@ def _join(parts: list[_Share]) -> _Share:
         if len(p.foreign) == 0:
             continue
         # a foreign vertex's id: the owning window's, or its place among the block's foreign
-        at = np.minimum(np.searchsorted(keys, p.foreign), max(len(keys) - 1, 0))
-        hit = keys[at] == p.foreign if len(keys) else np.zeros(len(p.foreign), dtype=bool)
-        ref = np.where(hit, ids[at] if len(keys) else 0, total + nfar + np.cumsum(~hit) - 1)
+        hit, found = _look_up(table, p.foreign)
+        ref = np.where(hit, found, total + nfar + np.cumsum(~hit) - 1)
         far = p.faces >= nown[i]
         dst[far] = ref[p.faces[far] - nown[i]]
         foreign.append(p.foreign[~hit])
@@ -368,8 +393,8 @@ def _join(parts: list[_Share]) -> _Share:
         normals=cat([p.normals for p in parts]),
         faces=faces,
         foreign=cat(foreign) if foreign else np.zeros(0, dtype=np.uint64),
-        seam_keys=keys,
-        seam_ranks=ids,
+        seam_keys=table[0],
+        seam_ranks=table[1],
     )
 
 
@@ -441,18 +466,8 @@ def _resolve(shares: list[_Share], voff: NDArray[np.int64]) -> list[NDArray[np.i
     nf = sum(len(s.foreign) for s in shares)
     if nf == 0:
         return [np.zeros(0, dtype=np.int64) for _ in shares]
-    keys = np.concatenate([s.seam_keys for s in shares])
-    gid = np.concatenate([voff[i] + s.seam_ranks for i, s in enumerate(shares)])
-    order = np.argsort(keys, kind="stable")
-    keys, gid = keys[order], gid[order]
-    out = []
-    for s in shares:
-        at = np.searchsorted(keys, s.foreign)
-        at = np.minimum(at, max(len(keys) - 1, 0))
-        if len(s.foreign) and not np.array_equal(keys[at], s.foreign):  # pragma: no cover
-            raise RuntimeError("misc3d internal error (please report): a seam vertex has no owner")
-        out.append(gid[at])
-    return out
+    table = _seam_table([s.seam_keys for s in shares], [voff[i] + s.seam_ranks for i, s in enumerate(shares)])
+    return [_owners(table, s.foreign) for s in shares]
 
 
 def _gather(shares: list[_Share]) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]:
@@ -592,14 +607,8 @@ def _foreign_map(path: str, lev: int, name: str, metas: list[list[dict[str, Any]
     fk = np.asarray(zarr.open_group(path, mode="r")[f"_parts/{lev}/{name}/foreign"][...])
     if len(fk) == 0:
         return np.zeros(0, dtype=np.int64)
-    keys = np.concatenate([m[lev]["seam_keys"] for m in metas])
-    gid = np.concatenate([o + m[lev]["seam_ranks"] for m, o in zip(metas, offs)])
-    order = np.argsort(keys, kind="stable")
-    keys, gid = keys[order], gid[order]
-    at = np.minimum(np.searchsorted(keys, fk), max(len(keys) - 1, 0))
-    if len(keys) == 0 or not np.array_equal(keys[at], fk):  # pragma: no cover
-        raise RuntimeError("misc3d internal error (please report): a seam vertex has no owner")
-    return gid[at]
+    table = _seam_table([m[lev]["seam_keys"] for m in metas], [o + m[lev]["seam_ranks"] for m, o in zip(metas, offs)])
+    return _owners(table, fk)
 
 
 def _write_rows(
